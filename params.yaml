@@ -1,0 +1,3 @@
+sim:
+  timestep: 0.0005
+  control_dt: 0.002

@@ -1,0 +1,74 @@
+"""Benchmark: physics alone against the controller's pieces, as ratios measured in one run.
+
+    ./run bench            (python -m pipeline.bench [--seconds S])
+
+Prints per-call costs (median of repeated batches) and the ratios that matter: MuJoCo steps per second for
+the standing A1 at the physics step, the Pinocchio calls the controller makes per tick against one
+control tick of physics.  Machines are shared and noisy: compare ratios from one run, not absolute times
+across runs.
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import time
+from collections.abc import Callable
+
+import mujoco
+import numpy as np
+
+from controller.kinematics import FootKinematics, leg_fk, leg_ik
+from robot.constants import STAND_POSE_LEG
+from robot.model import MujocoIndex, build_mujoco_model, build_pinocchio_model, reset_to_stand
+
+
+def per_call(fn: Callable[[], object], calls: int, repeats: int = 5) -> float:
+    """Median over ``repeats`` batches of the wall time per call, s."""
+    times = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        for _ in range(calls):
+            fn()
+        times.append((time.perf_counter() - t0) / calls)
+    return statistics.median(times)
+
+
+def main(argv: list[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--calls", type=int, default=4000, help="calls per timed batch")
+    args = parser.parse_args(argv)
+
+    model = build_mujoco_model()
+    data = mujoco.MjData(model)
+    index = MujocoIndex.from_model(model)
+    reset_to_stand(model, data, index)
+    for _ in range(2000):
+        mujoco.mj_step(model, data)
+    dt = model.opt.timestep
+    substeps = round(0.002 / dt)
+
+    t_step = per_call(lambda: mujoco.mj_step(model, data), args.calls)
+    kin = FootKinematics(build_pinocchio_model())
+    q, v = kin.state_map.mujoco_to_pinocchio(data.qpos, data.qvel)
+    t_conv = per_call(lambda: kin.state_map.mujoco_to_pinocchio(data.qpos, data.qvel), args.calls)
+    t_kin = per_call(lambda: kin.update(q, v), args.calls)
+    p = leg_fk(STAND_POSE_LEG, 1)
+    t_fk = per_call(lambda: leg_fk(STAND_POSE_LEG, 1), args.calls)
+    t_ik = per_call(lambda: leg_ik(p, 1), args.calls)
+
+    tick_physics = substeps * t_step
+    tick_kin = t_conv + t_kin + 4 * t_ik
+    print(f"physics step {dt * 1e3:.2f} ms, control tick 2 ms = {substeps} physics steps")
+    print(f"  MuJoCo mj_step (standing A1)      {t_step * 1e6:8.2f} us   {1 / t_step:10.0f} steps/s"
+          f"   {1 / t_step * dt:6.1f} x real time")
+    print(f"  state conversion MuJoCo->Pin      {t_conv * 1e6:8.2f} us")
+    print(f"  FootKinematics.update (4 feet)    {t_kin * 1e6:8.2f} us")
+    print(f"  closed-form leg FK                {t_fk * 1e6:8.2f} us")
+    print(f"  closed-form leg IK                {t_ik * 1e6:8.2f} us")
+    print("ratios (same run):")
+    print(f"  kinematics per tick (conv + update + 4 IK) / physics per tick = {tick_kin / tick_physics:.2f}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,237 @@
+"""Build the MuJoCo plant and the Pinocchio model of the A1 from the one description, ``a1.urdf``.
+
+MuJoCo: the URDF is read with ``MjSpec``; this module adds the free joint, the scene (flat ground), the
+foot sites at the foot-sphere centres, the joint-level actuators and the contact settings.  Pinocchio:
+the same URDF with a free-flyer root; the four ``<leg>_foot`` links are frames.
+
+Actuation.  Each joint has three MuJoCo actuators whose forces add up on the joint, and MuJoCo clamps
+the *sum* to the joint's effort limit (``actuatorfrcrange`` = 33.5 N m, read from the URDF):
+
+* ``<joint>_tau``:  feed-forward torque, ctrl = tau_ff (N m), clamped to +-33.5 N m like Gazebo's
+  joint controller clamps its feed-forward term;
+* ``<joint>_kp``:   position servo, force = kp (q_des - q), ctrl = q_des (rad) clamped to the joint range;
+* ``<joint>_kd``:   velocity servo, force = kd (qd_des - qd), ctrl = qd_des (rad/s) clamped to +-21 rad/s.
+
+kp and kd are changed per control tick by writing the model's gain arrays (see ``MujocoIndex``).  So the
+joint PD is evaluated by MuJoCo at every physics step, as the authors' Gazebo joint controller was, and
+the velocity term is integrated implicitly (``implicitfast``), which keeps stiff gains stable.
+
+Contact (``ContactSettings``).  Only the ground collides with the robot (no self-collision: contype 2,
+conaffinity 1 on robot geoms; contype 1, conaffinity 2 on the ground), which removes leg-leg contacts
+that a sagittal bound never needs and keeps the contact count at the feet in normal running.  MuJoCo
+combines friction of two geoms with the maximum, so the ground carries the lowest coefficient (0.2, the
+Gazebo value of non-foot links) and the foot spheres 0.6, giving foot-ground mu = 0.6 (the paper) and
+body-ground 0.2.  Contacts are soft; MuJoCo's default (time constant 0.02 s) lets the 13 kg robot sink
+about a centimetre when it lands, and even the shortest time constant the 0.5 ms step allows (two steps)
+still gave 8 mm in the 0.4 m drop test.  The feet therefore use MuJoCo's direct form, solref =
+(-stiffness, -damping) = (-2e5, -1000) with solimp (0.95, 0.99, 0.001): a stiff, slightly over-damped
+contact (natural frequency about 450 rad/s, well inside the 0.5 ms step) close to Gazebo's stiff foot
+contact (kp 1e6, kd 1), measured at about 1 mm landing and 0.1 mm standing penetration.  The friction cone is elliptic
+with impratio 10, which suppresses the slow creep of soft-contact friction under sustained tangential
+force (the feet of a bounding robot push and brake hard).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import mujoco
+import numpy as np
+import pinocchio as pin
+
+from robot.constants import (
+    DESCRIPTION_PATH,
+    FOOT_GEOM_NAMES,
+    FOOT_NAMES,
+    JOINT_LOWER,
+    JOINT_NAMES,
+    JOINT_UPPER,
+    TORQUE_LIMIT,
+    TRUNK_NAME,
+    VELOCITY_LIMIT,
+)
+
+SCENES = ("flat",)
+
+
+@dataclass(frozen=True)
+class ContactSettings:
+    """Foot-ground contact and solver settings of the MuJoCo plant (see module docstring)."""
+
+    foot_friction: float = 0.6
+    body_friction: float = 0.2
+    foot_solref: tuple[float, float] = (-2.0e5, -1000.0)
+    foot_solimp: tuple[float, float, float] = (0.95, 0.99, 0.001)  # + MuJoCo's default midpoint 0.5, power 2
+    cone: str = "elliptic"
+    impratio: float = 10.0
+
+
+@dataclass(frozen=True)
+class MujocoIndex:
+    """Integer ids into a compiled MuJoCo A1 model, resolved once from names (never in the loop).
+
+    All arrays follow the project's joint order (``robot.constants.JOINT_NAMES``) or leg order.
+    """
+
+    qpos_joint: np.ndarray  # (12,) qpos addresses of the joints
+    qvel_joint: np.ndarray  # (12,) qvel addresses of the joints
+    act_tau: np.ndarray  # (12,) feed-forward torque actuators
+    act_kp: np.ndarray  # (12,) position servos
+    act_kd: np.ndarray  # (12,) velocity servos
+    foot_site: np.ndarray  # (4,) foot-sphere centre sites
+    foot_geom: np.ndarray  # (4,) foot spheres
+    foot_body: np.ndarray  # (4,)
+    trunk_body: int
+    ground_geom: int
+    robot_geoms: np.ndarray = field(repr=False)
+
+    @classmethod
+    def from_model(cls, model: mujoco.MjModel) -> MujocoIndex:
+        def jid(n: str) -> int:
+            return mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, n)
+
+        def aid(n: str) -> int:
+            return mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_ACTUATOR, n)
+
+        joints = [jid(n) for n in JOINT_NAMES]
+        trunk = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, TRUNK_NAME)
+        ground = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "ground")
+        robot_geoms = np.array([g for g in range(model.ngeom) if model.geom_bodyid[g] != 0])
+        return cls(
+            qpos_joint=np.array([model.jnt_qposadr[j] for j in joints]),
+            qvel_joint=np.array([model.jnt_dofadr[j] for j in joints]),
+            act_tau=np.array([aid(f"{n}_tau") for n in JOINT_NAMES]),
+            act_kp=np.array([aid(f"{n}_kp") for n in JOINT_NAMES]),
+            act_kd=np.array([aid(f"{n}_kd") for n in JOINT_NAMES]),
+            foot_site=np.array(
+                [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, f"{n}_site") for n in FOOT_NAMES]
+            ),
+            foot_geom=np.array(
+                [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, n) for n in FOOT_GEOM_NAMES]
+            ),
+            foot_body=np.array(
+                [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, n) for n in FOOT_NAMES]
+            ),
+            trunk_body=trunk,
+            ground_geom=ground,
+            robot_geoms=robot_geoms,
+        )
+
+
+def load_description() -> str:
+    """The A1 description (URDF text) shared by both engines."""
+    return DESCRIPTION_PATH.read_text()
+
+
+def build_mujoco_spec(
+    scene: str = "flat",
+    timestep: float = 0.0005,
+    contact: ContactSettings | None = None,
+) -> mujoco.MjSpec:
+    """MuJoCo spec of the A1 in a scene.  ``timestep``: physics step, s (at most 0.5 ms)."""
+    if scene not in SCENES:
+        raise ValueError(f"scene must be one of {SCENES}, got {scene!r}")
+    if not 0.0 < timestep <= 0.0005:
+        raise ValueError(f"timestep must be in (0, 0.0005] s, got {timestep}")
+    contact = contact or ContactSettings()
+    spec = mujoco.MjSpec.from_string(load_description())
+    spec.modelname = "a1"
+    spec.option.timestep = timestep
+    spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
+    spec.option.cone = {
+        "elliptic": mujoco.mjtCone.mjCONE_ELLIPTIC,
+        "pyramidal": mujoco.mjtCone.mjCONE_PYRAMIDAL,
+    }[contact.cone]
+    spec.option.impratio = contact.impratio
+    spec.option.gravity = [0.0, 0.0, -9.81]
+
+    trunk = spec.body(TRUNK_NAME)
+    trunk.add_freejoint(name="root")
+    trunk.pos = [0.0, 0.0, 0.3]
+
+    for geom in spec.geoms:
+        geom.contype = 2
+        geom.conaffinity = 1
+        geom.condim = 3
+        geom.friction = [contact.body_friction, 0.005, 0.0001]
+    for name in FOOT_GEOM_NAMES:
+        g = spec.geom(name)
+        g.friction = [contact.foot_friction, 0.005, 0.0001]
+        g.solref = list(contact.foot_solref)
+        g.solimp = [*contact.foot_solimp, 0.5, 2.0]
+    for name in FOOT_NAMES:
+        spec.body(name).add_site(name=f"{name}_site", pos=[0.0, 0.0, 0.0], size=[0.005, 0, 0])
+
+    spec.worldbody.add_geom(
+        name="ground",
+        type=mujoco.mjtGeom.mjGEOM_PLANE,
+        size=[0.0, 0.0, 1.0],
+        contype=1,
+        conaffinity=2,
+        condim=3,
+        friction=[contact.body_friction, 0.005, 0.0001],
+    )
+    spec.worldbody.add_light(pos=[0, 0, 3], dir=[0, 0, -1])
+
+    for i, name in enumerate(JOINT_NAMES):
+        tau = spec.add_actuator(name=f"{name}_tau", target=name, trntype=mujoco.mjtTrn.mjTRN_JOINT)
+        tau.ctrllimited = True
+        tau.ctrlrange = [-TORQUE_LIMIT, TORQUE_LIMIT]
+        kp = spec.add_actuator(name=f"{name}_kp", target=name, trntype=mujoco.mjtTrn.mjTRN_JOINT)
+        kp.biastype = mujoco.mjtBias.mjBIAS_AFFINE
+        kp.ctrllimited = True
+        kp.ctrlrange = [JOINT_LOWER[i], JOINT_UPPER[i]]
+        kd = spec.add_actuator(name=f"{name}_kd", target=name, trntype=mujoco.mjtTrn.mjTRN_JOINT)
+        kd.biastype = mujoco.mjtBias.mjBIAS_AFFINE
+        kd.ctrllimited = True
+        kd.ctrlrange = [-VELOCITY_LIMIT, VELOCITY_LIMIT]
+    return spec
+
+
+def build_mujoco_model(
+    scene: str = "flat",
+    timestep: float = 0.0005,
+    contact: ContactSettings | None = None,
+) -> mujoco.MjModel:
+    """Compiled MuJoCo model of the A1 in ``scene`` (see ``build_mujoco_spec``)."""
+    return build_mujoco_spec(scene, timestep, contact).compile()
+
+
+def set_joint_gains(model: mujoco.MjModel, index: MujocoIndex, kp: np.ndarray, kd: np.ndarray) -> None:
+    """Set the physics-rate joint PD gains (per joint, project order) of a compiled model."""
+    model.actuator_gainprm[index.act_kp, 0] = kp
+    model.actuator_biasprm[index.act_kp, 1] = -kp
+    model.actuator_gainprm[index.act_kd, 0] = kd
+    model.actuator_biasprm[index.act_kd, 2] = -kd
+
+
+def build_pinocchio_model() -> pin.Model:
+    """Pinocchio model of the A1 with a free-flyer root joint; feet are the ``<leg>_foot`` frames."""
+    return pin.buildModelFromXML(load_description(), pin.JointModelFreeFlyer())
+
+
+def stand_trunk_height() -> float:
+    """Trunk-origin height, m, at which the nominal stand pose puts the foot spheres on flat ground."""
+    from controller.kinematics import leg_fk  # closed-form leg FK; no Pinocchio needed
+
+    from robot.constants import FOOT_RADIUS, STAND_POSE_LEG
+
+    return float(-leg_fk(STAND_POSE_LEG, 1)[2] + FOOT_RADIUS)
+
+
+def reset_to_stand(
+    model: mujoco.MjModel, data: mujoco.MjData, index: MujocoIndex, height: float | None = None
+) -> None:
+    """Put the A1 in the nominal stand pose, level, at rest, trunk origin at ``height`` m (default: feet
+    just touching the ground), and hold the pose with the FixedStand joint PD."""
+    from robot.constants import STAND_KD_LEG, STAND_KP_LEG, STAND_POSE
+
+    mujoco.mj_resetData(model, data)
+    data.qpos[0:3] = [0.0, 0.0, stand_trunk_height() if height is None else height]
+    data.qpos[3:7] = [1.0, 0.0, 0.0, 0.0]
+    data.qpos[index.qpos_joint] = STAND_POSE
+    set_joint_gains(model, index, np.tile(STAND_KP_LEG, 4), np.tile(STAND_KD_LEG, 4))
+    data.ctrl[index.act_kp] = STAND_POSE
+    data.ctrl[index.act_kd] = 0.0
+    data.ctrl[index.act_tau] = 0.0
+    mujoco.mj_forward(model, data)
