@@ -63,9 +63,7 @@ class StateMap:
             jv.append(model.joints[jid].idx_v)
         return cls(np.array(jq), np.array(jv))
 
-    def mujoco_to_pinocchio(
-        self, qpos: np.ndarray, qvel: np.ndarray
-    ) -> tuple[np.ndarray, np.ndarray]:
+    def mujoco_to_pinocchio(self, qpos: np.ndarray, qvel: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(q, v) for Pinocchio from MuJoCo's (qpos, qvel) of the A1 (free joint first, joints in
         project order, as ``robot.model`` builds it)."""
         q = np.empty(19)
@@ -189,9 +187,7 @@ def leg_ik(p: np.ndarray, side: int, *, clamp: bool = False) -> np.ndarray:
     r2 = py * py + pz * pz - l1 * l1
     if r2 < 0.0:
         if not clamp:
-            raise UnreachableError(
-                f"foot position {p!r} lies within {abs(l1)} m of the abduction axis"
-            )
+            raise UnreachableError(f"foot position {p!r} lies within {abs(l1)} m of the abduction axis")
         r2 = 0.0
     big_l = math.sqrt(r2)
     q1 = math.atan2(pz * l1 + py * big_l, py * l1 - pz * big_l)

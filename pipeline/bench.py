@@ -16,7 +16,6 @@ import time
 from collections.abc import Callable
 
 import mujoco
-import numpy as np
 
 from controller.kinematics import FootKinematics, leg_fk, leg_ik
 from robot.constants import STAND_POSE_LEG
@@ -60,8 +59,10 @@ def main(argv: list[str] | None = None) -> None:
     tick_physics = substeps * t_step
     tick_kin = t_conv + t_kin + 4 * t_ik
     print(f"physics step {dt * 1e3:.2f} ms, control tick 2 ms = {substeps} physics steps")
-    print(f"  MuJoCo mj_step (standing A1)      {t_step * 1e6:8.2f} us   {1 / t_step:10.0f} steps/s"
-          f"   {1 / t_step * dt:6.1f} x real time")
+    print(
+        f"  MuJoCo mj_step (standing A1)      {t_step * 1e6:8.2f} us   {1 / t_step:10.0f} steps/s"
+        f"   {1 / t_step * dt:6.1f} x real time"
+    )
     print(f"  state conversion MuJoCo->Pin      {t_conv * 1e6:8.2f} us")
     print(f"  FootKinematics.update (4 feet)    {t_kin * 1e6:8.2f} us")
     print(f"  closed-form leg FK                {t_fk * 1e6:8.2f} us")

@@ -28,7 +28,7 @@ LEG_FRONT: tuple[int, ...] = (1, 1, -1, -1)
 #: Hip (abduction) joint positions in the trunk frame, m.
 HIP_X = 0.1805
 HIP_Y = 0.047
-HIP_OFFSETS = np.array([[HIP_X * f, HIP_Y * s, 0.0] for f, s in zip(LEG_FRONT, LEG_SIDE)])
+HIP_OFFSETS = np.array([[HIP_X * f, HIP_Y * s, 0.0] for f, s in zip(LEG_FRONT, LEG_SIDE, strict=True)])
 #: Abduction-to-thigh lateral offset (sign: + left), thigh and calf lengths (calf to foot-sphere centre), m.
 ABDUCTION_OFFSET = 0.0838
 THIGH_LENGTH = 0.2

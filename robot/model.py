@@ -26,9 +26,9 @@ about a centimetre when it lands, and even the shortest time constant the 0.5 ms
 still gave 8 mm in the 0.4 m drop test.  The feet therefore use MuJoCo's direct form, solref =
 (-stiffness, -damping) = (-2e5, -1000) with solimp (0.95, 0.99, 0.001): a stiff, slightly over-damped
 contact (natural frequency about 450 rad/s, well inside the 0.5 ms step) close to Gazebo's stiff foot
-contact (kp 1e6, kd 1), measured at about 1 mm landing and 0.1 mm standing penetration.  The friction cone is elliptic
-with impratio 10, which suppresses the slow creep of soft-contact friction under sustained tangential
-force (the feet of a bounding robot push and brake hard).
+contact (kp 1e6, kd 1), measured at about 1 mm landing and 0.1 mm standing penetration.  The friction
+cone is elliptic with impratio 10, which suppresses the slow creep of soft-contact friction under
+sustained tangential force (the feet of a bounding robot push and brake hard).
 """
 
 from __future__ import annotations
@@ -109,9 +109,7 @@ class MujocoIndex:
             foot_geom=np.array(
                 [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, n) for n in FOOT_GEOM_NAMES]
             ),
-            foot_body=np.array(
-                [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, n) for n in FOOT_NAMES]
-            ),
+            foot_body=np.array([mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, n) for n in FOOT_NAMES]),
             trunk_body=trunk,
             ground_geom=ground,
             robot_geoms=robot_geoms,
@@ -213,7 +211,6 @@ def build_pinocchio_model() -> pin.Model:
 def stand_trunk_height() -> float:
     """Trunk-origin height, m, at which the nominal stand pose puts the foot spheres on flat ground."""
     from controller.kinematics import leg_fk  # closed-form leg FK; no Pinocchio needed
-
     from robot.constants import FOOT_RADIUS, STAND_POSE_LEG
 
     return float(-leg_fk(STAND_POSE_LEG, 1)[2] + FOOT_RADIUS)

@@ -90,4 +90,6 @@ def test_closed_form_matches_pinocchio(kin):
             qleg = qpos[7 + 3 * leg : 10 + 3 * leg]
             p_body = rot.T @ (kin.positions[leg] - qpos[0:3]) - HIP_OFFSETS[leg]
             np.testing.assert_allclose(leg_fk(qleg, LEG_SIDE[leg]), p_body, atol=1e-12)
-            np.testing.assert_allclose(rot @ leg_jacobian(qleg, LEG_SIDE[leg]), kin.leg_jacobians[leg], atol=1e-12)
+            np.testing.assert_allclose(
+                rot @ leg_jacobian(qleg, LEG_SIDE[leg]), kin.leg_jacobians[leg], atol=1e-12
+            )

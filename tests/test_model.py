@@ -41,7 +41,9 @@ def test_limits_from_description(mj):
     jids = [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, n) for n in JOINT_NAMES]
     np.testing.assert_allclose(model.jnt_range[jids], np.c_[JOINT_LOWER, JOINT_UPPER])
     np.testing.assert_allclose(model.jnt_actfrcrange[jids], [[-TORQUE_LIMIT, TORQUE_LIMIT]] * 12)
-    np.testing.assert_allclose(model.actuator_ctrlrange[index.act_kd], [[-VELOCITY_LIMIT, VELOCITY_LIMIT]] * 12)
+    np.testing.assert_allclose(
+        model.actuator_ctrlrange[index.act_kd], [[-VELOCITY_LIMIT, VELOCITY_LIMIT]] * 12
+    )
     assert model.opt.timestep <= 0.0005
 
 
@@ -64,7 +66,9 @@ def composite_inertia_mujoco(model, data):
     for b in range(1, model.nbody):
         rot = data.ximat[b].reshape(3, 3)
         r = data.xipos[b] - com
-        inertia += rot @ np.diag(model.body_inertia[b]) @ rot.T + mass[b] * (r @ r * np.eye(3) - np.outer(r, r))
+        inertia += rot @ np.diag(model.body_inertia[b]) @ rot.T + mass[b] * (
+            r @ r * np.eye(3) - np.outer(r, r)
+        )
     return com, inertia
 
 
