@@ -1,0 +1,136 @@
+"""Run protocol of the paper (section IV) and the failure criteria.
+
+Phases, on the simulation clock:
+
+``stand``   hold the nominal stand with the FixedStand joint PD (``stand_time`` s);
+``ramp``    bound at the default gait while the commanded speed rises from ``start_speed`` to the
+            target at ``ramp_acceleration`` m/s^2;
+``hold``    keep the target speed at the default gait for ``hold_time`` s (a sweep can snapshot here);
+``switch``  the gait under test is requested and takes over at the next stride boundary;
+``settle``  ``settle_strides`` strides of the gait under test, not recorded;
+``record``  ``record_strides`` strides recorded, then ``done``.
+
+A run fails, with the first reason found, when the trunk tilts beyond ``max_tilt`` from vertical, the
+trunk origin drops below ``min_height``, a body other than a foot touches the ground, the speed over the
+last ``speed_window`` s misses the command by more than ``speed_tolerance`` (relative, at least
+``speed_tolerance_abs``) once the target is reached, the QP fails ``max_qp_failures`` ticks in a row,
+or the state is not finite.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import deque
+from dataclasses import dataclass
+
+import numpy as np
+
+PHASES = ("stand", "ramp", "hold", "switch", "settle", "record", "done")
+
+
+@dataclass(frozen=True)
+class ProtocolSettings:
+    stand_time: float = 0.5  # s
+    start_speed: float = 0.1  # m/s
+    ramp_acceleration: float = 0.5  # m/s^2
+    hold_time: float = 2.0  # s
+    settle_strides: int = 10
+    record_strides: int = 30
+
+
+@dataclass(frozen=True)
+class FailureCriteria:
+    max_tilt: float = math.radians(60.0)  # rad, trunk z axis from vertical
+    min_height: float = 0.15  # m, trunk origin above ground
+    speed_window: float = 1.0  # s
+    speed_tolerance: float = 0.3  # relative to the commanded speed
+    speed_tolerance_abs: float = 0.2  # m/s
+    max_qp_failures: int = 10  # consecutive failed solves
+    body_contact: bool = True  # a non-foot body touching the ground is a failure
+
+
+class Protocol:
+    """Commanded speed and phase of one run.  Call ``update`` once per control tick."""
+
+    def __init__(self, settings: ProtocolSettings, target_speed: float) -> None:
+        if not (math.isfinite(target_speed) and target_speed > 0.0):
+            raise ValueError(f"target speed must be > 0 m/s, got {target_speed}")
+        self.s = settings
+        self.target = target_speed
+        self.phase = "stand"
+        self.phase_start = 0.0
+        self.first_stride: int | None = None
+
+    @property
+    def ramp_duration(self) -> float:
+        return max(self.target - self.s.start_speed, 0.0) / self.s.ramp_acceleration
+
+    def speed(self, t: float) -> float:
+        """Commanded forward speed, m/s."""
+        if self.phase == "stand":
+            return 0.0
+        if self.phase == "ramp":
+            return min(self.target, self.s.start_speed + self.s.ramp_acceleration * (t - self.phase_start))
+        return self.target
+
+    def _enter(self, phase: str, t: float) -> None:
+        self.phase, self.phase_start = phase, t
+
+    def update(self, t: float, stride_count: int, gait_switched: bool) -> str:
+        """Advance the phase.  ``stride_count``: strides started since bounding began (the controller's
+        running count); ``gait_switched``: the gait under test has taken over."""
+        s = self.s
+        if self.phase == "stand" and t - self.phase_start >= s.stand_time - 1e-9:
+            self._enter("ramp", t)
+        elif self.phase == "ramp" and t - self.phase_start >= self.ramp_duration - 1e-9:
+            self._enter("hold", t)
+        elif self.phase == "hold" and t - self.phase_start >= s.hold_time - 1e-9:
+            self._enter("switch", t)
+        elif self.phase == "switch" and gait_switched:
+            self._enter("settle", t)
+            self.first_stride = stride_count
+        elif self.phase == "settle" and stride_count - self.first_stride >= s.settle_strides:
+            self._enter("record", t)
+        elif (
+            self.phase == "record" and stride_count - self.first_stride >= s.settle_strides + s.record_strides
+        ):
+            self._enter("done", t)
+        return self.phase
+
+
+class FailureMonitor:
+    """Checks the failure criteria every tick; ``check`` returns a reason or None."""
+
+    def __init__(self, criteria: FailureCriteria, control_dt: float) -> None:
+        self.c = criteria
+        self.window = deque(maxlen=max(1, round(criteria.speed_window / control_dt)))
+
+    def check(
+        self,
+        position: np.ndarray,
+        rotation: np.ndarray,
+        velocity: np.ndarray,
+        finite: bool,
+        body_contact: str,
+        qp_failures_in_a_row: int,
+        commanded_speed: float,
+        speed_is_held: bool,
+    ) -> str | None:
+        c = self.c
+        if not finite:
+            return "non-finite state"
+        if rotation[2, 2] < math.cos(c.max_tilt):
+            return f"tilt beyond {math.degrees(c.max_tilt):.0f} deg"
+        if position[2] < c.min_height:
+            return f"trunk below {c.min_height} m"
+        if c.body_contact and body_contact:
+            return f"{body_contact} touched the ground"
+        if qp_failures_in_a_row >= c.max_qp_failures:
+            return f"QP failed {qp_failures_in_a_row} ticks in a row"
+        self.window.append(velocity[0])
+        if speed_is_held and len(self.window) == self.window.maxlen:
+            mean = sum(self.window) / len(self.window)
+            tol = max(c.speed_tolerance * commanded_speed, c.speed_tolerance_abs)
+            if abs(mean - commanded_speed) > tol:
+                return f"speed not held ({mean:.2f} m/s over {c.speed_window} s, commanded {commanded_speed})"
+        return None

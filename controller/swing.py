@@ -1,0 +1,61 @@
+"""Swing legs: cycloid foot trajectory from lift-off to a Raibert foot placement.
+
+Positions in the world frame (m), velocities m/s, times s.  The authors' law (controller.md section 4):
+x and y follow a cycloid start + (end - start)(s - sin s)/(2 pi), z rises by the step height h with
+(1 - cos s)/2, with s = 2 pi * swing phase; the end point is recomputed every tick.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class SwingParameters:
+    step_height: float = 0.08  # h, m
+    # Raibert feedback gains on the speed error (authors': 0.005 front, 0.001 rear, 0.005 lateral), s
+    k_forward_front: float = 0.005
+    k_forward_rear: float = 0.001
+    k_lateral: float = 0.005
+    # The swing ends this high above the ground (m) and the stance force brings the foot down: a swing
+    # aimed at the ground landed about 4 ticks early (the swing PD lags its target).
+    touchdown_height: float = 0.003
+
+
+def cycloid(
+    start: np.ndarray, end: np.ndarray, phase: float, swing_duration: float, step_height: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """Foot position and velocity on the cycloid at ``phase`` in [0, 1] of a swing lasting
+    ``swing_duration``: x, y and the base height go from ``start`` to ``end`` with the cycloid's
+    weight, z adds a bump of ``step_height``."""
+    phase = min(max(phase, 0.0), 1.0)
+    s = 2.0 * math.pi * phase
+    w = (s - math.sin(s)) / (2.0 * math.pi)
+    dw = (1.0 - math.cos(s)) / swing_duration
+    pos = start + (end - start) * w
+    vel = (end - start) * dw
+    pos[2] += step_height * (1.0 - math.cos(s)) / 2.0
+    vel[2] += step_height * math.pi * math.sin(s) / swing_duration
+    return pos, vel
+
+
+def raibert_foothold(
+    hip_world: np.ndarray,
+    velocity: np.ndarray,
+    velocity_goal: np.ndarray,
+    remaining_swing: float,
+    stance_duration: float,
+    k_forward: float,
+    k_lateral: float,
+    ground_height: float,
+) -> np.ndarray:
+    """Touchdown point (world, m) under the hip's neutral point: the hip travels ``remaining_swing`` s
+    more before touchdown, then half a stance; plus feedback on the speed error."""
+    p = hip_world + velocity * (remaining_swing + 0.5 * stance_duration)
+    p[0] += k_forward * (velocity[0] - velocity_goal[0])
+    p[1] += k_lateral * (velocity[1] - velocity_goal[1])
+    p[2] = ground_height
+    return p

@@ -1,0 +1,118 @@
+"""The MuJoCo plant driven by the controller: state read-out, joint commands, physics sub-steps, contact
+measurement.
+
+``Plant.read_state()`` gives the controller's ``RobotState`` (ground truth, world frame) through the one
+MuJoCo -> Pinocchio conversion.  ``Plant.apply(command)`` sets the feed-forward torques, joint targets and
+per-joint PD gains; ``Plant.advance(control_dt)`` runs the physics sub-steps of one control tick (and
+averages the foot
+contact forces over them: ``foot_force``), during
+which MuJoCo evaluates the joint PD at every physics step and clamps each joint's total torque to
++-33.5 N m.  It accumulates, per joint, the exact physics-rate absolute work  sum |tau qd| dt  of the
+tick, the reference against which the 500 Hz energy estimate is checked.
+"""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+
+from controller.bounding import JointCommand, RobotState
+from controller.kinematics import FootKinematics, quat_wxyz_to_matrix
+from robot.model import MujocoIndex, build_pinocchio_model, set_joint_gains
+
+
+class Plant:
+    def __init__(self, model: mujoco.MjModel, data: mujoco.MjData | None = None) -> None:
+        self.model = model
+        self.data = data if data is not None else mujoco.MjData(model)
+        self.index = MujocoIndex.from_model(model)
+        self.kin = FootKinematics(build_pinocchio_model())
+        ix = self.index
+        self._qj, self._vj = ix.qpos_joint, ix.qvel_joint
+        self._foot_geom_to_leg = {int(g): leg for leg, g in enumerate(ix.foot_geom)}
+        self._ground = ix.ground_geom
+        self._force6 = np.zeros(6)
+        self.applied_torque = np.zeros(12)  # applied at the first physics step of the last tick, N m
+        self.tick_abs_work = np.zeros(12)  # physics-rate sum |tau qd| dt of the last tick, J
+        self.max_penetration = 0.0
+        self.foot_force = np.zeros((4, 3))  # mean ground-on-foot force over the last tick, N
+        self.body_contact = ""  # a non-foot geom that touched the ground during the last tick
+
+    def read_state(self, foot_contact: np.ndarray | None = None) -> RobotState:
+        d = self.data
+        qpos, qvel = d.qpos, d.qvel
+        q, v = self.kin.state_map.mujoco_to_pinocchio(qpos, qvel)
+        self.kin.update(q, v)
+        rot = quat_wxyz_to_matrix(qpos[3:7])
+        return RobotState(
+            time=float(d.time),
+            position=qpos[0:3].copy(),
+            rotation=rot,
+            quaternion=qpos[3:7].copy(),
+            velocity=qvel[0:3].copy(),
+            angular_velocity=rot @ qvel[3:6],
+            joint_position=qpos[self._qj].copy(),
+            joint_velocity=qvel[self._vj].copy(),
+            foot_position=self.kin.positions.copy(),
+            foot_velocity=self.kin.velocities.copy(),
+            leg_jacobian=self.kin.leg_jacobians.copy(),
+            com=self.kin.com.copy(),
+            foot_contact=foot_contact,
+        )
+
+    def apply(self, cmd: JointCommand) -> None:
+        d, ix = self.data, self.index
+        d.ctrl[ix.act_tau] = cmd.tau_ff
+        d.ctrl[ix.act_kp] = cmd.q_des
+        d.ctrl[ix.act_kd] = cmd.qd_des
+        set_joint_gains(self.model, ix, cmd.kp, cmd.kd)
+
+    def advance(self, control_dt: float) -> None:
+        m, d = self.model, self.data
+        work = np.zeros(12)
+        force = np.zeros((4, 3))
+        body = ""
+        n = round(control_dt / m.opt.timestep)
+        for k in range(n):
+            v_pre = d.qvel[self._vj]  # fancy indexing copies
+            mujoco.mj_step(m, d)
+            # qfrc_actuator was computed from the pre-step state (after MuJoCo's torque clamp)
+            tau = d.qfrc_actuator[self._vj]
+            if k == 0:
+                self.applied_torque = tau
+            work += np.abs(tau * v_pre)
+            if d.ncon:
+                self.max_penetration = max(self.max_penetration, -float(d.contact.dist[: d.ncon].min()))
+                f, b = self.contact_forces()
+                force += f
+                body = body or b
+        self.tick_abs_work = work * m.opt.timestep
+        # a foot sensor with the bandwidth of the control loop: the stiff contact chatters at the
+        # physics rate, so a single physics step can read zero force on a planted foot
+        self.foot_force = force / n
+        self.body_contact = body
+
+    def contact_forces(self) -> tuple[np.ndarray, str]:
+        """(ground-on-foot force per foot (4, 3), world frame, N; the name of a non-foot geom touching
+        the ground, or "") from the contacts of the last physics step."""
+        m, d = self.model, self.data
+        out = np.zeros((4, 3))
+        body_contact = ""
+        for i in range(d.ncon):
+            c = d.contact[i]
+            g1, g2 = int(c.geom1), int(c.geom2)
+            if g1 == self._ground:
+                other, sign = g2, 1.0
+            elif g2 == self._ground:
+                other, sign = g1, -1.0
+            else:
+                continue
+            leg = self._foot_geom_to_leg.get(other)
+            if leg is None:
+                body_contact = mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_GEOM, other) or f"geom {other}"
+                continue
+            mujoco.mj_contactForce(m, d, i, self._force6)
+            frame = c.frame.reshape(3, 3)
+            # contact frame rows: normal from geom1 to geom2 first; force on geom2 is +f, on geom1 -f
+            out[leg] += sign * (frame.T @ self._force6[:3])
+        return out, body_contact

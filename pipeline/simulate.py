@@ -1,0 +1,234 @@
+"""Run one configuration: the run protocol in MuJoCo with the bounding controller, a per-tick log and
+the run's metadata.
+
+    result = simulate(RunSpec(...))      # in Python
+    python -m pipeline.run speed=1.5 gait.stride_duration=0.26      # from the command line (Hydra)
+
+The loop per control tick: read the state -> protocol phase and commanded speed -> controller ->
+(one-tick command latency, as the authors' loop) -> physics sub-steps with the joint PD at the physics
+rate -> measured contact forces -> failure checks -> log row.  A failing run is a result (status
+"failed" with a reason), never an exception.
+"""
+
+from __future__ import annotations
+
+import math
+import time as wallclock
+from dataclasses import asdict, dataclass, field
+
+import numpy as np
+import pandas as pd
+
+from controller.bounding import BoundingController, ControllerParams, JointCommand, pitch_of
+from controller.gait import BoundingGait
+from controller.protocol import PHASES, FailureCriteria, FailureMonitor, Protocol, ProtocolSettings
+from pipeline.gait_analysis import measure_bound
+from pipeline.plant import Plant
+from robot.constants import (
+    FOOT_RADIUS,
+    JOINT_NAMES,
+    LEGS,
+    MODEL_NAME,
+    STAND_KD_LEG,
+    STAND_KP_LEG,
+    STAND_POSE,
+)
+from robot.model import ContactSettings, build_mujoco_model, reset_to_stand
+
+DEFAULT_GAIT = BoundingGait(duty_factor=0.22, phase_shift=0.50, stride_duration=0.22)
+JOINTS = [n.removesuffix("_joint") for n in JOINT_NAMES]
+
+
+@dataclass(frozen=True)
+class SimSettings:
+    timestep: float = 0.0005  # physics step, s
+    control_dt: float = 0.002  # control tick, s
+    latency_ticks: int = 1  # command latency in control ticks (authors' loop: 1)
+    contact_threshold: float = 1.0  # N, normal force above which a foot counts as in contact
+    scene: str = "flat"
+
+
+@dataclass(frozen=True)
+class RunSpec:
+    """Everything one run needs."""
+
+    speed: float = 0.5  # target forward speed, m/s
+    gait: BoundingGait = DEFAULT_GAIT  # the gait under test
+    default_gait: BoundingGait = DEFAULT_GAIT  # the gait of the ramp to speed
+    controller: ControllerParams = field(default_factory=ControllerParams)
+    protocol: ProtocolSettings = field(default_factory=ProtocolSettings)
+    failure: FailureCriteria = field(default_factory=FailureCriteria)
+    sim: SimSettings = field(default_factory=SimSettings)
+    contact: ContactSettings = field(default_factory=ContactSettings)
+
+
+@dataclass
+class RunResult:
+    log: pd.DataFrame  # one row per control tick
+    meta: dict
+    strides: pd.DataFrame  # measured gait per recorded stride
+
+
+def _columns() -> list[str]:
+    cols = ["t", "phase", "speed_cmd", "stride", "stride_phase", "stance_pair", "qp_ok"]
+    cols += ["x", "y", "z", "qw", "qx", "qy", "qz", "roll", "pitch", "yaw"]
+    cols += ["vx", "vy", "vz", "wx", "wy", "wz"]
+    for prefix in ("q", "qd", "tau", "tau_ff", "abs_work"):
+        cols += [f"{prefix}_{j}" for j in JOINTS]
+    for prefix in ("contact_sched", "contact"):
+        cols += [f"{prefix}_{leg}" for leg in LEGS]
+    for prefix in ("grf", "qp_force", "foot", "foot_target"):
+        cols += [f"{prefix}_{leg}_{a}" for leg in LEGS for a in "xyz"]
+    cols += ["hip_height_ref", "pitch_ref", "com_ref_x", "com_ref_y", "com_ref_z"]
+    return cols
+
+
+COLUMNS = _columns()
+COL = {c: i for i, c in enumerate(COLUMNS)}
+
+
+def _euler_zyx(rot: np.ndarray) -> tuple[float, float, float]:
+    pitch = pitch_of(rot)
+    return math.atan2(rot[2, 1], rot[2, 2]), pitch, math.atan2(rot[1, 0], rot[0, 0])
+
+
+def stand_command() -> JointCommand:
+    return JointCommand(
+        tau_ff=np.zeros(12),
+        q_des=STAND_POSE.copy(),
+        qd_des=np.zeros(12),
+        kp=np.tile(STAND_KP_LEG, 4),
+        kd=np.tile(STAND_KD_LEG, 4),
+    )
+
+
+def simulate(spec: RunSpec, progress=None) -> RunResult:
+    """Run ``spec`` to the end of its recording or to its first failure."""
+    wall0 = wallclock.perf_counter()
+    dt = spec.sim.control_dt
+    default = spec.default_gait.periodic(dt)
+    test = spec.gait.periodic(dt)
+    model = build_mujoco_model(spec.sim.scene, spec.sim.timestep, spec.contact)
+    plant = Plant(model)
+    reset_to_stand(model, plant.data, plant.index)
+    protocol = Protocol(spec.protocol, spec.speed)
+    monitor = FailureMonitor(spec.failure, dt)
+    controller: BoundingController | None = None
+    pending = [stand_command()] * spec.sim.latency_ticks
+
+    max_time = (
+        spec.protocol.stand_time
+        + protocol.ramp_duration
+        + spec.protocol.hold_time
+        + (spec.protocol.settle_strides + spec.protocol.record_strides + 3) * spec.gait.stride_duration
+        + 2 * spec.default_gait.stride_duration
+    )
+    n_max = int(math.ceil(max_time / dt)) + 1
+    log = np.full((n_max, len(COLUMNS)), np.nan)
+    status, reason = "ok", ""
+    n = 0
+    threshold = spec.sim.contact_threshold
+    for n in range(n_max):
+        # the foot sensors: mean contact force over the physics steps of the last tick
+        grf, body_contact = plant.foot_force, plant.body_contact
+        st = plant.read_state(grf[:, 2] > threshold)
+        t = st.time
+        stride_count = controller.stride_count if controller else 0
+        switched = controller.gait_switched if controller else False
+        phase = protocol.update(t, stride_count, switched)
+        if phase == "done":
+            break
+        v_cmd = protocol.speed(t)
+        if phase == "stand":
+            cmd, info = stand_command(), None
+        else:
+            if controller is None:
+                controller = BoundingController(
+                    spec.controller, default, dt, start_time=t, foot_plane_height=FOOT_RADIUS
+                )
+            if phase == "switch" and not controller.gait_switch_pending and not controller.gait_switched:
+                controller.request_gait(test, t)
+            cmd, info = controller.step(st, v_cmd)
+        if spec.sim.latency_ticks:
+            pending.append(cmd)
+            plant.apply(pending.pop(0))
+        else:
+            plant.apply(cmd)
+        plant.advance(dt)
+
+        row = log[n]
+        row[COL["t"]] = t
+        row[COL["phase"]] = PHASES.index(phase)
+        row[COL["speed_cmd"]] = v_cmd
+        row[COL["x"] : COL["z"] + 1] = st.position
+        row[COL["qw"] : COL["qz"] + 1] = st.quaternion
+        row[COL["roll"] : COL["yaw"] + 1] = _euler_zyx(st.rotation)
+        row[COL["vx"] : COL["vz"] + 1] = st.velocity
+        row[COL["wx"] : COL["wz"] + 1] = st.angular_velocity
+        row[COL["q_" + JOINTS[0]] : COL["q_" + JOINTS[0]] + 12] = st.joint_position
+        row[COL["qd_" + JOINTS[0]] : COL["qd_" + JOINTS[0]] + 12] = st.joint_velocity
+        row[COL["tau_" + JOINTS[0]] : COL["tau_" + JOINTS[0]] + 12] = plant.applied_torque
+        row[COL["tau_ff_" + JOINTS[0]] : COL["tau_ff_" + JOINTS[0]] + 12] = cmd.tau_ff
+        row[COL["abs_work_" + JOINTS[0]] : COL["abs_work_" + JOINTS[0]] + 12] = plant.tick_abs_work
+        row[COL["contact_FR"] : COL["contact_FR"] + 4] = grf[:, 2] > threshold
+        row[COL["grf_FR_x"] : COL["grf_FR_x"] + 12] = grf.ravel()
+        row[COL["foot_FR_x"] : COL["foot_FR_x"] + 12] = st.foot_position.ravel()
+        if info is not None:
+            row[COL["stride"]] = info.stride_index
+            row[COL["stride_phase"]] = info.stride_phase
+            row[COL["stance_pair"]] = info.stance_pair
+            row[COL["qp_ok"]] = info.qp_ok
+            row[COL["contact_sched_FR"] : COL["contact_sched_FR"] + 4] = info.scheduled_contact
+            row[COL["qp_force_FR_x"] : COL["qp_force_FR_x"] + 12] = info.qp_forces.ravel()
+            row[COL["foot_target_FR_x"] : COL["foot_target_FR_x"] + 12] = info.foot_targets.ravel()
+            row[COL["hip_height_ref"]] = info.hip_height_reference
+            row[COL["pitch_ref"]] = info.pitch_reference
+            row[COL["com_ref_x"] : COL["com_ref_z"] + 1] = info.com_reference
+
+        finite = bool(np.isfinite(plant.data.qpos).all() and np.isfinite(plant.data.qvel).all())
+        why = monitor.check(
+            st.position,
+            st.rotation,
+            st.velocity,
+            finite,
+            body_contact,
+            controller.qp_failures_in_a_row if controller else 0,
+            v_cmd,
+            phase in ("settle", "record"),
+        )
+        if why is None and n == n_max - 1:
+            why = "did not finish its strides in the time allowed"
+        if why is not None:
+            status, reason = "failed", f"{why} at t = {t:.3f} s ({phase})"
+            n += 1
+            break
+        if progress is not None and n % 500 == 0:
+            progress(t, phase)
+    else:
+        n = n_max
+    log = pd.DataFrame(log[:n], columns=COLUMNS)
+    rec = log[log["phase"] == PHASES.index("record")]
+    strides = measure_bound(rec["t"].to_numpy(), rec[[f"contact_{leg}" for leg in LEGS]].to_numpy() > 0.5)
+    meta = {
+        "status": status,
+        "reason": reason,
+        "model": MODEL_NAME,
+        "total_mass_kg": float(model.body_mass.sum()),
+        "sim_time_s": float(plant.data.time),
+        "wall_time_s": wallclock.perf_counter() - wall0,
+        "max_penetration_m": plant.max_penetration,
+        "qp_solves": controller.qp.solves if controller else 0,
+        "qp_failures": controller.qp.failures if controller else 0,
+        "spec": _plain(asdict(spec)),
+    }
+    return RunResult(log, meta, strides)
+
+
+def _plain(obj):
+    if isinstance(obj, dict):
+        return {k: _plain(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_plain(v) for v in obj]
+    if isinstance(obj, (np.floating, np.integer)):
+        return obj.item()
+    return obj
