@@ -90,6 +90,9 @@ class ControllerParams:
     stance_joint_kp: float = 0.8
     stance_joint_kd: float = 0.8
     hip_height_feedforward: bool = True  # feed the SLIP law's dz/dt into the desired COM velocity
+    # v_com,des = v_hip,des + omega x r_{hip/com} (paper section II.C) with omega the *planned* trunk rate
+    # (true) or the measured one (false: then the hip-height PD resists the planned pitch oscillation)
+    rotation_reference_in_com: bool = True
     # Early touchdown (not in the authors' code): a swing foot that its sensor finds on the ground after
     # this swing phase stops swinging and waits for its scheduled stance with the stance joint gains,
     # instead of being pulled back up by the swing PD (which made it bounce).  None disables.
@@ -100,14 +103,21 @@ class ControllerParams:
     # impulse m g T between them, in shares s that cancel their pitching impulses about the COM
     # (s_front = d_rear / (d_front + d_rear), d the pair's hip distance from the COM along the trunk).
     impulse_feedforward: bool = True
+    # "impulse": the desired wrench is built at force level (_impulse_wrench); "authors": the authors'
+    # PD laws on the trunk's accelerations (paper eq. 4's b_d = [m (a - g); R I R^T alpha]).
+    stance_law: str = "impulse"
     # Shape of the stance force profile, sin^p: p = 0.5 has a peak 1.31 times the mean (a half sine:
     # 1.57), which keeps the knees of the A1 under their 33.5 N m at the paper's short stances.
     impulse_profile_exponent: float = 0.5
     # Fraction of the vertical forces' pitching moment the trunk is let to follow (ImpulsePlan).
-    pitch_freedom: float = 0.35
-    # Pitch-offset correction through the impulse shares: share_shift = k (pitch_ref - pitch), per rad,
-    # limited to +-max (a nose-up error moves weight impulse from the front pair to the rear pair).
+    pitch_freedom: float = 1.0
+    # The shares use the pairs' measured levers (force-weighted foot distance from the COM along the
+    # heading, averaged over past stances with this weight per tick) rather than the hip distances,
+    # and move share_gain * (pitch_ref - pitch) (per rad, limited to +-share_max) of the weight impulse
+    # from the front pair to the rear pair: a nose-up error loads the rear.
+    lever_filter: float = 0.05
     share_gain: float = 1.5
+    share_rate_gain: float = 0.0  # per rad/s
     share_max: float = 0.3
 
 
@@ -157,6 +167,8 @@ class TickInfo:
     hip_height_reference: float  # m above the foot-centre plane (nan in flight)
     pitch_reference: float  # rad
     foot_targets: np.ndarray  # (4, 3) swing targets (stance: foot position), m
+    acceleration_des: np.ndarray  # (3,) desired trunk acceleration from the PD laws, m/s^2 (0 in flight)
+    velocity_des: np.ndarray  # (3,) desired trunk velocity, m/s
 
 
 def _rot_y(a: float) -> np.ndarray:
@@ -223,6 +235,7 @@ class BoundingController:
         self.stance_ticks = np.zeros(4, dtype=int)
         self.qp_failures_in_a_row = 0
         self._plans: dict[PeriodicGait, ImpulsePlan] = {}
+        self.levers: dict[str, float] = {}
         self._lin_limit = np.asarray(params.linear_acceleration_limit)
         self._ang_limit = np.asarray(params.angular_acceleration_limit)
         self._swing_kp = np.asarray(params.swing_joint_kp)
@@ -257,6 +270,83 @@ class BoundingController:
         """Strides started since bounding began, across gait switches (0 during the first stride)."""
         return self._stride_base + self.gait.stride_index(self._last_tg)
 
+    def _impulse_wrench(
+        self,
+        s: RobotState,
+        pair: str,
+        contact: np.ndarray,
+        plan: ImpulsePlan,
+        gains: StanceGains,
+        t_stance: float,
+        stance_duration: float,
+        hip_des: np.ndarray,
+        hip_vel_des: np.ndarray,
+        pitch_ref: float,
+        pitch_rate_ref: float,
+        rot_des: np.ndarray,
+        omega_des: np.ndarray,
+        heading: np.ndarray,
+        v_cmd_world: np.ndarray,
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Desired wrench (force; moment about the COM; world, N and N m) of the stance pair under the
+        impulse law, and the feedback acceleration it contains (m/s^2, for the log).
+
+        Vertical: the planned impulse profile with the pitch-corrected share, plus the stance hip's
+        height PD on paper eq. 2.  Forward: the speed PD, the horizontal force that cancels (1 - c) of
+        the planned vertical force's pitching moment (c = ``pitch_freedom``: front pair brakes, rear
+        pair pushes) and the pitch PD (through the horizontal force, whose moment arm is the COM
+        height).  Lateral: PD.  Moment: that of the force at the pair's feet, so the QP is asked for a
+        wrench the pair can produce, plus roll and yaw PD.
+        """
+        p = self.p
+        m = p.mass
+        rot, omega = s.rotation, s.angular_velocity
+        stance_feet = [leg for leg in PAIRS[pair] if contact[leg]]
+        lever = s.foot_position[stance_feet].mean(axis=0) - s.com
+        forward, lateral = heading[:, 0], heading[:, 1]
+        height = max(-lever[2], 0.1)
+        arm = abs(float(forward @ lever))
+        pitch_rate = float(lateral @ omega)
+        pitch_error = pitch_ref - pitch_of(rot)
+        rate_error = pitch_rate_ref - pitch_rate
+
+        shift = p.share_gain * pitch_error + p.share_rate_gain * rate_error
+        shift = min(max(shift, -p.share_max), p.share_max)
+        share = plan.share_front - shift if pair == "front" else plan.share_rear + shift
+        fz_plan = plan.vertical_force(pair, t_stance, share)
+
+        hip_body = rot @ HIP_CENTRE_BODY[pair]
+        hip = s.position + hip_body
+        hip_vel = s.velocity + np.cross(omega, hip_body)
+        kp, kd = np.asarray(gains.kp_position), np.asarray(gains.kd_position)
+        acc = np.zeros(3)
+        acc[2] = kp[2] * (hip_des[2] - hip[2]) + kd[2] * (hip_vel_des[2] - hip_vel[2])
+        e_pos = hip_des[:2] - hip[:2]
+        e_vel = v_cmd_world[:2] - s.velocity[:2]
+        acc[0:2] = heading[:2, :2] @ (
+            kp[:2] * (heading[:2, :2].T @ e_pos) + kd[:2] * (heading[:2, :2].T @ e_vel)
+        )
+        acc = _clip(acc, self._lin_limit)
+
+        balance = (1.0 - p.pitch_freedom) * fz_plan * arm / height
+        balance *= -1.0 if pair == "front" else 1.0
+        kpw, kdw = np.asarray(gains.kp_orientation), np.asarray(gains.kd_orientation)
+        pitch_fx = -(p.inertia[1] / height) * (kpw[1] * pitch_error + kdw[1] * rate_error)
+        force = m * acc + forward * (balance + pitch_fx)
+        force[2] += fz_plan
+
+        # roll and yaw PD (the pitch component is carried by the forces above)
+        ang = kpw * rotation_log(rot_des @ rot.T) + kdw * (omega_des - omega)
+        ang -= lateral * float(lateral @ ang)
+        ang = _clip(ang, self._ang_limit)
+        moment = np.cross(lever, force) + rot @ np.diag(p.inertia) @ rot.T @ ang
+        return np.concatenate([force, moment]), acc
+
+    def _update_lever(self, pair: str, lever_x: float, stance_fraction: float) -> None:
+        """Running force-weighted mean of a pair's lever (foot x from the COM along the heading), m."""
+        w = self.p.lever_filter * math.sin(math.pi * min(max(stance_fraction, 0.0), 1.0))
+        self.levers[pair] += w * (lever_x - self.levers[pair])
+
     def _plan(self, gait: PeriodicGait, s: RobotState) -> ImpulsePlan:
         plan = self._plans.get(gait)
         if plan is None:
@@ -275,6 +365,8 @@ class BoundingController:
                 self.p.pitch_freedom,
             )
             self._plans[gait] = plan
+            if not self.levers:
+                self.levers = {"front": plan.d_front, "rear": -plan.d_rear}
         return plan
 
     # --- one tick ------------------------------------------------------------------------------
@@ -327,6 +419,8 @@ class BoundingController:
         qp_ok = True
         hip_z_ref = math.nan
         com_ref = s.position.copy()
+        vel_des = s.velocity.copy()
+        acc_fb = np.zeros(3)
         if pair_name is not None:
             legs = PAIRS[pair_name]
             lead = legs[0] if contact[legs[0]] else legs[1]
@@ -339,7 +433,11 @@ class BoundingController:
             if p.hip_height_feedforward:
                 hip_vel_des[2] = hip_zd_ref
             com_ref, vel_des = com_reference_from_hip(
-                hip_des, hip_vel_des, HIP_CENTRE_BODY[pair_name], rot, omega
+                hip_des,
+                hip_vel_des,
+                HIP_CENTRE_BODY[pair_name],
+                rot,
+                omega_des if p.rotation_reference_in_com else omega,
             )
             vel_des[0] = min(
                 max(vel_des[0], s.velocity[0] - p.velocity_window[0]), s.velocity[0] + p.velocity_window[0]
@@ -354,26 +452,49 @@ class BoundingController:
                 gains = p.front_late_stance
             else:
                 gains = p.rear_late_stance
-            acc = np.asarray(gains.kp_position) * (com_ref - s.position) + np.asarray(gains.kd_position) * (
-                vel_des - s.velocity
-            )
-            acc = _clip(acc, self._lin_limit)
-            ang = np.asarray(gains.kp_orientation) * rotation_log(rot_des @ rot.T) + np.asarray(
-                gains.kd_orientation
-            ) * (omega_des - omega)
-            ang = _clip(ang, self._ang_limit)
-            feedforward = None
-            if p.impulse_feedforward:
-                shift = p.share_gain * (pitch_ref - pitch_of(rot))
-                shift = min(max(shift, -p.share_max), p.share_max)
-                force = np.array([0.0, 0.0, plan.vertical_force(pair_name, t_stance, shift)])
-                stance_feet = [leg for leg in legs if contact[leg]]
-                lever = s.foot_position[stance_feet].mean(axis=0) - s.com
-                feedforward = np.concatenate([force, p.pitch_freedom * np.cross(lever, force)])
-                acc = acc - np.array([0.0, 0.0, 9.81])  # cancels b_d's m g: the impulse carries the weight
-            res = self.qp.solve(
-                tuple(contact), s.foot_position - s.com, rot, acc, ang, feedforward, s.leg_jacobian
-            )
+            if p.stance_law == "impulse":
+                b_d, acc_fb = self._impulse_wrench(
+                    s,
+                    pair_name,
+                    contact,
+                    plan,
+                    gains,
+                    t_stance,
+                    stance_duration,
+                    hip_des,
+                    hip_vel_des,
+                    pitch_ref,
+                    pitch_rate_ref,
+                    rot_des,
+                    omega_des,
+                    heading,
+                    v_cmd_world,
+                )
+                res = self.qp.solve_wrench(
+                    tuple(contact),
+                    s.foot_position - s.com,
+                    b_d,
+                    s.leg_jacobian if p.qp.torque_limit is not None else None,
+                )
+            else:
+                acc = np.asarray(gains.kp_position) * (com_ref - s.position) + np.asarray(
+                    gains.kd_position
+                ) * (vel_des - s.velocity)
+                acc = _clip(acc, self._lin_limit)
+                acc_fb = acc.copy()
+                ang = np.asarray(gains.kp_orientation) * rotation_log(rot_des @ rot.T) + np.asarray(
+                    gains.kd_orientation
+                ) * (omega_des - omega)
+                ang = _clip(ang, self._ang_limit)
+                res = self.qp.solve(
+                    tuple(contact),
+                    s.foot_position - s.com,
+                    rot,
+                    acc,
+                    ang,
+                    None,
+                    s.leg_jacobian if p.qp.torque_limit is not None else None,
+                )
             forces = res.forces
             qp_ok = res.ok
             self.qp_failures_in_a_row = 0 if res.ok else self.qp_failures_in_a_row + 1
@@ -451,5 +572,7 @@ class BoundingController:
             hip_height_reference=hip_z_ref,
             pitch_reference=pitch_ref,
             foot_targets=targets,
+            acceleration_des=acc_fb,
+            velocity_des=vel_des,
         )
         return JointCommand(tau, q_des, qd_des, kp, kd), info

@@ -31,6 +31,7 @@ PHASES = ("stand", "ramp", "hold", "switch", "settle", "record", "done")
 @dataclass(frozen=True)
 class ProtocolSettings:
     stand_time: float = 0.5  # s
+    start_phase: float = 0.0  # stride phase of the default gait at which bounding starts
     start_speed: float = 0.1  # m/s
     ramp_acceleration: float = 0.5  # m/s^2
     hold_time: float = 2.0  # s

@@ -98,6 +98,18 @@ class ForceQP:
         x_u = np.full(3 * k, np.inf)
         return np.asfortranarray(g), h_l, h_u, x_l, x_u
 
+    def desired_wrench(
+        self,
+        rotation: np.ndarray,
+        linear_acceleration: np.ndarray,
+        angular_acceleration: np.ndarray,
+    ) -> np.ndarray:
+        """b_d of paper eq. 4: [m (a - g); R I R^T alpha], world frame (N, N m)."""
+        inertia_world = rotation @ self.inertia_body @ rotation.T
+        return np.concatenate(
+            [self.mass * (linear_acceleration - GRAVITY_VECTOR), inertia_world @ angular_acceleration]
+        )
+
     def solve(
         self,
         stance: tuple[bool, ...],
@@ -112,6 +124,19 @@ class ForceQP:
         (rad/s^2), both world frame.  ``foot_from_com`` (4, 3) world, m; ``rotation`` body to world.
         ``wrench_feedforward`` (6,), N and N m, world frame, is added to the desired wrench b_d.
         ``leg_jacobians`` (4, 3, 3), world-aligned d foot / d leg joints, enable the torque rows."""
+        b_d = self.desired_wrench(rotation, linear_acceleration, angular_acceleration)
+        if wrench_feedforward is not None:
+            b_d = b_d + wrench_feedforward
+        return self.solve_wrench(stance, foot_from_com, b_d, leg_jacobians)
+
+    def solve_wrench(
+        self,
+        stance: tuple[bool, ...],
+        foot_from_com: np.ndarray,
+        b_d: np.ndarray,
+        leg_jacobians: np.ndarray | None = None,
+    ) -> QPResult:
+        """Forces for the desired wrench ``b_d`` = (force, moment about the COM), world frame."""
         forces = np.zeros((4, 3))
         legs = [i for i in range(4) if stance[i]]
         if not legs:
@@ -122,12 +147,6 @@ class ForceQP:
         for j, leg in enumerate(legs):
             a[0:3, 3 * j : 3 * j + 3] = np.eye(3)
             a[3:6, 3 * j : 3 * j + 3] = skew(foot_from_com[leg])
-        inertia_world = rotation @ self.inertia_body @ rotation.T
-        b_d = np.concatenate(
-            [self.mass * (linear_acceleration - GRAVITY_VECTOR), inertia_world @ angular_acceleration]
-        )
-        if wrench_feedforward is not None:
-            b_d = b_d + wrench_feedforward
         w = self.weights
         aw = a.T * self.w1  # A^T W1
         hessian = aw @ a

@@ -146,11 +146,12 @@ class ImpulsePlan:
         angle += mean_pitch - angle.mean()
         self._phase, self._rate, self._angle = phase, rate, angle
 
-    def vertical_force(self, pair: str, time_in_stance: float, share_shift: float = 0.0) -> float:
-        """Planned vertical force of ``pair`` ("front"/"rear") at ``time_in_stance`` s, N; ``share_shift``
-        moves that fraction of the stride's weight impulse from the front pair to the rear pair."""
+    def vertical_force(self, pair: str, time_in_stance: float, share: float | None = None) -> float:
+        """Planned vertical force of ``pair`` ("front"/"rear") at ``time_in_stance`` s, N, carrying
+        ``share`` of the stride's weight impulse (default: the plan's share)."""
         duty = self.duty[0] if pair == "front" else self.duty[1]
-        share = self.share_front - share_shift if pair == "front" else self.share_rear + share_shift
+        if share is None:
+            share = self.share_front if pair == "front" else self.share_rear
         share = min(max(share, 0.0), 1.0)
         frac = min(max(time_in_stance / (duty * self.T), 0.0), 1.0)
         shape = math.sin(math.pi * frac) ** self.exponent

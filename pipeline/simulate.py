@@ -80,6 +80,7 @@ def _columns() -> list[str]:
     for prefix in ("grf", "qp_force", "foot", "foot_target"):
         cols += [f"{prefix}_{leg}_{a}" for leg in LEGS for a in "xyz"]
     cols += ["hip_height_ref", "pitch_ref", "com_ref_x", "com_ref_y", "com_ref_z"]
+    cols += ["acc_des_x", "acc_des_y", "acc_des_z", "vel_des_x", "vel_des_y", "vel_des_z"]
     return cols
 
 
@@ -143,8 +144,9 @@ def simulate(spec: RunSpec, progress=None) -> RunResult:
             cmd, info = stand_command(), None
         else:
             if controller is None:
+                start = t - spec.protocol.start_phase * default.stride_duration
                 controller = BoundingController(
-                    spec.controller, default, dt, start_time=t, foot_plane_height=FOOT_RADIUS
+                    spec.controller, default, dt, start_time=start, foot_plane_height=FOOT_RADIUS
                 )
             if phase == "switch" and not controller.gait_switch_pending and not controller.gait_switched:
                 controller.request_gait(test, t)
@@ -184,6 +186,8 @@ def simulate(spec: RunSpec, progress=None) -> RunResult:
             row[COL["hip_height_ref"]] = info.hip_height_reference
             row[COL["pitch_ref"]] = info.pitch_reference
             row[COL["com_ref_x"] : COL["com_ref_z"] + 1] = info.com_reference
+            row[COL["acc_des_x"] : COL["acc_des_z"] + 1] = info.acceleration_des
+            row[COL["vel_des_x"] : COL["vel_des_z"] + 1] = info.velocity_des
 
         finite = bool(np.isfinite(plant.data.qpos).all() and np.isfinite(plant.data.qvel).all())
         why = monitor.check(
