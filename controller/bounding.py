@@ -106,6 +106,9 @@ class ControllerParams:
     # "impulse": the desired wrench is built at force level (_impulse_wrench); "authors": the authors'
     # PD laws on the trunk's accelerations (paper eq. 4's b_d = [m (a - g); R I R^T alpha]).
     stance_law: str = "impulse"
+    # Raibert neutral point under the hip as the trunk is (true) or as a level trunk would have it
+    # (false, the authors': yaw only)
+    foothold_follows_pitch: bool = False
     # Shape of the stance force profile, sin^p: p = 0.5 has a peak 1.31 times the mean (a half sine:
     # 1.57), which keeps the knees of the A1 under their 33.5 N m at the paper's short stances.
     impulse_profile_exponent: float = 0.5
@@ -118,6 +121,9 @@ class ControllerParams:
     lever_filter: float = 0.05
     share_gain: float = 1.5
     share_rate_gain: float = 0.0  # per rad/s
+    # Impulse law: pitch PD through the horizontal force (rad/s^2 per rad and per rad/s; times I/h)
+    pitch_force_kp: float = 100.0
+    pitch_force_kd: float = 10.0
     share_max: float = 0.3
 
 
@@ -236,6 +242,8 @@ class BoundingController:
         self.qp_failures_in_a_row = 0
         self._plans: dict[PeriodicGait, ImpulsePlan] = {}
         self.levers: dict[str, float] = {}
+        self._last_speed: float | None = None
+        self._speed_rate = 0.0
         self._lin_limit = np.asarray(params.linear_acceleration_limit)
         self._ang_limit = np.asarray(params.angular_acceleration_limit)
         self._swing_kp = np.asarray(params.swing_joint_kp)
@@ -326,12 +334,15 @@ class BoundingController:
         acc[0:2] = heading[:2, :2] @ (
             kp[:2] * (heading[:2, :2].T @ e_pos) + kd[:2] * (heading[:2, :2].T @ e_vel)
         )
+        # the commanded speed's rate, spread over the stance time of the stride (both pairs together
+        # are in stance for about 2 gamma of it)
+        acc[0:2] += forward[:2] * self._speed_rate / max(2.0 * stance_duration / plan.T, 0.05)
         acc = _clip(acc, self._lin_limit)
 
         balance = (1.0 - p.pitch_freedom) * fz_plan * arm / height
         balance *= -1.0 if pair == "front" else 1.0
         kpw, kdw = np.asarray(gains.kp_orientation), np.asarray(gains.kd_orientation)
-        pitch_fx = -(p.inertia[1] / height) * (kpw[1] * pitch_error + kdw[1] * rate_error)
+        pitch_fx = -(p.inertia[1] / height) * (p.pitch_force_kp * pitch_error + p.pitch_force_kd * rate_error)
         force = m * acc + forward * (balance + pitch_fx)
         force[2] += fz_plan
 
@@ -372,6 +383,9 @@ class BoundingController:
     # --- one tick ------------------------------------------------------------------------------
     def step(self, s: RobotState, speed: float) -> tuple[JointCommand, TickInfo]:
         p = self.p
+        if self._last_speed is not None:
+            self._speed_rate = (speed - self._last_speed) / self.dt
+        self._last_speed = speed
         tg = self._gait_time(s.time)
         self._last_tg = tg
         gait = self.gait
@@ -532,7 +546,11 @@ class BoundingController:
                 and phase[leg] >= p.early_contact_phase
             ):
                 continue  # landed early: hold (stance joint gains, no swing force) until stance
-            neutral = s.position + heading @ np.array([NOMINAL_FEET_XY[leg, 0], NOMINAL_FEET_XY[leg, 1], 0.0])
+            frame = rot if p.foothold_follows_pitch else heading
+            offset = p.swing.foothold_offset_front if leg < 2 else p.swing.foothold_offset_rear
+            neutral = s.position + frame @ np.array(
+                [NOMINAL_FEET_XY[leg, 0] + offset, NOMINAL_FEET_XY[leg, 1], 0.0]
+            )
             k_fwd = p.swing.k_forward_front if leg < 2 else p.swing.k_forward_rear
             end = raibert_foothold(
                 neutral,

@@ -31,7 +31,9 @@ PHASES = ("stand", "ramp", "hold", "switch", "settle", "record", "done")
 @dataclass(frozen=True)
 class ProtocolSettings:
     stand_time: float = 0.5  # s
-    start_phase: float = 0.0  # stride phase of the default gait at which bounding starts
+    # Stride phase of the default gait at which bounding starts: 0.61 is the rear pair's mid-stance,
+    # where the planned pitch rate is zero, as it is when the robot stands.
+    start_phase: float = 0.61
     start_speed: float = 0.1  # m/s
     ramp_acceleration: float = 0.5  # m/s^2
     hold_time: float = 2.0  # s

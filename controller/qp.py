@@ -35,7 +35,8 @@ class QPWeights:
     wrench: tuple[float, ...] = (500.0, 500.0, 50.0, 450.0, 450.0, 450.0)
     force: tuple[float, float, float] = (10.0, 10.0, 4.0)  # W2, per foot (x, y, z)
     smoothness: float = 3.0  # W3 = smoothness * I
-    alpha: float = 0.001
+    # authors' 0.001 left the internal (squeezing) force between the two feet of a pair nearly free
+    alpha: float = 0.05
     beta: float = 0.1
     friction: float = 0.6  # mu of the friction pyramid, every foot
     # Optional joint-torque bound of the stance legs inside the QP, N m (|J^T lam| <= limit per joint).

@@ -23,6 +23,12 @@ class SwingParameters:
     # The swing ends this high above the ground (m) and the stance force brings the foot down: a swing
     # aimed at the ground landed about 4 ticks early (the swing PD lags its target).
     touchdown_height: float = 0.003
+    # Foothold offsets along the heading from the hip's neutral point, front and rear pairs, m.  The A1's
+    # knees point backward, so a foot carried behind its hip needs less knee torque for the same force:
+    # with the rear feet 4 cm back the rear knees stay under 33.5 N m at 2.5 m/s (under the hip they
+    # needed about 40 N m at the 95th percentile and the bound failed above about 1.6 m/s).
+    foothold_offset_front: float = 0.0
+    foothold_offset_rear: float = -0.04
 
 
 def cycloid(
