@@ -3,21 +3,29 @@ force QP -> swing legs -> joint commands.  Pure code: the plant and its loop liv
 
 One control tick (``BoundingController.step``), in named phases:
 
-1. gait phase: scheduled contact and phase of each leg on the simulation clock;
+1. gait phase: scheduled contact and phase of each leg on the simulation clock (``PeriodicGait``);
 2. references: the stance pair's hip centre follows paper eq. 2 in height and the commanded speed
-   forward; the desired COM position and velocity follow from the hip (section II.C); the pitch
-   reference; desired accelerations from PD laws with the authors' scheduled gains;
-3. force QP (paper eq. 4) over the scheduled stance feet;
+   forward (hip targets integrate the command); the pitch reference;
+3. desired wrench of the stance pair and the force QP (paper eq. 4) over the scheduled stance feet;
 4. swing legs: cycloid to a Raibert foothold, Cartesian PD force plus joint targets by IK;
 5. joint commands: stance tau = -J^T lam (lam = ground-on-foot force) with the authors' tanh force ramp,
    swing tau = J^T f_swing, joint PD targets and per-joint gains (evaluated by the plant at the physics
    rate).
 
-Frames: world (x forward, y left, z up) unless a name says body.  Position and velocity feedback act on
-the trunk origin (as the authors'); forces and moments of the single rigid body are taken about the
-whole-body centre of mass (the authors used the trunk origin, p_cb = 0).  Heights of the SLIP law are
-above the foot-centre plane
-(``foot_plane_height`` above the world origin, the foot radius on flat ground).
+Two laws give the desired wrench of step 3 (``ControllerParams.stance_law``):
+
+* ``"impulse"`` (default): built at force level.  Vertical: a planned impulse profile per stance that
+  carries the stride's weight (``ImpulsePlan``), plus the stance hip's PD on paper eq. 2.  Forward: the
+  speed PD, and the pitch PD through the horizontal force.  Moment: the one the pair's feet produce with
+  that force (so the QP is asked for a wrench two feet can give), plus roll and yaw PD.
+* ``"authors"``: the authors' PD laws on the trunk accelerations, b_d = [m (a - g); R I R^T alpha].  At
+  the paper's default gait (gamma = 0.22) it cannot carry the weight in MuJoCo: the trunk drops below
+  0.15 m within 0.3 s of bounding (see docs/deviations.md).
+
+Frames: world (x forward, y left, z up) unless a name says body.  Forces and moments of the single rigid
+body are about the whole-body centre of mass (the authors used the trunk origin).  Heights of the SLIP law
+are above the foot-centre plane (``foot_plane_height`` above the world origin: the foot radius on flat
+ground).
 """
 
 from __future__ import annotations
@@ -42,8 +50,10 @@ from robot.constants import FOOT_RADIUS, HIP_OFFSETS, HIP_X, LEG_SIDE, TOTAL_MAS
 
 #: Nominal foot positions in the trunk frame, x-y (controller.md section 4: (+-0.1805, +-0.1308)).
 NOMINAL_FEET_XY = HIP_OFFSETS[:, :2] + np.array([[0.0, 0.0838 * s] for s in LEG_SIDE])
+#: Hip centres (midpoint of a pair's hip joints) in the trunk frame, m.
 HIP_CENTRE_BODY = {"front": np.array([HIP_X, 0.0, 0.0]), "rear": np.array([-HIP_X, 0.0, 0.0])}
 PAIRS = {"front": (0, 1), "rear": (2, 3)}
+STANCE_LAWS = ("impulse", "authors")
 
 
 @dataclass(frozen=True)
@@ -57,7 +67,7 @@ class StanceGains:
 
 
 #: The authors' simulation gain schedule (controller.md section 2.5, counter > 2000 rows), except the
-#: forward-velocity gain (x of kd_position): 150 instead of 20 (see docs/deviations.md).
+#: forward-velocity gain (x of kd_position): 150 instead of 20 (docs/deviations.md).
 EARLY_STANCE = StanceGains((70, 70, 70), (150, 20, 20), (400, 100, 400), (50, 10, 50))
 FRONT_LATE_STANCE = StanceGains((150, 70, 200), (150, 20, 30), (400, 800, 400), (50, 50, 50))
 REAR_LATE_STANCE = StanceGains((70, 70, 70), (150, 20, 20), (400, 800, 400), (50, 50, 50))
@@ -65,66 +75,64 @@ REAR_LATE_STANCE = StanceGains((70, 70, 70), (150, 20, 20), (400, 800, 400), (50
 
 @dataclass(frozen=True)
 class ControllerParams:
-    """Every number of the controller, with the authors' values as defaults (controller.md)."""
+    """Every number of the controller.  Defaults: the authors' values (controller.md) except where a
+    comment says otherwise; each exception is in docs/deviations.md."""
 
-    mass: float = TOTAL_MASS  # SRB mass, kg (the simulated model's; authors 13.4)
+    mass: float = TOTAL_MASS  # SRB mass, kg: the simulated model's (authors: 13.4)
     inertia: tuple[float, float, float] = (0.132, 0.3475, 0.3775)  # SRB inertia, body frame, kg m^2
     qp: QPWeights = field(default_factory=QPWeights)
     slip: SlipCoefficients = field(default_factory=SlipCoefficients)
     pitch: PitchReference = field(default_factory=PitchReference)
     swing: SwingParameters = field(default_factory=SwingParameters)
+    stance_law: str = "impulse"
     early_stance: StanceGains = EARLY_STANCE
     front_late_stance: StanceGains = FRONT_LATE_STANCE
     rear_late_stance: StanceGains = REAR_LATE_STANCE
-    late_stance_phase: float = 0.39
+    late_stance_phase: float = 0.39  # stance phase after which the "late" gains apply
     linear_acceleration_limit: tuple[float, float, float] = (70.0, 50.0, 90.0)  # m/s^2
     angular_acceleration_limit: tuple[float, float, float] = (160.0, 660.0, 160.0)  # rad/s^2
     hip_x_window: tuple[float, float] = (0.05, 0.01)  # hip target within +-(c0 + c1 v) m of measured
     hip_y_window: float = 0.05  # m
-    velocity_window: tuple[float, float] = (1.9, 0.2)  # desired v within +- (x, y) m/s of measured
+    velocity_window: tuple[float, float] = (1.9, 0.2)  # authors' law: v_des within +-(x, y) m/s of v
     force_ramp: float = 5.0  # stance forces times tanh(c * stance fraction); 0 disables
     swing_kp_cartesian: float = 400.0  # N/m
     swing_kd_cartesian: float = 10.0  # N s/m
     swing_joint_kp: tuple[float, float, float] = (70.0, 100.0, 90.0)  # N m/rad (hip, thigh, calf)
     swing_joint_kd: tuple[float, float, float] = (5.0, 5.0, 5.0)  # N m s/rad
-    stance_joint_kp: float = 0.8
-    stance_joint_kd: float = 0.8
-    hip_height_feedforward: bool = True  # feed the SLIP law's dz/dt into the desired COM velocity
-    # v_com,des = v_hip,des + omega x r_{hip/com} (paper section II.C) with omega the *planned* trunk rate
-    # (true) or the measured one (false: then the hip-height PD resists the planned pitch oscillation)
-    rotation_reference_in_com: bool = True
+    stance_joint_kp: float = 0.8  # N m/rad
+    stance_joint_kd: float = 0.8  # N m s/rad
+    hip_height_feedforward: bool = True  # feed eq. 2's dz/dt into the hip's desired velocity
     # Early touchdown (not in the authors' code): a swing foot that its sensor finds on the ground after
     # this swing phase stops swinging and waits for its scheduled stance with the stance joint gains,
     # instead of being pulled back up by the swing PD (which made it bounce).  None disables.
     early_contact_phase: float | None = 0.75
-    # Vertical impulse feed-forward (not in the authors' code; see docs/deviations.md): during a pair's
-    # stance of duration t_s, add F_z = s m g (T / t_s) sin(pi t / t_s)^p / c_p to the desired wrench
-    # (in place of m g) with its moment about the COM, so that the pairs deliver the stride's weight
-    # impulse m g T between them, in shares s that cancel their pitching impulses about the COM
-    # (s_front = d_rear / (d_front + d_rear), d the pair's hip distance from the COM along the trunk).
-    impulse_feedforward: bool = True
-    # "impulse": the desired wrench is built at force level (_impulse_wrench); "authors": the authors'
-    # PD laws on the trunk's accelerations (paper eq. 4's b_d = [m (a - g); R I R^T alpha]).
-    stance_law: str = "impulse"
-    # Raibert neutral point under the hip as the trunk is (true) or as a level trunk would have it
-    # (false, the authors': yaw only)
-    foothold_follows_pitch: bool = False
-    # Shape of the stance force profile, sin^p: p = 0.5 has a peak 1.31 times the mean (a half sine:
-    # 1.57), which keeps the knees of the A1 under their 33.5 N m at the paper's short stances.
+    # Impulse law.  Shape of the stance force profile, sin^p: p = 0.5 peaks at 1.31 times the mean (a
+    # half sine: 1.57), which keeps the A1's knees under 33.5 N m at the paper's short stances.
     impulse_profile_exponent: float = 0.5
-    # Fraction of the vertical forces' pitching moment the trunk is let to follow (ImpulsePlan).
+    # Fraction c of the planned vertical forces' pitching moment the trunk follows (ImpulsePlan); the
+    # rest is cancelled with horizontal force.  1 lets the torso rotate freely, as the paper says.
     pitch_freedom: float = 1.0
-    # The shares use the pairs' measured levers (force-weighted foot distance from the COM along the
-    # heading, averaged over past stances with this weight per tick) rather than the hip distances,
-    # and move share_gain * (pitch_ref - pitch) (per rad, limited to +-share_max) of the weight impulse
-    # from the front pair to the rear pair: a nose-up error loads the rear.
-    lever_filter: float = 0.05
+    # A pitch error (pitch_ref - pitch) moves share_gain per rad of the stride's weight impulse from
+    # the front pair to the rear pair (nose-up error loads the rear), at most share_max.
     share_gain: float = 1.5
-    share_rate_gain: float = 0.0  # per rad/s
-    # Impulse law: pitch PD through the horizontal force (rad/s^2 per rad and per rad/s; times I/h)
+    share_max: float = 0.3
+    # Pitch PD through the horizontal force, rad/s^2 per rad and per rad/s (force = (I / h) alpha).
     pitch_force_kp: float = 100.0
     pitch_force_kd: float = 10.0
-    share_max: float = 0.3
+
+    def __post_init__(self) -> None:
+        if self.stance_law not in STANCE_LAWS:
+            raise ValueError(f"stance_law must be one of {STANCE_LAWS}, got {self.stance_law!r}")
+        if not self.mass > 0.0:
+            raise ValueError(f"mass must be > 0 kg, got {self.mass}")
+        if not 0.0 <= self.pitch_freedom <= 1.0:
+            raise ValueError(f"pitch_freedom must be in [0, 1], got {self.pitch_freedom}")
+        if not 0.0 < self.impulse_profile_exponent <= 2.0:
+            raise ValueError(
+                f"impulse_profile_exponent must be in (0, 2], got {self.impulse_profile_exponent}"
+            )
+        if self.early_contact_phase is not None and not 0.0 <= self.early_contact_phase <= 1.0:
+            raise ValueError(f"early_contact_phase must be in [0, 1] or None, got {self.early_contact_phase}")
 
 
 @dataclass
@@ -149,7 +157,7 @@ class RobotState:
 @dataclass
 class JointCommand:
     """Per-joint command for the plant's joint controller:
-    tau = tau_ff + kp (q_des - q) + kd (qd_des - qd)."""
+    tau = tau_ff + kp (q_des - q) + kd (qd_des - qd), all (12,), project joint order."""
 
     tau_ff: np.ndarray
     q_des: np.ndarray
@@ -165,24 +173,28 @@ class TickInfo:
     scheduled_contact: np.ndarray  # (4,) bool
     leg_phase: np.ndarray  # (4,)
     stance_pair: int  # 0 flight, 1 front, 2 rear
-    stride_index: int
+    stride_index: int  # strides started since bounding began
     stride_phase: float
     qp_forces: np.ndarray  # (4, 3) ground reaction forces asked of the QP, N (before the ramp)
     qp_ok: bool
-    com_reference: np.ndarray  # (3,) desired trunk-origin position, m
+    hip_reference: np.ndarray  # (3,) desired hip centre of the stance pair, m (nan in flight)
     hip_height_reference: float  # m above the foot-centre plane (nan in flight)
     pitch_reference: float  # rad
     foot_targets: np.ndarray  # (4, 3) swing targets (stance: foot position), m
-    acceleration_des: np.ndarray  # (3,) desired trunk acceleration from the PD laws, m/s^2 (0 in flight)
-    velocity_des: np.ndarray  # (3,) desired trunk velocity, m/s
+    wrench_des: np.ndarray  # (6,) desired wrench about the COM, N and N m (0 in flight)
 
 
-def _rot_y(a: float) -> np.ndarray:
+def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """3-vector cross product (numpy's general one costs tens of microseconds per call)."""
+    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
+
+
+def rot_y(a: float) -> np.ndarray:
     c, s = math.cos(a), math.sin(a)
     return np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
 
 
-def _rot_z(a: float) -> np.ndarray:
+def rot_z(a: float) -> np.ndarray:
     c, s = math.cos(a), math.sin(a)
     return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
 
@@ -198,8 +210,7 @@ def rotation_log(r: np.ndarray) -> np.ndarray:
         # near pi: take the axis from the symmetric part
         m = (r + np.eye(3)) / 2.0
         k = int(np.argmax(np.diag(m)))
-        v = m[:, k] / math.sqrt(max(m[k, k], 1e-12))
-        return angle * v
+        return angle * m[:, k] / math.sqrt(max(m[k, k], 1e-12))
     return angle / (2.0 * math.sin(angle)) * axis
 
 
@@ -208,13 +219,23 @@ def pitch_of(r: np.ndarray) -> float:
     return math.asin(max(-1.0, min(1.0, -r[2, 0])))
 
 
-def _clip(v: np.ndarray, limit: np.ndarray) -> np.ndarray:
-    return np.minimum(np.maximum(v, -limit), limit)
+def solve3(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """x with a x = b for a 3x3 ``a`` (Cramer's rule); a near-singular ``a`` (a stretched leg) gets the
+    damped least-squares solution instead."""
+    det = (
+        a[0, 0] * (a[1, 1] * a[2, 2] - a[1, 2] * a[2, 1])
+        - a[0, 1] * (a[1, 0] * a[2, 2] - a[1, 2] * a[2, 0])
+        + a[0, 2] * (a[1, 0] * a[2, 1] - a[1, 1] * a[2, 0])
+    )
+    if abs(det) < 1e-5:
+        return np.linalg.solve(a.T @ a + 1e-4 * np.eye(3), a.T @ b)
+    c0, c1, c2 = a[:, 0], a[:, 1], a[:, 2]
+    return np.array([float(b @ cross(c1, c2)), float(c0 @ cross(b, c2)), float(c0 @ cross(c1, b))]) / det
 
 
 class BoundingController:
-    """One bounding controller instance (it keeps the QP's previous forces, the swing start points and
-    the hip targets: make one per run)."""
+    """One bounding controller instance.  It carries state across ticks (the QP's previous forces, the
+    swing start points, the hip targets, the gait clock): make one per run."""
 
     def __init__(
         self,
@@ -228,26 +249,37 @@ class BoundingController:
         self.dt = control_dt
         self.gait = gait
         self.gait_start = start_time
+        self.foot_plane = foot_plane_height
+        self.qp = ForceQP(params.qp, params.mass, np.diag(params.inertia))
+        self.qp_failures_in_a_row = 0
+        self.gait_switched = False
         self._pending: PeriodicGait | None = None
         self._switch_from = 0
         self._stride_base = 0
         self._last_tg = 0.0
-        self.gait_switched = False
-        self.foot_plane = foot_plane_height
-        self.qp = ForceQP(params.qp, params.mass, np.diag(params.inertia))
-        self.hip_target_xy = None
-        self.swing_start = np.zeros((4, 3))
-        self.was_stance = np.ones(4, dtype=bool)
-        self.stance_ticks = np.zeros(4, dtype=int)
-        self.qp_failures_in_a_row = 0
+        self._hip_targets: dict[str, np.ndarray] | None = None
+        self._swing_start = np.zeros((4, 3))
+        self._was_stance = np.ones(4, dtype=bool)
+        self._stance_ticks = np.zeros(4, dtype=int)
         self._plans: dict[PeriodicGait, ImpulsePlan] = {}
-        self.levers: dict[str, float] = {}
         self._last_speed: float | None = None
         self._speed_rate = 0.0
-        self._lin_limit = np.asarray(params.linear_acceleration_limit)
-        self._ang_limit = np.asarray(params.angular_acceleration_limit)
-        self._swing_kp = np.asarray(params.swing_joint_kp)
-        self._swing_kd = np.asarray(params.swing_joint_kd)
+        self._lin_limit = np.asarray(params.linear_acceleration_limit, dtype=float)
+        self._ang_limit = np.asarray(params.angular_acceleration_limit, dtype=float)
+        self._swing_kp = np.asarray(params.swing_joint_kp, dtype=float)
+        self._swing_kd = np.asarray(params.swing_joint_kd, dtype=float)
+        self._inertia = np.diag(params.inertia)
+        self._gains = {
+            key: tuple(
+                np.asarray(v, dtype=float)
+                for v in (g.kp_position, g.kd_position, g.kp_orientation, g.kd_orientation)
+            )
+            for key, g in (
+                ("early", params.early_stance),
+                ("front_late", params.front_late_stance),
+                ("rear_late", params.rear_late_stance),
+            )
+        }
 
     # --- gait -----------------------------------------------------------------------------------
     def request_gait(self, gait: PeriodicGait, now: float) -> None:
@@ -258,6 +290,11 @@ class BoundingController:
     @property
     def gait_switch_pending(self) -> bool:
         return self._pending is not None
+
+    @property
+    def stride_count(self) -> int:
+        """Strides started since bounding began, across gait switches."""
+        return self._stride_base + self.gait.stride_index(self._last_tg)
 
     def _gait_time(self, t: float) -> float:
         """Gait time of the current gait, applying a pending switch at a stride boundary."""
@@ -272,91 +309,6 @@ class BoundingController:
                 self.gait_switched = True
                 tg = t - self.gait_start
         return tg
-
-    @property
-    def stride_count(self) -> int:
-        """Strides started since bounding began, across gait switches (0 during the first stride)."""
-        return self._stride_base + self.gait.stride_index(self._last_tg)
-
-    def _impulse_wrench(
-        self,
-        s: RobotState,
-        pair: str,
-        contact: np.ndarray,
-        plan: ImpulsePlan,
-        gains: StanceGains,
-        t_stance: float,
-        stance_duration: float,
-        hip_des: np.ndarray,
-        hip_vel_des: np.ndarray,
-        pitch_ref: float,
-        pitch_rate_ref: float,
-        rot_des: np.ndarray,
-        omega_des: np.ndarray,
-        heading: np.ndarray,
-        v_cmd_world: np.ndarray,
-    ) -> tuple[np.ndarray, np.ndarray]:
-        """Desired wrench (force; moment about the COM; world, N and N m) of the stance pair under the
-        impulse law, and the feedback acceleration it contains (m/s^2, for the log).
-
-        Vertical: the planned impulse profile with the pitch-corrected share, plus the stance hip's
-        height PD on paper eq. 2.  Forward: the speed PD, the horizontal force that cancels (1 - c) of
-        the planned vertical force's pitching moment (c = ``pitch_freedom``: front pair brakes, rear
-        pair pushes) and the pitch PD (through the horizontal force, whose moment arm is the COM
-        height).  Lateral: PD.  Moment: that of the force at the pair's feet, so the QP is asked for a
-        wrench the pair can produce, plus roll and yaw PD.
-        """
-        p = self.p
-        m = p.mass
-        rot, omega = s.rotation, s.angular_velocity
-        stance_feet = [leg for leg in PAIRS[pair] if contact[leg]]
-        lever = s.foot_position[stance_feet].mean(axis=0) - s.com
-        forward, lateral = heading[:, 0], heading[:, 1]
-        height = max(-lever[2], 0.1)
-        arm = abs(float(forward @ lever))
-        pitch_rate = float(lateral @ omega)
-        pitch_error = pitch_ref - pitch_of(rot)
-        rate_error = pitch_rate_ref - pitch_rate
-
-        shift = p.share_gain * pitch_error + p.share_rate_gain * rate_error
-        shift = min(max(shift, -p.share_max), p.share_max)
-        share = plan.share_front - shift if pair == "front" else plan.share_rear + shift
-        fz_plan = plan.vertical_force(pair, t_stance, share)
-
-        hip_body = rot @ HIP_CENTRE_BODY[pair]
-        hip = s.position + hip_body
-        hip_vel = s.velocity + np.cross(omega, hip_body)
-        kp, kd = np.asarray(gains.kp_position), np.asarray(gains.kd_position)
-        acc = np.zeros(3)
-        acc[2] = kp[2] * (hip_des[2] - hip[2]) + kd[2] * (hip_vel_des[2] - hip_vel[2])
-        e_pos = hip_des[:2] - hip[:2]
-        e_vel = v_cmd_world[:2] - s.velocity[:2]
-        acc[0:2] = heading[:2, :2] @ (
-            kp[:2] * (heading[:2, :2].T @ e_pos) + kd[:2] * (heading[:2, :2].T @ e_vel)
-        )
-        # the commanded speed's rate, spread over the stance time of the stride (both pairs together
-        # are in stance for about 2 gamma of it)
-        acc[0:2] += forward[:2] * self._speed_rate / max(2.0 * stance_duration / plan.T, 0.05)
-        acc = _clip(acc, self._lin_limit)
-
-        balance = (1.0 - p.pitch_freedom) * fz_plan * arm / height
-        balance *= -1.0 if pair == "front" else 1.0
-        kpw, kdw = np.asarray(gains.kp_orientation), np.asarray(gains.kd_orientation)
-        pitch_fx = -(p.inertia[1] / height) * (p.pitch_force_kp * pitch_error + p.pitch_force_kd * rate_error)
-        force = m * acc + forward * (balance + pitch_fx)
-        force[2] += fz_plan
-
-        # roll and yaw PD (the pitch component is carried by the forces above)
-        ang = kpw * rotation_log(rot_des @ rot.T) + kdw * (omega_des - omega)
-        ang -= lateral * float(lateral @ ang)
-        ang = _clip(ang, self._ang_limit)
-        moment = np.cross(lever, force) + rot @ np.diag(p.inertia) @ rot.T @ ang
-        return np.concatenate([force, moment]), acc
-
-    def _update_lever(self, pair: str, lever_x: float, stance_fraction: float) -> None:
-        """Running force-weighted mean of a pair's lever (foot x from the COM along the heading), m."""
-        w = self.p.lever_filter * math.sin(math.pi * min(max(stance_fraction, 0.0), 1.0))
-        self.levers[pair] += w * (lever_x - self.levers[pair])
 
     def _plan(self, gait: PeriodicGait, s: RobotState) -> ImpulsePlan:
         plan = self._plans.get(gait)
@@ -376,16 +328,17 @@ class BoundingController:
                 self.p.pitch_freedom,
             )
             self._plans[gait] = plan
-            if not self.levers:
-                self.levers = {"front": plan.d_front, "rear": -plan.d_rear}
         return plan
 
     # --- one tick ------------------------------------------------------------------------------
     def step(self, s: RobotState, speed: float) -> tuple[JointCommand, TickInfo]:
+        """Joint command for state ``s`` at commanded forward ``speed`` (m/s, along the heading)."""
         p = self.p
         if self._last_speed is not None:
             self._speed_rate = (speed - self._last_speed) / self.dt
         self._last_speed = speed
+
+        # 1. gait phase
         tg = self._gait_time(s.time)
         self._last_tg = tg
         gait = self.gait
@@ -402,21 +355,21 @@ class BoundingController:
         else:
             pair_name, pair_code = None, 0
 
+        # 2. references
         rot = s.rotation
         yaw = math.atan2(rot[1, 0], rot[0, 0])
-        heading = _rot_z(yaw)
-        v_cmd_world = heading @ np.array([speed, 0.0, 0.0])
-
-        # hip-centre targets (x, y) of each pair integrate the command, kept within a window of the
-        # pair's measured hip centre
-        hip_meas = {k: s.position + rot @ HIP_CENTRE_BODY[k] for k in PAIRS}
-        if self.hip_target_xy is None:
-            self.hip_target_xy = {k: hip_meas[k][:2].copy() for k in PAIRS}
+        heading = rot_z(yaw)
+        v_cmd_world = heading[:, 0] * speed
+        hip_body = {k: rot @ HIP_CENTRE_BODY[k] for k in PAIRS}
+        if self._hip_targets is None:
+            self._hip_targets = {k: (s.position + hip_body[k])[:2].copy() for k in PAIRS}
         wx = p.hip_x_window[0] + p.hip_x_window[1] * abs(speed)
-        for k, target in self.hip_target_xy.items():
+        for k, target in self._hip_targets.items():
+            # each pair's hip target integrates the command, within a window of its measured hip
+            hip = s.position + hip_body[k]
             target += v_cmd_world[:2] * self.dt
-            target[0] = min(max(target[0], hip_meas[k][0] - wx), hip_meas[k][0] + wx)
-            target[1] = min(max(target[1], hip_meas[k][1] - p.hip_y_window), hip_meas[k][1] + p.hip_y_window)
+            target[0] = min(max(target[0], hip[0] - wx), hip[0] + wx)
+            target[1] = min(max(target[1], hip[1] - p.hip_y_window), hip[1] + p.hip_y_window)
 
         plan = self._plan(gait, s)
         if p.pitch.law == "impulse":
@@ -425,49 +378,30 @@ class BoundingController:
             pitch_rate_ref *= p.pitch.scale
         else:
             pitch_ref, pitch_rate_ref = p.pitch(speed, stride_phase), 0.0
-        rot_des = heading @ _rot_y(pitch_ref)
-        omega = s.angular_velocity
-        omega_des = heading @ np.array([0.0, pitch_rate_ref, 0.0])
+        rot_des = heading @ rot_y(pitch_ref)
+        omega_des = heading[:, 1] * pitch_rate_ref
 
+        # 3. stance wrench and force QP
         forces = np.zeros((4, 3))
         qp_ok = True
+        hip_des = np.full(3, math.nan)
         hip_z_ref = math.nan
-        com_ref = s.position.copy()
-        vel_des = s.velocity.copy()
-        acc_fb = np.zeros(3)
+        wrench = np.zeros(6)
         if pair_name is not None:
             legs = PAIRS[pair_name]
             lead = legs[0] if contact[legs[0]] else legs[1]
             t_stance = gait.time_in_stance(lead, tg)
             stance_duration = gait.duty_factors[lead] * T
             hip_z_ref, hip_zd_ref = hip_height_reference(t_stance, stance_duration, speed, p.slip)
-            target = self.hip_target_xy[pair_name]
+            target = self._hip_targets[pair_name]
             hip_des = np.array([target[0], target[1], hip_z_ref + self.foot_plane])
-            hip_vel_des = v_cmd_world.copy()
-            if p.hip_height_feedforward:
-                hip_vel_des[2] = hip_zd_ref
-            com_ref, vel_des = com_reference_from_hip(
-                hip_des,
-                hip_vel_des,
-                HIP_CENTRE_BODY[pair_name],
-                rot,
-                omega_des if p.rotation_reference_in_com else omega,
-            )
-            vel_des[0] = min(
-                max(vel_des[0], s.velocity[0] - p.velocity_window[0]), s.velocity[0] + p.velocity_window[0]
-            )
-            vel_des[1] = min(
-                max(vel_des[1], s.velocity[1] - p.velocity_window[1]), s.velocity[1] + p.velocity_window[1]
+            hip_vel_des = np.array(
+                [v_cmd_world[0], v_cmd_world[1], hip_zd_ref if p.hip_height_feedforward else 0.0]
             )
             late = phase[legs[1] if pair_name == "front" else legs[0]] > p.late_stance_phase
-            if not late:
-                gains = p.early_stance
-            elif pair_name == "front":
-                gains = p.front_late_stance
-            else:
-                gains = p.rear_late_stance
+            gains = self._gains["early" if not late else f"{pair_name}_late"]
             if p.stance_law == "impulse":
-                b_d, acc_fb = self._impulse_wrench(
+                wrench = self._impulse_wrench(
                     s,
                     pair_name,
                     contact,
@@ -484,100 +418,22 @@ class BoundingController:
                     heading,
                     v_cmd_world,
                 )
-                res = self.qp.solve_wrench(
-                    tuple(contact),
-                    s.foot_position - s.com,
-                    b_d,
-                    s.leg_jacobian if p.qp.torque_limit is not None else None,
-                )
             else:
-                acc = np.asarray(gains.kp_position) * (com_ref - s.position) + np.asarray(
-                    gains.kd_position
-                ) * (vel_des - s.velocity)
-                acc = _clip(acc, self._lin_limit)
-                acc_fb = acc.copy()
-                ang = np.asarray(gains.kp_orientation) * rotation_log(rot_des @ rot.T) + np.asarray(
-                    gains.kd_orientation
-                ) * (omega_des - omega)
-                ang = _clip(ang, self._ang_limit)
-                res = self.qp.solve(
-                    tuple(contact),
-                    s.foot_position - s.com,
-                    rot,
-                    acc,
-                    ang,
-                    None,
-                    s.leg_jacobian if p.qp.torque_limit is not None else None,
-                )
+                wrench = self._authors_wrench(s, pair_name, gains, hip_des, hip_vel_des, rot_des, omega_des)
+            res = self.qp.solve_wrench(
+                tuple(contact),
+                s.foot_position - s.com,
+                wrench,
+                s.leg_jacobian if p.qp.torque_limit is not None else None,
+            )
             forces = res.forces
             qp_ok = res.ok
             self.qp_failures_in_a_row = 0 if res.ok else self.qp_failures_in_a_row + 1
         else:
             self.qp.reset()
 
-        # --- swing legs and joint commands ---------------------------------------------------------
-        tau = np.zeros(12)
-        q_des = s.joint_position.copy()
-        qd_des = np.zeros(12)
-        kp = np.full(12, p.stance_joint_kp)
-        kd = np.full(12, p.stance_joint_kd)
-        targets = s.foot_position.copy()
-        swing_duration = (1.0 - np.asarray(gait.duty_factors)) * T
-        stance_duration_legs = np.asarray(gait.duty_factors) * T
-        for leg in range(4):
-            j = slice(3 * leg, 3 * leg + 3)
-            jac = s.leg_jacobian[leg]
-            if contact[leg]:
-                self.stance_ticks[leg] = self.stance_ticks[leg] + 1 if self.was_stance[leg] else 1
-                ramp = 1.0
-                if p.force_ramp > 0.0:
-                    frac = self.stance_ticks[leg] * self.dt / stance_duration_legs[leg]
-                    ramp = math.tanh(p.force_ramp * frac)
-                tau[j] = -(jac.T @ forces[leg]) * ramp
-                self.was_stance[leg] = True
-                continue
-            if self.was_stance[leg]:
-                self.swing_start[leg] = s.foot_position[leg]
-                self.was_stance[leg] = False
-            if (
-                p.early_contact_phase is not None
-                and s.foot_contact is not None
-                and s.foot_contact[leg]
-                and phase[leg] >= p.early_contact_phase
-            ):
-                continue  # landed early: hold (stance joint gains, no swing force) until stance
-            frame = rot if p.foothold_follows_pitch else heading
-            offset = p.swing.foothold_offset_front if leg < 2 else p.swing.foothold_offset_rear
-            neutral = s.position + frame @ np.array(
-                [NOMINAL_FEET_XY[leg, 0] + offset, NOMINAL_FEET_XY[leg, 1], 0.0]
-            )
-            k_fwd = p.swing.k_forward_front if leg < 2 else p.swing.k_forward_rear
-            end = raibert_foothold(
-                neutral,
-                np.array([s.velocity[0], s.velocity[1], 0.0]),
-                v_cmd_world,
-                (1.0 - phase[leg]) * swing_duration[leg],
-                stance_duration_legs[leg],
-                k_fwd,
-                p.swing.k_lateral,
-                self.foot_plane + p.swing.touchdown_height,
-            )
-            goal, goal_vel = cycloid(
-                self.swing_start[leg], end, phase[leg], swing_duration[leg], p.swing.step_height
-            )
-            targets[leg] = goal
-            f = p.swing_kp_cartesian * (goal - s.foot_position[leg]) + p.swing_kd_cartesian * (
-                goal_vel - s.foot_velocity[leg]
-            )
-            tau[j] = jac.T @ f
-            # joint targets: IK of the goal relative to the hip, trunk frame
-            p_body = rot.T @ (goal - s.position) - HIP_OFFSETS[leg]
-            q_des[j] = leg_ik(p_body, LEG_SIDE[leg], clamp=True)
-            rel_vel = goal_vel - s.velocity - np.cross(omega, s.foot_position[leg] - s.position)
-            qd_des[j] = np.linalg.solve(jac.T @ jac + 1e-4 * np.eye(3), jac.T @ rel_vel)
-            kp[j] = self._swing_kp
-            kd[j] = self._swing_kd
-
+        # 4-5. legs
+        cmd, targets = self._legs(s, contact, phase, forces, heading, v_cmd_world)
         info = TickInfo(
             scheduled_contact=contact,
             leg_phase=phase,
@@ -586,11 +442,175 @@ class BoundingController:
             stride_phase=stride_phase,
             qp_forces=forces,
             qp_ok=qp_ok,
-            com_reference=com_ref,
+            hip_reference=hip_des,
             hip_height_reference=hip_z_ref,
             pitch_reference=pitch_ref,
             foot_targets=targets,
-            acceleration_des=acc_fb,
-            velocity_des=vel_des,
+            wrench_des=wrench,
         )
-        return JointCommand(tau, q_des, qd_des, kp, kd), info
+        return cmd, info
+
+    def _impulse_wrench(
+        self,
+        s: RobotState,
+        pair: str,
+        contact: np.ndarray,
+        plan: ImpulsePlan,
+        gains: tuple[np.ndarray, ...],
+        t_stance: float,
+        stance_duration: float,
+        hip_des: np.ndarray,
+        hip_vel_des: np.ndarray,
+        pitch_ref: float,
+        pitch_rate_ref: float,
+        rot_des: np.ndarray,
+        omega_des: np.ndarray,
+        heading: np.ndarray,
+        v_cmd_world: np.ndarray,
+    ) -> np.ndarray:
+        """Desired wrench (force; moment about the COM; world, N and N m) of the stance pair under the
+        impulse law (module docstring)."""
+        p = self.p
+        m = p.mass
+        rot, omega = s.rotation, s.angular_velocity
+        kp, kd, kpw, kdw = gains
+        stance_feet = [leg for leg in PAIRS[pair] if contact[leg]]
+        lever = s.foot_position[stance_feet].mean(axis=0) - s.com
+        forward, lateral = heading[:, 0], heading[:, 1]
+        height = max(-lever[2], 0.1)
+        pitch_error = pitch_ref - pitch_of(rot)
+        rate_error = pitch_rate_ref - float(lateral @ omega)
+
+        # vertical: planned impulse with the pitch-corrected share, plus the stance hip's PD (eq. 2)
+        shift = min(max(p.share_gain * pitch_error, -p.share_max), p.share_max)
+        share = plan.share_front - shift if pair == "front" else plan.share_rear + shift
+        fz_plan = plan.vertical_force(pair, t_stance, share)
+        hip_body = rot @ HIP_CENTRE_BODY[pair]
+        hip = s.position + hip_body
+        hip_vel = s.velocity + cross(omega, hip_body)
+        acc = np.zeros(3)
+        acc[2] = kp[2] * (hip_des[2] - hip[2]) + kd[2] * (hip_vel_des[2] - hip_vel[2])
+        # horizontal, heading frame: hip-position and speed PD, plus the commanded speed's rate spread
+        # over the stance time of the stride (both pairs are in stance for about 2 gamma of it)
+        e_pos = heading[:2, :2].T @ (hip_des[:2] - hip[:2])
+        e_vel = heading[:2, :2].T @ (v_cmd_world[:2] - s.velocity[:2])
+        a_xy = kp[:2] * e_pos + kd[:2] * e_vel
+        a_xy[0] += self._speed_rate / max(2.0 * stance_duration / plan.T, 0.05)
+        acc[:2] = heading[:2, :2] @ a_xy
+        acc = np.minimum(np.maximum(acc, -self._lin_limit), self._lin_limit)
+
+        # pitch: the horizontal force cancels (1 - c) of the planned vertical force's moment (front
+        # pair braking, rear pair pushing) and carries the pitch PD (its moment arm is the COM height)
+        arm = abs(float(forward @ lever))
+        balance = (1.0 - p.pitch_freedom) * fz_plan * arm / height * (-1.0 if pair == "front" else 1.0)
+        pitch_fx = -(p.inertia[1] / height) * (p.pitch_force_kp * pitch_error + p.pitch_force_kd * rate_error)
+        force = m * acc + forward * (balance + pitch_fx)
+        force[2] += fz_plan
+
+        # moment: what that force at the pair's feet gives, plus roll and yaw PD
+        ang = kpw * rotation_log(rot_des @ rot.T) + kdw * (omega_des - omega)
+        ang -= lateral * float(lateral @ ang)
+        ang = np.minimum(np.maximum(ang, -self._ang_limit), self._ang_limit)
+        moment = cross(lever, force) + rot @ (self._inertia @ (rot.T @ ang))
+        return np.concatenate([force, moment])
+
+    def _authors_wrench(
+        self,
+        s: RobotState,
+        pair: str,
+        gains: tuple[np.ndarray, ...],
+        hip_des: np.ndarray,
+        hip_vel_des: np.ndarray,
+        rot_des: np.ndarray,
+        omega_des: np.ndarray,
+    ) -> np.ndarray:
+        """b_d of the authors' law: PD accelerations of the trunk origin towards the reference that the
+        hip reference implies (paper section II.C), b_d = [m (a - g); R I R^T alpha]."""
+        p = self.p
+        rot, omega = s.rotation, s.angular_velocity
+        kp, kd, kpw, kdw = gains
+        com_ref, vel_des = com_reference_from_hip(hip_des, hip_vel_des, HIP_CENTRE_BODY[pair], rot, omega)
+        vel_des[2] = 0.0 if not p.hip_height_feedforward else vel_des[2]
+        for i in (0, 1):
+            w = p.velocity_window[i]
+            vel_des[i] = min(max(vel_des[i], s.velocity[i] - w), s.velocity[i] + w)
+        acc = kp * (com_ref - s.position) + kd * (vel_des - s.velocity)
+        acc = np.minimum(np.maximum(acc, -self._lin_limit), self._lin_limit)
+        ang = kpw * rotation_log(rot_des @ rot.T) + kdw * (omega_des - omega)
+        ang = np.minimum(np.maximum(ang, -self._ang_limit), self._ang_limit)
+        return self.qp.desired_wrench(rot, acc, ang)
+
+    def _legs(
+        self,
+        s: RobotState,
+        contact: np.ndarray,
+        phase: np.ndarray,
+        forces: np.ndarray,
+        heading: np.ndarray,
+        v_cmd_world: np.ndarray,
+    ) -> tuple[JointCommand, np.ndarray]:
+        """Stance torques from the QP forces; swing legs on the cycloid; joint targets and gains."""
+        p = self.p
+        gait = self.gait
+        T = gait.stride_duration
+        rot, omega = s.rotation, s.angular_velocity
+        tau = np.zeros(12)
+        q_des = s.joint_position.copy()
+        qd_des = np.zeros(12)
+        kp = np.full(12, p.stance_joint_kp)
+        kd = np.full(12, p.stance_joint_kd)
+        targets = s.foot_position.copy()
+        ground = self.foot_plane + p.swing.touchdown_height
+        velocity_xy = np.array([s.velocity[0], s.velocity[1], 0.0])
+        for leg in range(4):
+            j = slice(3 * leg, 3 * leg + 3)
+            jac = s.leg_jacobian[leg]
+            stance_duration = gait.duty_factors[leg] * T
+            if contact[leg]:
+                self._stance_ticks[leg] = self._stance_ticks[leg] + 1 if self._was_stance[leg] else 1
+                ramp = 1.0
+                if p.force_ramp > 0.0:
+                    ramp = math.tanh(p.force_ramp * self._stance_ticks[leg] * self.dt / stance_duration)
+                tau[j] = -(jac.T @ forces[leg]) * ramp
+                self._was_stance[leg] = True
+                continue
+            if self._was_stance[leg]:
+                self._swing_start[leg] = s.foot_position[leg]
+                self._was_stance[leg] = False
+            if (
+                p.early_contact_phase is not None
+                and s.foot_contact is not None
+                and s.foot_contact[leg]
+                and phase[leg] >= p.early_contact_phase
+            ):
+                continue  # landed early: hold (stance joint gains, no swing force) until stance
+            swing_duration = (1.0 - gait.duty_factors[leg]) * T
+            offset = p.swing.foothold_offset_front if leg < 2 else p.swing.foothold_offset_rear
+            neutral = s.position + heading @ np.array(
+                [NOMINAL_FEET_XY[leg, 0] + offset, NOMINAL_FEET_XY[leg, 1], 0.0]
+            )
+            end = raibert_foothold(
+                neutral,
+                velocity_xy,
+                v_cmd_world,
+                (1.0 - phase[leg]) * swing_duration,
+                stance_duration,
+                p.swing.k_forward_front if leg < 2 else p.swing.k_forward_rear,
+                p.swing.k_lateral,
+                ground,
+            )
+            goal, goal_vel = cycloid(
+                self._swing_start[leg], end, phase[leg], swing_duration, p.swing.step_height
+            )
+            targets[leg] = goal
+            f = p.swing_kp_cartesian * (goal - s.foot_position[leg]) + p.swing_kd_cartesian * (
+                goal_vel - s.foot_velocity[leg]
+            )
+            tau[j] = jac.T @ f
+            # joint targets: IK of the goal relative to the hip (trunk frame); rates from the Jacobian
+            q_des[j] = leg_ik(rot.T @ (goal - s.position) - HIP_OFFSETS[leg], LEG_SIDE[leg], clamp=True)
+            relative = goal_vel - s.velocity - cross(omega, s.foot_position[leg] - s.position)
+            qd_des[j] = solve3(jac, relative)
+            kp[j] = self._swing_kp
+            kd[j] = self._swing_kd
+        return JointCommand(tau, q_des, qd_des, kp, kd), targets

@@ -159,9 +159,15 @@ class ImpulsePlan:
 
     def pitch(self, stride_phase: float) -> tuple[float, float]:
         """(pitch, pitch rate) reference at ``stride_phase`` in [0, 1): rad (positive nose down), rad/s."""
+        # samples sit at (i + 0.5) / n: interpolate periodically between neighbours
+        n = len(self._phase)
+        u = (stride_phase % 1.0) * n - 0.5
+        i = math.floor(u)
+        w = u - i
+        a, b = i % n, (i + 1) % n
         return (
-            float(np.interp(stride_phase, self._phase, self._angle, period=1.0)),
-            float(np.interp(stride_phase, self._phase, self._rate, period=1.0)),
+            float((1.0 - w) * self._angle[a] + w * self._angle[b]),
+            float((1.0 - w) * self._rate[a] + w * self._rate[b]),
         )
 
     @property

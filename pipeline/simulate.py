@@ -79,8 +79,8 @@ def _columns() -> list[str]:
         cols += [f"{prefix}_{leg}" for leg in LEGS]
     for prefix in ("grf", "qp_force", "foot", "foot_target"):
         cols += [f"{prefix}_{leg}_{a}" for leg in LEGS for a in "xyz"]
-    cols += ["hip_height_ref", "pitch_ref", "com_ref_x", "com_ref_y", "com_ref_z"]
-    cols += ["acc_des_x", "acc_des_y", "acc_des_z", "vel_des_x", "vel_des_y", "vel_des_z"]
+    cols += ["hip_height_ref", "pitch_ref", "hip_ref_x", "hip_ref_y", "hip_ref_z"]
+    cols += ["wrench_fx", "wrench_fy", "wrench_fz", "wrench_mx", "wrench_my", "wrench_mz"]
     return cols
 
 
@@ -185,9 +185,8 @@ def simulate(spec: RunSpec, progress=None) -> RunResult:
             row[COL["foot_target_FR_x"] : COL["foot_target_FR_x"] + 12] = info.foot_targets.ravel()
             row[COL["hip_height_ref"]] = info.hip_height_reference
             row[COL["pitch_ref"]] = info.pitch_reference
-            row[COL["com_ref_x"] : COL["com_ref_z"] + 1] = info.com_reference
-            row[COL["acc_des_x"] : COL["acc_des_z"] + 1] = info.acceleration_des
-            row[COL["vel_des_x"] : COL["vel_des_z"] + 1] = info.velocity_des
+            row[COL["hip_ref_x"] : COL["hip_ref_z"] + 1] = info.hip_reference
+            row[COL["wrench_fx"] : COL["wrench_mz"] + 1] = info.wrench_des
 
         finite = bool(np.isfinite(plant.data.qpos).all() and np.isfinite(plant.data.qvel).all())
         why = monitor.check(
