@@ -114,6 +114,7 @@ class FootKinematics:
         self.leg_jacobians = np.zeros((4, 3, 3))
         self.com = np.zeros(3)
         self.mass = float(sum(inertia.mass for inertia in model.inertias))
+        self._legs = np.arange(4)[:, None]
 
     def update(self, q: np.ndarray, v: np.ndarray) -> None:
         model, data = self.model, self.data
@@ -121,11 +122,11 @@ class FootKinematics:
         pin.updateFramePlacements(model, data)
         self.com[:] = pin.centerOfMass(model, data, q, False)
         for leg, fid in enumerate(self.foot_frames):
-            jac = pin.getFrameJacobian(model, data, fid, _LWA)[:3]
-            self.jacobians[leg] = jac
-            self.leg_jacobians[leg] = jac[:, self.leg_v_idx[leg]]
+            self.jacobians[leg] = pin.getFrameJacobian(model, data, fid, _LWA)[:3]
             self.positions[leg] = data.oMf[fid].translation
-            self.velocities[leg] = jac @ v
+        self.velocities[:] = self.jacobians @ v
+        # (leg, column, row) -> (leg, row, column)
+        self.leg_jacobians[:] = self.jacobians[self._legs, :, self.leg_v_idx].transpose(0, 2, 1)
 
 
 # --- closed-form leg kinematics (controller.md section 4; knee-backward branch) -------------------

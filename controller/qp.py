@@ -21,6 +21,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import time
+
 import numpy as np
 import piqp
 
@@ -65,9 +67,13 @@ class ForceQP:
         self.w1 = np.asarray(weights.wrench, dtype=float)
         self.w2 = np.asarray(weights.force, dtype=float)
         self.previous = np.zeros((4, 3))
-        self._solvers: dict[tuple[bool, ...], piqp.DenseSolver] = {}
+        self._solvers: dict[tuple, piqp.DenseSolver] = {}
+        self._regularisation = {
+            k: weights.alpha * np.tile(self.w2, k) + weights.beta * weights.smoothness for k in range(1, 5)
+        }
         self.failures = 0
         self.solves = 0
+        self.solve_time = 0.0  # s spent in solve_wrench, for benchmarks
 
     def reset(self) -> None:
         self.previous[:] = 0.0
@@ -138,6 +144,19 @@ class ForceQP:
         leg_jacobians: np.ndarray | None = None,
     ) -> QPResult:
         """Forces for the desired wrench ``b_d`` = (force, moment about the COM), world frame."""
+        t0 = time.perf_counter()
+        try:
+            return self._solve_wrench(stance, foot_from_com, b_d, leg_jacobians)
+        finally:
+            self.solve_time += time.perf_counter() - t0
+
+    def _solve_wrench(
+        self,
+        stance: tuple[bool, ...],
+        foot_from_com: np.ndarray,
+        b_d: np.ndarray,
+        leg_jacobians: np.ndarray | None,
+    ) -> QPResult:
         forces = np.zeros((4, 3))
         legs = [i for i in range(4) if stance[i]]
         if not legs:
@@ -146,26 +165,30 @@ class ForceQP:
         k = len(legs)
         a = np.zeros((6, 3 * k))
         for j, leg in enumerate(legs):
-            a[0:3, 3 * j : 3 * j + 3] = np.eye(3)
-            a[3:6, 3 * j : 3 * j + 3] = skew(foot_from_com[leg])
+            c = 3 * j
+            rx, ry, rz = foot_from_com[leg]
+            a[0, c] = a[1, c + 1] = a[2, c + 2] = 1.0
+            a[3, c + 1], a[3, c + 2] = -rz, ry
+            a[4, c], a[4, c + 2] = rz, -rx
+            a[5, c], a[5, c + 1] = -ry, rx
         w = self.weights
         aw = a.T * self.w1  # A^T W1
         hessian = aw @ a
-        hessian[np.diag_indices(3 * k)] += w.alpha * np.tile(self.w2, k) + w.beta * w.smoothness
-        prev = self.previous[legs].ravel()
-        gradient = -(aw @ b_d) - w.beta * w.smoothness * prev
+        hessian.flat[:: 3 * k + 1] += self._regularisation[k]
+        gradient = -(aw @ b_d) - (w.beta * w.smoothness) * self.previous[legs].ravel()
         hessian = np.asfortranarray(hessian)
 
-        key = (tuple(stance), leg_jacobians is not None)
+        torque_rows = leg_jacobians is not None and w.torque_limit is not None
+        key = (tuple(stance), torque_rows)
         solver = self._solvers.get(key)
-        g, h_l, h_u, x_l, x_u = self._constraints(legs, leg_jacobians)
         if solver is None:
             solver = piqp.DenseSolver()
             solver.settings.verbose = False
+            g, h_l, h_u, x_l, x_u = self._constraints(legs, leg_jacobians if torque_rows else None)
             solver.setup(hessian, gradient, None, None, g, h_l, h_u, x_l, x_u)
             self._solvers[key] = solver
-        elif leg_jacobians is not None and self.weights.torque_limit is not None:
-            solver.update(P=hessian, c=gradient, G=g)
+        elif torque_rows:
+            solver.update(P=hessian, c=gradient, G=self._constraints(legs, leg_jacobians)[0])
         else:
             solver.update(P=hessian, c=gradient)
         status = solver.solve()

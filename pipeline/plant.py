@@ -35,8 +35,10 @@ class Plant:
         self.applied_torque = np.zeros(12)  # applied at the first physics step of the last tick, N m
         self.tick_abs_work = np.zeros(12)  # physics-rate sum |tau qd| dt of the last tick, J
         self.max_penetration = 0.0
-        self.foot_force = np.zeros((4, 3))  # mean ground-on-foot force over the last tick, N
-        self.body_contact = ""  # a non-foot geom that touched the ground during the last tick
+        self.foot_force = np.zeros((4, 3))  # ground-on-foot force at the last physics step, N
+        self.foot_normal_force = np.zeros(4)  # foot sensors: mean normal force over the last tick, N
+        self.body_contact = ""  # a non-foot geom touching the ground at the last physics step
+        assert list(self._vj) == list(range(6, 18)), "joints must follow the free joint in order"
 
     def read_state(self, foot_contact: np.ndarray | None = None) -> RobotState:
         d = self.data
@@ -69,28 +71,26 @@ class Plant:
 
     def advance(self, control_dt: float) -> None:
         m, d = self.model, self.data
+        touch = self.index.foot_touch
         work = np.zeros(12)
-        force = np.zeros((4, 3))
-        body = ""
+        normal = np.zeros(4)
         n = round(control_dt / m.opt.timestep)
         for k in range(n):
-            v_pre = d.qvel[self._vj]  # fancy indexing copies
+            v_pre = d.qvel[6:18].copy()
             mujoco.mj_step(m, d)
             # qfrc_actuator was computed from the pre-step state (after MuJoCo's torque clamp)
-            tau = d.qfrc_actuator[self._vj]
+            tau = d.qfrc_actuator[6:18]
             if k == 0:
-                self.applied_torque = tau
+                self.applied_torque = tau.copy()
             work += np.abs(tau * v_pre)
-            if d.ncon:
-                self.max_penetration = max(self.max_penetration, -float(d.contact.dist[: d.ncon].min()))
-                f, b = self.contact_forces()
-                force += f
-                body = body or b
+            normal += d.sensordata[touch]
         self.tick_abs_work = work * m.opt.timestep
-        # a foot sensor with the bandwidth of the control loop: the stiff contact chatters at the
+        # the foot sensors, with the bandwidth of the control loop: the stiff contact chatters at the
         # physics rate, so a single physics step can read zero force on a planted foot
-        self.foot_force = force / n
-        self.body_contact = body
+        self.foot_normal_force = normal / n
+        if d.ncon:
+            self.max_penetration = max(self.max_penetration, -float(d.contact.dist[: d.ncon].min()))
+        self.foot_force, self.body_contact = self.contact_forces()
 
     def contact_forces(self) -> tuple[np.ndarray, str]:
         """(ground-on-foot force per foot (4, 3), world frame, N; the name of a non-foot geom touching

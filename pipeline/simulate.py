@@ -129,10 +129,16 @@ def simulate(spec: RunSpec, progress=None) -> RunResult:
     status, reason = "ok", ""
     n = 0
     threshold = spec.sim.contact_threshold
+    perf = wallclock.perf_counter
+    timing = dict.fromkeys(("physics", "state and kinematics", "force QP", "controller, rest"), 0.0)
     for n in range(n_max):
-        # the foot sensors: mean contact force over the physics steps of the last tick
+        # the foot sensors: mean normal force over the physics steps of the last tick
         grf, body_contact = plant.foot_force, plant.body_contact
-        st = plant.read_state(grf[:, 2] > threshold)
+        foot_contact = plant.foot_normal_force > threshold
+        c0 = perf()
+        st = plant.read_state(foot_contact)
+        c1 = perf()
+        timing["state and kinematics"] += c1 - c0
         t = st.time
         stride_count = controller.stride_count if controller else 0
         switched = controller.gait_switched if controller else False
@@ -150,13 +156,20 @@ def simulate(spec: RunSpec, progress=None) -> RunResult:
                 )
             if phase == "switch" and not controller.gait_switch_pending and not controller.gait_switched:
                 controller.request_gait(test, t)
+            q0 = controller.qp.solve_time
+            c2 = perf()
             cmd, info = controller.step(st, v_cmd)
+            dq = controller.qp.solve_time - q0
+            timing["force QP"] += dq
+            timing["controller, rest"] += perf() - c2 - dq
         if spec.sim.latency_ticks:
             pending.append(cmd)
             plant.apply(pending.pop(0))
         else:
             plant.apply(cmd)
+        c3 = perf()
         plant.advance(dt)
+        timing["physics"] += perf() - c3
 
         row = log[n]
         row[COL["t"]] = t
@@ -172,7 +185,7 @@ def simulate(spec: RunSpec, progress=None) -> RunResult:
         row[COL["tau_" + JOINTS[0]] : COL["tau_" + JOINTS[0]] + 12] = plant.applied_torque
         row[COL["tau_ff_" + JOINTS[0]] : COL["tau_ff_" + JOINTS[0]] + 12] = cmd.tau_ff
         row[COL["abs_work_" + JOINTS[0]] : COL["abs_work_" + JOINTS[0]] + 12] = plant.tick_abs_work
-        row[COL["contact_FR"] : COL["contact_FR"] + 4] = grf[:, 2] > threshold
+        row[COL["contact_FR"] : COL["contact_FR"] + 4] = foot_contact
         row[COL["grf_FR_x"] : COL["grf_FR_x"] + 12] = grf.ravel()
         row[COL["foot_FR_x"] : COL["foot_FR_x"] + 12] = st.foot_position.ravel()
         if info is not None:
@@ -222,6 +235,7 @@ def simulate(spec: RunSpec, progress=None) -> RunResult:
         "max_penetration_m": plant.max_penetration,
         "qp_solves": controller.qp.solves if controller else 0,
         "qp_failures": controller.qp.failures if controller else 0,
+        "timing_s": timing,
         "spec": _plain(asdict(spec)),
     }
     return RunResult(log, meta, strides)

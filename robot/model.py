@@ -81,6 +81,7 @@ class MujocoIndex:
     foot_site: np.ndarray  # (4,) foot-sphere centre sites
     foot_geom: np.ndarray  # (4,) foot spheres
     foot_body: np.ndarray  # (4,)
+    foot_touch: np.ndarray  # (4,) sensordata addresses of the foot touch sensors
     trunk_body: int
     ground_geom: int
     robot_geoms: np.ndarray = field(repr=False)
@@ -110,6 +111,12 @@ class MujocoIndex:
                 [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, n) for n in FOOT_GEOM_NAMES]
             ),
             foot_body=np.array([mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, n) for n in FOOT_NAMES]),
+            foot_touch=np.array(
+                [
+                    model.sensor_adr[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SENSOR, f"{n}_touch")]
+                    for n in FOOT_NAMES
+                ]
+            ),
             trunk_body=trunk,
             ground_geom=ground,
             robot_geoms=robot_geoms,
@@ -158,7 +165,16 @@ def build_mujoco_spec(
         g.solref = list(contact.foot_solref)
         g.solimp = [*contact.foot_solimp, 0.5, 2.0]
     for name in FOOT_NAMES:
-        spec.body(name).add_site(name=f"{name}_site", pos=[0.0, 0.0, 0.0], size=[0.005, 0, 0])
+        body = spec.body(name)
+        body.add_site(name=f"{name}_site", pos=[0.0, 0.0, 0.0], size=[0.005, 0, 0])
+        # foot force sensor: the normal force of contacts inside a sphere enclosing the foot sphere
+        body.add_site(name=f"{name}_touch", pos=[0.0, 0.0, 0.0], size=[0.026, 0, 0], group=4)
+        spec.add_sensor(
+            name=f"{name}_touch",
+            type=mujoco.mjtSensor.mjSENS_TOUCH,
+            objtype=mujoco.mjtObj.mjOBJ_SITE,
+            objname=f"{name}_touch",
+        )
 
     spec.worldbody.add_geom(
         name="ground",
