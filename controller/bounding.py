@@ -45,7 +45,7 @@ from controller.reference import (
     com_reference_from_hip,
     hip_height_reference,
 )
-from controller.swing import SwingParameters, cycloid, raibert_foothold
+from controller.swing import SwingParameters, cycloid
 from robot.constants import FOOT_RADIUS, HIP_OFFSETS, HIP_X, LEG_SIDE, TOTAL_MASS
 
 #: Nominal foot positions in the trunk frame, x-y (controller.md section 4: (+-0.1805, +-0.1308)).
@@ -269,6 +269,13 @@ class BoundingController:
         self._swing_kp = np.asarray(params.swing_joint_kp, dtype=float)
         self._swing_kd = np.asarray(params.swing_joint_kd, dtype=float)
         self._inertia = np.diag(params.inertia)
+        offsets = np.array([params.swing.foothold_offset_front] * 2 + [params.swing.foothold_offset_rear] * 2)
+        self._neutral_offsets = np.column_stack(
+            [NOMINAL_FEET_XY[:, 0] + offsets, NOMINAL_FEET_XY[:, 1], np.zeros(4)]
+        )
+        self._k_forward = np.array([params.swing.k_forward_front] * 2 + [params.swing.k_forward_rear] * 2)
+        self._duty_for: PeriodicGait | None = None
+        self._duty = np.zeros(4)
         self._gains = {
             key: tuple(
                 np.asarray(v, dtype=float)
@@ -549,68 +556,79 @@ class BoundingController:
         heading: np.ndarray,
         v_cmd_world: np.ndarray,
     ) -> tuple[JointCommand, np.ndarray]:
-        """Stance torques from the QP forces; swing legs on the cycloid; joint targets and gains."""
+        """Stance torques from the QP forces; swing legs on the cycloid to their footholds; joint
+        targets and gains.  All four legs at once (leg axis first)."""
         p = self.p
         gait = self.gait
         T = gait.stride_duration
-        rot, omega = s.rotation, s.angular_velocity
-        tau = np.zeros(12)
+        duty = self._duty_array(gait)
+        stance_time = duty * T
+        swing_time = (1.0 - duty) * T
+        jac = s.leg_jacobian
+
+        # stance bookkeeping: ticks since touchdown (for the force ramp), swing start at lift-off
+        self._stance_ticks = np.where(contact, np.where(self._was_stance, self._stance_ticks + 1, 1), 0)
+        lifted = ~contact & self._was_stance
+        self._swing_start[lifted] = s.foot_position[lifted]
+        self._was_stance = contact.copy()
+        swing = ~contact
+        if p.early_contact_phase is not None and s.foot_contact is not None:
+            # landed early: hold with the stance joint gains, no swing force, until the stance
+            swing &= ~(s.foot_contact & (phase >= p.early_contact_phase))
+
+        # stance: tau = -J^T lam, times the force ramp
+        ramp = np.ones(4)
+        if p.force_ramp > 0.0:
+            ramp = np.tanh(p.force_ramp * self._stance_ticks * self.dt / stance_time)
+        tau_legs = np.where(contact[:, None], -np.einsum("lij,li->lj", jac, forces) * ramp[:, None], 0.0)
+        targets = s.foot_position.copy()
         q_des = s.joint_position.copy()
         qd_des = np.zeros(12)
         kp = np.full(12, p.stance_joint_kp)
         kd = np.full(12, p.stance_joint_kd)
-        targets = s.foot_position.copy()
-        ground = self.foot_plane + p.swing.touchdown_height
-        velocity_xy = np.array([s.velocity[0], s.velocity[1], 0.0])
-        for leg in range(4):
-            j = slice(3 * leg, 3 * leg + 3)
-            jac = s.leg_jacobian[leg]
-            stance_duration = gait.duty_factors[leg] * T
-            if contact[leg]:
-                self._stance_ticks[leg] = self._stance_ticks[leg] + 1 if self._was_stance[leg] else 1
-                ramp = 1.0
-                if p.force_ramp > 0.0:
-                    ramp = math.tanh(p.force_ramp * self._stance_ticks[leg] * self.dt / stance_duration)
-                tau[j] = -(jac.T @ forces[leg]) * ramp
-                self._was_stance[leg] = True
-                continue
-            if self._was_stance[leg]:
-                self._swing_start[leg] = s.foot_position[leg]
-                self._was_stance[leg] = False
-            if (
-                p.early_contact_phase is not None
-                and s.foot_contact is not None
-                and s.foot_contact[leg]
-                and phase[leg] >= p.early_contact_phase
-            ):
-                continue  # landed early: hold (stance joint gains, no swing force) until stance
-            swing_duration = (1.0 - gait.duty_factors[leg]) * T
-            offset = p.swing.foothold_offset_front if leg < 2 else p.swing.foothold_offset_rear
-            neutral = s.position + heading @ np.array(
-                [NOMINAL_FEET_XY[leg, 0] + offset, NOMINAL_FEET_XY[leg, 1], 0.0]
+        if swing.any():
+            # footholds (Raibert) and the cycloid
+            neutral = s.position + self._neutral_offsets @ heading.T
+            lead = (1.0 - phase) * swing_time + 0.5 * stance_time
+            end = neutral.copy()
+            end[:, 0] += s.velocity[0] * lead + self._k_forward * (s.velocity[0] - v_cmd_world[0])
+            end[:, 1] += s.velocity[1] * lead + p.swing.k_lateral * (s.velocity[1] - v_cmd_world[1])
+            end[:, 2] = self.foot_plane + p.swing.touchdown_height
+            goal, goal_vel = cycloid(self._swing_start, end, phase, swing_time, p.swing.step_height)
+            f = p.swing_kp_cartesian * (goal - s.foot_position) + p.swing_kd_cartesian * (
+                goal_vel - s.foot_velocity
             )
-            end = raibert_foothold(
-                neutral,
-                velocity_xy,
-                v_cmd_world,
-                (1.0 - phase[leg]) * swing_duration,
-                stance_duration,
-                p.swing.k_forward_front if leg < 2 else p.swing.k_forward_rear,
-                p.swing.k_lateral,
-                ground,
+            tau_legs = np.where(swing[:, None], np.einsum("lij,li->lj", jac, f), tau_legs)
+            targets[swing] = goal[swing]
+            # joint targets: IK of the goal relative to the hip (trunk frame); rates by the Jacobian
+            rel = s.foot_position - s.position
+            omega = s.angular_velocity
+            relative = (
+                goal_vel
+                - s.velocity
+                - np.stack(
+                    [
+                        omega[1] * rel[:, 2] - omega[2] * rel[:, 1],
+                        omega[2] * rel[:, 0] - omega[0] * rel[:, 2],
+                        omega[0] * rel[:, 1] - omega[1] * rel[:, 0],
+                    ],
+                    axis=1,
+                )
             )
-            goal, goal_vel = cycloid(
-                self._swing_start[leg], end, phase[leg], swing_duration, p.swing.step_height
-            )
-            targets[leg] = goal
-            f = p.swing_kp_cartesian * (goal - s.foot_position[leg]) + p.swing_kd_cartesian * (
-                goal_vel - s.foot_velocity[leg]
-            )
-            tau[j] = jac.T @ f
-            # joint targets: IK of the goal relative to the hip (trunk frame); rates from the Jacobian
-            q_des[j] = leg_ik(rot.T @ (goal - s.position) - HIP_OFFSETS[leg], LEG_SIDE[leg], clamp=True)
-            relative = goal_vel - s.velocity - cross(omega, s.foot_position[leg] - s.position)
-            qd_des[j] = solve3(jac, relative)
-            kp[j] = self._swing_kp
-            kd[j] = self._swing_kd
-        return JointCommand(tau, q_des, qd_des, kp, kd), targets
+            jt = jac.transpose(0, 2, 1)
+            rates = np.linalg.solve(
+                jt @ jac + 1e-6 * np.eye(3), np.einsum("lji,lj->li", jac, relative)[..., None]
+            )[..., 0]
+            goal_body = (goal - s.position) @ s.rotation - HIP_OFFSETS
+            for leg in np.flatnonzero(swing):
+                j = slice(3 * leg, 3 * leg + 3)
+                q_des[j] = leg_ik(goal_body[leg], LEG_SIDE[leg], clamp=True)
+                qd_des[j] = rates[leg]
+                kp[j] = self._swing_kp
+                kd[j] = self._swing_kd
+        return JointCommand(tau_legs.ravel(), q_des, qd_des, kp, kd), targets
+
+    def _duty_array(self, gait: PeriodicGait) -> np.ndarray:
+        if self._duty_for is not gait:
+            self._duty, self._duty_for = np.asarray(gait.duty_factors, dtype=float), gait
+        return self._duty

@@ -19,9 +19,8 @@ failed (``QPResult.ok`` false) and yields zero forces; the caller counts failure
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import time
+from dataclasses import dataclass
 
 import numpy as np
 import piqp

@@ -32,19 +32,26 @@ class SwingParameters:
 
 
 def cycloid(
-    start: np.ndarray, end: np.ndarray, phase: float, swing_duration: float, step_height: float
+    start: np.ndarray,
+    end: np.ndarray,
+    phase: np.ndarray | float,
+    swing_duration: np.ndarray | float,
+    step_height: float,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Foot position and velocity on the cycloid at ``phase`` in [0, 1] of a swing lasting
     ``swing_duration``: x, y and the base height go from ``start`` to ``end`` with the cycloid's
-    weight, z adds a bump of ``step_height``."""
-    phase = min(max(phase, 0.0), 1.0)
+    weight, z adds a bump of ``step_height``.  ``start``, ``end``: (3,) or (n, 3) with ``phase`` and
+    ``swing_duration`` scalars or (n,)."""
+    phase = np.clip(np.asarray(phase, dtype=float), 0.0, 1.0)
+    duration = np.asarray(swing_duration, dtype=float)
     s = 2.0 * math.pi * phase
-    w = (s - math.sin(s)) / (2.0 * math.pi)
-    dw = (1.0 - math.cos(s)) / swing_duration
-    pos = start + (end - start) * w
-    vel = (end - start) * dw
-    pos[2] += step_height * (1.0 - math.cos(s)) / 2.0
-    vel[2] += step_height * math.pi * math.sin(s) / swing_duration
+    w = (s - np.sin(s)) / (2.0 * math.pi)
+    dw = (1.0 - np.cos(s)) / duration
+    delta = end - start
+    pos = start + delta * w[..., None]
+    vel = delta * dw[..., None]
+    pos[..., 2] += step_height * (1.0 - np.cos(s)) / 2.0
+    vel[..., 2] += step_height * math.pi * np.sin(s) / duration
     return pos, vel
 
 

@@ -37,6 +37,7 @@ from robot.model import ContactSettings, build_mujoco_model, reset_to_stand
 
 DEFAULT_GAIT = BoundingGait(duty_factor=0.22, phase_shift=0.50, stride_duration=0.22)
 JOINTS = [n.removesuffix("_joint") for n in JOINT_NAMES]
+TAIL_STRIDES = 0.5  # strides simulated after the recording ends (its last touchdown)
 
 
 @dataclass(frozen=True)
@@ -144,7 +145,9 @@ def simulate(spec: RunSpec, progress=None) -> RunResult:
         switched = controller.gait_switched if controller else False
         phase = protocol.update(t, stride_count, switched)
         if phase == "done":
-            break
+            # a short tail after the recording, so the last recorded stride's closing touchdown is seen
+            if t >= protocol.phase_start + TAIL_STRIDES * spec.gait.stride_duration:
+                break
         v_cmd = protocol.speed(t)
         if phase == "stand":
             cmd, info = stand_command(), None
@@ -223,8 +226,7 @@ def simulate(spec: RunSpec, progress=None) -> RunResult:
     else:
         n = n_max
     log = pd.DataFrame(log[:n], columns=COLUMNS)
-    rec = log[log["phase"] == PHASES.index("record")]
-    strides = measure_bound(rec["t"].to_numpy(), rec[[f"contact_{leg}" for leg in LEGS]].to_numpy() > 0.5)
+    strides = recorded_strides(log, spec.gait.stride_duration)
     meta = {
         "status": status,
         "reason": reason,
@@ -239,6 +241,28 @@ def simulate(spec: RunSpec, progress=None) -> RunResult:
         "spec": _plain(asdict(spec)),
     }
     return RunResult(log, meta, strides)
+
+
+def recorded_strides(log: pd.DataFrame, stride_duration: float) -> pd.DataFrame:
+    """The measured gait (``measure_bound``) of the strides that open inside the recording window; a
+    measured touchdown may fall up to a quarter stride either side of the scheduled boundary."""
+    in_record = log["phase"] == PHASES.index("record")
+    if not in_record.any():
+        return measure_bound(np.zeros(0), np.zeros((0, 4), dtype=bool))
+    t_start = float(log.loc[in_record, "t"].iloc[0])
+    after = log["phase"] == PHASES.index("done")
+    t_end = float(log.loc[after, "t"].iloc[0]) if after.any() else float(log["t"].iloc[-1]) + 1.0
+    margin = 0.25 * stride_duration
+    window = log[(log["t"] >= t_start - margin) & (log["phase"] >= PHASES.index("settle"))]
+    strides = measure_bound(
+        window["t"].to_numpy(), window[[f"contact_{leg}" for leg in LEGS]].to_numpy() > 0.5
+    )
+    keep = (
+        (strides["t_start"] >= t_start - margin) & (strides["t_start"] < t_end - margin)
+        if len(strides)
+        else []
+    )
+    return strides[keep].reset_index(drop=True) if len(strides) else strides
 
 
 def _plain(obj):
