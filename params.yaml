@@ -1,3 +1,178 @@
+robot:
+  name: a1_xacro_gazebo
+gait:
+  duty_factor: 0.22
+  phase_shift: 0.5
+  stride_duration: 0.22
+controller:
+  mass: 12.777
+  inertia:
+  - 0.132
+  - 0.3475
+  - 0.3775
+  qp:
+    wrench:
+    - 500.0
+    - 500.0
+    - 50.0
+    - 450.0
+    - 450.0
+    - 450.0
+    force:
+    - 10.0
+    - 10.0
+    - 4.0
+    smoothness: 3.0
+    alpha: 0.05
+    beta: 0.1
+    friction: 0.6
+    torque_limit: null
+  slip:
+    a1: 0.01
+    a2: 0.0025
+    a3: 0.3
+    a4: 0.01
+  pitch:
+    law: impulse
+    scale: 1.0
+    mean_pitch: 0.0
+  swing:
+    step_height: 0.08
+    k_forward_front: 0.005
+    k_forward_rear: 0.001
+    k_lateral: 0.005
+    touchdown_height: 0.003
+    foothold_offset_front: 0.0
+    foothold_offset_rear: -0.04
+  stance_law: impulse
+  early_stance:
+    kp_position:
+    - 70
+    - 70
+    - 70
+    kd_position:
+    - 150
+    - 20
+    - 20
+    kp_orientation:
+    - 400
+    - 100
+    - 400
+    kd_orientation:
+    - 50
+    - 10
+    - 50
+  front_late_stance:
+    kp_position:
+    - 150
+    - 70
+    - 200
+    kd_position:
+    - 150
+    - 20
+    - 30
+    kp_orientation:
+    - 400
+    - 800
+    - 400
+    kd_orientation:
+    - 50
+    - 50
+    - 50
+  rear_late_stance:
+    kp_position:
+    - 70
+    - 70
+    - 70
+    kd_position:
+    - 150
+    - 20
+    - 20
+    kp_orientation:
+    - 400
+    - 800
+    - 400
+    kd_orientation:
+    - 50
+    - 50
+    - 50
+  late_stance_phase: 0.39
+  linear_acceleration_limit:
+  - 70.0
+  - 50.0
+  - 90.0
+  angular_acceleration_limit:
+  - 160.0
+  - 660.0
+  - 160.0
+  hip_x_window:
+  - 0.05
+  - 0.01
+  hip_y_window: 0.05
+  velocity_window:
+  - 1.9
+  - 0.2
+  force_ramp: 5.0
+  swing_kp_cartesian: 400.0
+  swing_kd_cartesian: 10.0
+  swing_joint_kp:
+  - 70.0
+  - 100.0
+  - 90.0
+  swing_joint_kd:
+  - 5.0
+  - 5.0
+  - 5.0
+  stance_joint_kp: 0.8
+  stance_joint_kd: 0.8
+  hip_height_feedforward: true
+  early_contact_phase: 0.75
+  impulse_profile_exponent: 0.5
+  pitch_freedom: 1.0
+  share_gain: 1.5
+  share_max: 0.3
+  pitch_force_kp: 100.0
+  pitch_force_kd: 10.0
 sim:
   timestep: 0.0005
   control_dt: 0.002
+  latency_ticks: 1
+  contact_threshold: 1.0
+scene:
+  name: flat
+  contact:
+    foot_friction: 0.6
+    body_friction: 0.2
+    foot_solref:
+    - -200000.0
+    - -1000.0
+    foot_solimp:
+    - 0.95
+    - 0.99
+    - 0.001
+    cone: elliptic
+    impratio: 10.0
+protocol:
+  stand_time: 0.5
+  start_phase: 0.61
+  start_speed: 0.1
+  ramp_acceleration: 0.5
+  hold_time: 2.0
+  settle_strides: 10
+  record_strides: 30
+  ramp_gait:
+    duty_factor: 0.22
+    phase_shift: 0.5
+    stride_duration: 0.22
+  failure:
+    max_tilt_deg: 60.0
+    min_height: 0.15
+    speed_window: 1.0
+    speed_tolerance: 0.3
+    speed_tolerance_abs: 0.2
+    max_qp_failures: 10
+    body_contact: true
+speed: 0.5
+run:
+  out_dir: data/sim/runs
+  save_log: true

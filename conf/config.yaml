@@ -1,4 +1,25 @@
-# Hydra primary config. params.yaml is this config composed (kept in step by a test).
+# Hydra primary config.  params.yaml is this configuration composed (kept in step by a test):
+#   python -m pipeline.params   rewrites it after a change here.
 defaults:
+  - robot: a1
+  - gait: bound
+  - controller: paper
   - sim: default
+  - scene: flat
+  - protocol: paper
   - _self_
+
+# target forward speed, m/s
+speed: 0.5
+
+run:
+  # where a run writes its log, strides and metadata (one folder per configuration)
+  out_dir: data/sim/runs
+  # keep the per-tick log (parquet); the summary and strides are always written
+  save_log: true
+
+hydra:
+  run:
+    dir: outputs/hydra/run
+  job:
+    chdir: false

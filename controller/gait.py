@@ -120,8 +120,12 @@ class BoundingGait:
     stride_duration: float
 
     def __post_init__(self) -> None:
+        if not (math.isfinite(self.duty_factor) and 0.0 < self.duty_factor < 1.0):
+            raise GaitParameterError(f"duty_factor must be in (0, 1), got {self.duty_factor}")
         if not (math.isfinite(self.phase_shift) and 0.0 < self.phase_shift < 1.0):
             raise GaitParameterError(f"phase_shift must be in (0, 1), got {self.phase_shift}")
+        if not (math.isfinite(self.stride_duration) and self.stride_duration > 0.0):
+            raise GaitParameterError(f"stride_duration must be > 0 s, got {self.stride_duration}")
 
     def periodic(self, control_dt: float | None = None) -> PeriodicGait:
         rear = 1.0 - self.phase_shift

@@ -43,7 +43,7 @@ class ProtocolSettings:
 
 @dataclass(frozen=True)
 class FailureCriteria:
-    max_tilt: float = math.radians(60.0)  # rad, trunk z axis from vertical
+    max_tilt_deg: float = 60.0  # trunk z axis from vertical, degrees
     min_height: float = 0.15  # m, trunk origin above ground
     speed_window: float = 1.0  # s
     speed_tolerance: float = 0.3  # relative to the commanded speed
@@ -122,8 +122,8 @@ class FailureMonitor:
         c = self.c
         if not finite:
             return "non-finite state"
-        if rotation[2, 2] < math.cos(c.max_tilt):
-            return f"tilt beyond {math.degrees(c.max_tilt):.0f} deg"
+        if rotation[2, 2] < math.cos(math.radians(c.max_tilt_deg)):
+            return f"tilt beyond {c.max_tilt_deg:.0f} deg"
         if position[2] < c.min_height:
             return f"trunk below {c.min_height} m"
         if c.body_contact and body_contact:

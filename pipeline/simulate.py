@@ -227,6 +227,17 @@ def simulate(spec: RunSpec, progress=None) -> RunResult:
         n = n_max
     log = pd.DataFrame(log[:n], columns=COLUMNS)
     strides = recorded_strides(log, spec.gait.stride_duration)
+    stats = {}
+    if len(strides):
+        first, last = strides["t_start"].iloc[0], strides["t_end"].iloc[-1]
+        window = log[(log["t"] >= first) & (log["t"] <= last)]
+        stats = {
+            "mean_speed": float((window["x"].iloc[-1] - window["x"].iloc[0]) / (last - first)),
+            "height_mean_m": float(window["z"].mean()),
+            "height_pp_m": float(window["z"].max() - window["z"].min()),
+            "pitch_mean_rad": float(window["pitch"].mean()),
+            "pitch_pp_rad": float(window["pitch"].max() - window["pitch"].min()),
+        }
     meta = {
         "status": status,
         "reason": reason,
@@ -238,6 +249,8 @@ def simulate(spec: RunSpec, progress=None) -> RunResult:
         "qp_solves": controller.qp.solves if controller else 0,
         "qp_failures": controller.qp.failures if controller else 0,
         "timing_s": timing,
+        "recorded_strides": len(strides),
+        **stats,
         "spec": _plain(asdict(spec)),
     }
     return RunResult(log, meta, strides)

@@ -1,0 +1,50 @@
+"""Run one configuration and print its summary.
+
+    python -m pipeline.run                                  # the default configuration (conf/)
+    python -m pipeline.run speed=1.5 gait.stride_duration=0.26
+    python -m pipeline.run controller.stance_law=authors run.save_log=record
+
+Hydra composes ``conf/``; the run is validated before anything is simulated, written to
+``run.out_dir/<name>`` (name from the configuration; see pipeline/runs.py) and summarised on stdout.
+A failing simulation is a result (status "failed" with its reason), not an error: the exit code is 0.
+A bad configuration exits with status 2 and a message naming the parameter.
+"""
+
+from __future__ import annotations
+
+import sys
+
+import hydra
+from omegaconf import DictConfig
+
+from pipeline.config import ConfigError, spec_from_config
+from pipeline.runs import LOG_CHOICES, run_name, summary, write_run
+from pipeline.simulate import simulate
+
+
+def run_config(cfg: DictConfig) -> dict:
+    """Simulate and write one configuration; returns its metadata."""
+    spec = spec_from_config(cfg)
+    save = cfg.run.get("save_log", True)
+    log = "all" if save is True else ("none" if save is False else str(save))
+    if log not in LOG_CHOICES:
+        raise ConfigError(f"run.save_log must be true, false or one of {LOG_CHOICES}, got {save!r}")
+    result = simulate(spec)
+    name = run_name(spec)
+    path = write_run(result, cfg.run.out_dir, name, log=log)
+    print(summary(result, spec))
+    print(f"written: {path}")
+    return result.meta
+
+
+@hydra.main(config_path="../conf", config_name="config", version_base="1.3")
+def main(cfg: DictConfig) -> None:
+    try:
+        run_config(cfg)
+    except ConfigError as err:
+        print(f"configuration error: {err}", file=sys.stderr)
+        sys.exit(2)
+
+
+if __name__ == "__main__":
+    main()

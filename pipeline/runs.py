@@ -1,0 +1,105 @@
+"""One run on disk: a folder named after its configuration, written atomically.
+
+    <out_dir>/<name>/meta.json       status, reason, model and mass, timings, the full configuration
+    <out_dir>/<name>/strides.csv     the measured gait of each recorded stride
+    <out_dir>/<name>/log.parquet     the per-tick log (optional; all phases or the recording only)
+
+``name`` is readable (speed and gait) plus a hash of the whole configuration, so two configurations never
+share a folder and the same configuration always finds its folder again (sweeps resume by it).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import shutil
+from dataclasses import asdict
+from pathlib import Path
+
+import pandas as pd
+
+from controller.protocol import PHASES
+from pipeline.simulate import RunResult, RunSpec, _plain
+
+LOG_CHOICES = ("all", "record", "none")
+
+
+def spec_digest(spec: RunSpec) -> str:
+    """Hash of the whole configuration of a run (canonical JSON)."""
+    text = json.dumps(_plain(asdict(spec)), sort_keys=True, separators=(",", ":"))
+    return hashlib.sha256(text.encode()).hexdigest()[:10]
+
+
+def run_name(spec: RunSpec) -> str:
+    g = spec.gait
+    gait = f"g{g.duty_factor:.2f}_p{g.phase_shift:.2f}_T{g.stride_duration:.3f}"
+    return f"v{spec.speed:.2f}_{gait}_{spec_digest(spec)}"
+
+
+def write_run(result: RunResult, out_dir: str | Path, name: str, log: str = "all") -> Path:
+    """Write ``result`` to ``out_dir/name`` atomically (a temporary folder renamed into place)."""
+    if log not in LOG_CHOICES:
+        raise ValueError(f"log must be one of {LOG_CHOICES}, got {log!r}")
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    final = out_dir / name
+    tmp = out_dir / f".tmp-{name}-{os.getpid()}"
+    if tmp.exists():
+        shutil.rmtree(tmp)
+    tmp.mkdir()
+    (tmp / "meta.json").write_text(json.dumps(result.meta, indent=2, sort_keys=True) + "\n")
+    result.strides.to_csv(tmp / "strides.csv", index=False)
+    if log != "none":
+        frame = result.log
+        if log == "record":
+            frame = frame[frame["phase"] >= PHASES.index("settle")]
+        frame.reset_index(drop=True).to_parquet(tmp / "log.parquet", compression="zstd", index=False)
+    if final.exists():
+        shutil.rmtree(final)
+    os.replace(tmp, final)
+    return final
+
+
+def is_complete(path: str | Path) -> bool:
+    """A run folder that was written completely (the rename happens last)."""
+    path = Path(path)
+    return (path / "meta.json").is_file() and (path / "strides.csv").is_file()
+
+
+def read_meta(path: str | Path) -> dict:
+    return json.loads((Path(path) / "meta.json").read_text())
+
+
+def read_strides(path: str | Path) -> pd.DataFrame:
+    return pd.read_csv(Path(path) / "strides.csv")
+
+
+def read_log(path: str | Path) -> pd.DataFrame:
+    return pd.read_parquet(Path(path) / "log.parquet")
+
+
+def summary(result: RunResult, spec: RunSpec) -> str:
+    """A few lines a person reads at a glance."""
+    m, s = result.meta, result.strides
+    g = spec.gait
+    lines = [
+        f"run: v = {spec.speed} m/s, gamma = {g.duty_factor}, phi = {g.phase_shift}, "
+        f"T = {g.stride_duration} s  [{m['model']}, {m['total_mass_kg']:.3f} kg]",
+        f"status: {m['status']}" + (f" ({m['reason']})" if m["reason"] else ""),
+    ]
+    if len(s):
+        two = int((s["flight_phases"] >= 2).sum())
+        lines += [
+            f"strides recorded: {len(s)}, mean speed {m['mean_speed']:.3f} m/s (target {spec.speed})",
+            f"measured gait: gamma {s['duty_factor'].mean():.3f}, phi {s['phase_shift'].mean():.3f}, "
+            f"T {s['stride_duration'].mean():.4f} s; two flight phases in {two}/{len(s)} strides",
+            f"trunk: height {m['height_mean_m']:.3f} m (peak to peak {m['height_pp_m'] * 1000:.1f} mm), "
+            f"pitch {m['pitch_mean_rad']:+.3f} rad (peak to peak {m['pitch_pp_rad']:.3f} rad)",
+        ]
+    lines.append(
+        f"simulated {m['sim_time_s']:.2f} s in {m['wall_time_s']:.2f} s wall "
+        f"({m['sim_time_s'] / max(m['wall_time_s'], 1e-9):.1f}x real time); "
+        f"QP failures {m['qp_failures']}/{m['qp_solves']}"
+    )
+    return "\n".join(lines)

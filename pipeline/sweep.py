@@ -1,0 +1,166 @@
+"""Sweeps: many configurations, each a run folder (pipeline/runs.py), resumable and aggregated.
+
+The core is ``run_many``: a list of (name, RunSpec) run in worker processes; a run whose folder is
+complete is skipped (an interrupted sweep resumes without recomputing); a run that raises is recorded
+as failed with the exception as its reason; progress (done, failed, left, time to go) is printed as
+runs finish.  ``aggregate`` joins the runs' summaries and strides into one table per sweep.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+import traceback
+from collections.abc import Iterable
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import replace
+from pathlib import Path
+
+import pandas as pd
+
+from pipeline.runs import is_complete, read_meta, read_strides, run_name, write_run
+from pipeline.simulate import RunResult, RunSpec, simulate
+
+
+def _run_one(name: str, spec: RunSpec, out_dir: str, log: str) -> tuple[str, str, str]:
+    try:
+        result = simulate(spec)
+    except Exception as err:  # a crash of the simulation code is a failed run, not a failed sweep
+        result = RunResult(
+            log=pd.DataFrame(),
+            meta={"status": "failed", "reason": f"exception: {err!r}", "traceback": traceback.format_exc()},
+            strides=pd.DataFrame(),
+        )
+    write_run(result, out_dir, name, log="none" if result.log.empty else log)
+    return name, result.meta["status"], result.meta.get("reason", "")
+
+
+def run_many(
+    specs: Iterable[RunSpec], out_dir: str | Path, workers: int = 2, log: str = "record", quiet: bool = False
+) -> list[str]:
+    """Run every spec not already complete under ``out_dir``; returns the run names in input order."""
+    out_dir = Path(out_dir)
+    named = {}
+    for spec in specs:
+        named.setdefault(run_name(spec), spec)
+    names = list(named)
+    todo = [n for n in names if not is_complete(out_dir / n)]
+    total, skipped = len(names), len(names) - len(todo)
+    if not quiet:
+        print(
+            f"sweep: {total} runs, {skipped} already done, {len(todo)} to run on {workers} workers",
+            flush=True,
+        )
+    t0 = time.perf_counter()
+    done = failed = 0
+    if todo:
+        with ProcessPoolExecutor(max_workers=workers) as pool:
+            futures = [pool.submit(_run_one, n, named[n], str(out_dir), log) for n in todo]
+            for fut in as_completed(futures):
+                name, status, reason = fut.result()
+                done += 1
+                failed += status != "ok"
+                elapsed = time.perf_counter() - t0
+                eta = elapsed / done * (len(todo) - done)
+                if not quiet:
+                    tail = f"  [{reason[:70]}]" if status != "ok" else ""
+                    print(
+                        f"  {done}/{len(todo)} done, {failed} failed, {len(todo) - done} left, "
+                        f"~{eta:.0f} s to go: {name} {status}{tail}",
+                        flush=True,
+                    )
+    return names
+
+
+def one_at_a_time(
+    base: RunSpec, speeds: Iterable[float], values: dict[str, Iterable[float]]
+) -> list[RunSpec]:
+    """The paper's sensitivity design: at each speed, each gait parameter varied alone around ``base``."""
+    specs = []
+    for v in speeds:
+        for param, grid in values.items():
+            for x in grid:
+                gait = replace(base.gait, **{param: float(x)})
+                specs.append(replace(base, speed=float(v), gait=gait))
+    return specs
+
+
+def aggregate(out_dir: str | Path, names: Iterable[str]) -> tuple[pd.DataFrame, pd.DataFrame]:
+    """(one row per run, one row per recorded stride) for the runs ``names`` under ``out_dir``."""
+    out_dir = Path(out_dir)
+    runs, strides = [], []
+    for name in names:
+        meta = read_meta(out_dir / name)
+        spec = meta.get("spec", {})
+        gait = spec.get("gait", {})
+        row = {
+            "run": name,
+            "speed": spec.get("speed"),
+            "duty_factor": gait.get("duty_factor"),
+            "phase_shift": gait.get("phase_shift"),
+            "stride_duration": gait.get("stride_duration"),
+            "status": meta.get("status"),
+            "reason": meta.get("reason", ""),
+        }
+        for key in (
+            "recorded_strides",
+            "mean_speed",
+            "height_mean_m",
+            "height_pp_m",
+            "pitch_mean_rad",
+            "pitch_pp_rad",
+        ):
+            row[key] = meta.get(key)
+        runs.append(row)
+        s = read_strides(out_dir / name)
+        if len(s):
+            s = s.assign(
+                run=name,
+                speed=row["speed"],
+                cmd_duty_factor=row["duty_factor"],
+                cmd_phase_shift=row["phase_shift"],
+                cmd_stride_duration=row["stride_duration"],
+            )
+            strides.append(s)
+    return pd.DataFrame(runs), (pd.concat(strides, ignore_index=True) if strides else pd.DataFrame())
+
+
+def paper_grid() -> dict[str, list[float]]:
+    """The paper's ranges (section IV.A), steps of 0.02."""
+
+    def grid(a: float, b: float) -> list[float]:
+        n = round((b - a) / 0.02)
+        return [round(a + 0.02 * i, 4) for i in range(n + 1)]
+
+    return {
+        "duty_factor": grid(0.14, 0.70),
+        "phase_shift": grid(0.30, 0.70),
+        "stride_duration": grid(0.14, 0.40),
+    }
+
+
+def main() -> None:  # a quick command-line entry for ad-hoc sweeps from Python
+    import argparse
+
+    from omegaconf import OmegaConf
+
+    from pipeline.config import spec_from_config
+
+    parser = argparse.ArgumentParser(description="one-at-a-time sweep of the paper's gait ranges")
+    parser.add_argument("--params", default="params.yaml")
+    parser.add_argument("--speeds", default="0.5,1.5,2.5")
+    parser.add_argument("--out", default="data/sim/runs")
+    parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--table", default=None, help="write the per-run table (csv) here")
+    args = parser.parse_args()
+    base = spec_from_config(OmegaConf.load(args.params))
+    specs = one_at_a_time(base, [float(s) for s in args.speeds.split(",")], paper_grid())
+    names = run_many(specs, args.out, workers=args.workers)
+    runs, _ = aggregate(args.out, names)
+    if args.table:
+        runs.to_csv(args.table, index=False)
+    print(json.dumps(runs["status"].value_counts().to_dict()))
+
+
+if __name__ == "__main__":
+    main()
