@@ -1,3 +1,4 @@
+# Composed from conf/ by python -m pipeline.params; do not edit by hand.
 robot:
   name: a1_xacro_gazebo
 gait:

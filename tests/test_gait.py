@@ -1,0 +1,85 @@
+"""Gait scheduler: timing identities of the periodic form and of the paper's bound."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from controller.gait import BoundingGait, GaitParameterError, PeriodicGait
+
+
+def sampled(gait: PeriodicGait, n: int = 20000) -> tuple[np.ndarray, np.ndarray]:
+    t = (np.arange(n) + 0.5) / n * gait.stride_duration * 3
+    contact = np.array([[gait.leg_state(leg, ti)[0] for leg in range(4)] for ti in t])
+    return t, contact
+
+
+@pytest.mark.parametrize("gamma, phi, T", [(0.22, 0.5, 0.22), (0.3, 0.64, 0.36), (0.14, 0.4, 0.14)])
+def test_bound_timing(gamma, phi, T):
+    bound = BoundingGait(gamma, phi, T)
+    gait = bound.periodic(0.002)
+    t, contact = sampled(gait)
+    np.testing.assert_allclose(contact.mean(axis=0), gamma, atol=1e-3)
+    assert gait.stance_durations == pytest.approx((gamma * T,) * 4)
+    assert gait.swing_durations == pytest.approx(((1 - gamma) * T,) * 4)
+    # flights: (1 - phi - gamma) T after front lift-off, (phi - gamma) T after rear lift-off
+    flights = gait.flight_phases()
+    assert [b - a for a, b in flights] == pytest.approx([1 - phi - gamma, phi - gamma])
+    assert bound.flight_after_front == pytest.approx((1 - phi - gamma) * T)
+    assert bound.flight_after_rear == pytest.approx((phi - gamma) * T)
+    assert bound.has_two_flights
+    # the rear pair touches down (1 - phi) T after the front pair: phi T before the next front touchdown
+    front_td = t[1:][contact[1:, 0] & ~contact[:-1, 0]]
+    rear_td = t[1:][contact[1:, 2] & ~contact[:-1, 2]]
+    rear_after = rear_td[rear_td > front_td[0]][0]
+    assert (rear_after - front_td[0]) / T == pytest.approx(1 - phi, abs=1e-3)
+    # pairs move together
+    assert (contact[:, 0] == contact[:, 1]).all() and (contact[:, 2] == contact[:, 3]).all()
+
+
+def test_phases_and_strides():
+    gait = BoundingGait(0.22, 0.5, 0.22).periodic()
+    assert gait.leg_state(0, 0.0) == (True, 0.0)
+    assert gait.leg_state(0, 0.11 * 0.22)[1] == pytest.approx(0.5)  # mid-stance
+    contact, ph = gait.leg_state(2, 0.0)
+    assert not contact and ph == pytest.approx((0.5 - 0.22) / 0.78)
+    assert gait.stride_index(0.22 * 3 + 1e-6) == 3
+    assert gait.stride_phase(0.22 * 3.25) == pytest.approx(0.25)
+    assert gait.time_in_stance(0, 0.22 * 2 + 0.01) == pytest.approx(0.01)
+
+
+def test_general_form_trot_and_pronk():
+    trot = PeriodicGait((0.6,) * 4, (0.0, 0.5, 0.5, 0.0), 0.4)
+    _, contact = sampled(trot)
+    assert (contact[:, 0] == contact[:, 3]).all() and (contact[:, 1] == contact[:, 2]).all()
+    assert trot.flight_phases() == []  # duty 0.6 > 0.5: no flight
+    pronk = PeriodicGait((0.3,) * 4, (0.0,) * 4, 0.3)
+    assert [b - a for a, b in pronk.flight_phases()] == pytest.approx([0.7])
+    one_flight = BoundingGait(0.3, 0.2, 0.3)  # gamma > phi: rear and front stances overlap
+    assert not one_flight.has_two_flights and len(one_flight.periodic().flight_phases()) == 1
+
+
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [
+        (dict(duty_factor=1.2, phase_shift=0.5, stride_duration=0.22), "duty_factor must be in \\(0, 1\\)"),
+        (dict(duty_factor=0.0, phase_shift=0.5, stride_duration=0.22), "duty_factor"),
+        (dict(duty_factor=0.2, phase_shift=1.0, stride_duration=0.22), "phase_shift must be in \\(0, 1\\)"),
+        (dict(duty_factor=0.2, phase_shift=0.5, stride_duration=0.0), "stride_duration must be > 0"),
+        (dict(duty_factor=0.2, phase_shift=0.5, stride_duration=float("nan")), "stride_duration"),
+    ],
+)
+def test_bound_rejects_bad_parameters(kwargs, match):
+    with pytest.raises(GaitParameterError, match=match):
+        BoundingGait(**kwargs)
+
+
+def test_periodic_rejects_bad_parameters():
+    with pytest.raises(GaitParameterError, match="phase offset of RR must be in \\[0, 1\\)"):
+        PeriodicGait((0.2,) * 4, (0.0, 0.0, 1.0, 1.0), 0.22)
+    with pytest.raises(GaitParameterError, match="duty factor of FL"):
+        PeriodicGait((0.2, -0.1, 0.2, 0.2), (0.0,) * 4, 0.22)
+    with pytest.raises(GaitParameterError, match="not a whole number of control ticks.*nearest: 0.22"):
+        BoundingGait(0.22, 0.5, 0.2209).periodic(0.002)
+    with pytest.raises(GaitParameterError, match="one value per leg"):
+        PeriodicGait((0.2,) * 3, (0.0,) * 3, 0.22)

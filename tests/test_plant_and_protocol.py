@@ -1,0 +1,105 @@
+"""The plant applies the A1's limits; the protocol and the failure criteria do what they say."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from controller.bounding import JointCommand
+from controller.protocol import FailureCriteria, FailureMonitor, Protocol, ProtocolSettings
+from pipeline.plant import Plant
+from robot.constants import STAND_POSE, TORQUE_LIMIT
+from robot.model import build_mujoco_model, reset_to_stand
+
+
+def test_torque_and_velocity_limits_hold():
+    model = build_mujoco_model()
+    plant = Plant(model)
+    reset_to_stand(model, plant.data, plant.index, height=1.0)  # in the air: nothing resists
+    for tau_ff, kp, target in (
+        (100.0, 0.0, STAND_POSE),
+        (0.0, 500.0, STAND_POSE + 2.0),
+        (20.0, 300.0, STAND_POSE - 2.0),
+    ):
+        cmd = JointCommand(
+            tau_ff=np.full(12, tau_ff),
+            q_des=target,
+            qd_des=np.full(12, 50.0),
+            kp=np.full(12, kp),
+            kd=np.full(12, 5.0),
+        )
+        plant.apply(cmd)
+        plant.advance(0.002)
+        assert np.all(np.abs(plant.applied_torque) <= TORQUE_LIMIT + 1e-9)
+    # a large feed-forward torque is applied at (not beyond) the limit
+    plant.apply(JointCommand(np.full(12, 100.0), STAND_POSE, np.zeros(12), np.zeros(12), np.zeros(12)))
+    plant.advance(0.002)
+    np.testing.assert_allclose(plant.applied_torque, TORQUE_LIMIT)
+    # the joint-velocity target is clamped to +-21 rad/s: from rest, kd = 1 gives 21 N m, not 50
+    reset_to_stand(model, plant.data, plant.index, height=1.0)
+    plant.apply(JointCommand(np.zeros(12), STAND_POSE, np.full(12, 50.0), np.zeros(12), np.ones(12)))
+    plant.advance(0.002)
+    np.testing.assert_allclose(plant.applied_torque, 21.0, rtol=1e-6)
+
+
+def test_tick_work_is_the_physics_rate_integral():
+    model = build_mujoco_model()
+    plant = Plant(model)
+    reset_to_stand(model, plant.data, plant.index, height=1.0)
+    plant.apply(JointCommand(np.full(12, 2.0), STAND_POSE, np.zeros(12), np.zeros(12), np.zeros(12)))
+    v0 = plant.data.qvel[6:18].copy()
+    plant.advance(0.002)
+    # constant torque 2 N m from rest: work of the tick is positive and close to 2 * |delta q|
+    assert np.all(plant.tick_abs_work > 0)
+    assert np.all(plant.tick_abs_work < 2.0 * 21.0 * 0.002)
+    assert not np.allclose(plant.data.qvel[6:18], v0)
+
+
+def test_protocol_phases_and_speed():
+    p = Protocol(
+        ProtocolSettings(
+            stand_time=0.5, ramp_acceleration=0.5, hold_time=1.0, settle_strides=2, record_strides=3
+        ),
+        1.0,
+    )
+    assert p.update(0.0, 0, False) == "stand" and p.speed(0.0) == 0.0
+    assert p.update(0.5, 0, False) == "ramp"
+    assert p.speed(1.0) == pytest.approx(0.1 + 0.5 * 0.5)
+    assert p.update(0.5 + p.ramp_duration, 5, False) == "hold"
+    assert p.speed(3.0) == 1.0
+    t = 0.5 + p.ramp_duration + 1.0
+    assert p.update(t, 9, False) == "switch"
+    assert p.update(t + 0.1, 10, True) == "settle"
+    assert p.update(t + 0.2, 12, True) == "record"
+    assert p.update(t + 0.3, 14, True) == "record"
+    assert p.update(t + 0.4, 15, True) == "done"
+    with pytest.raises(ValueError, match="target speed must be > 0"):
+        Protocol(ProtocolSettings(), -0.5)
+
+
+def test_failure_reasons():
+    level = np.eye(3)
+    ok = dict(
+        position=np.array([0, 0, 0.3]),
+        rotation=level,
+        velocity=np.array([0.5, 0, 0]),
+        finite=True,
+        body_contact="",
+        qp_failures_in_a_row=0,
+        commanded_speed=0.5,
+        speed_is_held=True,
+    )
+    mon = FailureMonitor(FailureCriteria(speed_window=0.004), 0.002)
+    assert mon.check(**ok) is None
+    a = math.radians(70)
+    tilted = np.array([[1, 0, 0], [0, math.cos(a), -math.sin(a)], [0, math.sin(a), math.cos(a)]])
+    assert "tilt beyond 60" in mon.check(**{**ok, "rotation": tilted})
+    assert "trunk below" in mon.check(**{**ok, "position": np.array([0, 0, 0.1])})
+    assert "FR_thigh_box touched" in mon.check(**{**ok, "body_contact": "FR_thigh_box"})
+    assert "QP failed 10 ticks" in mon.check(**{**ok, "qp_failures_in_a_row": 10})
+    assert "non-finite" in mon.check(**{**ok, "finite": False})
+    slow = FailureMonitor(FailureCriteria(speed_window=0.004), 0.002)
+    slow.check(**{**ok, "velocity": np.array([0.1, 0, 0])})
+    assert "speed not held" in slow.check(**{**ok, "velocity": np.array([0.1, 0, 0])})
