@@ -128,9 +128,7 @@ class ControllerParams:
         if not 0.0 <= self.pitch_freedom <= 1.0:
             raise ValueError(f"pitch_freedom must be in [0, 1], got {self.pitch_freedom}")
         if not 0.0 < self.impulse_profile_exponent <= 2.0:
-            raise ValueError(
-                f"impulse_profile_exponent must be in (0, 2], got {self.impulse_profile_exponent}"
-            )
+            raise ValueError(f"impulse_profile_exponent must be in (0, 2], got {self.impulse_profile_exponent}")
         if self.early_contact_phase is not None and not 0.0 <= self.early_contact_phase <= 1.0:
             raise ValueError(f"early_contact_phase must be in [0, 1] or None, got {self.early_contact_phase}")
 
@@ -270,16 +268,13 @@ class BoundingController:
         self._swing_kd = np.asarray(params.swing_joint_kd, dtype=float)
         self._inertia = np.diag(params.inertia)
         offsets = np.array([params.swing.foothold_offset_front] * 2 + [params.swing.foothold_offset_rear] * 2)
-        self._neutral_offsets = np.column_stack(
-            [NOMINAL_FEET_XY[:, 0] + offsets, NOMINAL_FEET_XY[:, 1], np.zeros(4)]
-        )
+        self._neutral_offsets = np.column_stack([NOMINAL_FEET_XY[:, 0] + offsets, NOMINAL_FEET_XY[:, 1], np.zeros(4)])
         self._k_forward = np.array([params.swing.k_forward_front] * 2 + [params.swing.k_forward_rear] * 2)
         self._duty_for: PeriodicGait | None = None
         self._duty = np.zeros(4)
         self._gains = {
             key: tuple(
-                np.asarray(v, dtype=float)
-                for v in (g.kp_position, g.kd_position, g.kp_orientation, g.kd_orientation)
+                np.asarray(v, dtype=float) for v in (g.kp_position, g.kd_position, g.kp_orientation, g.kd_orientation)
             )
             for key, g in (
                 ("early", params.early_stance),
@@ -402,9 +397,7 @@ class BoundingController:
             hip_z_ref, hip_zd_ref = hip_height_reference(t_stance, stance_duration, speed, p.slip)
             target = self._hip_targets[pair_name]
             hip_des = np.array([target[0], target[1], hip_z_ref + self.foot_plane])
-            hip_vel_des = np.array(
-                [v_cmd_world[0], v_cmd_world[1], hip_zd_ref if p.hip_height_feedforward else 0.0]
-            )
+            hip_vel_des = np.array([v_cmd_world[0], v_cmd_world[1], hip_zd_ref if p.hip_height_feedforward else 0.0])
             late = phase[legs[1] if pair_name == "front" else legs[0]] > p.late_stance_phase
             gains = self._gains["early" if not late else f"{pair_name}_late"]
             if p.stance_law == "impulse":
@@ -595,9 +588,7 @@ class BoundingController:
             end[:, 1] += s.velocity[1] * lead + p.swing.k_lateral * (s.velocity[1] - v_cmd_world[1])
             end[:, 2] = self.foot_plane + p.swing.touchdown_height
             goal, goal_vel = cycloid(self._swing_start, end, phase, swing_time, p.swing.step_height)
-            f = p.swing_kp_cartesian * (goal - s.foot_position) + p.swing_kd_cartesian * (
-                goal_vel - s.foot_velocity
-            )
+            f = p.swing_kp_cartesian * (goal - s.foot_position) + p.swing_kd_cartesian * (goal_vel - s.foot_velocity)
             tau_legs = np.where(swing[:, None], np.einsum("lij,li->lj", jac, f), tau_legs)
             targets[swing] = goal[swing]
             # joint targets: IK of the goal relative to the hip (trunk frame); rates by the Jacobian
@@ -616,9 +607,9 @@ class BoundingController:
                 )
             )
             jt = jac.transpose(0, 2, 1)
-            rates = np.linalg.solve(
-                jt @ jac + 1e-6 * np.eye(3), np.einsum("lji,lj->li", jac, relative)[..., None]
-            )[..., 0]
+            rates = np.linalg.solve(jt @ jac + 1e-6 * np.eye(3), np.einsum("lji,lj->li", jac, relative)[..., None])[
+                ..., 0
+            ]
             goal_body = (goal - s.position) @ s.rotation - HIP_OFFSETS
             for leg in np.flatnonzero(swing):
                 j = slice(3 * leg, 3 * leg + 3)

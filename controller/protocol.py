@@ -94,9 +94,7 @@ class Protocol:
             self.first_stride = stride_count
         elif self.phase == "settle" and stride_count - self.first_stride >= s.settle_strides:
             self._enter("record", t)
-        elif (
-            self.phase == "record" and stride_count - self.first_stride >= s.settle_strides + s.record_strides
-        ):
+        elif self.phase == "record" and stride_count - self.first_stride >= s.settle_strides + s.record_strides:
             self._enter("done", t)
         return self.phase
 

@@ -18,6 +18,8 @@ from collections.abc import Callable
 import mujoco
 
 from controller.kinematics import FootKinematics, leg_fk, leg_ik
+from controller.protocol import ProtocolSettings
+from pipeline.simulate import RunSpec, simulate
 from robot.constants import STAND_POSE_LEG
 from robot.model import MujocoIndex, build_mujoco_model, build_pinocchio_model, reset_to_stand
 
@@ -67,8 +69,27 @@ def main(argv: list[str] | None = None) -> None:
     print(f"  FootKinematics.update (4 feet)    {t_kin * 1e6:8.2f} us")
     print(f"  closed-form leg FK                {t_fk * 1e6:8.2f} us")
     print(f"  closed-form leg IK                {t_ik * 1e6:8.2f} us")
+    # closed loop: the bounding controller driving the plant (a short bound at 0.5 m/s)
+    spec = RunSpec(speed=0.5, protocol=ProtocolSettings(hold_time=1.0, settle_strides=5, record_strides=10))
+    result = simulate(spec)
+    meta = result.meta
+    ticks = meta["sim_time_s"] / spec.sim.control_dt
+    closed_rtf = meta["sim_time_s"] / meta["wall_time_s"]
+    physics_rtf = dt / t_step
+    print(f"closed loop ({meta['status']}, {meta['sim_time_s']:.1f} s simulated at 0.5 m/s):")
+    print(f"  {closed_rtf:6.1f} x real time   ({meta['wall_time_s'] / ticks * 1e6:7.1f} us per 2 ms tick)")
+    for part, seconds in meta["timing_s"].items():
+        print(f"    {part:22s} {seconds / ticks * 1e6:7.1f} us/tick")
+    rest = (
+        meta["timing_s"]["state and kinematics"] + meta["timing_s"]["force QP"] + meta["timing_s"]["controller, rest"]
+    )
     print("ratios (same run):")
     print(f"  kinematics per tick (conv + update + 4 IK) / physics per tick = {tick_kin / tick_physics:.2f}")
+    print(f"  closed-loop throughput / physics-only throughput            = {closed_rtf / physics_rtf:.2f}")
+    print(
+        f"  controller per tick (state + QP + rest) / physics per tick    = "
+        f"{rest / meta['timing_s']['physics']:.2f}   (target: <= 1)"
+    )
 
 
 if __name__ == "__main__":

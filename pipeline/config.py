@@ -108,9 +108,7 @@ def _check_range(path: str, value: float, low: float, high: float, unit: str, lo
 
 
 def gait_from(mapping: Any, path: str) -> BoundingGait:
-    g = dict(
-        OmegaConf.to_container(mapping, resolve=True) if isinstance(mapping, DictConfig) else mapping or {}
-    )
+    g = dict(OmegaConf.to_container(mapping, resolve=True) if isinstance(mapping, DictConfig) else mapping or {})
     allowed = ("duty_factor", "phase_shift", "stride_duration")
     unknown = sorted(set(g) - set(allowed))
     if unknown:
@@ -136,9 +134,7 @@ def spec_from_config(cfg: Any) -> RunSpec:
     known = {"speed", "gait", "controller", "sim", "scene", "protocol", "robot", "run", "sweep", "actuator"}
     unknown = sorted(set(cfg.keys()) - known)
     if unknown:
-        raise ConfigError(
-            f"unknown parameter {unknown[0]}; the configuration has: {', '.join(sorted(known))}"
-        )
+        raise ConfigError(f"unknown parameter {unknown[0]}; the configuration has: {', '.join(sorted(known))}")
     if "speed" not in cfg:
         raise ConfigError("speed is missing")
     speed = _coerce(cfg.speed, float, "speed")
@@ -146,9 +142,7 @@ def spec_from_config(cfg: Any) -> RunSpec:
 
     robot = cfg.get("robot") or {}
     if robot.get("name", MODEL_NAME) != MODEL_NAME:
-        raise ConfigError(
-            f"robot.name must be {MODEL_NAME!r} (the only model in robot/), got {robot.get('name')!r}"
-        )
+        raise ConfigError(f"robot.name must be {MODEL_NAME!r} (the only model in robot/), got {robot.get('name')!r}")
 
     protocol_cfg = dict(OmegaConf.to_container(cfg.get("protocol") or OmegaConf.create({}), resolve=True))
     ramp_gait = protocol_cfg.pop("ramp_gait", None)

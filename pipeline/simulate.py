@@ -267,14 +267,8 @@ def recorded_strides(log: pd.DataFrame, stride_duration: float) -> pd.DataFrame:
     t_end = float(log.loc[after, "t"].iloc[0]) if after.any() else float(log["t"].iloc[-1]) + 1.0
     margin = 0.25 * stride_duration
     window = log[(log["t"] >= t_start - margin) & (log["phase"] >= PHASES.index("settle"))]
-    strides = measure_bound(
-        window["t"].to_numpy(), window[[f"contact_{leg}" for leg in LEGS]].to_numpy() > 0.5
-    )
-    keep = (
-        (strides["t_start"] >= t_start - margin) & (strides["t_start"] < t_end - margin)
-        if len(strides)
-        else []
-    )
+    strides = measure_bound(window["t"].to_numpy(), window[[f"contact_{leg}" for leg in LEGS]].to_numpy() > 0.5)
+    keep = (strides["t_start"] >= t_start - margin) & (strides["t_start"] < t_end - margin) if len(strides) else []
     return strides[keep].reset_index(drop=True) if len(strides) else strides
 
 

@@ -72,9 +72,7 @@ def run_many(
     return names
 
 
-def one_at_a_time(
-    base: RunSpec, speeds: Iterable[float], values: dict[str, Iterable[float]]
-) -> list[RunSpec]:
+def one_at_a_time(base: RunSpec, speeds: Iterable[float], values: dict[str, Iterable[float]]) -> list[RunSpec]:
     """The paper's sensitivity design: at each speed, each gait parameter varied alone around ``base``."""
     specs = []
     for v in speeds:

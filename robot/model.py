@@ -104,12 +104,8 @@ class MujocoIndex:
             act_tau=np.array([aid(f"{n}_tau") for n in JOINT_NAMES]),
             act_kp=np.array([aid(f"{n}_kp") for n in JOINT_NAMES]),
             act_kd=np.array([aid(f"{n}_kd") for n in JOINT_NAMES]),
-            foot_site=np.array(
-                [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, f"{n}_site") for n in FOOT_NAMES]
-            ),
-            foot_geom=np.array(
-                [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, n) for n in FOOT_GEOM_NAMES]
-            ),
+            foot_site=np.array([mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, f"{n}_site") for n in FOOT_NAMES]),
+            foot_geom=np.array([mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, n) for n in FOOT_GEOM_NAMES]),
             foot_body=np.array([mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, n) for n in FOOT_NAMES]),
             foot_touch=np.array(
                 [
@@ -232,9 +228,7 @@ def stand_trunk_height() -> float:
     return float(-leg_fk(STAND_POSE_LEG, 1)[2] + FOOT_RADIUS)
 
 
-def reset_to_stand(
-    model: mujoco.MjModel, data: mujoco.MjData, index: MujocoIndex, height: float | None = None
-) -> None:
+def reset_to_stand(model: mujoco.MjModel, data: mujoco.MjData, index: MujocoIndex, height: float | None = None) -> None:
     """Put the A1 in the nominal stand pose, level, at rest, trunk origin at ``height`` m (default: feet
     just touching the ground), and hold the pose with the FixedStand joint PD."""
     from robot.constants import STAND_KD_LEG, STAND_KP_LEG, STAND_POSE

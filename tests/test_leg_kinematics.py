@@ -49,9 +49,7 @@ def test_jacobian_is_derivative(side):
     rng = np.random.default_rng(11)
     eps = 1e-6
     for q in sample_branch(rng, 200):
-        numeric = np.stack(
-            [(leg_fk(q + eps * e, side) - leg_fk(q - eps * e, side)) / (2 * eps) for e in np.eye(3)], 1
-        )
+        numeric = np.stack([(leg_fk(q + eps * e, side) - leg_fk(q - eps * e, side)) / (2 * eps) for e in np.eye(3)], 1)
         np.testing.assert_allclose(leg_jacobian(q, side), numeric, atol=1e-8)
 
 
@@ -90,6 +88,4 @@ def test_closed_form_matches_pinocchio(kin):
             qleg = qpos[7 + 3 * leg : 10 + 3 * leg]
             p_body = rot.T @ (kin.positions[leg] - qpos[0:3]) - HIP_OFFSETS[leg]
             np.testing.assert_allclose(leg_fk(qleg, LEG_SIDE[leg]), p_body, atol=1e-12)
-            np.testing.assert_allclose(
-                rot @ leg_jacobian(qleg, LEG_SIDE[leg]), kin.leg_jacobians[leg], atol=1e-12
-            )
+            np.testing.assert_allclose(rot @ leg_jacobian(qleg, LEG_SIDE[leg]), kin.leg_jacobians[leg], atol=1e-12)

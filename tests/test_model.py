@@ -41,9 +41,7 @@ def test_limits_from_description(mj):
     jids = [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, n) for n in JOINT_NAMES]
     np.testing.assert_allclose(model.jnt_range[jids], np.c_[JOINT_LOWER, JOINT_UPPER])
     np.testing.assert_allclose(model.jnt_actfrcrange[jids], [[-TORQUE_LIMIT, TORQUE_LIMIT]] * 12)
-    np.testing.assert_allclose(
-        model.actuator_ctrlrange[index.act_kd], [[-VELOCITY_LIMIT, VELOCITY_LIMIT]] * 12
-    )
+    np.testing.assert_allclose(model.actuator_ctrlrange[index.act_kd], [[-VELOCITY_LIMIT, VELOCITY_LIMIT]] * 12)
     assert model.opt.timestep <= 0.0005
 
 
@@ -66,9 +64,7 @@ def composite_inertia_mujoco(model, data):
     for b in range(1, model.nbody):
         rot = data.ximat[b].reshape(3, 3)
         r = data.xipos[b] - com
-        inertia += rot @ np.diag(model.body_inertia[b]) @ rot.T + mass[b] * (
-            r @ r * np.eye(3) - np.outer(r, r)
-        )
+        inertia += rot @ np.diag(model.body_inertia[b]) @ rot.T + mass[b] * (r @ r * np.eye(3) - np.outer(r, r))
     return com, inertia
 
 
@@ -159,9 +155,7 @@ def test_drop_from_40cm_lands_and_settles(mj):
     deepest, heights = drop_and_settle(model, data, index, 0.4, 3.0)
     assert np.isfinite(data.qpos).all() and np.isfinite(data.qvel).all()
     assert deepest < 0.002, f"penetration {deepest * 1000:.2f} mm"
-    feet_in_contact = {
-        g for g in data.contact.geom[: data.ncon].ravel() if g in set(index.foot_geom.tolist())
-    }
+    feet_in_contact = {g for g in data.contact.geom[: data.ncon].ravel() if g in set(index.foot_geom.tolist())}
     assert feet_in_contact == set(index.foot_geom.tolist())
     assert np.linalg.norm(data.qvel) < 1e-2  # settled
     # only the feet touch the ground once settled

@@ -59,9 +59,7 @@ def test_tick_work_is_the_physics_rate_integral():
 
 def test_protocol_phases_and_speed():
     p = Protocol(
-        ProtocolSettings(
-            stand_time=0.5, ramp_acceleration=0.5, hold_time=1.0, settle_strides=2, record_strides=3
-        ),
+        ProtocolSettings(stand_time=0.5, ramp_acceleration=0.5, hold_time=1.0, settle_strides=2, record_strides=3),
         1.0,
     )
     assert p.update(0.0, 0, False) == "stand" and p.speed(0.0) == 0.0

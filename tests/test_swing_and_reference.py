@@ -23,9 +23,9 @@ def test_cycloid_endpoints_and_velocities():
     assert pm[2] == pytest.approx((start[2] + end[2]) / 2 + 0.08)
     # velocity is the derivative of position along the swing
     for ph in (0.1, 0.37, 0.8):
-        dp = (
-            cycloid(start, end, ph + 1e-6, 0.17, 0.08)[0] - cycloid(start, end, ph - 1e-6, 0.17, 0.08)[0]
-        ) / (2e-6 * 0.17)
+        dp = (cycloid(start, end, ph + 1e-6, 0.17, 0.08)[0] - cycloid(start, end, ph - 1e-6, 0.17, 0.08)[0]) / (
+            2e-6 * 0.17
+        )
         np.testing.assert_allclose(cycloid(start, end, ph, 0.17, 0.08)[1], dp, rtol=1e-5, atol=1e-7)
 
 
@@ -58,9 +58,9 @@ def test_slip_law_matches_eq2():
         z0, _ = hip_height_reference(0.0, 0.0484, v, c)
         assert z0 == pytest.approx(c.a3 - c.a4 * v)
         h = 1e-7
-        num = (
-            hip_height_reference(0.01 + h, 0.0484, v, c)[0] - hip_height_reference(0.01 - h, 0.0484, v, c)[0]
-        ) / (2 * h)
+        num = (hip_height_reference(0.01 + h, 0.0484, v, c)[0] - hip_height_reference(0.01 - h, 0.0484, v, c)[0]) / (
+            2 * h
+        )
         assert hip_height_reference(0.01, 0.0484, v, c)[1] == pytest.approx(num, rel=1e-6)
     # the authors' values at 0.5 m/s (controller.md table): minimum 0.28375 m
     assert hip_height_reference(0.0242, 0.0484, 0.5, c)[0] == pytest.approx(0.28375)
