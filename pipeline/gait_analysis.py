@@ -26,6 +26,12 @@ def falling_edges(x: np.ndarray) -> np.ndarray:
     return np.flatnonzero(~x[1:] & x[:-1]) + 1
 
 
+STRIDE_COLUMNS = [
+    "stride", "t_start", "t_end", "stride_duration", "duty_FR", "duty_FL", "duty_RR", "duty_RL",
+    "duty_factor", "phase_shift", "flight_phases", "flight_time", "rear_touchdowns",
+]
+
+
 @dataclass(frozen=True)
 class Stride:
     start: int  # index of the front touchdown opening the stride
@@ -77,4 +83,4 @@ def measure_bound(time: np.ndarray, contact: np.ndarray) -> pd.DataFrame:
                 "rear_touchdowns": len(rear),
             }
         )
-    return pd.DataFrame(rows)
+    return pd.DataFrame(rows, columns=STRIDE_COLUMNS)

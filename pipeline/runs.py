@@ -72,7 +72,10 @@ def read_meta(path: str | Path) -> dict:
 
 
 def read_strides(path: str | Path) -> pd.DataFrame:
-    return pd.read_csv(Path(path) / "strides.csv")
+    try:
+        return pd.read_csv(Path(path) / "strides.csv")
+    except pd.errors.EmptyDataError:  # a run that failed before recording (older folders had no header)
+        return pd.DataFrame()
 
 
 def read_log(path: str | Path) -> pd.DataFrame:
