@@ -112,6 +112,9 @@ class ControllerParams:
     # Fraction c of the planned vertical forces' pitching moment the trunk follows (ImpulsePlan); the
     # rest is cancelled with horizontal force.  1 lets the torso rotate freely, as the paper says.
     pitch_freedom: float = 1.0
+    # ... but the planned peak-to-peak pitch stays within this (rad): the free oscillation grows as T^2,
+    # and at T = 0.3 s it already swung the legs into the ground.  None: no limit.
+    max_pitch_amplitude: float | None = 0.45
     # A pitch error (pitch_ref - pitch) moves share_gain per rad of the stride's weight impulse from
     # the front pair to the rear pair (nose-up error loads the rear), at most share_max.
     share_gain: float = 1.5
@@ -251,7 +254,7 @@ class BoundingController:
         self.qp = ForceQP(params.qp, params.mass, np.diag(params.inertia))
         self.qp_failures_in_a_row = 0
         self.gait_switched = False
-        self._pending: PeriodicGait | None = None
+        self._pending: list[PeriodicGait] = []
         self._switch_from = 0
         self._stride_base = 0
         self._last_tg = 0.0
@@ -284,14 +287,16 @@ class BoundingController:
         }
 
     # --- gait -----------------------------------------------------------------------------------
-    def request_gait(self, gait: PeriodicGait, now: float) -> None:
-        """Switch to ``gait`` at the next stride boundary (front touchdown), so both gaits join."""
-        self._pending = gait
+    def request_gait(self, gait: PeriodicGait | list[PeriodicGait], now: float) -> None:
+        """Switch to ``gait`` at the next stride boundary (front touchdown), so both gaits join; a list
+        of gaits is taken one per stride (a gradual transition), the last one staying."""
+        self._pending = list(gait) if isinstance(gait, (list, tuple)) else [gait]
+        self.gait_switched = False
         self._switch_from = self.gait.stride_index(now - self.gait_start + 0.5 * self.dt)
 
     @property
     def gait_switch_pending(self) -> bool:
-        return self._pending is not None
+        return bool(self._pending)
 
     @property
     def stride_count(self) -> int:
@@ -301,14 +306,15 @@ class BoundingController:
     def _gait_time(self, t: float) -> float:
         """Gait time of the current gait, applying a pending switch at a stride boundary."""
         tg = t - self.gait_start
-        if self._pending is not None:
+        if self._pending:
             k = self.gait.stride_index(tg + 0.5 * self.dt)
             if k > self._switch_from:
-                # the first tick of a new stride: the new gait starts at this stride's start
+                # the first tick of a new stride: the next gait starts at this stride's start
                 start = self.gait_start + (k + self.gait.offsets[0]) * self.gait.stride_duration
                 self._stride_base += k
-                self.gait, self._pending, self.gait_start = self._pending, None, start
-                self.gait_switched = True
+                self.gait, self.gait_start = self._pending.pop(0), start
+                self._switch_from = 0
+                self.gait_switched = not self._pending
                 tg = t - self.gait_start
         return tg
 
@@ -328,6 +334,7 @@ class BoundingController:
                 self.p.pitch.mean_pitch,
                 self.p.impulse_profile_exponent,
                 self.p.pitch_freedom,
+                self.p.max_pitch_amplitude,
             )
             self._plans[gait] = plan
         return plan
@@ -502,7 +509,7 @@ class BoundingController:
         # pitch: the horizontal force cancels (1 - c) of the planned vertical force's moment (front
         # pair braking, rear pair pushing) and carries the pitch PD (its moment arm is the COM height)
         arm = abs(float(forward @ lever))
-        balance = (1.0 - p.pitch_freedom) * fz_plan * arm / height * (-1.0 if pair == "front" else 1.0)
+        balance = (1.0 - plan.pitch_freedom) * fz_plan * arm / height * (-1.0 if pair == "front" else 1.0)
         pitch_fx = -(p.inertia[1] / height) * (p.pitch_force_kp * pitch_error + p.pitch_force_kd * rate_error)
         force = m * acc + forward * (balance + pitch_fx)
         force[2] += fz_plan

@@ -136,6 +136,25 @@ class BoundingGait:
             control_dt=control_dt,
         )
 
+    def transition_to(self, other: BoundingGait, strides: int, control_dt: float) -> list[PeriodicGait]:
+        """Gaits for a gradual change from this gait to ``other`` over ``strides`` strides: duty factor,
+        phase shift and stride duration interpolated linearly, T rounded to whole control ticks; the
+        last one is ``other``."""
+        if strides < 1:
+            raise GaitParameterError(f"a transition needs at least 1 stride, got {strides}")
+        out = []
+        for k in range(1, strides + 1):
+            w = k / strides
+            T = (1 - w) * self.stride_duration + w * other.stride_duration
+            T = max(round(T / control_dt), 1) * control_dt
+            g = BoundingGait(
+                (1 - w) * self.duty_factor + w * other.duty_factor,
+                (1 - w) * self.phase_shift + w * other.phase_shift,
+                T if k < strides else other.stride_duration,
+            )
+            out.append(g.periodic(control_dt))
+        return out
+
     @property
     def flight_after_front(self) -> float:
         """Flight duration after the front pair lifts off, s (negative: double support instead)."""

@@ -6,7 +6,8 @@ Phases, on the simulation clock:
 ``ramp``    bound at the default gait while the commanded speed rises from ``start_speed`` to the
             target at ``ramp_acceleration`` m/s^2;
 ``hold``    keep the target speed at the default gait for ``hold_time`` s (a sweep can snapshot here);
-``switch``  the gait under test is requested and takes over at the next stride boundary;
+``switch``  the gait moves to the gait under test over ``transition_strides`` strides (parameters
+            interpolated, one gait per stride), starting at the next stride boundary;
 ``settle``  ``settle_strides`` strides of the gait under test, not recorded;
 ``record``  ``record_strides`` strides recorded, then ``done``.
 
@@ -37,6 +38,7 @@ class ProtocolSettings:
     start_speed: float = 0.1  # m/s
     ramp_acceleration: float = 0.5  # m/s^2
     hold_time: float = 2.0  # s
+    transition_strides: int = 5  # the gait under test is reached gradually over this many strides
     settle_strides: int = 10
     record_strides: int = 30
 

@@ -110,6 +110,7 @@ class ImpulsePlan:
         mean_pitch: float = 0.0,
         profile_exponent: float = 1.0,
         pitch_freedom: float = 1.0,
+        max_pitch_amplitude: float | None = None,
         samples: int = 800,
     ) -> None:
         self.T = stride_duration
@@ -126,23 +127,26 @@ class ImpulsePlan:
         self.offset_rear = rear_offset
         phase = (np.arange(samples) + 0.5) / samples
         moment = np.zeros(samples)
-        for pair, (start, duty, share, arm) in enumerate(
-            (
-                (0.0, duty_front, self.share_front, -self.d_front),
-                (rear_offset, duty_rear, self.share_rear, self.d_rear),
-            )
+        for start, duty, share, arm in (
+            (0.0, duty_front, self.share_front, -self.d_front),
+            (rear_offset, duty_rear, self.share_rear, self.d_rear),
         ):
             u = (phase - start) % 1.0
             inside = u < duty
             shape = np.sin(math.pi * np.clip(u / duty, 0.0, 1.0)) ** profile_exponent
             force = share * mass * 9.81 / duty / self.profile_mean * shape
             moment += np.where(inside, arm * force, 0.0)
-            del pair
-        self.pitch_freedom = pitch_freedom
         dt = stride_duration / samples
-        rate = np.cumsum(pitch_freedom * moment / pitch_inertia) * dt
+        rate = np.cumsum(moment / pitch_inertia) * dt
         rate -= rate.mean()
         angle = np.cumsum(rate) * dt
+        #: peak to peak of the free oscillation (c = 1), rad; it grows as T^2
+        self.free_pitch_amplitude = float(angle.max() - angle.min())
+        if max_pitch_amplitude is not None and self.free_pitch_amplitude > 0.0:
+            pitch_freedom = min(pitch_freedom, max_pitch_amplitude / self.free_pitch_amplitude)
+        self.pitch_freedom = pitch_freedom
+        rate *= pitch_freedom
+        angle *= pitch_freedom
         angle += mean_pitch - angle.mean()
         self._phase, self._rate, self._angle = phase, rate, angle
 

@@ -27,8 +27,19 @@ def falling_edges(x: np.ndarray) -> np.ndarray:
 
 
 STRIDE_COLUMNS = [
-    "stride", "t_start", "t_end", "stride_duration", "duty_FR", "duty_FL", "duty_RR", "duty_RL",
-    "duty_factor", "phase_shift", "flight_phases", "flight_time", "rear_touchdowns",
+    "stride",
+    "t_start",
+    "t_end",
+    "stride_duration",
+    "duty_FR",
+    "duty_FL",
+    "duty_RR",
+    "duty_RL",
+    "duty_factor",
+    "phase_shift",
+    "flight_phases",
+    "flight_time",
+    "rear_touchdowns",
 ]
 
 

@@ -109,7 +109,7 @@ def simulate(spec: RunSpec, progress=None) -> RunResult:
     wall0 = wallclock.perf_counter()
     dt = spec.sim.control_dt
     default = spec.default_gait.periodic(dt)
-    test = spec.gait.periodic(dt)
+    spec.gait.periodic(dt)
     model = build_mujoco_model(spec.sim.scene, spec.sim.timestep, spec.contact)
     plant = Plant(model)
     reset_to_stand(model, plant.data, plant.index)
@@ -122,6 +122,7 @@ def simulate(spec: RunSpec, progress=None) -> RunResult:
         spec.protocol.stand_time
         + protocol.ramp_duration
         + spec.protocol.hold_time
+        + (spec.protocol.transition_strides + 1) * max(spec.gait.stride_duration, spec.default_gait.stride_duration)
         + (spec.protocol.settle_strides + spec.protocol.record_strides + 3) * spec.gait.stride_duration
         + 2 * spec.default_gait.stride_duration
     )
@@ -158,7 +159,8 @@ def simulate(spec: RunSpec, progress=None) -> RunResult:
                     spec.controller, default, dt, start_time=start, foot_plane_height=FOOT_RADIUS
                 )
             if phase == "switch" and not controller.gait_switch_pending and not controller.gait_switched:
-                controller.request_gait(test, t)
+                steps = spec.default_gait.transition_to(spec.gait, spec.protocol.transition_strides, dt)
+                controller.request_gait(steps, t)
             q0 = controller.qp.solve_time
             c2 = perf()
             cmd, info = controller.step(st, v_cmd)
