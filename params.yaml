@@ -130,6 +130,7 @@ controller:
   early_contact_phase: 0.75
   impulse_profile_exponent: 0.5
   pitch_freedom: 1.0
+  max_pitch_amplitude: 0.45
   share_gain: 1.5
   share_max: 0.3
   pitch_force_kp: 100.0
@@ -159,6 +160,7 @@ protocol:
   start_speed: 0.1
   ramp_acceleration: 0.5
   hold_time: 2.0
+  transition_strides: 5
   settle_strides: 10
   record_strides: 30
   ramp_gait:
@@ -173,6 +175,33 @@ protocol:
     speed_tolerance_abs: 0.2
     max_qp_failures: 10
     body_contact: true
+sweep:
+  speeds:
+  - 0.5
+  - 1.5
+  - 2.5
+  duty_factor:
+    start: 0.14
+    stop: 0.7
+    step: 0.02
+  phase_shift:
+    start: 0.3
+    stop: 0.7
+    step: 0.02
+  stride_duration:
+    start: 0.14
+    stop: 0.4
+    step: 0.02
+  workers: 2
+  keep_logs: figures
+  power_speed: 0.5
+  power_stride_durations:
+  - 0.14
+  - 0.24
+  - 0.36
+energetics:
+  motor_constant: 1.2
+  belt_speed: 0.0
 speed: 0.5
 run:
   out_dir: data/sim/runs

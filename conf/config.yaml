@@ -7,6 +7,9 @@ defaults:
   - sim: default
   - scene: flat
   - protocol: paper
+  - sweep: paper
+  - energetics: default
+  - override hydra/launcher: local_joblib
   - _self_
 
 # target forward speed, m/s
@@ -21,5 +24,8 @@ run:
 hydra:
   run:
     dir: outputs/hydra/run
+  sweep:
+    dir: outputs/hydra/multirun
+    subdir: ${hydra.job.num}
   job:
     chdir: false

@@ -20,6 +20,7 @@ from omegaconf import DictConfig, OmegaConf
 from controller.bounding import ControllerParams
 from controller.gait import BoundingGait, GaitParameterError
 from controller.protocol import FailureCriteria, ProtocolSettings
+from pipeline.energetics import EnergySettings
 from pipeline.simulate import RunSpec, SimSettings
 from robot.constants import MODEL_NAME
 from robot.model import SCENES, ContactSettings
@@ -127,11 +128,64 @@ def gait_from(mapping: Any, path: str) -> BoundingGait:
         raise ConfigError(f"{path}: {err}") from None
 
 
+def energy_settings_from_config(cfg: Any) -> EnergySettings:
+    if not isinstance(cfg, DictConfig):
+        cfg = OmegaConf.create(cfg)
+    return from_mapping(EnergySettings, cfg.get("energetics"), "energetics")
+
+
+def sweep_specs_from_config(cfg: Any) -> list[RunSpec]:
+    """The one-at-a-time design of ``cfg.sweep`` around the configuration's gait, every value checked."""
+    if not isinstance(cfg, DictConfig):
+        cfg = OmegaConf.create(cfg)
+    base = spec_from_config(cfg)
+    sweep = cfg.get("sweep")
+    if sweep is None:
+        raise ConfigError("sweep is missing (choose one: sweep=paper or sweep=tiny)")
+    speeds = [_coerce(v, float, f"sweep.speeds[{i}]") for i, v in enumerate(sweep.speeds)]
+    for i, v in enumerate(speeds):
+        _check_range(f"sweep.speeds[{i}]", v, *SPEED_RANGE, "m/s")
+    grids = {}
+    for param in ("duty_factor", "phase_shift", "stride_duration"):
+        g = sweep.get(param)
+        if g is None:
+            continue
+        start, stop, step = (_coerce(g.get(k), float, f"sweep.{param}.{k}") for k in ("start", "stop", "step"))
+        if step <= 0 or stop < start:
+            raise ConfigError(f"sweep.{param} needs start <= stop and step > 0, got {start}, {stop}, {step}")
+        n = round((stop - start) / step)
+        grids[param] = [round(start + step * i, 6) for i in range(n + 1)]
+    specs = []
+    for v in speeds:
+        for param, values in grids.items():
+            for x in values:
+                g = {**dataclasses.asdict(base.gait), param: x}
+                gait = gait_from(g, f"sweep.{param} value {x}")
+                try:
+                    gait.periodic(base.sim.control_dt)
+                except GaitParameterError as err:
+                    raise ConfigError(f"sweep.{param}: {err}") from None
+                specs.append(dataclasses.replace(base, speed=v, gait=gait))
+    return specs
+
+
 def spec_from_config(cfg: Any) -> RunSpec:
     """The validated ``RunSpec`` of a composed configuration (Hydra's cfg or params.yaml)."""
     if not isinstance(cfg, DictConfig):
         cfg = OmegaConf.create(cfg)
-    known = {"speed", "gait", "controller", "sim", "scene", "protocol", "robot", "run", "sweep", "actuator"}
+    known = {
+        "speed",
+        "gait",
+        "controller",
+        "sim",
+        "scene",
+        "protocol",
+        "robot",
+        "run",
+        "sweep",
+        "actuator",
+        "energetics",
+    }
     unknown = sorted(set(cfg.keys()) - known)
     if unknown:
         raise ConfigError(f"unknown parameter {unknown[0]}; the configuration has: {', '.join(sorted(known))}")

@@ -17,8 +17,8 @@ import sys
 import hydra
 from omegaconf import DictConfig
 
-from pipeline.config import ConfigError, spec_from_config
-from pipeline.runs import LOG_CHOICES, run_name, summary, write_run
+from pipeline.config import ConfigError, energy_settings_from_config, spec_from_config
+from pipeline.runs import LOG_CHOICES, energy_of, run_name, summary, write_run
 from pipeline.simulate import simulate
 
 
@@ -29,10 +29,18 @@ def run_config(cfg: DictConfig) -> dict:
     log = "all" if save is True else ("none" if save is False else str(save))
     if log not in LOG_CHOICES:
         raise ConfigError(f"run.save_log must be true, false or one of {LOG_CHOICES}, got {save!r}")
+    energy_settings = energy_settings_from_config(cfg)
     result = simulate(spec)
+    energy = energy_of(result, energy_settings)
     name = run_name(spec)
-    path = write_run(result, cfg.run.out_dir, name, log=log)
+    path = write_run(result, cfg.run.out_dir, name, log=log, energy=energy)
     print(summary(result, spec))
+    if len(energy) and energy["valid"].any():
+        cot = energy.loc[energy["valid"], "cot"]
+        print(
+            f"cost of transport (eq. 3): median {cot.median():.3f}, quartiles {cot.quantile(0.25):.3f}-"
+            f"{cot.quantile(0.75):.3f} over {len(cot)} strides"
+        )
     print(f"written: {path}")
     return result.meta
 

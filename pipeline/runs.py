@@ -2,6 +2,7 @@
 
     <out_dir>/<name>/meta.json       status, reason, model and mass, timings, the full configuration
     <out_dir>/<name>/strides.csv     the measured gait of each recorded stride
+    <out_dir>/<name>/energy.csv      energetics of each recorded stride (pipeline/energetics.py)
     <out_dir>/<name>/log.parquet     the per-tick log (optional; all phases or the recording only)
 
 ``name`` is readable (speed and gait) plus a hash of the whole configuration, so two configurations never
@@ -37,8 +38,11 @@ def run_name(spec: RunSpec) -> str:
     return f"v{spec.speed:.2f}_{gait}_{spec_digest(spec)}"
 
 
-def write_run(result: RunResult, out_dir: str | Path, name: str, log: str = "all") -> Path:
-    """Write ``result`` to ``out_dir/name`` atomically (a temporary folder renamed into place)."""
+def write_run(
+    result: RunResult, out_dir: str | Path, name: str, log: str = "all", energy: pd.DataFrame | None = None
+) -> Path:
+    """Write ``result`` (and its per-stride ``energy``) to ``out_dir/name`` atomically (a temporary
+    folder renamed into place)."""
     if log not in LOG_CHOICES:
         raise ValueError(f"log must be one of {LOG_CHOICES}, got {log!r}")
     out_dir = Path(out_dir)
@@ -50,6 +54,8 @@ def write_run(result: RunResult, out_dir: str | Path, name: str, log: str = "all
     tmp.mkdir()
     (tmp / "meta.json").write_text(json.dumps(result.meta, indent=2, sort_keys=True) + "\n")
     result.strides.to_csv(tmp / "strides.csv", index=False)
+    if energy is not None:
+        energy.to_csv(tmp / "energy.csv", index=False)
     if log != "none":
         frame = result.log
         if log == "record":
@@ -76,6 +82,22 @@ def read_strides(path: str | Path) -> pd.DataFrame:
         return pd.read_csv(Path(path) / "strides.csv")
     except pd.errors.EmptyDataError:  # a run that failed before recording (older folders had no header)
         return pd.DataFrame()
+
+
+def read_energy(path: str | Path) -> pd.DataFrame:
+    try:
+        return pd.read_csv(Path(path) / "energy.csv")
+    except (FileNotFoundError, pd.errors.EmptyDataError):
+        return pd.DataFrame()
+
+
+def energy_of(result: RunResult, settings) -> pd.DataFrame:
+    """Per-stride energetics of a simulated run (empty if nothing was recorded)."""
+    from pipeline.energetics import STRIDE_ENERGY_COLUMNS, stride_energetics
+
+    if result.log.empty or not len(result.strides):
+        return pd.DataFrame(columns=STRIDE_ENERGY_COLUMNS)
+    return stride_energetics(result.log, result.strides, result.meta["total_mass_kg"], settings)
 
 
 def read_log(path: str | Path) -> pd.DataFrame:

@@ -11,34 +11,49 @@ from __future__ import annotations
 import json
 import time
 import traceback
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable
 from concurrent.futures import ProcessPoolExecutor, as_completed
-from dataclasses import replace
+from dataclasses import asdict, replace
 from pathlib import Path
 
 import pandas as pd
 
-from pipeline.runs import is_complete, read_meta, read_strides, run_name, write_run
-from pipeline.simulate import RunResult, RunSpec, simulate
+from pipeline.energetics import EnergySettings
+from pipeline.runs import energy_of, is_complete, read_energy, read_meta, read_strides, run_name, write_run
+from pipeline.simulate import RunResult, RunSpec, _plain, simulate
 
 
-def _run_one(name: str, spec: RunSpec, out_dir: str, log: str) -> tuple[str, str, str]:
+def _run_one(name: str, spec: RunSpec, out_dir: str, log: str, energy_settings) -> tuple[str, str, str]:
     try:
         result = simulate(spec)
+        energy = energy_of(result, energy_settings)
     except Exception as err:  # a crash of the simulation code is a failed run, not a failed sweep
         result = RunResult(
             log=pd.DataFrame(),
-            meta={"status": "failed", "reason": f"exception: {err!r}", "traceback": traceback.format_exc()},
+            meta={
+                "status": "failed",
+                "reason": f"exception: {err!r}",
+                "traceback": traceback.format_exc(),
+                "spec": _plain(asdict(spec)),
+            },
             strides=pd.DataFrame(),
         )
-    write_run(result, out_dir, name, log="none" if result.log.empty else log)
+        energy = None
+    write_run(result, out_dir, name, log="none" if result.log.empty else log, energy=energy)
     return name, result.meta["status"], result.meta.get("reason", "")
 
 
 def run_many(
-    specs: Iterable[RunSpec], out_dir: str | Path, workers: int = 2, log: str = "record", quiet: bool = False
+    specs: Iterable[RunSpec],
+    out_dir: str | Path,
+    workers: int = 2,
+    log: str | Callable[[RunSpec], str] = "record",
+    quiet: bool = False,
+    energy_settings: EnergySettings | None = None,
 ) -> list[str]:
-    """Run every spec not already complete under ``out_dir``; returns the run names in input order."""
+    """Run every spec not already complete under ``out_dir``; returns the run names in input order.
+    ``log``: what of the per-tick log to keep (pipeline.runs.LOG_CHOICES), or a function of the spec."""
+    energy_settings = energy_settings or EnergySettings()
     out_dir = Path(out_dir)
     named = {}
     for spec in specs:
@@ -55,7 +70,12 @@ def run_many(
     done = failed = 0
     if todo:
         with ProcessPoolExecutor(max_workers=workers) as pool:
-            futures = [pool.submit(_run_one, n, named[n], str(out_dir), log) for n in todo]
+            futures = [
+                pool.submit(
+                    _run_one, n, named[n], str(out_dir), log(named[n]) if callable(log) else log, energy_settings
+                )
+                for n in todo
+            ]
             for fut in as_completed(futures):
                 name, status, reason = fut.result()
                 done += 1
@@ -111,6 +131,9 @@ def aggregate(out_dir: str | Path, names: Iterable[str]) -> tuple[pd.DataFrame, 
             row[key] = meta.get(key)
         runs.append(row)
         s = read_strides(out_dir / name)
+        e = read_energy(out_dir / name)
+        if len(s) and len(e) == len(s):
+            s = pd.concat([s, e.drop(columns=["t_start", "t_end"])], axis=1)
         if len(s):
             s = s.assign(
                 run=name,

@@ -47,6 +47,7 @@ hip_height_feedforward: true
 early_contact_phase: 0.75
 impulse_profile_exponent: 0.5
 pitch_freedom: 1.0
+max_pitch_amplitude: 0.45
 share_gain: 1.5
 share_max: 0.3
 pitch_force_kp: 100.0

@@ -1,10 +1,11 @@
 # Run protocol (paper section IV; controller/protocol.py): stand, ramp to speed at ramp_gait, hold,
-# switch to the gait under test, settle, record.  Failure criteria of a run.
+# change to the gait under test over transition_strides, settle, record.  Failure criteria of a run.
 stand_time: 0.5
 start_phase: 0.61
 start_speed: 0.1
 ramp_acceleration: 0.5
 hold_time: 2.0
+transition_strides: 5
 settle_strides: 10
 record_strides: 30
 ramp_gait: {duty_factor: 0.22, phase_shift: 0.5, stride_duration: 0.22}

@@ -1,0 +1,155 @@
+"""The paper's claims of section IV.A (simulation) set beside what a sweep measured.
+
+Each claim is a small rule evaluated on the sweep's table of runs and strides; the report says the
+paper's words, our number, and whether they match by the stated rule (tolerances in the table).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pandas as pd
+
+from pipeline.figures import DEFAULTS, varied
+
+SYMBOL = {"duty_factor": "gamma", "phase_shift": "phi", "stride_duration": "T"}
+
+
+@dataclass(frozen=True)
+class Claim:
+    speed: float
+    param: str
+    kind: str  # "optimal", "feasible_max", "feasible_min", "trend", "level"
+    text: str  # the paper's words, condensed
+    a: float = np.nan  # range low / bound / trend start / value
+    b: float = np.nan  # range high / trend end / COT level
+
+
+CLAIMS = [
+    Claim(0.5, "duty_factor", "trend", "COT falls sharply from ~4 at 0.16 to 1.8 at 0.22", 0.16, 0.22),
+    Claim(0.5, "duty_factor", "optimal", "0.22-0.30 optimal (consistently low COT)", 0.22, 0.30),
+    Claim(0.5, "duty_factor", "trend_up", "beyond 0.50 (no flight phase) COT rises significantly", 0.50, 0.68),
+    Claim(0.5, "duty_factor", "feasible_max", "fails beyond 0.68", 0.68),
+    Claim(0.5, "phase_shift", "feasible_min", "below 0.32 the QP fails (tilts backward)", 0.32),
+    Claim(0.5, "phase_shift", "trend", "COT falls from 2.7 at 0.32 to ~1.6 at 0.44", 0.32, 0.44),
+    Claim(0.5, "phase_shift", "optimal", "0.44-0.52 optimal", 0.44, 0.52),
+    Claim(0.5, "stride_duration", "trend", "COT falls from 2.4 at 0.14 s to 1.6 at ~0.24 s", 0.14, 0.24),
+    Claim(0.5, "stride_duration", "optimal", "0.22-0.26 s most stable and efficient", 0.22, 0.26),
+    Claim(0.5, "stride_duration", "feasible_max", "above 0.34 s hard to stabilise", 0.34),
+    Claim(1.5, "duty_factor", "trend", "COT falls from ~2 at 0.18 to ~1.3 at 0.22, then stabilises", 0.18, 0.22),
+    Claim(1.5, "duty_factor", "feasible_max", "above 0.60 unstable (not enough swing time)", 0.60),
+    Claim(1.5, "phase_shift", "trend", "COT falls from ~1.7 at 0.36 to 1.5 at ~0.44", 0.36, 0.44),
+    Claim(1.5, "phase_shift", "optimal", "0.44-0.52 lowest and most consistent", 0.44, 0.52),
+    Claim(1.5, "phase_shift", "feasible_min", "below 0.36 no solution (tilts backward)", 0.36),
+    Claim(1.5, "stride_duration", "trend", "COT falls from 0.16 to 0.34 s, to ~1.2", 0.16, 0.34),
+    Claim(1.5, "stride_duration", "feasible_max", "above 0.34 s large pitch, < 30 strides", 0.34),
+    Claim(2.5, "duty_factor", "trend", "COT falls from ~5 at 0.14 to 1.6 at 0.22", 0.14, 0.22),
+    Claim(2.5, "duty_factor", "feasible_max", "fewer solutions above 0.50", 0.50),
+    Claim(2.5, "phase_shift", "optimal", "nearly constant ~1.5; 0.44-0.52 optimal", 0.44, 0.52),
+    Claim(2.5, "stride_duration", "trend", "COT falls from ~2.2 at 0.16 s to 1.2 at 0.34 s", 0.16, 0.34),
+    Claim(2.5, "stride_duration", "feasible_max", "fails above 0.34 s", 0.34),
+]
+TOLERANCE = 0.04  # on parameter values (two grid steps)
+
+
+def medians(
+    runs: pd.DataFrame, strides: pd.DataFrame, speed: float, param: str, defaults: dict = DEFAULTS
+) -> pd.Series:
+    """Median COT per value of ``param`` over the steady runs at ``speed`` (index: value)."""
+    runs = runs.assign(param=varied(runs, defaults))
+    at = runs[(np.isclose(runs["speed"], speed)) & runs["param"].isin([param, "default"]) & (runs["status"] == "ok")]
+    if not len(strides) or not len(at):
+        return pd.Series(dtype=float)
+    s = strides[strides["run"].isin(at["run"]) & strides["valid"].astype(bool)]
+    return s.groupby(s[f"cmd_{param}"].round(3))["cot"].median().sort_index()
+
+
+def feasible(runs: pd.DataFrame, speed: float, param: str, defaults: dict = DEFAULTS) -> tuple[float, float]:
+    runs = runs.assign(param=varied(runs, defaults))
+    at = runs[(np.isclose(runs["speed"], speed)) & runs["param"].isin([param, "default"]) & (runs["status"] == "ok")]
+    return (float(at[param].min()), float(at[param].max())) if len(at) else (np.nan, np.nan)
+
+
+def evaluate(claim: Claim, runs: pd.DataFrame, strides: pd.DataFrame, defaults: dict = DEFAULTS) -> tuple[str, str]:
+    """(what we measured, verdict)."""
+    med = medians(runs, strides, claim.speed, claim.param, defaults)
+    lo, hi = feasible(runs, claim.speed, claim.param, defaults)
+    if claim.kind in ("feasible_max", "feasible_min"):
+        ours = hi if claim.kind == "feasible_max" else lo
+        if np.isnan(ours):
+            return "no steady run", "not tested"
+        ok = abs(ours - claim.a) <= TOLERANCE
+        side = "largest" if claim.kind == "feasible_max" else "smallest"
+        return f"{side} steady value {ours:.2f} (steady {lo:.2f}-{hi:.2f})", "match" if ok else "differs"
+    if not len(med):
+        return "no steady run", "not tested"
+    if claim.kind == "optimal":
+        best = float(med.idxmin())
+        near = med[med <= med.min() * 1.05].index
+        text = f"minimum median COT {med.min():.2f} at {best:.2f}; within 5 %: {near.min():.2f}-{near.max():.2f}"
+        return text, "match" if claim.a - TOLERANCE <= best <= claim.b + TOLERANCE else "differs"
+    if claim.kind in ("trend", "trend_up"):
+        seg = med[(med.index >= claim.a - 1e-9) & (med.index <= claim.b + 1e-9)]
+        if len(seg) < 2:
+            return f"only {len(seg)} steady value(s) in {claim.a:.2f}-{claim.b:.2f}", "not tested"
+        first, last = float(seg.iloc[0]), float(seg.iloc[-1])
+        rho = float(pd.Series(seg.values).corr(pd.Series(seg.index.to_numpy()), method="spearman"))
+        falling = claim.kind == "trend"
+        ok = (last < first and rho < 0) if falling else (last > first and rho > 0)
+        text = (
+            f"median COT {first:.2f} at {seg.index[0]:.2f} -> {last:.2f} at {seg.index[-1]:.2f} (Spearman {rho:+.2f})"
+        )
+        return text, "match" if ok else "differs"
+    return "", "not evaluated"
+
+
+def report(
+    runs: pd.DataFrame, strides: pd.DataFrame, title: str = "simulation, section IV.A", defaults: dict = DEFAULTS
+) -> str:
+    lines = [
+        f"# The paper's claims ({title}) beside this run",
+        "",
+        "Rules: a trend matches when the median COT at the end of the paper's interval is on the stated side of",
+        "the start and the Spearman correlation has the same sign; an optimum matches when our lowest median",
+        f"lies in the paper's range (+-{TOLERANCE}); a feasibility bound matches within +-{TOLERANCE}.",
+        "COT levels are not compared: the paper's Gazebo model and contact differ from this MuJoCo model.",
+        "",
+        "| speed (m/s) | parameter | paper | this run | verdict |",
+        "|---|---|---|---|---|",
+    ]
+    counts: dict[str, int] = {}
+    for c in CLAIMS:
+        ours, verdict = evaluate(c, runs, strides, defaults)
+        counts[verdict] = counts.get(verdict, 0) + 1
+        lines.append(f"| {c.speed:g} | {SYMBOL[c.param]} | {c.text} | {ours} | {verdict} |")
+    base = ", ".join(f"{SYMBOL[k]} {v:g}" for k, v in defaults.items())
+    lines += [
+        "",
+        "Summary: " + ", ".join(f"{v} {k}" for k, v in sorted(counts.items())),
+        "",
+        f"Parameters varied one at a time around {base}.",
+        "",
+    ]
+    return "\n".join(lines)
+
+
+def metrics(runs: pd.DataFrame, strides: pd.DataFrame, defaults: dict = DEFAULTS) -> dict:
+    out: dict = {"runs": int(len(runs)), "runs_ok": int((runs["status"] == "ok").sum())}
+    for speed in sorted(runs["speed"].unique()):
+        key = f"v{speed:g}"
+        out[key] = {}
+        for param in DEFAULTS:
+            med = medians(runs, strides, speed, param, defaults)
+            lo, hi = feasible(runs, speed, param, defaults)
+            out[key][param] = {
+                "steady_min": lo,
+                "steady_max": hi,
+                "best_value": float(med.idxmin()) if len(med) else None,
+                "best_median_cot": float(med.min()) if len(med) else None,
+            }
+        default = medians(runs, strides, speed, "duty_factor")
+        out[key]["default_median_cot"] = (
+            float(default.get(round(DEFAULTS["duty_factor"], 3), np.nan)) if len(default) else None
+        )
+    return out

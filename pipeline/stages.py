@@ -1,0 +1,165 @@
+"""DVC stage entry points (dvc.yaml): sweep -> figures -> claims.  Each reads params.yaml and writes the
+paths given on its command line.
+
+    python -m pipeline.stages sweep   --params params.yaml --out data/sim/paper
+    python -m pipeline.stages figures --params params.yaml --sweep data/sim/paper --out reports/figures
+    python -m pipeline.stages claims  --params params.yaml --sweep data/sim/paper --out reports/claims.md \
+                                      --metrics reports/metrics.json
+    python -m pipeline.stages aggregate --runs data/sim/runs --out data/sim/adhoc   # any run folders,
+                                      # e.g. a Hydra multirun's, into the tables the figures read
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+from omegaconf import OmegaConf
+
+from pipeline import claims, figures
+from pipeline.config import ConfigError, energy_settings_from_config, spec_from_config, sweep_specs_from_config
+from pipeline.runs import is_complete, read_log
+from pipeline.sweep import aggregate, run_many
+
+
+def _defaults(cfg) -> dict[str, float]:
+    base = spec_from_config(cfg).gait
+    return {"duty_factor": base.duty_factor, "phase_shift": base.phase_shift, "stride_duration": base.stride_duration}
+
+
+def write_tables(runs: pd.DataFrame, strides: pd.DataFrame, out: Path) -> None:
+    out.mkdir(parents=True, exist_ok=True)
+    runs.to_csv(out / "runs.csv", index=False)
+    strides.to_csv(out / "strides.csv", index=False)
+
+
+def stage_sweep(args) -> None:
+    cfg = OmegaConf.load(args.params)
+    specs = sweep_specs_from_config(cfg)
+    sweep = cfg.sweep
+    base = spec_from_config(cfg)
+    power_T = [float(x) for x in sweep.power_stride_durations]
+
+    def keep(spec) -> str:
+        if sweep.keep_logs in ("all", "none"):
+            return "record" if sweep.keep_logs == "all" else "none"
+        g, b = spec.gait, base.gait
+        same = np.isclose(g.duty_factor, b.duty_factor) and np.isclose(g.phase_shift, b.phase_shift)
+        fig4 = (
+            np.isclose(spec.speed, float(sweep.power_speed)) and same and np.any(np.isclose(g.stride_duration, power_T))
+        )
+        default = same and np.isclose(g.stride_duration, b.stride_duration)
+        return "record" if (fig4 or default) else "none"
+
+    out = Path(args.out)
+    t0 = time.perf_counter()
+    names = run_many(
+        specs, out / "runs", workers=int(sweep.workers), log=keep, energy_settings=energy_settings_from_config(cfg)
+    )
+    runs, strides = aggregate(out / "runs", names)
+    write_tables(runs, strides, out)
+    size = sum(p.stat().st_size for p in (out / "runs").rglob("*") if p.is_file())
+    print(
+        f"sweep: {len(runs)} runs, {int((runs['status'] == 'ok').sum())} steady, "
+        f"{int((runs['status'] != 'ok').sum())} failed; {time.perf_counter() - t0:.0f} s; "
+        f"{size / 1e6:.1f} MB in {out / 'runs'} ({size / max(len(runs), 1) / 1e3:.0f} kB per run)"
+    )
+
+
+def stage_aggregate(args) -> None:
+    root = Path(args.runs)
+    names = sorted(p.name for p in root.iterdir() if is_complete(p))
+    if not names:
+        sys.exit(f"no complete run folders under {root}")
+    runs, strides = aggregate(root, names)
+    write_tables(runs, strides, Path(args.out))
+    print(f"aggregated {len(runs)} runs from {root} into {args.out}")
+
+
+def _find(runs: pd.DataFrame, speed: float, gait: dict[str, float]) -> pd.Series | None:
+    sel = np.isclose(runs["speed"], speed)
+    for k, v in gait.items():
+        sel &= np.isclose(runs[k], v)
+    hits = runs[sel]
+    return hits.iloc[0] if len(hits) else None
+
+
+def stage_figures(args) -> None:
+    cfg = OmegaConf.load(args.params)
+    defaults = _defaults(cfg)
+    sweep_dir = Path(args.sweep)
+    runs = pd.read_csv(sweep_dir / "runs.csv")
+    strides = (
+        pd.read_csv(sweep_dir / "strides.csv") if (sweep_dir / "strides.csv").stat().st_size > 1 else pd.DataFrame()
+    )
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    figures.figure3(runs, strides, out / "fig3_cot.png", defaults)
+    power_speed = float(cfg.sweep.power_speed)
+    cases = []
+    for T in cfg.sweep.power_stride_durations:
+        row = _find(runs, power_speed, {**defaults, "stride_duration": float(T)})
+        if row is None:
+            cases.append((float(T), None, None, "not in the sweep"))
+            continue
+        path = sweep_dir / "runs" / row["run"]
+        if row["status"] != "ok" or not (path / "log.parquet").exists():
+            cases.append((float(T), None, None, f"{row['status']}: {str(row['reason'])[:60]}"))
+            continue
+        cases.append((float(T), read_log(path), strides[strides["run"] == row["run"]].reset_index(drop=True), "ok"))
+    figures.figure4(cases, power_speed, out / "fig4_power.png")
+    row = _find(runs, power_speed, defaults)
+    if row is not None and row["status"] == "ok":
+        path = sweep_dir / "runs" / row["run"]
+        figures.figure1(
+            read_log(path), strides[strides["run"] == row["run"]].reset_index(drop=True), out / "fig1_footfall.png"
+        )
+    print(f"figures written to {out}")
+
+
+def stage_claims(args) -> None:
+    cfg = OmegaConf.load(args.params)
+    defaults = _defaults(cfg)
+    sweep_dir = Path(args.sweep)
+    runs = pd.read_csv(sweep_dir / "runs.csv")
+    strides = (
+        pd.read_csv(sweep_dir / "strides.csv") if (sweep_dir / "strides.csv").stat().st_size > 1 else pd.DataFrame()
+    )
+    Path(args.out).parent.mkdir(parents=True, exist_ok=True)
+    Path(args.out).write_text(claims.report(runs, strides, defaults=defaults))
+    Path(args.metrics).write_text(json.dumps(claims.metrics(runs, strides, defaults), indent=2) + "\n")
+    print(f"claims written to {args.out}, metrics to {args.metrics}")
+
+
+def main(argv: list[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(description="pipeline stages")
+    sub = parser.add_subparsers(dest="stage", required=True)
+    p = sub.add_parser("sweep")
+    p.add_argument("--params", default="params.yaml")
+    p.add_argument("--out", required=True)
+    p = sub.add_parser("aggregate")
+    p.add_argument("--runs", required=True)
+    p.add_argument("--out", required=True)
+    for name in ("figures", "claims"):
+        p = sub.add_parser(name)
+        p.add_argument("--params", default="params.yaml")
+        p.add_argument("--sweep", required=True)
+        p.add_argument("--out", required=True)
+        if name == "claims":
+            p.add_argument("--metrics", required=True)
+    args = parser.parse_args(argv)
+    try:
+        {"sweep": stage_sweep, "aggregate": stage_aggregate, "figures": stage_figures, "claims": stage_claims}[
+            args.stage
+        ](args)
+    except ConfigError as err:
+        sys.exit(f"configuration error: {err}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,120 @@
+"""A tiny end-to-end sweep: configuration -> runs -> aggregation -> figures -> claims; resume after an
+interruption; the Hydra multirun path."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import pandas as pd
+import pytest
+from omegaconf import OmegaConf
+
+from pipeline.params import ROOT, composed
+from pipeline.stages import main as stages
+
+SHORT = [
+    "sweep=tiny",
+    "protocol.hold_time=0.4",
+    "protocol.transition_strides=2",
+    "protocol.settle_strides=2",
+    "protocol.record_strides=4",
+]
+
+
+@pytest.fixture(scope="module")
+def tiny(tmp_path_factory):
+    root = tmp_path_factory.mktemp("tiny")
+    params = root / "params.yaml"
+    OmegaConf.save(OmegaConf.create(composed(SHORT)), params)
+    stages(["sweep", "--params", str(params), "--out", str(root / "sweep")])
+    return root, params
+
+
+def test_tiny_sweep_end_to_end(tiny):
+    root, params = tiny
+    runs = pd.read_csv(root / "sweep" / "runs.csv")
+    strides = pd.read_csv(root / "sweep" / "strides.csv")
+    assert len(runs) == 3  # gamma 0.22/0.24 and T 0.22/0.24 share the default run
+    assert (runs["status"] == "ok").all(), runs["reason"].tolist()
+    assert {"cot", "cot_positive", "cot_electrical", "duty_factor", "run", "cmd_stride_duration"} <= set(strides)
+    assert strides.groupby("run").size().min() >= 4
+    assert strides["cot"].between(0.2, 20).all()
+    stages(["figures", "--params", str(params), "--sweep", str(root / "sweep"), "--out", str(root / "fig")])
+    for name in ("fig3_cot.png", "fig4_power.png", "fig1_footfall.png"):
+        assert (root / "fig" / name).stat().st_size > 10_000
+    stages(
+        [
+            "claims",
+            "--params",
+            str(params),
+            "--sweep",
+            str(root / "sweep"),
+            "--out",
+            str(root / "claims.md"),
+            "--metrics",
+            str(root / "metrics.json"),
+        ]
+    )
+    text = (root / "claims.md").read_text()
+    assert "| speed (m/s) | parameter | paper | this run | verdict |" in text
+    metrics = json.loads((root / "metrics.json").read_text())
+    assert metrics["runs"] == 3 and metrics["v0.5"]["duty_factor"]["best_value"] in (0.22, 0.24)
+
+
+def test_same_configuration_same_numbers(tiny):
+    root, params = tiny
+    out = root / "again"
+    stages(["sweep", "--params", str(params), "--out", str(out)])
+    a = pd.read_csv(root / "sweep" / "strides.csv").sort_values(["run", "stride"]).reset_index(drop=True)
+    b = pd.read_csv(out / "strides.csv").sort_values(["run", "stride"]).reset_index(drop=True)
+    pd.testing.assert_frame_equal(a, b)
+
+
+def test_resume_recomputes_only_unfinished_runs(tiny):
+    root, params = tiny
+    out = root / "resume"
+    cmd = [sys.executable, "-m", "pipeline.stages", "sweep", "--params", str(params), "--out", str(out)]
+    proc = subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, start_new_session=True)
+    deadline = time.time() + 120
+    runs_dir = out / "runs"
+    while time.time() < deadline:
+        done = [p for p in runs_dir.glob("v*") if (p / "meta.json").exists()] if runs_dir.exists() else []
+        if done:
+            break
+        time.sleep(0.2)
+    os.killpg(proc.pid, signal.SIGKILL)
+    proc.wait()
+    finished = {p.name: (p / "meta.json").stat().st_mtime for p in runs_dir.glob("v*") if (p / "meta.json").exists()}
+    assert 1 <= len(finished) < 3
+    rerun = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, timeout=300)
+    assert rerun.returncode == 0, rerun.stdout + rerun.stderr
+    assert f"{len(finished)} already done, {3 - len(finished)} to run" in rerun.stdout
+    for name, mtime in finished.items():
+        assert (runs_dir / name / "meta.json").stat().st_mtime == mtime  # not recomputed
+    assert len(pd.read_csv(out / "runs.csv")) == 3
+
+
+def test_hydra_multirun_then_aggregate(tmp_path):
+    out = tmp_path / "runs"
+    cmd = [
+        sys.executable,
+        "-m",
+        "pipeline.run",
+        "-m",
+        "gait.duty_factor=0.22,0.24",
+        f"run.out_dir={out}",
+        "run.save_log=false",
+        *SHORT[1:],
+        f"hydra.sweep.dir={tmp_path / 'hydra'}",
+    ]
+    proc = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, timeout=600)
+    assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-2000:]
+    assert len([p for p in out.iterdir() if (p / "meta.json").exists()]) == 2
+    stages(["aggregate", "--runs", str(out), "--out", str(tmp_path / "agg")])
+    runs = pd.read_csv(tmp_path / "agg" / "runs.csv")
+    assert sorted(runs["duty_factor"]) == [0.22, 0.24] and (runs["status"] == "ok").all()
