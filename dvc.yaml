@@ -65,16 +65,19 @@ stages:
   claims:
     cmd: >-
       python -m pipeline.stages claims --params params.yaml --sweep data/sim/paper
-      --out reports/claims.md --metrics reports/metrics.json
+      --out reports/claims.md --metrics reports/metrics.json --feasibility reports/feasibility.md
     deps:
       - data/sim/paper/runs.csv
       - data/sim/paper/strides.csv
       - pipeline/claims.py
+      - pipeline/feasibility.py
       - pipeline/stages.py
     params:
       - gait
     outs:
       - reports/claims.md:
+          cache: false
+      - reports/feasibility.md:
           cache: false
     metrics:
       - reports/metrics.json:

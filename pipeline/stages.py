@@ -21,7 +21,7 @@ import numpy as np
 import pandas as pd
 from omegaconf import OmegaConf
 
-from pipeline import claims, figures
+from pipeline import claims, feasibility, figures
 from pipeline.config import ConfigError, energy_settings_from_config, spec_from_config, sweep_specs_from_config
 from pipeline.runs import is_complete, read_log
 from pipeline.sweep import aggregate, run_many
@@ -133,6 +133,8 @@ def stage_claims(args) -> None:
     Path(args.out).parent.mkdir(parents=True, exist_ok=True)
     Path(args.out).write_text(claims.report(runs, strides, defaults=defaults))
     Path(args.metrics).write_text(json.dumps(claims.metrics(runs, strides, defaults), indent=2) + "\n")
+    if args.feasibility:
+        Path(args.feasibility).write_text(feasibility.report(runs, strides))
     print(f"claims written to {args.out}, metrics to {args.metrics}")
 
 
@@ -152,6 +154,7 @@ def main(argv: list[str] | None = None) -> None:
         p.add_argument("--out", required=True)
         if name == "claims":
             p.add_argument("--metrics", required=True)
+            p.add_argument("--feasibility", default=None, help="also write the feasibility table here")
     args = parser.parse_args(argv)
     try:
         {"sweep": stage_sweep, "aggregate": stage_aggregate, "figures": stage_figures, "claims": stage_claims}[
