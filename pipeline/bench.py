@@ -38,6 +38,7 @@ def per_call(fn: Callable[[], object], calls: int, repeats: int = 5) -> float:
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--calls", type=int, default=4000, help="calls per timed batch")
+    parser.add_argument("--sweep-runs", type=int, default=6, help="runs of the 1-vs-2-worker sweep (0: skip)")
     args = parser.parse_args(argv)
 
     model = build_mujoco_model()
@@ -89,6 +90,29 @@ def main(argv: list[str] | None = None) -> None:
     print(
         f"  controller per tick (state + QP + rest) / physics per tick    = "
         f"{rest / meta['timing_s']['physics']:.2f}   (target: <= 1)"
+    )
+    if args.sweep_runs:
+        sweep_scaling(args.sweep_runs)
+
+
+def sweep_scaling(n: int) -> None:
+    """The same short runs with 1 and with 2 worker processes: sweep throughput ratio."""
+    import tempfile
+
+    from controller.gait import BoundingGait
+    from pipeline.sweep import run_many
+
+    short = ProtocolSettings(hold_time=0.5, transition_strides=2, settle_strides=2, record_strides=6)
+    specs = [RunSpec(speed=0.5, gait=BoundingGait(0.20 + 0.02 * i, 0.5, 0.22), protocol=short) for i in range(n)]
+    times = {}
+    for workers in (1, 2):
+        with tempfile.TemporaryDirectory() as tmp:
+            t0 = time.perf_counter()
+            run_many(specs, tmp, workers=workers, log="none", quiet=True)
+            times[workers] = time.perf_counter() - t0
+    print(f"sweep of {n} short runs: 1 worker {times[1]:.1f} s, 2 workers {times[2]:.1f} s")
+    print(
+        f"  throughput 2 workers / 1 worker                             = {times[1] / times[2]:.2f}   (target: >= 1.8)"
     )
 
 

@@ -1,0 +1,56 @@
+"""dvc repro on a tiny configuration, in a temporary copy of the repository (slow)."""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+from omegaconf import OmegaConf
+
+from pipeline.params import ROOT, composed
+
+TINY = [
+    "sweep=tiny",
+    "protocol.hold_time=0.4",
+    "protocol.transition_strides=2",
+    "protocol.settle_strides=2",
+    "protocol.record_strides=4",
+]
+
+
+@pytest.mark.slow
+def test_dvc_repro_tiny(tmp_path):
+    files = subprocess.run(["git", "ls-files"], cwd=ROOT, capture_output=True, text=True, check=True).stdout.split()
+    copy = tmp_path / "repo"
+    for name in files:
+        src = ROOT / name
+        if src.is_file():
+            (copy / name).parent.mkdir(parents=True, exist_ok=True)
+            shutil.copy2(src, copy / name)
+    OmegaConf.save(OmegaConf.create(composed(TINY)), copy / "params.yaml")
+    env = {**os.environ, "PATH": f"{Path(sys.executable).parent}{os.pathsep}{os.environ['PATH']}"}
+    for cmd in (
+        ["git", "init", "-q"],
+        ["git", "add", "-A"],
+        ["git", "-c", "user.email=t@t", "-c", "user.name=t", "commit", "-qm", "copy"],
+    ):
+        subprocess.run(cmd, cwd=copy, check=True, env=env)
+    proc = subprocess.run(["dvc", "repro"], cwd=copy, capture_output=True, text=True, env=env, timeout=1500)
+    assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
+    for out in (
+        "reports/figures/fig3_cot.png",
+        "reports/figures/fig4_power.png",
+        "reports/claims.md",
+        "reports/metrics.json",
+        "data/sim/paper/runs.csv",
+        "dvc.lock",
+    ):
+        assert (copy / out).exists(), out
+    assert json.loads((copy / "reports/metrics.json").read_text())["runs"] == 3
+    again = subprocess.run(["dvc", "repro"], cwd=copy, capture_output=True, text=True, env=env, timeout=600)
+    assert again.returncode == 0 and "didn't change" in again.stdout + again.stderr
