@@ -129,10 +129,18 @@ def figure4(cases: list[tuple[float, pd.DataFrame | None, pd.DataFrame | None, s
     plt.close(fig)
 
 
-def figure1(log: pd.DataFrame, strides: pd.DataFrame, out: Path, n_strides: int = 3) -> None:
-    """Footfall pattern: stance bars per leg over a few strides, from the measured contacts."""
-    if not len(strides):
-        raise ValueError("no recorded strides to draw a footfall pattern from")
+def figure1(
+    log: pd.DataFrame | None, strides: pd.DataFrame | None, out: Path, n_strides: int = 3, status: str = ""
+) -> None:
+    """Footfall pattern: stance bars per leg over a few strides, from the measured contacts.  Without a
+    steady run (``log`` None) the figure says why."""
+    if log is None or strides is None or not len(strides):
+        fig, ax = plt.subplots(figsize=(8, 2.6))
+        ax.text(0.5, 0.5, f"no steady default bound: {status}", ha="center", va="center", transform=ax.transAxes)
+        ax.set_axis_off()
+        fig.savefig(out, dpi=110)
+        plt.close(fig)
+        return
     k = min(len(strides) - n_strides, len(strides) // 2) if len(strides) > n_strides else 0
     t0, t1 = strides["t_start"].iloc[k], strides["t_end"].iloc[min(k + n_strides, len(strides)) - 1]
     seg = log[(log["t"] >= t0) & (log["t"] < t1)]
