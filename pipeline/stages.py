@@ -114,11 +114,13 @@ def stage_figures(args) -> None:
         cases.append((float(T), read_log(path), strides[strides["run"] == row["run"]].reset_index(drop=True), "ok"))
     figures.figure4(cases, power_speed, out / "fig4_power.png")
     row = _find(runs, power_speed, defaults)
-    if row is not None and row["status"] == "ok":
-        path = sweep_dir / "runs" / row["run"]
-        figures.figure1(
-            read_log(path), strides[strides["run"] == row["run"]].reset_index(drop=True), out / "fig1_footfall.png"
-        )
+    path = sweep_dir / "runs" / row["run"] if row is not None else None
+    if row is not None and row["status"] == "ok" and (path / "log.parquet").exists():
+        default_strides = strides[strides["run"] == row["run"]].reset_index(drop=True)
+        figures.figure1(read_log(path), default_strides, out / "fig1_footfall.png")
+    else:
+        status = "not in the sweep" if row is None else f"{row['status']}: {str(row['reason'])[:70]}"
+        figures.figure1(None, None, out / "fig1_footfall.png", status=status)
     print(f"figures written to {out}")
 
 
