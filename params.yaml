@@ -52,7 +52,7 @@ controller:
     - 70
     - 70
     kd_position:
-    - 150
+    - 20
     - 20
     - 20
     kp_orientation:
@@ -69,7 +69,7 @@ controller:
     - 70
     - 200
     kd_position:
-    - 150
+    - 20
     - 20
     - 30
     kp_orientation:
@@ -86,7 +86,7 @@ controller:
     - 70
     - 70
     kd_position:
-    - 150
+    - 20
     - 20
     - 20
     kp_orientation:

@@ -66,11 +66,10 @@ class StanceGains:
     kd_orientation: tuple[float, float, float]
 
 
-#: The authors' simulation gain schedule (controller.md section 2.5, counter > 2000 rows), except the
-#: forward-velocity gain (x of kd_position): 150 instead of 20 (docs/deviations.md).
-EARLY_STANCE = StanceGains((70, 70, 70), (150, 20, 20), (400, 100, 400), (50, 10, 50))
-FRONT_LATE_STANCE = StanceGains((150, 70, 200), (150, 20, 30), (400, 800, 400), (50, 50, 50))
-REAR_LATE_STANCE = StanceGains((70, 70, 70), (150, 20, 20), (400, 800, 400), (50, 50, 50))
+#: The authors' simulation gain schedule (controller.md section 2.5, counter > 2000 rows).
+EARLY_STANCE = StanceGains((70, 70, 70), (20, 20, 20), (400, 100, 400), (50, 10, 50))
+FRONT_LATE_STANCE = StanceGains((150, 70, 200), (20, 20, 30), (400, 800, 400), (50, 50, 50))
+REAR_LATE_STANCE = StanceGains((70, 70, 70), (20, 20, 20), (400, 800, 400), (50, 50, 50))
 
 
 @dataclass(frozen=True)

@@ -17,17 +17,17 @@ swing: {step_height: 0.08, k_forward_front: 0.005, k_forward_rear: 0.001, k_late
 stance_law: impulse
 early_stance:
   kp_position: [70, 70, 70]
-  kd_position: [150, 20, 20]
+  kd_position: [20, 20, 20]
   kp_orientation: [400, 100, 400]
   kd_orientation: [50, 10, 50]
 front_late_stance:
   kp_position: [150, 70, 200]
-  kd_position: [150, 20, 30]
+  kd_position: [20, 20, 30]
   kp_orientation: [400, 800, 400]
   kd_orientation: [50, 50, 50]
 rear_late_stance:
   kp_position: [70, 70, 70]
-  kd_position: [150, 20, 20]
+  kd_position: [20, 20, 20]
   kp_orientation: [400, 800, 400]
   kd_orientation: [50, 50, 50]
 late_stance_phase: 0.39
