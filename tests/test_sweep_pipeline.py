@@ -118,3 +118,25 @@ def test_hydra_multirun_then_aggregate(tmp_path):
     stages(["aggregate", "--runs", str(out), "--out", str(tmp_path / "agg")])
     runs = pd.read_csv(tmp_path / "agg" / "runs.csv")
     assert sorted(runs["duty_factor"]) == [0.22, 0.24] and (runs["status"] == "ok").all()
+
+
+@pytest.mark.slow
+def test_cluster_launcher_path_locally(tmp_path):
+    """The submitit launcher (the cluster path) run with submitit_local."""
+    out = tmp_path / "runs"
+    cmd = [
+        sys.executable,
+        "-m",
+        "pipeline.run",
+        "-m",
+        "hydra/launcher=local_submitit",
+        "gait.duty_factor=0.22,0.24",
+        f"run.out_dir={out}",
+        "run.save_log=false",
+        *SHORT[1:],
+        f"hydra.sweep.dir={tmp_path / 'hydra'}",
+    ]
+    proc = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, timeout=900)
+    assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-2000:]
+    metas = [json.loads((p / "meta.json").read_text()) for p in out.iterdir() if (p / "meta.json").exists()]
+    assert len(metas) == 2 and all(m["status"] == "ok" for m in metas)
