@@ -63,7 +63,7 @@ def stage_sweep(args) -> None:
     )
     runs, strides = aggregate(out / "runs", names)
     write_tables(runs, strides, out)
-    size = sum(p.stat().st_size for p in (out / "runs").rglob("*") if p.is_file())
+    size = sum(p.stat().st_size for n in names for p in (out / "runs" / n).rglob("*") if p.is_file())
     print(
         f"sweep: {len(runs)} runs, {int((runs['status'] == 'ok').sum())} steady, "
         f"{int((runs['status'] != 'ok').sum())} failed; {time.perf_counter() - t0:.0f} s; "
