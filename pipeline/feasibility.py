@@ -13,10 +13,10 @@ from pathlib import Path
 
 import pandas as pd
 
+from pipeline.figures import DEFAULTS, varied
 from pipeline.runs import is_complete
 from pipeline.sweep import aggregate
 
-DEFAULTS = {"duty_factor": 0.22, "phase_shift": 0.50, "stride_duration": 0.22}
 SYMBOL = {"duty_factor": "gamma", "phase_shift": "phi", "stride_duration": "T (s)"}
 #: The paper's feasible ranges as its text states them (section IV.A); None where it gives no bound.
 PAPER_RANGES = {
@@ -30,11 +30,6 @@ PAPER_RANGES = {
     (2.5, "phase_shift"): ("~0.44", "~0.52", "very few solutions; small changes tilt the trunk"),
     (2.5, "stride_duration"): ("0.16", "0.34", "same failure pattern above 0.34"),
 }
-
-
-def varied_parameter(row: pd.Series) -> str | None:
-    off = [k for k, v in DEFAULTS.items() if abs(row[k] - v) > 1e-9]
-    return off[0] if len(off) == 1 else (None if off else "default")
 
 
 def contiguous(values: list[float]) -> str:
@@ -51,14 +46,14 @@ def contiguous(values: list[float]) -> str:
     return ", ".join(f"{a:.2f}" if a == b else f"{a:.2f}-{b:.2f}" for a, b in spans)
 
 
-def report(runs: pd.DataFrame, strides: pd.DataFrame) -> str:
-    runs = runs.copy()
-    runs["param"] = runs.apply(varied_parameter, axis=1)
+def report(runs: pd.DataFrame, strides: pd.DataFrame, defaults: dict[str, float] = DEFAULTS) -> str:
+    runs = runs.assign(param=varied(runs, defaults))
     lines = [
         "# Feasible region of the bound, one gait parameter at a time",
         "",
-        "Each value was run with the paper's protocol (stand, ramp, hold, switch, settle 10 strides, record 30);",
-        "the others at the defaults (gamma 0.22, phi 0.50, T 0.22 s).  'ok' = 30 strides recorded without a failure",
+        "Each value was run with the protocol of conf/protocol (stand, ramp, hold, gradual change, settle, record);",
+        f"the others at gamma {defaults['duty_factor']:g}, phi {defaults['phase_shift']:g}, "
+        f"T {defaults['stride_duration']:g} s.  'ok' = every stride recorded without a failure",
         "criterion firing (tilt > 60 deg, trunk below 0.15 m, a body other than a foot on the ground, speed off",
         "by more than 30 %, repeated QP failure, non-finite state).",
         "",

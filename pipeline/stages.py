@@ -136,7 +136,7 @@ def stage_claims(args) -> None:
     Path(args.out).write_text(claims.report(runs, strides, defaults=defaults))
     Path(args.metrics).write_text(json.dumps(claims.metrics(runs, strides, defaults), indent=2) + "\n")
     if args.feasibility:
-        Path(args.feasibility).write_text(feasibility.report(runs, strides))
+        Path(args.feasibility).write_text(feasibility.report(runs, strides, defaults))
     print(f"claims written to {args.out}, metrics to {args.metrics}")
 
 

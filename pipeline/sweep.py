@@ -8,12 +8,11 @@ runs finish.  ``aggregate`` joins the runs' summaries and strides into one table
 
 from __future__ import annotations
 
-import json
 import time
 import traceback
 from collections.abc import Callable, Iterable
 from concurrent.futures import ProcessPoolExecutor, as_completed
-from dataclasses import asdict, replace
+from dataclasses import asdict
 from pathlib import Path
 
 import pandas as pd
@@ -92,17 +91,6 @@ def run_many(
     return names
 
 
-def one_at_a_time(base: RunSpec, speeds: Iterable[float], values: dict[str, Iterable[float]]) -> list[RunSpec]:
-    """The paper's sensitivity design: at each speed, each gait parameter varied alone around ``base``."""
-    specs = []
-    for v in speeds:
-        for param, grid in values.items():
-            for x in grid:
-                gait = replace(base.gait, **{param: float(x)})
-                specs.append(replace(base, speed=float(v), gait=gait))
-    return specs
-
-
 def aggregate(out_dir: str | Path, names: Iterable[str]) -> tuple[pd.DataFrame, pd.DataFrame]:
     """(one row per run, one row per recorded stride) for the runs ``names`` under ``out_dir``."""
     out_dir = Path(out_dir)
@@ -144,44 +132,3 @@ def aggregate(out_dir: str | Path, names: Iterable[str]) -> tuple[pd.DataFrame, 
             )
             strides.append(s)
     return pd.DataFrame(runs), (pd.concat(strides, ignore_index=True) if strides else pd.DataFrame())
-
-
-def paper_grid() -> dict[str, list[float]]:
-    """The paper's ranges (section IV.A), steps of 0.02."""
-
-    def grid(a: float, b: float) -> list[float]:
-        n = round((b - a) / 0.02)
-        return [round(a + 0.02 * i, 4) for i in range(n + 1)]
-
-    return {
-        "duty_factor": grid(0.14, 0.70),
-        "phase_shift": grid(0.30, 0.70),
-        "stride_duration": grid(0.14, 0.40),
-    }
-
-
-def main() -> None:  # a quick command-line entry for ad-hoc sweeps from Python
-    import argparse
-
-    from omegaconf import OmegaConf
-
-    from pipeline.config import spec_from_config
-
-    parser = argparse.ArgumentParser(description="one-at-a-time sweep of the paper's gait ranges")
-    parser.add_argument("--params", default="params.yaml")
-    parser.add_argument("--speeds", default="0.5,1.5,2.5")
-    parser.add_argument("--out", default="data/sim/runs")
-    parser.add_argument("--workers", type=int, default=2)
-    parser.add_argument("--table", default=None, help="write the per-run table (csv) here")
-    args = parser.parse_args()
-    base = spec_from_config(OmegaConf.load(args.params))
-    specs = one_at_a_time(base, [float(s) for s in args.speeds.split(",")], paper_grid())
-    names = run_many(specs, args.out, workers=args.workers)
-    runs, _ = aggregate(args.out, names)
-    if args.table:
-        runs.to_csv(args.table, index=False)
-    print(json.dumps(runs["status"].value_counts().to_dict()))
-
-
-if __name__ == "__main__":
-    main()
