@@ -82,3 +82,19 @@ stages:
     metrics:
       - reports/metrics.json:
           cache: false
+
+  recordings:
+    cmd: >-
+      python -m pipeline.stages recordings --params params.yaml --sweep data/sim/paper
+      --out reports/recordings
+    deps:
+      - data/sim/paper/runs.csv
+      - pipeline/recording.py
+      - pipeline/record.py
+      - pipeline/stages.py
+    params:
+      - gait
+      - sweep.power_speed
+      - sweep.power_stride_durations
+    outs:
+      - reports/recordings

@@ -206,3 +206,4 @@ speed: 0.5
 run:
   out_dir: data/sim/runs
   save_log: true
+  record: false

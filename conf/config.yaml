@@ -20,6 +20,8 @@ run:
   out_dir: data/sim/runs
   # keep the per-tick log (parquet); the summary and strides are always written
   save_log: true
+  # also write a Rerun recording of the run (recording.rrd in its folder)
+  record: false
 
 hydra:
   run:

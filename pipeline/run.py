@@ -42,6 +42,12 @@ def run_config(cfg: DictConfig) -> dict:
             f"{cot.quantile(0.75):.3f} over {len(cot)} strides"
         )
     print(f"written: {path}")
+    if cfg.run.get("record", False):
+        from pipeline.recording import record
+
+        target = path / "recording.rrd"
+        cost = record(result.log, result.meta, result.strides, energy, target, name=name)
+        print(f"recording: {target} ({cost['bytes'] / 1e6:.1f} MB); open it with: rerun {target}")
     return result.meta
 
 

@@ -5,6 +5,7 @@ paths given on its command line.
     python -m pipeline.stages figures --params params.yaml --sweep data/sim/paper --out reports/figures
     python -m pipeline.stages claims  --params params.yaml --sweep data/sim/paper --out reports/claims.md \
                                       --metrics reports/metrics.json
+    python -m pipeline.stages recordings --params params.yaml --sweep data/sim/paper --out reports/recordings
     python -m pipeline.stages aggregate --runs data/sim/runs --out data/sim/adhoc   # any run folders,
                                       # e.g. a Hydra multirun's, into the tables the figures read
 """
@@ -124,6 +125,33 @@ def stage_figures(args) -> None:
     print(f"figures written to {out}")
 
 
+def stage_recordings(args) -> None:
+    """Rerun recordings of the Fig. 4 cases (failed runs too: their log ends at the failure)."""
+    from pipeline.record import record_folder
+
+    cfg = OmegaConf.load(args.params)
+    defaults = _defaults(cfg)
+    sweep_dir = Path(args.sweep)
+    runs = pd.read_csv(sweep_dir / "runs.csv")
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    for T in cfg.sweep.power_stride_durations:
+        row = _find(runs, float(cfg.sweep.power_speed), {**defaults, "stride_duration": float(T)})
+        if row is None:
+            print(f"T = {T}: not in the sweep")
+            continue
+        target = out / f"v{float(cfg.sweep.power_speed):g}_T{float(T):.2f}.rrd"
+        try:
+            cost = record_folder(sweep_dir / "runs" / row["run"], target)
+        except FileNotFoundError as err:
+            print(f"T = {T}: {err}")
+            continue
+        print(
+            f"{target}: {row['status']}, {cost['bytes'] / 1e6:.1f} MB, {cost['seconds']:.1f} s for "
+            f"{cost['sim_seconds']:.1f} s simulated"
+        )
+
+
 def stage_claims(args) -> None:
     cfg = OmegaConf.load(args.params)
     defaults = _defaults(cfg)
@@ -149,7 +177,7 @@ def main(argv: list[str] | None = None) -> None:
     p = sub.add_parser("aggregate")
     p.add_argument("--runs", required=True)
     p.add_argument("--out", required=True)
-    for name in ("figures", "claims"):
+    for name in ("figures", "claims", "recordings"):
         p = sub.add_parser(name)
         p.add_argument("--params", default="params.yaml")
         p.add_argument("--sweep", required=True)
@@ -159,9 +187,14 @@ def main(argv: list[str] | None = None) -> None:
             p.add_argument("--feasibility", default=None, help="also write the feasibility table here")
     args = parser.parse_args(argv)
     try:
-        {"sweep": stage_sweep, "aggregate": stage_aggregate, "figures": stage_figures, "claims": stage_claims}[
-            args.stage
-        ](args)
+        stage = {
+            "sweep": stage_sweep,
+            "aggregate": stage_aggregate,
+            "figures": stage_figures,
+            "claims": stage_claims,
+            "recordings": stage_recordings,
+        }[args.stage]
+        stage(args)
     except ConfigError as err:
         sys.exit(f"configuration error: {err}")
 

@@ -1,0 +1,63 @@
+"""Rerun recordings: the file verifies, and read back with Rerun's own API it holds the expected entities,
+the right number of strides and the log's values."""
+
+from __future__ import annotations
+
+import subprocess
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from controller.protocol import ProtocolSettings
+from pipeline.energetics import stride_energetics
+from pipeline.recording import read_back, record
+from pipeline.simulate import RunSpec, simulate
+
+RERUN = Path(__file__).resolve().parents[1] / ".venv" / "bin" / "rerun"
+
+
+@pytest.fixture(scope="module")
+def recorded(tmp_path_factory):
+    result = simulate(
+        RunSpec(
+            speed=0.5,
+            protocol=ProtocolSettings(hold_time=0.3, transition_strides=1, settle_strides=1, record_strides=5),
+        )
+    )
+    energy = stride_energetics(result.log, result.strides, result.meta["total_mass_kg"])
+    log = result.log[result.log["phase"] >= 4].reset_index(drop=True)
+    out = tmp_path_factory.mktemp("rec") / "run.rrd"
+    cost = record(log, result.meta, result.strides, energy, out, name="test.run")
+    return out, log, result.strides, energy, cost
+
+
+def test_rrd_verify(recorded):
+    out, *_ = recorded
+    rerun = str(RERUN) if RERUN.exists() else "rerun"
+    subprocess.run([rerun, "analytics", "disable"], capture_output=True)
+    proc = subprocess.run([rerun, "rrd", "verify", str(out)], capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0, proc.stderr
+    assert "verified without error" in proc.stderr + proc.stdout
+
+
+def test_read_back_equals_the_log(recorded):
+    out, log, strides, energy, cost = recorded
+    trunk = read_back(out, "/plots/trunk/**")
+    pitch = np.array([v[0] for v in trunk["/plots/trunk/pitch:Scalars:scalars"]])
+    np.testing.assert_allclose(pitch, log["pitch"].to_numpy())
+    t = trunk["sim_time"].dt.total_seconds().to_numpy()
+    np.testing.assert_allclose(t, log["t"].to_numpy(), atol=1e-9)
+    cot = read_back(out, "/plots/cot")
+    assert len(cot) == len(strides) == len(energy) >= 5
+    np.testing.assert_allclose([v[0] for v in cot["/plots/cot:Scalars:scalars"]], energy["cot"].to_numpy())
+    power = read_back(out, "/plots/power/FR_calf")
+    values = np.array([v[0] for v in power["/plots/power/FR_calf:Scalars:scalars"]])
+    np.testing.assert_allclose(values, np.abs(log["tau_FR_calf"] * log["qd_FR_calf"]).to_numpy())
+    world = read_back(out, "/world/**")
+    names = " ".join(world.columns)
+    for entity in ("/world/robot/trunk", "/world/feet", "/world/grf/measured", "/world/grf/qp", "/world/hip_reference"):
+        assert entity in names, entity
+    strides_seen = read_back(out, "/plots/gait/stride")
+    assert len({v[0] for v in strides_seen["/plots/gait/stride:Scalars:scalars"]}) >= len(strides)
+    assert cost["bytes"] > 0 and cost["sim_seconds"] > 0
