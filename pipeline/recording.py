@@ -46,7 +46,8 @@ _SHAPE = {
 def blueprint() -> rrb.Blueprint:
     return rrb.Blueprint(
         rrb.Horizontal(
-            rrb.Spatial3DView(name="robot", origin="/world"),
+            # the view follows the trunk: the robot stays in sight while the world moves past it
+            rrb.Spatial3DView(name="robot (following the trunk)", origin="/world/robot/trunk", contents="/world/**"),
             rrb.Vertical(
                 rrb.TimeSeriesView(name="joint power (W)", origin="/plots/power"),
                 rrb.TimeSeriesView(name="trunk pitch (rad) and height (m)", origin="/plots/trunk"),
@@ -55,6 +56,7 @@ def blueprint() -> rrb.Blueprint:
             ),
             column_shares=[3, 2],
         ),
+        rrb.TimePanel(timeline="sim_time"),
         collapse_panels=False,
     )
 
@@ -142,6 +144,14 @@ def record(
     n = len(log)
 
     bodies = _log_geometry(rec, model)
+    x0, x1 = float(log["x"].min()) - 0.5, float(log["x"].max()) + 0.5
+    rec.log(
+        "/world/ground",
+        rr.Boxes3D(
+            centers=[[(x0 + x1) / 2, 0, -0.005]], half_sizes=[[(x1 - x0) / 2, 0.5, 0.005]], colors=[[200, 200, 200]]
+        ),
+        static=True,
+    )
     pos, quat = body_poses(log, model)
     for b in bodies:
         body = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_BODY, b)
