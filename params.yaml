@@ -154,6 +154,14 @@ scene:
     - 0.001
     cone: elliptic
     impratio: 10.0
+actuator:
+  coulomb_friction: 0.0
+  viscous_damping: 0.0
+  rotor_inertia: 0.0
+  knee_speed: null
+  max_speed: 21.0
+  torque_noise: 0.0
+  seed: 0
 protocol:
   stand_time: 0.5
   start_phase: 0.61

@@ -6,6 +6,7 @@ defaults:
   - controller: paper
   - sim: default
   - scene: flat
+  - actuator: ideal
   - protocol: paper
   - sweep: paper
   - energetics: default

@@ -21,6 +21,7 @@ from controller.bounding import ControllerParams
 from controller.gait import BoundingGait, GaitParameterError
 from controller.protocol import FailureCriteria, ProtocolSettings
 from pipeline.energetics import EnergySettings
+from pipeline.plant import ActuatorSettings
 from pipeline.simulate import RunSpec, SimSettings
 from robot.constants import MODEL_NAME
 from robot.model import SCENES, ContactSettings
@@ -206,12 +207,19 @@ def spec_from_config(cfg: Any) -> RunSpec:
     if scene_name not in SCENES:
         raise ConfigError(f"scene.name must be one of {list(SCENES)}, got {scene_name!r}")
     contact = scene_cfg.pop("contact", None)
+    belt_speed = _coerce(scene_cfg.pop("belt_speed", 0.0), float, "scene.belt_speed")
     if scene_cfg:
-        raise ConfigError(f"unknown parameter scene.{sorted(scene_cfg)[0]}; scene has: name, contact")
+        raise ConfigError(f"unknown parameter scene.{sorted(scene_cfg)[0]}; scene has: name, belt_speed, contact")
+    if belt_speed < 0 or belt_speed > 4.0 or (belt_speed and scene_name != "treadmill"):
+        raise ConfigError(f"scene.belt_speed must be in [0, 4) m/s and needs scene=treadmill, got {belt_speed}")
 
     sim = from_mapping(
         SimSettings,
-        {**(OmegaConf.to_container(cfg.sim, resolve=True) if "sim" in cfg else {}), "scene": scene_name},
+        {
+            **(OmegaConf.to_container(cfg.sim, resolve=True) if "sim" in cfg else {}),
+            "scene": scene_name,
+            "belt_speed": belt_speed,
+        },
         "sim",
     )
     if not 0.0 < sim.timestep <= 0.0005:
@@ -243,4 +251,5 @@ def spec_from_config(cfg: Any) -> RunSpec:
         failure=from_mapping(FailureCriteria, failure, "protocol.failure"),
         sim=sim,
         contact=from_mapping(ContactSettings, contact, "scene.contact"),
+        actuator=from_mapping(ActuatorSettings, cfg.get("actuator"), "actuator"),
     )

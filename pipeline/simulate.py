@@ -23,7 +23,7 @@ from controller.bounding import BoundingController, ControllerParams, JointComma
 from controller.gait import BoundingGait
 from controller.protocol import PHASES, FailureCriteria, FailureMonitor, Protocol, ProtocolSettings
 from pipeline.gait_analysis import measure_bound
-from pipeline.plant import Plant
+from pipeline.plant import ActuatorSettings, Plant
 from robot.constants import (
     FOOT_RADIUS,
     JOINT_NAMES,
@@ -47,6 +47,7 @@ class SimSettings:
     latency_ticks: int = 1  # command latency in control ticks (authors' loop: 1)
     contact_threshold: float = 1.0  # N, normal force above which a foot counts as in contact
     scene: str = "flat"
+    belt_speed: float = 0.0  # m/s, treadmill belt (scene "treadmill")
 
 
 @dataclass(frozen=True)
@@ -61,6 +62,7 @@ class RunSpec:
     failure: FailureCriteria = field(default_factory=FailureCriteria)
     sim: SimSettings = field(default_factory=SimSettings)
     contact: ContactSettings = field(default_factory=ContactSettings)
+    actuator: ActuatorSettings = field(default_factory=ActuatorSettings)
 
 
 @dataclass
@@ -74,13 +76,13 @@ def _columns() -> list[str]:
     cols = ["t", "phase", "speed_cmd", "stride", "stride_phase", "stance_pair", "qp_ok"]
     cols += ["x", "y", "z", "qw", "qx", "qy", "qz", "roll", "pitch", "yaw"]
     cols += ["vx", "vy", "vz", "wx", "wy", "wz"]
-    for prefix in ("q", "qd", "tau", "tau_ff", "abs_work"):
+    for prefix in ("q", "qd", "tau", "tau_ff", "tau_est", "abs_work"):
         cols += [f"{prefix}_{j}" for j in JOINTS]
     for prefix in ("contact_sched", "contact"):
         cols += [f"{prefix}_{leg}" for leg in LEGS]
     for prefix in ("grf", "qp_force", "foot", "foot_target"):
         cols += [f"{prefix}_{leg}_{a}" for leg in LEGS for a in "xyz"]
-    cols += ["hip_height_ref", "pitch_ref", "hip_ref_x", "hip_ref_y", "hip_ref_z"]
+    cols += ["hip_height_ref", "pitch_ref", "hip_ref_x", "hip_ref_y", "hip_ref_z", "belt_x"]
     cols += ["wrench_fx", "wrench_fy", "wrench_fz", "wrench_mx", "wrench_my", "wrench_mz"]
     return cols
 
@@ -111,8 +113,9 @@ def simulate(spec: RunSpec, progress=None) -> RunResult:
     default = spec.default_gait.periodic(dt)
     spec.gait.periodic(dt)
     model = build_mujoco_model(spec.sim.scene, spec.sim.timestep, spec.contact)
-    plant = Plant(model)
+    plant = Plant(model, actuator=spec.actuator, belt_speed=spec.sim.belt_speed)
     reset_to_stand(model, plant.data, plant.index)
+    plant.start_belt()
     protocol = Protocol(spec.protocol, spec.speed)
     monitor = FailureMonitor(spec.failure, dt)
     controller: BoundingController | None = None
@@ -190,6 +193,8 @@ def simulate(spec: RunSpec, progress=None) -> RunResult:
         row[COL["tau_" + JOINTS[0]] : COL["tau_" + JOINTS[0]] + 12] = plant.applied_torque
         row[COL["tau_ff_" + JOINTS[0]] : COL["tau_ff_" + JOINTS[0]] + 12] = cmd.tau_ff
         row[COL["abs_work_" + JOINTS[0]] : COL["abs_work_" + JOINTS[0]] + 12] = plant.tick_abs_work
+        row[COL["tau_est_" + JOINTS[0]] : COL["tau_est_" + JOINTS[0]] + 12] = plant.torque_estimate
+        row[COL["belt_x"]] = plant.belt_x
         row[COL["contact_FR"] : COL["contact_FR"] + 4] = foot_contact
         row[COL["grf_FR_x"] : COL["grf_FR_x"] + 12] = grf.ravel()
         row[COL["foot_FR_x"] : COL["foot_FR_x"] + 12] = st.foot_position.ravel()
@@ -244,7 +249,7 @@ def simulate(spec: RunSpec, progress=None) -> RunResult:
         "status": status,
         "reason": reason,
         "model": MODEL_NAME,
-        "total_mass_kg": float(model.body_mass.sum()),
+        "total_mass_kg": float(model.body_subtreemass[plant.index.trunk_body]),
         "sim_time_s": float(plant.data.time),
         "wall_time_s": wallclock.perf_counter() - wall0,
         "max_penetration_m": plant.max_penetration,

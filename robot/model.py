@@ -51,7 +51,8 @@ from robot.constants import (
     VELOCITY_LIMIT,
 )
 
-SCENES = ("flat",)
+SCENES = ("flat", "treadmill")
+BELT_JOINT = "belt_x"
 
 
 @dataclass(frozen=True)
@@ -84,6 +85,9 @@ class MujocoIndex:
     foot_touch: np.ndarray  # (4,) sensordata addresses of the foot touch sensors
     trunk_body: int
     ground_geom: int
+    belt_qpos: int  # -1 without a treadmill
+    belt_dof: int
+    belt_actuator: int
     robot_geoms: np.ndarray = field(repr=False)
 
     @classmethod
@@ -97,7 +101,9 @@ class MujocoIndex:
         joints = [jid(n) for n in JOINT_NAMES]
         trunk = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, TRUNK_NAME)
         ground = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "ground")
-        robot_geoms = np.array([g for g in range(model.ngeom) if model.geom_bodyid[g] != 0])
+        belt_body = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, "belt")
+        robot_geoms = np.array([g for g in range(model.ngeom) if model.geom_bodyid[g] not in (0, belt_body)])
+        belt_joint = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, BELT_JOINT)
         return cls(
             qpos_joint=np.array([model.jnt_qposadr[j] for j in joints]),
             qvel_joint=np.array([model.jnt_dofadr[j] for j in joints]),
@@ -115,6 +121,9 @@ class MujocoIndex:
             ),
             trunk_body=trunk,
             ground_geom=ground,
+            belt_qpos=int(model.jnt_qposadr[belt_joint]) if belt_joint >= 0 else -1,
+            belt_dof=int(model.jnt_dofadr[belt_joint]) if belt_joint >= 0 else -1,
+            belt_actuator=mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_ACTUATOR, "belt_drive"),
             robot_geoms=robot_geoms,
         )
 
@@ -172,15 +181,19 @@ def build_mujoco_spec(
             objname=f"{name}_touch",
         )
 
-    spec.worldbody.add_geom(
-        name="ground",
-        type=mujoco.mjtGeom.mjGEOM_PLANE,
-        size=[0.0, 0.0, 1.0],
-        contype=1,
-        conaffinity=2,
-        condim=3,
-        friction=[contact.body_friction, 0.005, 0.0001],
-    )
+    # flat: a fixed ground plane.  treadmill: the surface is a long thin box (planes must be static in
+    # MuJoCo) on a heavy "belt" body that slides along x, driven by a stiff velocity servo (ctrl = belt
+    # velocity, m/s): contacts see the belt's velocity, so a robot running at the belt speed relative to
+    # the belt stays in place.
+    ground = dict(name="ground", contype=1, conaffinity=2, condim=3, friction=[contact.body_friction, 0.005, 0.0001])
+    if scene == "treadmill":
+        belt = spec.worldbody.add_body(name="belt", pos=[0.0, 0.0, 0.0])
+        belt.add_joint(name=BELT_JOINT, type=mujoco.mjtJoint.mjJNT_SLIDE, axis=[1.0, 0.0, 0.0])
+        belt.add_geom(
+            type=mujoco.mjtGeom.mjGEOM_BOX, size=[200.0, 1.0, 0.01], pos=[0.0, 0.0, -0.01], mass=1000.0, **ground
+        )
+    else:
+        spec.worldbody.add_geom(type=mujoco.mjtGeom.mjGEOM_PLANE, size=[0.0, 0.0, 1.0], **ground)
     spec.worldbody.add_light(pos=[0, 0, 3], dir=[0, 0, -1])
 
     for i, name in enumerate(JOINT_NAMES):
@@ -195,6 +208,11 @@ def build_mujoco_spec(
         kd.biastype = mujoco.mjtBias.mjBIAS_AFFINE
         kd.ctrllimited = True
         kd.ctrlrange = [-VELOCITY_LIMIT, VELOCITY_LIMIT]
+    if scene == "treadmill":
+        belt = spec.add_actuator(name="belt_drive", target=BELT_JOINT, trntype=mujoco.mjtTrn.mjTRN_JOINT)
+        belt.gainprm[0] = 1.0e6
+        belt.biastype = mujoco.mjtBias.mjBIAS_AFFINE
+        belt.biasprm[2] = -1.0e6
     return spec
 
 

@@ -1,0 +1,172 @@
+"""Hardware logs: the recorder format and the LowState CSV ingest faithfully; every kind of broken log is
+reported with its file, line and problem; a simulated treadmill run written in the recorder format gives
+back the COT computed from the simulation's own log."""
+
+from __future__ import annotations
+
+import shutil
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from controller.protocol import PHASES, ProtocolSettings
+from pipeline.energetics import EnergySettings, stride_energetics
+from pipeline.gait_analysis import measure_bound
+from pipeline.hardware import (
+    FOOT_FORCE_FILES,
+    LogError,
+    Sidecar,
+    read_lowstate,
+    read_recorder,
+    read_run,
+    recorder_table_from_simulation,
+    write_recorder,
+    write_sidecar,
+)
+from pipeline.plant import ActuatorSettings
+from pipeline.simulate import JOINTS, RunSpec, SimSettings, simulate
+from robot.constants import LEGS
+
+SIDE = Sidecar(source="simulated", robot="a1", mass_kg=12.777, belt_speed=0.5, duty_factor=0.22, phase_shift=0.5,
+               stride_duration=0.22, date="2026-12-13", contact_threshold=1.0)  # fmt: skip
+
+
+@pytest.fixture(scope="module")
+def treadmill_run(tmp_path_factory):
+    spec = RunSpec(
+        speed=0.5,
+        sim=SimSettings(scene="treadmill", belt_speed=0.5),
+        actuator=ActuatorSettings(coulomb_friction=0.2, viscous_damping=0.01, rotor_inertia=0.01, knee_speed=10.0,
+                                  torque_noise=0.2),
+        protocol=ProtocolSettings(hold_time=0.4, transition_strides=1, settle_strides=2, record_strides=6),
+    )  # fmt: skip
+    result = simulate(spec)
+    assert result.meta["status"] == "ok", result.meta["reason"]
+    log = result.log[result.log["phase"] == PHASES.index("record")].reset_index(drop=True)
+    root = tmp_path_factory.mktemp("hw")
+    write_recorder(root / "run", recorder_table_from_simulation(log), SIDE)
+    return root / "run", log
+
+
+def contacts(frame, threshold):
+    return np.column_stack([frame[f"foot_force_{leg}"].to_numpy() > threshold for leg in LEGS])
+
+
+def test_treadmill_holds_the_robot_in_place(treadmill_run):
+    _, log = treadmill_run
+    world = log["x"] + log["belt_x"]
+    assert abs(world.iloc[-1] - world.iloc[0]) < 0.05  # the body stays over the same spot of the room
+    assert (log["x"].iloc[-1] - log["x"].iloc[0]) / (log["t"].iloc[-1] - log["t"].iloc[0]) == pytest.approx(
+        0.5, rel=0.1
+    )
+
+
+def test_round_trip_gives_the_same_cot(treadmill_run):
+    path, log = treadmill_run
+    table, side = read_recorder(path)
+    assert side == SIDE and len(table) == len(log)
+    assert table.attrs["units"]["tau_FR_calf"] == "N m"
+    direct = recorder_table_from_simulation(log).assign(t=log["t"] - log["t"].iloc[0])
+    s_direct = measure_bound(direct["t"].to_numpy(), contacts(direct, 1.0))
+    s_read = measure_bound(table["t"].to_numpy(), contacts(table, side.contact_threshold))
+    assert len(s_read) == len(s_direct) >= 4
+    e_direct = stride_energetics(direct, s_direct, 12.777, EnergySettings())
+    e_read = stride_energetics(table, s_read, side.mass_kg, EnergySettings())
+    # the recorder's 6 significant digits and integer force counts are the only difference
+    np.testing.assert_allclose(e_read["cot"], e_direct["cot"], rtol=1e-4)
+    np.testing.assert_allclose(e_read["distance"], e_direct["distance"], rtol=1e-4)
+
+
+def test_lowstate_csv_ingests_to_the_same_table(treadmill_run, tmp_path):
+    path, _ = treadmill_run
+    table, side = read_recorder(path)
+    rows = {"tick": (table["t"] * 1e6).round().astype(int)}
+    for j in JOINTS:
+        rows[f"q_{j}"], rows[f"dq_{j}"], rows[f"tauEst_{j}"] = table[f"q_{j}"], table[f"qd_{j}"], table[f"tau_{j}"]
+    for leg in LEGS:
+        rows[f"footForce_{leg}"] = table[f"foot_force_{leg}"]
+    for c in ("x", "vx", "speed_cmd", "pitch", "z"):
+        rows[c] = table[c]
+    run = tmp_path / "lowstate_run"
+    run.mkdir()
+    pd.DataFrame(rows).to_csv(run / "lowstate.csv", index=False, float_format="%.6g")
+    write_sidecar(run, side)
+    other, _ = read_run(run)
+    pd.testing.assert_frame_equal(other[table.columns], table, check_exact=False, rtol=1e-5)
+
+
+def broken(path, tmp_path, change):
+    copy = tmp_path / "broken"
+    shutil.copytree(path, copy)
+    change(copy)
+    return copy
+
+
+@pytest.mark.parametrize(
+    "change, message",
+    [
+        (lambda p: (p / "tauM3").unlink(), "tauM3: missing signal file"),
+        (
+            lambda p: (p / "dq5").write_text((p / "dq5").read_text().rsplit("\n", 2)[0] + "\n"),
+            "dq5: .* lines, but q0 has",
+        ),
+        (lambda p: (p / "q7").write_text(""), "q7: empty file"),
+        (
+            lambda p: (p / "q2").write_text((p / "q2").read_text().replace("\n", "\nabc\n", 1)),
+            "q2:2: not a number: 'abc'",
+        ),
+        (
+            lambda p: (p / "tauM0").write_text("nan\n" + (p / "tauM0").read_text().split("\n", 1)[1]),
+            "tauM0:1: non-finite",
+        ),
+        (
+            lambda p: (p / FOOT_FORCE_FILES["RR"]).write_text(
+                "65530\n" + (p / FOOT_FORCE_FILES["RR"]).read_text().split("\n", 1)[1]
+            ),
+            "simforceFeetGlobal8:1: foot-force count 65530 .* wrapped",
+        ),
+        (lambda p: (p / "run.yaml").unlink(), "run.yaml: missing sidecar"),
+        (
+            lambda p: (p / "run.yaml").write_text(
+                (p / "run.yaml").read_text().replace("mass_kg: 12.777", "mass_kg: -1")
+            ),
+            "run.yaml: mass_kg must be in",
+        ),
+        (
+            lambda p: (p / "run.yaml").write_text(
+                (p / "run.yaml").read_text().replace("duty_factor: 0.22", "duty_factor: 1.5")
+            ),
+            "gait.duty_factor must be in",
+        ),
+        (
+            lambda p: (p / "run.yaml").write_text(
+                (p / "run.yaml").read_text().replace("source: simulated", "source: guess")
+            ),
+            "source must be one of",
+        ),
+    ],
+)
+def test_broken_logs_are_reported(treadmill_run, tmp_path, change, message):
+    path, _ = treadmill_run
+    before = {f.name: f.read_bytes() for f in path.iterdir()}
+    copy = broken(path, tmp_path, change)
+    with pytest.raises(LogError, match=message):
+        read_recorder(copy)
+    assert {f.name: f.read_bytes() for f in path.iterdir()} == before  # raw data never modified
+
+
+def test_broken_lowstate(tmp_path):
+    run = tmp_path / "ls"
+    run.mkdir()
+    write_sidecar(run, SIDE)
+    header = (
+        ["tick"] + [f"{p}_{j}" for p in ("q", "dq", "tauEst") for j in JOINTS] + [f"footForce_{leg}" for leg in LEGS]
+    )
+    good = ",".join(["0"] + ["0.1"] * (len(header) - 1))
+    (run / "lowstate.csv").write_text(",".join(header) + "\n" + good + "\n" + good.replace("0.1", "x", 1) + "\n")
+    with pytest.raises(LogError, match="lowstate.csv:3: column q_FR_hip: not a number: 'x'"):
+        read_lowstate(run)
+    (run / "lowstate.csv").write_text(",".join(header[:-1]) + "\n")
+    with pytest.raises(LogError, match="lowstate.csv:1: column 'footForce_RL' is missing"):
+        read_lowstate(run)
