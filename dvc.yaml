@@ -62,11 +62,61 @@ stages:
       - reports/figures/fig1_footfall.png:
           cache: false
 
+  treadmill:
+    cmd: python -m pipeline.stages treadmill --params params.yaml --out data/sim/treadmill
+    deps:
+      - robot
+      - controller
+      - pipeline/simulate.py
+      - pipeline/plant.py
+      - pipeline/hardware.py
+      - pipeline/treadmill.py
+      - conf
+    params:
+      - gait
+      - controller
+      - sim
+      - protocol
+      - treadmill
+    outs:
+      - data/sim/treadmill
+
+  ingest:
+    cmd: >-
+      python -m pipeline.stages ingest --logs data/raw/hardware data/sim/treadmill
+      --out data/processed/hardware
+    deps:
+      - data/raw/hardware
+      - data/sim/treadmill
+      - pipeline/hardware.py
+      - pipeline/treadmill.py
+      - pipeline/energetics.py
+    outs:
+      - data/processed/hardware/runs.csv
+      - data/processed/hardware/strides.csv
+
+  fig5:
+    cmd: >-
+      python -m pipeline.stages fig5 --params params.yaml --hardware data/processed/hardware
+      --out reports/figures/fig5_treadmill.png
+    deps:
+      - data/processed/hardware/runs.csv
+      - data/processed/hardware/strides.csv
+      - pipeline/figures.py
+    params:
+      - gait
+    plots:
+      - reports/figures/fig5_treadmill.png:
+          cache: false
+
   claims:
     cmd: >-
       python -m pipeline.stages claims --params params.yaml --sweep data/sim/paper
       --out reports/claims.md --metrics reports/metrics.json --feasibility reports/feasibility.md
+      --hardware data/processed/hardware
     deps:
+      - data/processed/hardware/runs.csv
+      - data/processed/hardware/strides.csv
       - data/sim/paper/runs.csv
       - data/sim/paper/strides.csv
       - pipeline/claims.py

@@ -207,6 +207,29 @@ sweep:
   - 0.14
   - 0.24
   - 0.36
+treadmill:
+  speed: 0.5
+  duty_factor:
+    start: 0.14
+    stop: 0.7
+    step: 0.04
+  phase_shift:
+    start: 0.3
+    stop: 0.7
+    step: 0.04
+  stride_duration:
+    start: 0.14
+    stop: 0.38
+    step: 0.04
+  workers: 2
+  actuator:
+    coulomb_friction: 0.2
+    viscous_damping: 0.01
+    rotor_inertia: 0.01
+    knee_speed: 10.0
+    max_speed: 21.0
+    torque_noise: 0.2
+    seed: 0
 energetics:
   motor_constant: 1.2
   belt_speed: 0.0

@@ -9,6 +9,7 @@ defaults:
   - actuator: ideal
   - protocol: paper
   - sweep: paper
+  - treadmill: paper
   - energetics: default
   - override hydra/launcher: local_joblib
   - _self_

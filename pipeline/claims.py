@@ -153,3 +153,64 @@ def metrics(runs: pd.DataFrame, strides: pd.DataFrame, defaults: dict = DEFAULTS
             float(default.get(round(DEFAULTS["duty_factor"], 3), np.nan)) if len(default) else None
         )
     return out
+
+
+HARDWARE_CLAIMS = [
+    Claim(0.5, "duty_factor", "optimal", "optimal duty factor about 0.30", 0.26, 0.34),
+    Claim(0.5, "phase_shift", "trend", "smaller phase shifts cost more; COT falls as phi grows", 0.30, 0.62),
+    Claim(0.5, "phase_shift", "optimal", "optimal phase shift about 0.64 (simulation: 0.50)", 0.60, 0.68),
+    Claim(0.5, "stride_duration", "trend", "longer strides cost less", 0.14, 0.34),
+    Claim(0.5, "stride_duration", "optimal", "0.36 s the most efficient", 0.34, 0.38),
+]
+
+
+def hardware_report(
+    runs: pd.DataFrame,
+    strides: pd.DataFrame,
+    ground_runs: pd.DataFrame,
+    ground_strides: pd.DataFrame,
+    defaults: dict = DEFAULTS,
+) -> str:
+    """The paper's hardware claims (section IV.C) on the treadmill runs, and treadmill against ground
+    simulation at the same gait parameters (0.5 m/s)."""
+    sources = ", ".join(sorted(runs["source"].dropna().unique())) if len(runs) else "none"
+    lines = ["", f"# Hardware claims (section IV.C) beside the treadmill runs (source: {sources})", ""]
+    if "invalid" in set(runs.get("status", [])):
+        bad = runs[runs["status"] == "invalid"]
+        lines += [f"{len(bad)} log(s) did not validate and are left out: " + "; ".join(bad["reason"].str[:120]), ""]
+    lines += ["| parameter | paper | this data | verdict |", "|---|---|---|---|"]
+    for c in HARDWARE_CLAIMS:
+        ours, verdict = evaluate(c, runs, strides, defaults)
+        lines.append(f"| {SYMBOL[c.param]} | {c.text} | {ours} | {verdict} |")
+    two = strides[(strides["cmd_duty_factor"] < 0.5) & strides["valid"].astype(bool)]["cot"] if len(strides) else []
+    none = strides[(strides["cmd_duty_factor"] > 0.5) & strides["valid"].astype(bool)]["cot"] if len(strides) else []
+    if len(two) and len(none):
+        verdict = "match" if np.median(two) < np.median(none) else "differs"
+        lines.append(
+            f"| gamma | two flight phases (gamma < 0.5) cheaper than none (gamma > 0.5) | median COT "
+            f"{np.median(two):.2f} against {np.median(none):.2f} | {verdict} |"
+        )
+    lines += [
+        "",
+        "## Treadmill (actuator model) against ground simulation (ideal torques), 0.5 m/s",
+        "",
+        "| parameter | value | ground median COT | treadmill median COT | ratio |",
+        "|---|---|---|---|---|",
+    ]
+    spreads = {}
+    for param in DEFAULTS:
+        g = medians(ground_runs, ground_strides, 0.5, param, defaults)
+        t = medians(runs, strides, 0.5, param, defaults)
+        common = [v for v in t.index if any(abs(v - u) < 1e-6 for u in g.index)]
+        for v in common:
+            gv = float(g[[u for u in g.index if abs(u - v) < 1e-6][0]])
+            lines.append(f"| {SYMBOL[param]} | {v:.2f} | {gv:.2f} | {t[v]:.2f} | {t[v] / gv:.2f} |")
+        if len(g) > 1 and len(t) > 1:
+            spreads[param] = (float(g.max() / g.min()), float(t.max() / t.min()), float(g.idxmin()), float(t.idxmin()))
+    lines += ["", "Direction of the sim-to-hardware differences the paper reports, in this model:", ""]
+    for param, (gs, ts, gb, tb) in spreads.items():
+        lines.append(
+            f"* {SYMBOL[param]}: COT max/min {gs:.2f} on ground, {ts:.2f} on the treadmill; "
+            f"best value {gb:.2f} on ground, {tb:.2f} on the treadmill"
+        )
+    return "\n".join(lines) + "\n"

@@ -186,6 +186,7 @@ def spec_from_config(cfg: Any) -> RunSpec:
         "sweep",
         "actuator",
         "energetics",
+        "treadmill",
     }
     unknown = sorted(set(cfg.keys()) - known)
     if unknown:

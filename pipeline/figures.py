@@ -41,7 +41,13 @@ def varied(runs: pd.DataFrame, defaults: dict[str, float] = DEFAULTS) -> pd.Seri
     return runs.apply(one, axis=1)
 
 
-def figure3(runs: pd.DataFrame, strides: pd.DataFrame, out: Path, defaults: dict[str, float] = DEFAULTS) -> None:
+def figure3(
+    runs: pd.DataFrame,
+    strides: pd.DataFrame,
+    out: Path,
+    defaults: dict[str, float] = DEFAULTS,
+    title: str = "Cost of transport against gait parameters (boxes over the recorded strides; x: failed)",
+) -> None:
     runs = runs.assign(param=varied(runs, defaults))
     speeds = sorted(runs["speed"].unique())
     fig, axes = plt.subplots(3, len(speeds), figsize=(4.2 * len(speeds), 9.5), squeeze=False)
@@ -74,7 +80,7 @@ def figure3(runs: pd.DataFrame, strides: pd.DataFrame, out: Path, defaults: dict
             ax.set_ylim(bottom=0)
             if r == 0:
                 ax.set_title(f"{speed:g} m/s")
-    fig.suptitle("Cost of transport against gait parameters (boxes over the recorded strides; x: failed)")
+    fig.suptitle(title)
     fig.tight_layout()
     fig.savefig(out, dpi=110)
     plt.close(fig)

@@ -152,6 +152,40 @@ def stage_recordings(args) -> None:
         )
 
 
+def stage_treadmill(args) -> None:
+    from pipeline.treadmill import run_treadmill
+
+    cfg = OmegaConf.load(args.params)
+    run_treadmill(cfg, Path(args.out), int(cfg.treadmill.workers))
+
+
+def stage_ingest(args) -> None:
+    from pipeline.treadmill import ingest
+
+    runs, strides = ingest([Path(p) for p in args.logs])
+    write_tables(runs, strides, Path(args.out))
+    counts = runs["status"].value_counts().to_dict() if len(runs) else {}
+    print(f"ingested {len(runs)} runs from {', '.join(args.logs)}: {counts}")
+
+
+def _tables(path: Path) -> tuple[pd.DataFrame, pd.DataFrame]:
+    runs = pd.read_csv(path / "runs.csv") if (path / "runs.csv").stat().st_size > 1 else pd.DataFrame()
+    strides = pd.read_csv(path / "strides.csv") if (path / "strides.csv").stat().st_size > 1 else pd.DataFrame()
+    return runs, strides
+
+
+def stage_fig5(args) -> None:
+    cfg = OmegaConf.load(args.params)
+    runs, strides = _tables(Path(args.hardware))
+    real = runs[runs.get("source", pd.Series(dtype=str)) == "hardware"] if len(runs) else runs
+    use = real if len(real) else runs[runs["status"] != "invalid"] if len(runs) else runs
+    label = "hardware logs" if len(real) else "SIMULATED treadmill (actuator model), no hardware logs yet"
+    s = strides[strides["run"].isin(use["run"])] if len(strides) else strides
+    Path(args.out).parent.mkdir(parents=True, exist_ok=True)
+    figures.figure3(use, s, Path(args.out), _defaults(cfg), title=f"Treadmill COT at 0.5 m/s: {label}")
+    print(f"Fig. 5 written to {args.out} ({label})")
+
+
 def stage_claims(args) -> None:
     cfg = OmegaConf.load(args.params)
     defaults = _defaults(cfg)
@@ -165,6 +199,10 @@ def stage_claims(args) -> None:
     Path(args.metrics).write_text(json.dumps(claims.metrics(runs, strides, defaults), indent=2) + "\n")
     if args.feasibility:
         Path(args.feasibility).write_text(feasibility.report(runs, strides, defaults))
+    if args.hardware:
+        hw_runs, hw_strides = _tables(Path(args.hardware))
+        with Path(args.out).open("a") as f:
+            f.write(claims.hardware_report(hw_runs, hw_strides, runs, strides, defaults))
     print(f"claims written to {args.out}, metrics to {args.metrics}")
 
 
@@ -173,6 +211,16 @@ def main(argv: list[str] | None = None) -> None:
     sub = parser.add_subparsers(dest="stage", required=True)
     p = sub.add_parser("sweep")
     p.add_argument("--params", default="params.yaml")
+    p.add_argument("--out", required=True)
+    p = sub.add_parser("treadmill")
+    p.add_argument("--params", default="params.yaml")
+    p.add_argument("--out", required=True)
+    p = sub.add_parser("ingest")
+    p.add_argument("--logs", nargs="+", required=True, help="folders holding one recorder/LowState run per subfolder")
+    p.add_argument("--out", required=True)
+    p = sub.add_parser("fig5")
+    p.add_argument("--params", default="params.yaml")
+    p.add_argument("--hardware", required=True)
     p.add_argument("--out", required=True)
     p = sub.add_parser("aggregate")
     p.add_argument("--runs", required=True)
@@ -185,6 +233,7 @@ def main(argv: list[str] | None = None) -> None:
         if name == "claims":
             p.add_argument("--metrics", required=True)
             p.add_argument("--feasibility", default=None, help="also write the feasibility table here")
+            p.add_argument("--hardware", default=None, help="ingested treadmill tables: add the hardware claims")
     args = parser.parse_args(argv)
     try:
         stage = {
@@ -193,6 +242,9 @@ def main(argv: list[str] | None = None) -> None:
             "figures": stage_figures,
             "claims": stage_claims,
             "recordings": stage_recordings,
+            "treadmill": stage_treadmill,
+            "ingest": stage_ingest,
+            "fig5": stage_fig5,
         }[args.stage]
         stage(args)
     except ConfigError as err:

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -140,3 +141,48 @@ def test_cluster_launcher_path_locally(tmp_path):
     assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-2000:]
     metas = [json.loads((p / "meta.json").read_text()) for p in out.iterdir() if (p / "meta.json").exists()]
     assert len(metas) == 2 and all(m["status"] == "ok" for m in metas)
+
+
+def test_treadmill_ingest_fig5_and_hardware_claims(tiny, tmp_path):
+    root, _ = tiny
+    params = tmp_path / "params.yaml"
+    overrides = SHORT + [
+        "treadmill.duty_factor.start=0.22", "treadmill.duty_factor.stop=0.26",
+        "treadmill.phase_shift.start=0.50", "treadmill.phase_shift.stop=0.50",
+        "treadmill.stride_duration.start=0.22", "treadmill.stride_duration.stop=0.22",
+    ]  # fmt: skip
+    OmegaConf.save(OmegaConf.create(composed(overrides)), params)
+    stages(["treadmill", "--params", str(params), "--out", str(tmp_path / "tm")])
+    logs = sorted(p for p in (tmp_path / "tm").iterdir() if p.is_dir())
+    assert len(logs) == 2 and all((p / "tauM11").exists() and (p / "run.yaml").exists() for p in logs)
+    # a broken "real" log beside them: reported as invalid, not dropped
+    raw = tmp_path / "raw"
+    shutil.copytree(logs[0], raw / "broken")
+    (raw / "broken" / "q4").write_text("1.0\nnot-a-number\n")
+    stages(["ingest", "--logs", str(raw), str(tmp_path / "tm"), "--out", str(tmp_path / "hw")])
+    runs = pd.read_csv(tmp_path / "hw" / "runs.csv")
+    assert (runs["status"] == "ok").sum() == 2
+    invalid = runs[runs["status"] == "invalid"]
+    assert len(invalid) == 1 and "q4:2: not a number" in invalid["reason"].iloc[0]
+    strides = pd.read_csv(tmp_path / "hw" / "strides.csv")
+    assert strides["cot"].between(0.2, 30).all() and (strides["source"] == "simulated").all()
+    stages(["fig5", "--params", str(params), "--hardware", str(tmp_path / "hw"), "--out", str(tmp_path / "fig5.png")])
+    assert (tmp_path / "fig5.png").stat().st_size > 10_000
+    stages(
+        [
+            "claims",
+            "--params",
+            str(params),
+            "--sweep",
+            str(root / "sweep"),
+            "--out",
+            str(tmp_path / "claims.md"),
+            "--metrics",
+            str(tmp_path / "m.json"),
+            "--hardware",
+            str(tmp_path / "hw"),
+        ]
+    )
+    text = (tmp_path / "claims.md").read_text()
+    assert "Hardware claims (section IV.C)" in text and "1 log(s) did not validate" in text
+    assert "Treadmill (actuator model) against ground simulation" in text
