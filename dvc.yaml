@@ -71,6 +71,7 @@ stages:
       - pipeline/plant.py
       - pipeline/hardware.py
       - pipeline/treadmill.py
+      - pipeline/stages.py
       - conf
     params:
       - gait
@@ -91,6 +92,7 @@ stages:
       - pipeline/hardware.py
       - pipeline/treadmill.py
       - pipeline/energetics.py
+      - pipeline/stages.py
     outs:
       - data/processed/hardware/runs.csv
       - data/processed/hardware/strides.csv
@@ -103,6 +105,7 @@ stages:
       - data/processed/hardware/runs.csv
       - data/processed/hardware/strides.csv
       - pipeline/figures.py
+      - pipeline/stages.py
     params:
       - gait
     plots:

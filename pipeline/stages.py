@@ -179,11 +179,11 @@ def stage_fig5(args) -> None:
     runs, strides = _tables(Path(args.hardware))
     real = runs[runs.get("source", pd.Series(dtype=str)) == "hardware"] if len(runs) else runs
     use = real if len(real) else runs[runs["status"] != "invalid"] if len(runs) else runs
-    label = "hardware logs" if len(real) else "SIMULATED treadmill (actuator model), no hardware logs yet"
+    label = "hardware logs" if len(real) else "SIMULATED treadmill\n(actuator model; no hardware logs yet)"
     s = strides[strides["run"].isin(use["run"])] if len(strides) else strides
     Path(args.out).parent.mkdir(parents=True, exist_ok=True)
-    figures.figure3(use, s, Path(args.out), _defaults(cfg), title=f"Treadmill COT at 0.5 m/s: {label}")
-    print(f"Fig. 5 written to {args.out} ({label})")
+    figures.figure3(use, s, Path(args.out), _defaults(cfg), title=f"Treadmill COT, 0.5 m/s:\n{label}")
+    print(f"Fig. 5 written to {args.out} ({label.splitlines()[0]})")
 
 
 def stage_claims(args) -> None:
