@@ -82,6 +82,14 @@ def stage_aggregate(args) -> None:
     print(f"aggregated {len(runs)} runs from {root} into {args.out}")
 
 
+def _folder(sweep_dir: Path, row: pd.Series) -> Path:
+    """A run's folder: the sweep's runs/ (DVC stages) or where an aggregated ad-hoc run lives."""
+    local = sweep_dir / "runs" / row["run"]
+    if local.exists() or "path" not in row or not isinstance(row["path"], str):
+        return local
+    return Path(row["path"])
+
+
 def _find(runs: pd.DataFrame, speed: float, gait: dict[str, float]) -> pd.Series | None:
     sel = np.isclose(runs["speed"], speed)
     for k, v in gait.items():
@@ -108,14 +116,14 @@ def stage_figures(args) -> None:
         if row is None:
             cases.append((float(T), None, None, "not in the sweep"))
             continue
-        path = sweep_dir / "runs" / row["run"]
+        path = _folder(sweep_dir, row)
         if row["status"] != "ok" or not (path / "log.parquet").exists():
             cases.append((float(T), None, None, f"{row['status']}: {str(row['reason'])[:60]}"))
             continue
         cases.append((float(T), read_log(path), strides[strides["run"] == row["run"]].reset_index(drop=True), "ok"))
     figures.figure4(cases, power_speed, out / "fig4_power.png")
     row = _find(runs, power_speed, defaults)
-    path = sweep_dir / "runs" / row["run"] if row is not None else None
+    path = _folder(sweep_dir, row) if row is not None else None
     if row is not None and row["status"] == "ok" and (path / "log.parquet").exists():
         default_strides = strides[strides["run"] == row["run"]].reset_index(drop=True)
         figures.figure1(read_log(path), default_strides, out / "fig1_footfall.png")
@@ -142,7 +150,7 @@ def stage_recordings(args) -> None:
             continue
         target = out / f"v{float(cfg.sweep.power_speed):g}_T{float(T):.2f}.rrd"
         try:
-            cost = record_folder(sweep_dir / "runs" / row["run"], target)
+            cost = record_folder(_folder(sweep_dir, row), target)
         except FileNotFoundError as err:
             print(f"T = {T}: {err}")
             continue

@@ -8,6 +8,7 @@ runs finish.  ``aggregate`` joins the runs' summaries and strides into one table
 
 from __future__ import annotations
 
+import os
 import time
 import traceback
 from collections.abc import Callable, Iterable
@@ -101,6 +102,7 @@ def aggregate(out_dir: str | Path, names: Iterable[str]) -> tuple[pd.DataFrame, 
         gait = spec.get("gait", {})
         row = {
             "run": name,
+            "path": os.path.relpath(out_dir / name),  # from the working directory
             "speed": spec.get("speed"),
             "duty_factor": gait.get("duty_factor"),
             "phase_shift": gait.get("phase_shift"),
