@@ -20,6 +20,12 @@ TINY = [
     "protocol.transition_strides=2",
     "protocol.settle_strides=2",
     "protocol.record_strides=4",
+    "treadmill.duty_factor.start=0.22",
+    "treadmill.duty_factor.stop=0.22",
+    "treadmill.phase_shift.start=0.50",
+    "treadmill.phase_shift.stop=0.50",
+    "treadmill.stride_duration.start=0.22",
+    "treadmill.stride_duration.stop=0.26",
 ]
 
 
