@@ -45,7 +45,7 @@ from controller.reference import (
     com_reference_from_hip,
     hip_height_reference,
 )
-from controller.swing import SwingParameters, cycloid
+from controller.swing import SwingParameters, cycloid, raibert_foothold
 from robot.constants import FOOT_RADIUS, HIP_OFFSETS, HIP_X, LEG_SIDE, TOTAL_MASS
 
 #: Nominal foot positions in the trunk frame, x-y (controller.md section 4: (+-0.1805, +-0.1308)).
@@ -587,12 +587,16 @@ class BoundingController:
         kd = np.full(12, p.stance_joint_kd)
         if swing.any():
             # footholds (Raibert) and the cycloid
-            neutral = s.position + self._neutral_offsets @ heading.T
-            lead = (1.0 - phase) * swing_time + 0.5 * stance_time
-            end = neutral.copy()
-            end[:, 0] += s.velocity[0] * lead + self._k_forward * (s.velocity[0] - v_cmd_world[0])
-            end[:, 1] += s.velocity[1] * lead + p.swing.k_lateral * (s.velocity[1] - v_cmd_world[1])
-            end[:, 2] = self.foot_plane + p.swing.touchdown_height
+            end = raibert_foothold(
+                s.position + self._neutral_offsets @ heading.T,
+                s.velocity,
+                v_cmd_world,
+                (1.0 - phase) * swing_time,
+                stance_time,
+                self._k_forward,
+                p.swing.k_lateral,
+                self.foot_plane + p.swing.touchdown_height,
+            )
             goal, goal_vel = cycloid(self._swing_start, end, phase, swing_time, p.swing.step_height)
             f = p.swing_kp_cartesian * (goal - s.foot_position) + p.swing_kd_cartesian * (goal_vel - s.foot_velocity)
             tau_legs = np.where(swing[:, None], np.einsum("lij,li->lj", jac, f), tau_legs)

@@ -59,16 +59,19 @@ def raibert_foothold(
     hip_world: np.ndarray,
     velocity: np.ndarray,
     velocity_goal: np.ndarray,
-    remaining_swing: float,
-    stance_duration: float,
-    k_forward: float,
+    remaining_swing: np.ndarray | float,
+    stance_duration: np.ndarray | float,
+    k_forward: np.ndarray | float,
     k_lateral: float,
     ground_height: float,
 ) -> np.ndarray:
     """Touchdown point (world, m) under the hip's neutral point: the hip travels ``remaining_swing`` s
-    more before touchdown, then half a stance; plus feedback on the speed error."""
-    p = hip_world + velocity * (remaining_swing + 0.5 * stance_duration)
-    p[0] += k_forward * (velocity[0] - velocity_goal[0])
-    p[1] += k_lateral * (velocity[1] - velocity_goal[1])
-    p[2] = ground_height
+    more before touchdown, then half a stance; plus feedback on the speed error.  ``hip_world`` (3,) or
+    (n, 3) with ``remaining_swing``, ``stance_duration`` and ``k_forward`` scalars or (n,);
+    ``velocity`` and ``velocity_goal`` (3,), world frame."""
+    lead = np.asarray(remaining_swing, dtype=float) + 0.5 * np.asarray(stance_duration, dtype=float)
+    p = np.array(hip_world, dtype=float)
+    p[..., 0] += velocity[0] * lead + np.asarray(k_forward) * (velocity[0] - velocity_goal[0])
+    p[..., 1] += velocity[1] * lead + k_lateral * (velocity[1] - velocity_goal[1])
+    p[..., 2] = ground_height
     return p
