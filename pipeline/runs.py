@@ -5,8 +5,9 @@
     <out_dir>/<name>/energy.csv      energetics of each recorded stride (pipeline/energetics.py)
     <out_dir>/<name>/log.parquet     the per-tick log (optional; all phases or the recording only)
 
-``name`` is readable (speed and gait) plus a hash of the whole configuration, so two configurations never
-share a folder and the same configuration always finds its folder again (sweeps resume by it).
+``name`` is readable (speed and gait) plus a hash of the whole configuration and of the code that computes
+a run (``RESULT_CODE``), so two configurations never share a folder, the same configuration with the same
+code always finds its folder again (sweeps resume by it), and changed code never reuses old results.
 """
 
 from __future__ import annotations
@@ -26,10 +27,32 @@ from pipeline.simulate import RunResult, RunSpec, _plain
 LOG_CHOICES = ("all", "record", "none")
 
 
+ROOT = Path(__file__).resolve().parent.parent
+#: The code that decides a run's numbers: a change here gives every run a new name, so a resumed sweep
+#: never reuses results of older code.
+RESULT_CODE = ["robot", "controller", "pipeline/simulate.py", "pipeline/plant.py", "pipeline/gait_analysis.py",
+               "pipeline/energetics.py"]  # fmt: skip
+_CODE_DIGEST: str | None = None
+
+
+def code_digest() -> str:
+    global _CODE_DIGEST
+    if _CODE_DIGEST is None:
+        h = hashlib.sha256()
+        for entry in RESULT_CODE:
+            path = ROOT / entry
+            files = sorted(path.rglob("*.py")) + sorted(path.rglob("*.urdf")) if path.is_dir() else [path]
+            for f in files:
+                h.update(str(f.relative_to(ROOT)).encode())
+                h.update(f.read_bytes())
+        _CODE_DIGEST = h.hexdigest()
+    return _CODE_DIGEST
+
+
 def spec_digest(spec: RunSpec) -> str:
-    """Hash of the whole configuration of a run (canonical JSON)."""
+    """Hash of the whole configuration of a run (canonical JSON) and of the code that computes it."""
     text = json.dumps(_plain(asdict(spec)), sort_keys=True, separators=(",", ":"))
-    return hashlib.sha256(text.encode()).hexdigest()[:10]
+    return hashlib.sha256((text + code_digest()).encode()).hexdigest()[:10]
 
 
 def run_name(spec: RunSpec) -> str:
