@@ -71,6 +71,7 @@ stages:
       - pipeline/plant.py
       - pipeline/hardware.py
       - pipeline/treadmill.py
+      - pipeline/runs.py
       - pipeline/stages.py
       - conf
     params:
