@@ -33,6 +33,22 @@ def _defaults(cfg) -> dict[str, float]:
     return {"duty_factor": base.duty_factor, "phase_shift": base.phase_shift, "stride_duration": base.stride_duration}
 
 
+def _tables(path: Path, require_runs: bool = False) -> tuple[pd.DataFrame, pd.DataFrame]:
+    """(runs, strides) of a table folder; an empty file reads as an empty frame.  With ``require_runs``
+    a missing or empty runs.csv is an error that names the file."""
+
+    def read(name: str) -> pd.DataFrame:
+        f = path / name
+        if not f.exists():
+            raise SystemExit(f"error: {f} is missing (run the stage that writes it first)")
+        return pd.read_csv(f) if f.stat().st_size > 1 else pd.DataFrame()
+
+    runs, strides = read("runs.csv"), read("strides.csv")
+    if require_runs and runs.empty:
+        raise SystemExit(f"error: {path / 'runs.csv'} holds no runs")
+    return runs, strides
+
+
 def write_tables(runs: pd.DataFrame, strides: pd.DataFrame, out: Path) -> None:
     out.mkdir(parents=True, exist_ok=True)
     runs.to_csv(out / "runs.csv", index=False)
@@ -102,10 +118,7 @@ def stage_figures(args) -> None:
     cfg = OmegaConf.load(args.params)
     defaults = _defaults(cfg)
     sweep_dir = Path(args.sweep)
-    runs = pd.read_csv(sweep_dir / "runs.csv")
-    strides = (
-        pd.read_csv(sweep_dir / "strides.csv") if (sweep_dir / "strides.csv").stat().st_size > 1 else pd.DataFrame()
-    )
+    runs, strides = _tables(sweep_dir, require_runs=True)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     figures.figure3(runs, strides, out / "fig3_cot.png", defaults)
@@ -176,12 +189,6 @@ def stage_ingest(args) -> None:
     print(f"ingested {len(runs)} runs from {', '.join(args.logs)}: {counts}")
 
 
-def _tables(path: Path) -> tuple[pd.DataFrame, pd.DataFrame]:
-    runs = pd.read_csv(path / "runs.csv") if (path / "runs.csv").stat().st_size > 1 else pd.DataFrame()
-    strides = pd.read_csv(path / "strides.csv") if (path / "strides.csv").stat().st_size > 1 else pd.DataFrame()
-    return runs, strides
-
-
 def stage_fig5(args) -> None:
     cfg = OmegaConf.load(args.params)
     runs, strides = _tables(Path(args.hardware))
@@ -198,10 +205,7 @@ def stage_claims(args) -> None:
     cfg = OmegaConf.load(args.params)
     defaults = _defaults(cfg)
     sweep_dir = Path(args.sweep)
-    runs = pd.read_csv(sweep_dir / "runs.csv")
-    strides = (
-        pd.read_csv(sweep_dir / "strides.csv") if (sweep_dir / "strides.csv").stat().st_size > 1 else pd.DataFrame()
-    )
+    runs, strides = _tables(sweep_dir, require_runs=True)
     Path(args.out).parent.mkdir(parents=True, exist_ok=True)
     Path(args.out).write_text(claims.report(runs, strides, defaults=defaults))
     Path(args.metrics).write_text(json.dumps(claims.metrics(runs, strides, defaults), indent=2) + "\n")

@@ -67,6 +67,16 @@ def test_tiny_sweep_end_to_end(tiny):
     assert metrics["runs"] == 3 and metrics["v0.5"]["duty_factor"]["best_value"] in (0.22, 0.24)
 
 
+def test_figures_without_sweep_tables_name_the_file(tiny, tmp_path):
+    _, params = tiny
+    with pytest.raises(SystemExit, match=r"runs\.csv is missing"):
+        stages(["figures", "--params", str(params), "--sweep", str(tmp_path), "--out", str(tmp_path / "fig")])
+    (tmp_path / "runs.csv").write_text("\n")
+    (tmp_path / "strides.csv").write_text("\n")
+    with pytest.raises(SystemExit, match=r"runs\.csv holds no runs"):
+        stages(["figures", "--params", str(params), "--sweep", str(tmp_path), "--out", str(tmp_path / "fig")])
+
+
 def test_same_configuration_same_numbers(tiny):
     root, params = tiny
     out = root / "again"
