@@ -150,6 +150,17 @@ def write_sidecar(run: Path, side: Sidecar) -> None:
     (Path(run) / SIDECAR).write_text(yaml.safe_dump(data, sort_keys=False))
 
 
+def _number(cell: str, where: str) -> float:
+    """One finite number from a log cell; otherwise a LogError that says where (file:line[: column])."""
+    try:
+        v = float(cell)
+    except ValueError:
+        raise LogError(f"{where}: not a number: {cell!r}") from None
+    if not math.isfinite(v):
+        raise LogError(f"{where}: non-finite value {cell!r}")
+    return v
+
+
 def read_signal(path: Path) -> np.ndarray:
     """Values of one signal file, one per line; errors name the file and line."""
     if not path.is_file():
@@ -160,14 +171,7 @@ def read_signal(path: Path) -> np.ndarray:
         raise LogError(f"{path}: empty file")
     out = np.empty(len(lines))
     for i, line in enumerate(lines):
-        s = line.strip()
-        try:
-            v = float(s)
-        except ValueError:
-            raise LogError(f"{path}:{i + 1}: not a number: {line!r}") from None
-        if not math.isfinite(v):
-            raise LogError(f"{path}:{i + 1}: non-finite value {s!r}")
-        out[i] = v
+        out[i] = _number(line.strip(), f"{path}:{i + 1}")
     return out
 
 
@@ -288,14 +292,7 @@ def read_lowstate(run: str | Path) -> tuple[pd.DataFrame, Sidecar]:
                 raise LogError(f"{path}:{line}: {len(row)} fields, the header has {len(header)}")
             values = []
             for c in keep:
-                cell = row[where[c]].strip()
-                try:
-                    v = float(cell)
-                except ValueError:
-                    raise LogError(f"{path}:{line}: column {c}: not a number: {cell!r}") from None
-                if not math.isfinite(v):
-                    raise LogError(f"{path}:{line}: column {c}: non-finite value {cell!r}")
-                values.append(v)
+                values.append(_number(row[where[c]].strip(), f"{path}:{line}: column {c}"))
             rows.append(values)
     if not rows:
         raise LogError(f"{path}: no data rows")

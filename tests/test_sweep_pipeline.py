@@ -27,6 +27,11 @@ SHORT = [
 ]
 
 
+def run_claims(params, sweep, out, metrics, hardware=None) -> None:
+    args = ["claims", "--params", str(params), "--sweep", str(sweep), "--out", str(out), "--metrics", str(metrics)]
+    stages(args + (["--hardware", str(hardware)] if hardware else []))
+
+
 @pytest.fixture(scope="module")
 def tiny(tmp_path_factory):
     root = tmp_path_factory.mktemp("tiny")
@@ -48,19 +53,7 @@ def test_tiny_sweep_end_to_end(tiny):
     stages(["figures", "--params", str(params), "--sweep", str(root / "sweep"), "--out", str(root / "fig")])
     for name in ("fig3_cot.png", "fig4_power.png", "fig1_footfall.png"):
         assert (root / "fig" / name).stat().st_size > 10_000
-    stages(
-        [
-            "claims",
-            "--params",
-            str(params),
-            "--sweep",
-            str(root / "sweep"),
-            "--out",
-            str(root / "claims.md"),
-            "--metrics",
-            str(root / "metrics.json"),
-        ]
-    )
+    run_claims(params, root / "sweep", root / "claims.md", root / "metrics.json")
     text = (root / "claims.md").read_text()
     assert "| speed (m/s) | parameter | paper | this run | verdict |" in text
     metrics = json.loads((root / "metrics.json").read_text())
@@ -178,21 +171,7 @@ def test_treadmill_ingest_fig5_and_hardware_claims(tiny, tmp_path):
     assert strides["cot"].between(0.2, 30).all() and (strides["source"] == "simulated").all()
     stages(["fig5", "--params", str(params), "--hardware", str(tmp_path / "hw"), "--out", str(tmp_path / "fig5.png")])
     assert (tmp_path / "fig5.png").stat().st_size > 10_000
-    stages(
-        [
-            "claims",
-            "--params",
-            str(params),
-            "--sweep",
-            str(root / "sweep"),
-            "--out",
-            str(tmp_path / "claims.md"),
-            "--metrics",
-            str(tmp_path / "m.json"),
-            "--hardware",
-            str(tmp_path / "hw"),
-        ]
-    )
+    run_claims(params, root / "sweep", tmp_path / "claims.md", tmp_path / "m.json", hardware=tmp_path / "hw")
     text = (tmp_path / "claims.md").read_text()
     assert "Hardware claims (section IV.C)" in text and "1 log(s) did not validate" in text
     assert "Treadmill (actuator model) against ground simulation" in text
