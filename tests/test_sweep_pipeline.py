@@ -103,21 +103,17 @@ def test_resume_recomputes_only_unfinished_runs(tiny):
     assert len(pd.read_csv(out / "runs.csv")) == 3
 
 
+def multirun(tmp_path, out, *overrides: str, timeout: int) -> None:
+    """`pipeline.run -m` over duty factors 0.22 and 0.24 (short protocol), into ``out``; must succeed."""
+    cmd = [sys.executable, "-m", "pipeline.run", "-m", *overrides, "gait.duty_factor=0.22,0.24"]
+    cmd += [f"run.out_dir={out}", "run.save_log=false", *SHORT[1:], f"hydra.sweep.dir={tmp_path / 'hydra'}"]
+    proc = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, timeout=timeout)
+    assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-2000:]
+
+
 def test_hydra_multirun_then_aggregate(tmp_path):
     out = tmp_path / "runs"
-    cmd = [
-        sys.executable,
-        "-m",
-        "pipeline.run",
-        "-m",
-        "gait.duty_factor=0.22,0.24",
-        f"run.out_dir={out}",
-        "run.save_log=false",
-        *SHORT[1:],
-        f"hydra.sweep.dir={tmp_path / 'hydra'}",
-    ]
-    proc = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, timeout=600)
-    assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-2000:]
+    multirun(tmp_path, out, timeout=600)
     assert len([p for p in out.iterdir() if (p / "meta.json").exists()]) == 2
     stages(["aggregate", "--runs", str(out), "--out", str(tmp_path / "agg")])
     runs = pd.read_csv(tmp_path / "agg" / "runs.csv")
@@ -128,20 +124,7 @@ def test_hydra_multirun_then_aggregate(tmp_path):
 def test_cluster_launcher_path_locally(tmp_path):
     """The submitit launcher (the cluster path) run with submitit_local."""
     out = tmp_path / "runs"
-    cmd = [
-        sys.executable,
-        "-m",
-        "pipeline.run",
-        "-m",
-        "hydra/launcher=local_submitit",
-        "gait.duty_factor=0.22,0.24",
-        f"run.out_dir={out}",
-        "run.save_log=false",
-        *SHORT[1:],
-        f"hydra.sweep.dir={tmp_path / 'hydra'}",
-    ]
-    proc = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, timeout=900)
-    assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-2000:]
+    multirun(tmp_path, out, "hydra/launcher=local_submitit", timeout=900)
     metas = [json.loads((p / "meta.json").read_text()) for p in out.iterdir() if (p / "meta.json").exists()]
     assert len(metas) == 2 and all(m["status"] == "ok" for m in metas)
 
