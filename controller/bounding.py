@@ -35,8 +35,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from controller import compiled
+from controller.compiled import rotation_log
 from controller.gait import PeriodicGait
-from controller.kinematics import leg_ik
 from controller.qp import ForceQP, QPWeights
 from controller.reference import (
     ImpulsePlan,
@@ -45,8 +46,17 @@ from controller.reference import (
     com_reference_from_hip,
     hip_height_reference,
 )
-from controller.swing import SwingParameters, cycloid, raibert_foothold
-from robot.constants import FOOT_RADIUS, HIP_OFFSETS, HIP_X, LEG_SIDE, TOTAL_MASS
+from controller.swing import SwingParameters
+from robot.constants import (
+    ABDUCTION_OFFSET,
+    CALF_LENGTH,
+    FOOT_RADIUS,
+    HIP_OFFSETS,
+    HIP_X,
+    LEG_SIDE,
+    THIGH_LENGTH,
+    TOTAL_MASS,
+)
 
 #: Nominal foot positions in the trunk frame, x-y (controller.md section 4: (+-0.1805, +-0.1308)).
 NOMINAL_FEET_XY = HIP_OFFSETS[:, :2] + np.array([[0.0, 0.0838 * s] for s in LEG_SIDE])
@@ -153,6 +163,26 @@ class RobotState:
     com: np.ndarray  # (3,) whole-body centre of mass, m
     foot_contact: np.ndarray | None = None  # (4,) bool, the foot sensors (None: not available)
 
+    @classmethod
+    def from_vector(cls, time: float, x: np.ndarray, foot_contact: np.ndarray | None = None) -> RobotState:
+        """The state whose fields are views of ``x``, a vector in the ``controller.compiled.S_*`` layout
+        (what ``ChainKinematics.state`` returns)."""
+        return cls(
+            time,
+            x[compiled.S_POSITION],
+            x[compiled.S_ROTATION].reshape(3, 3),
+            x[compiled.S_QUATERNION],
+            x[compiled.S_VELOCITY],
+            x[compiled.S_OMEGA],
+            x[compiled.S_JOINT_POSITION],
+            x[compiled.S_JOINT_VELOCITY],
+            x[compiled.S_FOOT_POSITION].reshape(4, 3),
+            x[compiled.S_FOOT_VELOCITY].reshape(4, 3),
+            x[compiled.S_LEG_JACOBIAN].reshape(4, 3, 3),
+            x[compiled.S_COM],
+            foot_contact,
+        )
+
 
 @dataclass
 class JointCommand:
@@ -184,53 +214,9 @@ class TickInfo:
     wrench_des: np.ndarray  # (6,) desired wrench about the COM, N and N m (0 in flight)
 
 
-def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """3-vector cross product (numpy's general one costs tens of microseconds per call)."""
-    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
-
-
-def rot_y(a: float) -> np.ndarray:
-    c, s = math.cos(a), math.sin(a)
-    return np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
-
-
-def rot_z(a: float) -> np.ndarray:
-    c, s = math.cos(a), math.sin(a)
-    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
-
-
-def rotation_log(r: np.ndarray) -> np.ndarray:
-    """Axis-angle vector of a rotation matrix (rad)."""
-    cos_angle = max(-1.0, min(1.0, (r[0, 0] + r[1, 1] + r[2, 2] - 1.0) / 2.0))
-    angle = math.acos(cos_angle)
-    axis = np.array([r[2, 1] - r[1, 2], r[0, 2] - r[2, 0], r[1, 0] - r[0, 1]])
-    if angle < 1e-6:
-        return 0.5 * axis
-    if math.pi - angle < 1e-6:
-        # near pi: take the axis from the symmetric part
-        m = (r + np.eye(3)) / 2.0
-        k = int(np.argmax(np.diag(m)))
-        return angle * m[:, k] / math.sqrt(max(m[k, k], 1e-12))
-    return angle / (2.0 * math.sin(angle)) * axis
-
-
 def pitch_of(r: np.ndarray) -> float:
     """Pitch of a rotation matrix, ZYX convention, positive nose down (rad)."""
     return math.asin(max(-1.0, min(1.0, -r[2, 0])))
-
-
-def solve3(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """x with a x = b for a 3x3 ``a`` (Cramer's rule); a near-singular ``a`` (a stretched leg) gets the
-    damped least-squares solution instead."""
-    det = (
-        a[0, 0] * (a[1, 1] * a[2, 2] - a[1, 2] * a[2, 1])
-        - a[0, 1] * (a[1, 0] * a[2, 2] - a[1, 2] * a[2, 0])
-        + a[0, 2] * (a[1, 0] * a[2, 1] - a[1, 1] * a[2, 0])
-    )
-    if abs(det) < 1e-5:
-        return np.linalg.solve(a.T @ a + 1e-4 * np.eye(3), a.T @ b)
-    c0, c1, c2 = a[:, 0], a[:, 1], a[:, 2]
-    return np.array([float(b @ cross(c1, c2)), float(c0 @ cross(b, c2)), float(c0 @ cross(c1, b))]) / det
 
 
 class BoundingController:
@@ -257,7 +243,11 @@ class BoundingController:
         self._switch_from = 0
         self._stride_base = 0
         self._last_tg = 0.0
-        self._hip_targets: dict[str, np.ndarray] | None = None
+        # each pair's hip target (front, rear; x, y): integrates the command (``compiled.tick_references``)
+        self._hip_targets = np.zeros((2, 2))
+        self._hip_targets_set = False
+        # this tick's heading frame, commanded velocity, desired orientation and angular velocity
+        self._refs = (np.zeros((3, 3)), np.zeros(3), np.zeros((3, 3)), np.zeros(3))
         self._swing_start = np.zeros((4, 3))
         self._was_stance = np.ones(4, dtype=bool)
         self._stance_ticks = np.zeros(4, dtype=int)
@@ -268,7 +258,28 @@ class BoundingController:
         self._ang_limit = np.asarray(params.angular_acceleration_limit, dtype=float)
         self._swing_kp = np.asarray(params.swing_joint_kp, dtype=float)
         self._swing_kd = np.asarray(params.swing_joint_kd, dtype=float)
-        self._inertia = np.diag(params.inertia)
+        self._inertia_diag = np.asarray(params.inertia, dtype=float)
+        self._leg_side = np.asarray(LEG_SIDE, dtype=float)
+        self._no_sensor = np.zeros(4, dtype=bool)
+        prm = np.zeros(compiled.LP_SIZE)
+        prm[compiled.LP_FORCE_RAMP] = params.force_ramp
+        prm[compiled.LP_STANCE_KP] = params.stance_joint_kp
+        prm[compiled.LP_STANCE_KD] = params.stance_joint_kd
+        prm[compiled.LP_SWING_KP_CART] = params.swing_kp_cartesian
+        prm[compiled.LP_SWING_KD_CART] = params.swing_kd_cartesian
+        prm[compiled.LP_STEP_HEIGHT] = params.swing.step_height
+        prm[compiled.LP_K_LATERAL] = params.swing.k_lateral
+        prm[compiled.LP_TOUCHDOWN_Z] = foot_plane_height + params.swing.touchdown_height
+        early = params.early_contact_phase
+        prm[compiled.LP_EARLY_CONTACT] = math.nan if early is None else early
+        prm[compiled.LP_L1], prm[compiled.LP_L2], prm[compiled.LP_L3] = ABDUCTION_OFFSET, THIGH_LENGTH, CALF_LENGTH
+        self._legs_prm = prm
+        wp = np.zeros(compiled.WP_SIZE)
+        wp[compiled.WP_MASS] = params.mass
+        wp[compiled.WP_PITCH_INERTIA] = params.inertia[1]
+        wp[compiled.WP_PITCH_FORCE_KP] = params.pitch_force_kp
+        wp[compiled.WP_PITCH_FORCE_KD] = params.pitch_force_kd
+        self._wrench_prm = wp
         offsets = np.array([params.swing.foothold_offset_front] * 2 + [params.swing.foothold_offset_rear] * 2)
         self._neutral_offsets = np.column_stack([NOMINAL_FEET_XY[:, 0] + offsets, NOMINAL_FEET_XY[:, 1], np.zeros(4)])
         self._k_forward = np.array([params.swing.k_forward_front] * 2 + [params.swing.k_forward_rear] * 2)
@@ -364,21 +375,6 @@ class BoundingController:
             pair_name, pair_code = None, 0
 
         # 2. references
-        rot = s.rotation
-        yaw = math.atan2(rot[1, 0], rot[0, 0])
-        heading = rot_z(yaw)
-        v_cmd_world = heading[:, 0] * speed
-        hip_body = {k: rot @ HIP_CENTRE_BODY[k] for k in PAIRS}
-        if self._hip_targets is None:
-            self._hip_targets = {k: (s.position + hip_body[k])[:2].copy() for k in PAIRS}
-        wx = p.hip_x_window[0] + p.hip_x_window[1] * abs(speed)
-        for k, target in self._hip_targets.items():
-            # each pair's hip target integrates the command, within a window of its measured hip
-            hip = s.position + hip_body[k]
-            target += v_cmd_world[:2] * self.dt
-            target[0] = min(max(target[0], hip[0] - wx), hip[0] + wx)
-            target[1] = min(max(target[1], hip[1] - p.hip_y_window), hip[1] + p.hip_y_window)
-
         plan = self._plan(gait, s)
         if p.pitch.law == "impulse":
             pitch_ref, pitch_rate_ref = plan.pitch(stride_phase)
@@ -386,8 +382,25 @@ class BoundingController:
             pitch_rate_ref *= p.pitch.scale
         else:
             pitch_ref, pitch_rate_ref = p.pitch(speed, stride_phase), 0.0
-        rot_des = heading @ rot_y(pitch_ref)
-        omega_des = heading[:, 1] * pitch_rate_ref
+        heading, v_cmd_world, rot_des, omega_des = self._refs
+        compiled.tick_references(
+            s.rotation,
+            s.position,
+            speed,
+            self.dt,
+            pitch_ref,
+            pitch_rate_ref,
+            p.hip_x_window[0] + p.hip_x_window[1] * abs(speed),
+            p.hip_y_window,
+            HIP_X,
+            not self._hip_targets_set,
+            self._hip_targets,
+            heading,
+            v_cmd_world,
+            rot_des,
+            omega_des,
+        )
+        self._hip_targets_set = True
 
         # 3. stance wrench and force QP
         forces = np.zeros((4, 3))
@@ -401,7 +414,7 @@ class BoundingController:
             t_stance = gait.time_in_stance(lead, tg)
             stance_duration = gait.duty_factors[lead] * T
             hip_z_ref, hip_zd_ref = hip_height_reference(t_stance, stance_duration, speed, p.slip)
-            target = self._hip_targets[pair_name]
+            target = self._hip_targets[0 if pair_name == "front" else 1]
             hip_des = np.array([target[0], target[1], hip_z_ref + self.foot_plane])
             hip_vel_des = np.array([v_cmd_world[0], v_cmd_world[1], hip_zd_ref if p.hip_height_feedforward else 0.0])
             late = phase[legs[1] if pair_name == "front" else legs[0]] > p.late_stance_phase
@@ -477,48 +490,54 @@ class BoundingController:
         """Desired wrench (force; moment about the COM; world, N and N m) of the stance pair under the
         impulse law (module docstring)."""
         p = self.p
-        m = p.mass
         rot, omega = s.rotation, s.angular_velocity
         kp, kd, kpw, kdw = gains
-        stance_feet = [leg for leg in PAIRS[pair] if contact[leg]]
-        lever = s.foot_position[stance_feet].mean(axis=0) - s.com
-        forward, lateral = heading[:, 0], heading[:, 1]
-        height = max(-lever[2], 0.1)
+        a, b = PAIRS[pair]
+        if contact[a] and contact[b]:
+            lever = (s.foot_position[a] + s.foot_position[b]) / 2.0 - s.com
+        else:
+            lever = s.foot_position[a if contact[a] else b] - s.com
+        # vertical: planned impulse with the pitch-corrected share (the kernel adds the hip PD on eq. 2)
         pitch_error = pitch_ref - pitch_of(rot)
-        rate_error = pitch_rate_ref - float(lateral @ omega)
-
-        # vertical: planned impulse with the pitch-corrected share, plus the stance hip's PD (eq. 2)
         shift = min(max(p.share_gain * pitch_error, -p.share_max), p.share_max)
         share = plan.share_front - shift if pair == "front" else plan.share_rear + shift
-        fz_plan = plan.vertical_force(pair, t_stance, share)
-        hip_body = rot @ HIP_CENTRE_BODY[pair]
-        hip = s.position + hip_body
-        hip_vel = s.velocity + cross(omega, hip_body)
-        acc = np.zeros(3)
-        acc[2] = kp[2] * (hip_des[2] - hip[2]) + kd[2] * (hip_vel_des[2] - hip_vel[2])
-        # horizontal, heading frame: hip-position and speed PD, plus the commanded speed's rate spread
-        # over the stance time of the stride (both pairs are in stance for about 2 gamma of it)
-        e_pos = heading[:2, :2].T @ (hip_des[:2] - hip[:2])
-        e_vel = heading[:2, :2].T @ (v_cmd_world[:2] - s.velocity[:2])
-        a_xy = kp[:2] * e_pos + kd[:2] * e_vel
-        a_xy[0] += self._speed_rate / max(2.0 * stance_duration / plan.T, 0.05)
-        acc[:2] = heading[:2, :2] @ a_xy
-        acc = np.minimum(np.maximum(acc, -self._lin_limit), self._lin_limit)
-
-        # pitch: the horizontal force cancels (1 - c) of the planned vertical force's moment (front
-        # pair braking, rear pair pushing) and carries the pitch PD (its moment arm is the COM height)
-        arm = abs(float(forward @ lever))
-        balance = (1.0 - plan.pitch_freedom) * fz_plan * arm / height * (-1.0 if pair == "front" else 1.0)
-        pitch_fx = -(p.inertia[1] / height) * (p.pitch_force_kp * pitch_error + p.pitch_force_kd * rate_error)
-        force = m * acc + forward * (balance + pitch_fx)
-        force[2] += fz_plan
-
-        # moment: what that force at the pair's feet gives, plus roll and yaw PD
-        ang = kpw * rotation_log(rot_des @ rot.T) + kdw * (omega_des - omega)
-        ang -= lateral * float(lateral @ ang)
-        ang = np.minimum(np.maximum(ang, -self._ang_limit), self._ang_limit)
-        moment = cross(lever, force) + rot @ (self._inertia @ (rot.T @ ang))
-        return np.concatenate([force, moment])
+        w = self._wrench_prm
+        w[compiled.WP_FZ_PLAN] = plan.vertical_force(pair, t_stance, share)
+        # the commanded speed's rate spread over the stance time of the stride (both pairs are in stance
+        # for about 2 gamma of it)
+        w[compiled.WP_SPEED_RATE_ACC] = self._speed_rate / max(2.0 * stance_duration / plan.T, 0.05)
+        # pitch: the horizontal force cancels (1 - c) of the planned vertical force's moment (front pair
+        # braking, rear pair pushing) and carries the pitch PD (its moment arm is the COM height)
+        w[compiled.WP_BALANCE] = 1.0 - plan.pitch_freedom
+        w[compiled.WP_PAIR_SIGN] = -1.0 if pair == "front" else 1.0
+        w[compiled.WP_PITCH_ERROR] = pitch_error
+        lateral = heading[:, 1]
+        w[compiled.WP_RATE_ERROR] = pitch_rate_ref - (
+            lateral[0] * omega[0] + lateral[1] * omega[1] + lateral[2] * omega[2]
+        )
+        return compiled.impulse_wrench(
+            rot,
+            omega,
+            s.position,
+            s.velocity,
+            s.com,
+            lever,
+            heading,
+            HIP_CENTRE_BODY[pair],
+            hip_des,
+            hip_vel_des,
+            v_cmd_world,
+            kp,
+            kd,
+            kpw,
+            kdw,
+            self._lin_limit,
+            self._ang_limit,
+            self._inertia_diag,
+            rot_des,
+            omega_des,
+            w,
+        )
 
     def _authors_wrench(
         self,
@@ -557,77 +576,47 @@ class BoundingController:
     ) -> tuple[JointCommand, np.ndarray]:
         """Stance torques from the QP forces; swing legs on the cycloid to their footholds; joint
         targets and gains.  All four legs at once (leg axis first)."""
-        p = self.p
         gait = self.gait
-        T = gait.stride_duration
-        duty = self._duty_array(gait)
-        stance_time = duty * T
-        swing_time = (1.0 - duty) * T
-        jac = s.leg_jacobian
-
-        # stance bookkeeping: ticks since touchdown (for the force ramp), swing start at lift-off
-        self._stance_ticks = np.where(contact, np.where(self._was_stance, self._stance_ticks + 1, 1), 0)
-        lifted = ~contact & self._was_stance
-        self._swing_start[lifted] = s.foot_position[lifted]
-        self._was_stance = contact.copy()
-        swing = ~contact
-        if p.early_contact_phase is not None and s.foot_contact is not None:
-            # landed early: hold with the stance joint gains, no swing force, until the stance
-            swing &= ~(s.foot_contact & (phase >= p.early_contact_phase))
-
-        # stance: tau = -J^T lam, times the force ramp
-        ramp = np.ones(4)
-        if p.force_ramp > 0.0:
-            ramp = np.tanh(p.force_ramp * self._stance_ticks * self.dt / stance_time)
-        tau_legs = np.where(contact[:, None], -np.einsum("lij,li->lj", jac, forces) * ramp[:, None], 0.0)
-        targets = s.foot_position.copy()
-        q_des = s.joint_position.copy()
-        qd_des = np.zeros(12)
-        kp = np.full(12, p.stance_joint_kp)
-        kd = np.full(12, p.stance_joint_kd)
-        if swing.any():
-            # footholds (Raibert) and the cycloid
-            end = raibert_foothold(
-                s.position + self._neutral_offsets @ heading.T,
-                s.velocity,
-                v_cmd_world,
-                (1.0 - phase) * swing_time,
-                stance_time,
-                self._k_forward,
-                p.swing.k_lateral,
-                self.foot_plane + p.swing.touchdown_height,
-            )
-            goal, goal_vel = cycloid(self._swing_start, end, phase, swing_time, p.swing.step_height)
-            f = p.swing_kp_cartesian * (goal - s.foot_position) + p.swing_kd_cartesian * (goal_vel - s.foot_velocity)
-            tau_legs = np.where(swing[:, None], np.einsum("lij,li->lj", jac, f), tau_legs)
-            targets[swing] = goal[swing]
-            # joint targets: IK of the goal relative to the hip (trunk frame); rates by the Jacobian
-            rel = s.foot_position - s.position
-            omega = s.angular_velocity
-            relative = (
-                goal_vel
-                - s.velocity
-                - np.stack(
-                    [
-                        omega[1] * rel[:, 2] - omega[2] * rel[:, 1],
-                        omega[2] * rel[:, 0] - omega[0] * rel[:, 2],
-                        omega[0] * rel[:, 1] - omega[1] * rel[:, 0],
-                    ],
-                    axis=1,
-                )
-            )
-            jt = jac.transpose(0, 2, 1)
-            rates = np.linalg.solve(jt @ jac + 1e-6 * np.eye(3), np.einsum("lji,lj->li", jac, relative)[..., None])[
-                ..., 0
-            ]
-            goal_body = (goal - s.position) @ s.rotation - HIP_OFFSETS
-            for leg in np.flatnonzero(swing):
-                j = slice(3 * leg, 3 * leg + 3)
-                q_des[j] = leg_ik(goal_body[leg], LEG_SIDE[leg], clamp=True)
-                qd_des[j] = rates[leg]
-                kp[j] = self._swing_kp
-                kd[j] = self._swing_kd
-        return JointCommand(tau_legs.ravel(), q_des, qd_des, kp, kd), targets
+        sensor = s.foot_contact
+        cmd = JointCommand(np.empty(12), np.empty(12), np.empty(12), np.empty(12), np.empty(12))
+        targets = np.empty((4, 3))
+        compiled.legs_command(
+            contact,
+            phase,
+            forces,
+            heading,
+            v_cmd_world,
+            s.position,
+            s.velocity,
+            s.angular_velocity,
+            s.rotation,
+            s.foot_position,
+            s.foot_velocity,
+            s.leg_jacobian,
+            s.joint_position,
+            sensor if sensor is not None else self._no_sensor,
+            sensor is not None,
+            self._duty_array(gait),
+            gait.stride_duration,
+            self.dt,
+            self._stance_ticks,
+            self._was_stance,
+            self._swing_start,
+            self._neutral_offsets,
+            HIP_OFFSETS,
+            self._leg_side,
+            self._k_forward,
+            self._swing_kp,
+            self._swing_kd,
+            self._legs_prm,
+            cmd.tau_ff,
+            cmd.q_des,
+            cmd.qd_des,
+            cmd.kp,
+            cmd.kd,
+            targets,
+        )
+        return cmd, targets
 
     def _duty_array(self, gait: PeriodicGait) -> np.ndarray:
         if self._duty_for is not gait:

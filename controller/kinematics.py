@@ -21,6 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
+from controller.compiled import IK_INSIDE_ABDUCTION, IK_OK, S_SIZE, leg_ik_core, robot_state
 from robot.constants import (
     ABDUCTION_OFFSET,
     CALF_LENGTH,
@@ -185,25 +186,81 @@ def leg_ik(p: np.ndarray, side: int, *, clamp: bool = False) -> np.ndarray:
     l1, l2, l3 = _abduction(side), THIGH_LENGTH, CALF_LENGTH
     if not (math.isfinite(px) and math.isfinite(py) and math.isfinite(pz)):
         raise UnreachableError(f"foot position must be finite, got {p!r}")
-    r2 = py * py + pz * pz - l1 * l1
-    if r2 < 0.0:
-        if not clamp:
+    q1, q2, q3, status = leg_ik_core(px, py, pz, l1, l2, l3)
+    if status != IK_OK and not clamp:
+        if status == IK_INSIDE_ABDUCTION:
             raise UnreachableError(f"foot position {p!r} lies within {abs(l1)} m of the abduction axis")
-        r2 = 0.0
-    big_l = math.sqrt(r2)
-    q1 = math.atan2(pz * l1 + py * big_l, py * l1 - pz * big_l)
-    b2 = px * px + r2
-    cos_knee = (b2 - l2 * l2 - l3 * l3) / (2.0 * l2 * l3)
-    if not -1.0 <= cos_knee <= 1.0:
-        if not clamp:
-            reach = math.sqrt(max(b2, 0.0))
-            raise UnreachableError(
-                f"foot position {p!r} is {reach:.4f} m from the thigh joint; reachable is "
-                f"[{abs(l2 - l3):.3f}, {l2 + l3:.3f}] m"
-            )
-        cos_knee = min(1.0, max(-1.0, cos_knee))
-    q3 = -math.acos(cos_knee)
-    a_ = l2 + l3 * math.cos(q3)
-    b_ = l3 * math.sin(q3)
-    q2 = math.atan2(-a_ * px - b_ * big_l, -b_ * px + a_ * big_l)
+        reach = math.sqrt(px * px + py * py + pz * pz - l1 * l1)
+        raise UnreachableError(
+            f"foot position {p!r} is {reach:.4f} m from the thigh joint; reachable is "
+            f"[{abs(l2 - l3):.3f}, {l2 + l3:.3f}] m"
+        )
     return np.array([q1, q2, q3])
+
+
+class ChainKinematics:
+    """The controller's per-tick kinematics, compiled: ``controller.compiled.robot_state`` evaluates the
+    A1's kinematic tree taken from a Pinocchio model (joint placements and axes, link masses and COMs,
+    foot frames), straight from MuJoCo's qpos / qvel.
+
+    Pinocchio called from Python cost 15-50 us a tick (the physics of a tick is about 70 us), so the
+    loop uses this instead; ``FootKinematics`` stays the reference it is tested against (positions,
+    velocities, Jacobians and COM to 1e-12 at random states).  Takes only models whose legs are serial
+    chains of three revolute joints on the free-flyer root, named as ``JOINT_NAMES``.
+    """
+
+    def __init__(self, model: pin.Model) -> None:
+        shape = (4, 3)
+        self.placement_translation = np.zeros((*shape, 3))
+        self.placement_rotation = np.zeros((*shape, 3, 3))
+        self.axis = np.zeros(shape, dtype=np.int64)
+        self.link_mass = np.zeros(shape)
+        self.link_lever = np.zeros((*shape, 3))
+        self.foot_offset = np.zeros((4, 3))
+        axes = {"JointModelRX": 0, "JointModelRY": 1, "JointModelRZ": 2}
+        for leg, foot in enumerate(FOOT_NAMES):
+            frame = model.frames[model.getFrameId(foot)]
+            chain = [frame.parentJoint]
+            while model.parents[chain[0]] > 1:
+                chain.insert(0, model.parents[chain[0]])
+            names = [model.names[j] for j in chain]
+            if names != list(JOINT_NAMES[3 * leg : 3 * leg + 3]) or model.parents[chain[0]] != 1:
+                raise ValueError(
+                    f"{foot}: expected the chain {JOINT_NAMES[3 * leg : 3 * leg + 3]} on the root, got {names}"
+                )
+            for k, j in enumerate(chain):
+                kind = model.joints[j].shortname()
+                if kind not in axes:
+                    raise ValueError(f"{model.names[j]}: a revolute joint about x, y or z is expected, got {kind}")
+                self.axis[leg, k] = axes[kind]
+                self.placement_translation[leg, k] = model.jointPlacements[j].translation
+                self.placement_rotation[leg, k] = model.jointPlacements[j].rotation
+                self.link_mass[leg, k] = model.inertias[j].mass
+                self.link_lever[leg, k] = model.inertias[j].lever
+            self.foot_offset[leg] = frame.placement.translation
+        self.base_mass = float(model.inertias[1].mass)
+        self.base_lever = np.array(model.inertias[1].lever)
+        self.mass = self.base_mass + float(self.link_mass.sum())
+
+    def state(
+        self, qpos: np.ndarray, qvel: np.ndarray, belt_x: float = 0.0, belt_v: float = 0.0
+    ) -> tuple[np.ndarray, bool]:
+        """(state vector in the ``controller.compiled.S_*`` layout, finite) from MuJoCo's qpos (19) and
+        qvel (18); on a treadmill in the belt's frame (``robot_state``)."""
+        out = np.empty(S_SIZE)
+        finite = robot_state(
+            qpos,
+            qvel,
+            belt_x,
+            belt_v,
+            self.base_mass,
+            self.base_lever,
+            self.placement_translation,
+            self.placement_rotation,
+            self.axis,
+            self.link_mass,
+            self.link_lever,
+            self.foot_offset,
+            out,
+        )
+        return out, finite

@@ -107,6 +107,8 @@ class FailureMonitor:
     def __init__(self, criteria: FailureCriteria, control_dt: float) -> None:
         self.c = criteria
         self.window = deque(maxlen=max(1, round(criteria.speed_window / control_dt)))
+        self._window_sum = 0.0  # of the speeds in the window
+        self._ticks = 0
 
     def check(
         self,
@@ -130,9 +132,16 @@ class FailureMonitor:
             return f"{body_contact} touched the ground"
         if qp_failures_in_a_row >= c.max_qp_failures:
             return f"QP failed {qp_failures_in_a_row} ticks in a row"
-        self.window.append(velocity[0])
+        if len(self.window) == self.window.maxlen:
+            self._window_sum -= self.window[0]
+        self.window.append(float(velocity[0]))
+        self._window_sum += self.window[-1]
         if speed_is_held and len(self.window) == self.window.maxlen:
-            mean = sum(self.window) / len(self.window)
+            # the running sum, re-added exactly every window so that rounding cannot accumulate
+            self._ticks += 1
+            if self._ticks % self.window.maxlen == 0:
+                self._window_sum = math.fsum(self.window)
+            mean = self._window_sum / len(self.window)
             tol = max(c.speed_tolerance * commanded_speed, c.speed_tolerance_abs)
             if abs(mean - commanded_speed) > tol:
                 return f"speed not held ({mean:.2f} m/s over {c.speed_window} s, commanded {commanded_speed})"

@@ -21,9 +21,12 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass
+from itertools import combinations
 
 import numpy as np
 import piqp
+
+from controller.compiled import qp_cost
 
 GRAVITY_VECTOR = np.array([0.0, 0.0, -9.81])
 
@@ -69,6 +72,9 @@ class ForceQP:
         self._solvers: dict[tuple, piqp.DenseSolver] = {}
         self._regularisation = {
             k: weights.alpha * np.tile(self.w2, k) + weights.beta * weights.smoothness for k in range(1, 5)
+        }
+        self._leg_index = {
+            k: {legs: np.array(legs, dtype=np.int64) for legs in combinations(range(4), k)} for k in range(1, 5)
         }
         self.failures = 0
         self.solves = 0
@@ -162,20 +168,16 @@ class ForceQP:
             self.previous[:] = 0.0
             return QPResult(forces, True, "no stance feet")
         k = len(legs)
-        a = np.zeros((6, 3 * k))
-        for j, leg in enumerate(legs):
-            c = 3 * j
-            rx, ry, rz = foot_from_com[leg]
-            a[0, c] = a[1, c + 1] = a[2, c + 2] = 1.0
-            a[3, c + 1], a[3, c + 2] = -rz, ry
-            a[4, c], a[4, c + 2] = rz, -rx
-            a[5, c], a[5, c + 1] = -ry, rx
         w = self.weights
-        aw = a.T * self.w1  # A^T W1
-        hessian = aw @ a
-        hessian.flat[:: 3 * k + 1] += self._regularisation[k]
-        gradient = -(aw @ b_d) - (w.beta * w.smoothness) * self.previous[legs].ravel()
-        hessian = np.asfortranarray(hessian)
+        hessian, gradient = qp_cost(
+            foot_from_com,
+            self._leg_index[k][tuple(legs)],
+            self.w1,
+            self._regularisation[k],
+            b_d,
+            self.previous,
+            w.beta * w.smoothness,
+        )
 
         torque_rows = leg_jacobians is not None and w.torque_limit is not None
         key = (tuple(stance), torque_rows)

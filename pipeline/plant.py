@@ -13,15 +13,83 @@ tick, the reference against which the 500 Hz energy estimate is checked.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import mujoco
 import numpy as np
+from numba import njit
 
 from controller.bounding import JointCommand, RobotState
-from controller.kinematics import FootKinematics, quat_wxyz_to_matrix
+from controller.kinematics import ChainKinematics
 from robot.constants import JOINT_NAMES, TORQUE_LIMIT, VELOCITY_LIMIT
-from robot.model import MujocoIndex, build_pinocchio_model, set_joint_gains
+from robot.model import MujocoIndex, build_pinocchio_model
+
+_jit = njit(cache=True, nogil=True)
+
+
+@_jit
+def _apply_command(ctrl, gainprm, biasprm, act_tau, act_kp, act_kd, tau_ff, q_des, qd_des, kp, kd):
+    """Feed-forward torques, PD targets and per-joint PD gains into MuJoCo's actuators (the layout of
+    ``robot.model.set_joint_gains``: gain kp, bias -kp q on the position actuator; kd, -kd qd on the
+    velocity actuator)."""
+    for j in range(12):
+        ctrl[act_tau[j]] = tau_ff[j]
+        ctrl[act_kp[j]] = q_des[j]
+        ctrl[act_kd[j]] = qd_des[j]
+        gainprm[act_kp[j], 0] = kp[j]
+        biasprm[act_kp[j], 1] = -kp[j]
+        gainprm[act_kd[j], 0] = kd[j]
+        biasprm[act_kd[j], 2] = -kd[j]
+
+
+@_jit
+def _after_substep(qfrc_actuator, qvel, v_pre, work, sensordata, touch, normal):
+    """Accumulate one physics step: |tau qd| per joint with qd from before the step (``v_pre``), the
+    foot sensors' normal force; then keep this step's joint rates in ``v_pre`` for the next one."""
+    for i in range(12):
+        work[i] += abs(qfrc_actuator[6 + i] * v_pre[i])
+        v_pre[i] = qvel[6 + i]
+    for leg in range(4):
+        normal[leg] += sensordata[touch[leg]]
+
+
+@_jit
+def _contacts(ncon, geom, frame, efc_address, dim, dist, efc_force, ground, foot_leg, qpos, qvel, out):
+    """Ground-on-foot force per foot (``out`` (4, 3), world) from the contacts of the last physics step
+    (MuJoCo's elliptic cones: the constraint force of a contact is its contact-frame force, normal
+    first, as ``mj_contactForce`` gives it).  Returns (a non-foot geom touching the ground or -1, the
+    deepest penetration (m, 0 without contacts), whether qpos and qvel are finite)."""
+    out[:, :] = 0.0
+    body_geom = -1
+    deepest = 0.0
+    for i in range(ncon):
+        deepest = max(deepest, -dist[i])
+        g1, g2 = geom[i, 0], geom[i, 1]
+        if g1 == ground:
+            other, sign = g2, 1.0
+        elif g2 == ground:
+            other, sign = g1, -1.0
+        else:
+            continue
+        leg = foot_leg[other]
+        if leg < 0:
+            body_geom = other
+            continue
+        adr = efc_address[i]
+        if adr < 0:
+            continue
+        # contact frame rows: normal from geom1 to geom2 first; force on geom2 is +f, on geom1 -f
+        for k in range(min(dim[i], 3)):
+            f = sign * efc_force[adr + k]
+            for a in range(3):
+                out[leg, a] += f * frame[i, 3 * k + a]
+    finite = True
+    for i in range(qpos.shape[0]):
+        finite = finite and math.isfinite(qpos[i])
+    for i in range(qvel.shape[0]):
+        finite = finite and math.isfinite(qvel[i])
+    return body_geom, deepest, finite
 
 
 @dataclass(frozen=True)
@@ -68,12 +136,18 @@ class Plant:
         self._jnt = np.array([mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, n) for n in JOINT_NAMES])
         self._rng = np.random.default_rng(a.seed)
         self.torque_estimate = np.zeros(12)  # what the robot reports (tauEst): applied torque + noise, N m
-        self.kin = FootKinematics(build_pinocchio_model())
+        if model.opt.cone != mujoco.mjtCone.mjCONE_ELLIPTIC:
+            raise ValueError("the plant reads contact forces of elliptic friction cones (robot.model's setting)")
+        self.kin = ChainKinematics(build_pinocchio_model())
         ix = self.index
         self._qj, self._vj = ix.qpos_joint, ix.qvel_joint
-        self._foot_geom_to_leg = {int(g): leg for leg, g in enumerate(ix.foot_geom)}
-        self._ground = ix.ground_geom
-        self._force6 = np.zeros(6)
+        self._foot_leg = np.full(model.ngeom, -1, dtype=np.int64)
+        self._foot_leg[np.asarray(ix.foot_geom)] = np.arange(4)
+        self._ground = int(ix.ground_geom)
+        self._touch = np.asarray(ix.foot_touch, dtype=np.int64)
+        self._act = tuple(np.asarray(a, dtype=np.int64) for a in (ix.act_tau, ix.act_kp, ix.act_kd))
+        self._v_pre = np.zeros(12)
+        self.finite = True  # qpos and qvel finite after the last tick
         self.applied_torque = np.zeros(12)  # applied at the first physics step of the last tick, N m
         self.tick_abs_work = np.zeros(12)  # physics-rate sum |tau qd| dt of the last tick, J
         self.max_penetration = 0.0
@@ -98,40 +172,25 @@ class Plant:
         """The state the controller sees.  On a treadmill it is expressed in the belt's frame (positions
         minus the belt's displacement, velocities minus its velocity): the ground the feet push on."""
         d = self.data
-        qpos, qvel = d.qpos, d.qvel
-        q, v = self.kin.state_map.mujoco_to_pinocchio(qpos, qvel)
-        self.kin.update(q, v)
-        rot = quat_wxyz_to_matrix(qpos[3:7])
-        state = RobotState(
-            time=float(d.time),
-            position=qpos[0:3].copy(),
-            rotation=rot,
-            quaternion=qpos[3:7].copy(),
-            velocity=qvel[0:3].copy(),
-            angular_velocity=rot @ qvel[3:6],
-            joint_position=qpos[self._qj].copy(),
-            joint_velocity=qvel[self._vj].copy(),
-            foot_position=self.kin.positions.copy(),
-            foot_velocity=self.kin.velocities.copy(),
-            leg_jacobian=self.kin.leg_jacobians.copy(),
-            com=self.kin.com.copy(),
-            foot_contact=foot_contact,
-        )
+        bx = bv = 0.0
         if self.index.belt_dof >= 0:
-            bx, bv = qpos[self.index.belt_qpos], qvel[self.index.belt_dof]
-            state.position[0] -= bx
-            state.com[0] -= bx
-            state.foot_position[:, 0] -= bx
-            state.velocity[0] -= bv
-            state.foot_velocity[:, 0] -= bv
-        return state
+            bx, bv = float(d.qpos[self.index.belt_qpos]), float(d.qvel[self.index.belt_dof])
+        x, _ = self.kin.state(d.qpos, d.qvel, bx, bv)
+        return RobotState.from_vector(float(d.time), x, foot_contact)
 
     def apply(self, cmd: JointCommand) -> None:
-        d, ix = self.data, self.index
-        d.ctrl[ix.act_tau] = cmd.tau_ff
-        d.ctrl[ix.act_kp] = cmd.q_des
-        d.ctrl[ix.act_kd] = cmd.qd_des
-        set_joint_gains(self.model, ix, cmd.kp, cmd.kd)
+        d, m = self.data, self.model
+        _apply_command(
+            d.ctrl,
+            m.actuator_gainprm,
+            m.actuator_biasprm,
+            *self._act,
+            cmd.tau_ff,
+            cmd.q_des,
+            cmd.qd_des,
+            cmd.kp,
+            cmd.kd,
+        )
         a = self.actuator
         if a.knee_speed is not None:
             # torque-speed line: the torque that speeds a joint up falls from 33.5 N m at knee_speed to 0
@@ -145,50 +204,48 @@ class Plant:
 
     def advance(self, control_dt: float) -> None:
         m, d = self.model, self.data
-        touch = self.index.foot_touch
         work = np.zeros(12)
         normal = np.zeros(4)
         n = round(control_dt / m.opt.timestep)
+        qfrc, qvel, sensordata, v_pre, touch = d.qfrc_actuator, d.qvel, d.sensordata, self._v_pre, self._touch
+        v_pre[:] = qvel[6:18]
         for k in range(n):
-            v_pre = d.qvel[6:18].copy()
             mujoco.mj_step(m, d)
             # qfrc_actuator was computed from the pre-step state (after MuJoCo's torque clamp)
-            tau = d.qfrc_actuator[6:18]
             if k == 0:
-                self.applied_torque = tau.copy()
-            work += np.abs(tau * v_pre)
-            normal += d.sensordata[touch]
+                self.applied_torque = qfrc[6:18].copy()
+            _after_substep(qfrc, qvel, v_pre, work, sensordata, touch, normal)
         self.tick_abs_work = work * m.opt.timestep
         # the foot sensors, with the bandwidth of the control loop: the stiff contact chatters at the
         # physics rate, so a single physics step can read zero force on a planted foot
         self.foot_normal_force = normal / n
-        if d.ncon:
-            self.max_penetration = max(self.max_penetration, -float(d.contact.dist[: d.ncon].min()))
-        self.foot_force, self.body_contact = self.contact_forces()
+        self.foot_force, self.body_contact, deepest, self.finite = self.contact_forces()
+        self.max_penetration = max(self.max_penetration, deepest)
         noise = self.actuator.torque_noise
         self.torque_estimate = self.applied_torque + (self._rng.normal(0.0, noise, 12) if noise else 0.0)
 
-    def contact_forces(self) -> tuple[np.ndarray, str]:
+    def contact_forces(self) -> tuple[np.ndarray, str, float, bool]:
         """(ground-on-foot force per foot (4, 3), world frame, N; the name of a non-foot geom touching
-        the ground, or "") from the contacts of the last physics step."""
+        the ground, or ""; the deepest penetration, m; whether the state is finite) after the last
+        physics step."""
         m, d = self.model, self.data
         out = np.zeros((4, 3))
-        body_contact = ""
-        for i in range(d.ncon):
-            c = d.contact[i]
-            g1, g2 = int(c.geom1), int(c.geom2)
-            if g1 == self._ground:
-                other, sign = g2, 1.0
-            elif g2 == self._ground:
-                other, sign = g1, -1.0
-            else:
-                continue
-            leg = self._foot_geom_to_leg.get(other)
-            if leg is None:
-                body_contact = mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_GEOM, other) or f"geom {other}"
-                continue
-            mujoco.mj_contactForce(m, d, i, self._force6)
-            frame = c.frame.reshape(3, 3)
-            # contact frame rows: normal from geom1 to geom2 first; force on geom2 is +f, on geom1 -f
-            out[leg] += sign * (frame.T @ self._force6[:3])
-        return out, body_contact
+        c = d.contact
+        body, deepest, finite = _contacts(
+            d.ncon,
+            c.geom,
+            c.frame,
+            c.efc_address,
+            c.dim,
+            c.dist,
+            d.efc_force,
+            self._ground,
+            self._foot_leg,
+            d.qpos,
+            d.qvel,
+            out,
+        )
+        name = ""
+        if body >= 0:
+            name = mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_GEOM, body) or f"geom {body}"
+        return out, name, deepest, finite

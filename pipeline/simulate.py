@@ -91,6 +91,31 @@ COLUMNS = _columns()
 COL = {c: i for i, c in enumerate(COLUMNS)}
 
 
+class _LogSlices:
+    """Where each logged quantity goes in a log row (an index or a slice of COLUMNS)."""
+
+    def __init__(self) -> None:
+        def span(first: str, n: int) -> slice:
+            return slice(COL[first], COL[first] + n)
+
+        for name in ("t", "phase", "speed_cmd", "stride", "stride_phase", "stance_pair", "qp_ok", "belt_x"):
+            setattr(self, name, COL[name])
+        self.hip_height_ref, self.pitch_ref = COL["hip_height_ref"], COL["pitch_ref"]
+        self.position, self.quaternion, self.euler = span("x", 3), span("qw", 4), span("roll", 3)
+        self.velocity, self.omega = span("vx", 3), span("wx", 3)
+        for prefix in ("q", "qd", "tau", "tau_ff", "abs_work", "tau_est"):
+            setattr(self, prefix, span(f"{prefix}_{JOINTS[0]}", 12))
+        self.contact, self.contact_sched = span("contact_FR", 4), span("contact_sched_FR", 4)
+        for prefix in ("grf", "qp_force", "foot", "foot_target"):
+            setattr(self, prefix, span(f"{prefix}_FR_x", 12))
+        self.hip_ref, self.wrench = span("hip_ref_x", 3), span("wrench_fx", 6)
+        # the spans above must be contiguous in COLUMNS in the order they are written
+        assert COLUMNS[self.omega.stop - 1] == "wz" and COLUMNS[self.wrench.stop - 1] == "wrench_mz"
+
+
+L = _LogSlices()
+
+
 def _euler_zyx(rot: np.ndarray) -> tuple[float, float, float]:
     pitch = pitch_of(rot)
     return math.atan2(rot[2, 1], rot[2, 2]), pitch, math.atan2(rot[1, 0], rot[0, 0])
@@ -180,43 +205,42 @@ def simulate(spec: RunSpec, progress=None) -> RunResult:
         timing["physics"] += perf() - c3
 
         row = log[n]
-        row[COL["t"]] = t
-        row[COL["phase"]] = PHASES.index(phase)
-        row[COL["speed_cmd"]] = v_cmd
-        row[COL["x"] : COL["z"] + 1] = st.position
-        row[COL["qw"] : COL["qz"] + 1] = st.quaternion
-        row[COL["roll"] : COL["yaw"] + 1] = _euler_zyx(st.rotation)
-        row[COL["vx"] : COL["vz"] + 1] = st.velocity
-        row[COL["wx"] : COL["wz"] + 1] = st.angular_velocity
-        row[COL["q_" + JOINTS[0]] : COL["q_" + JOINTS[0]] + 12] = st.joint_position
-        row[COL["qd_" + JOINTS[0]] : COL["qd_" + JOINTS[0]] + 12] = st.joint_velocity
-        row[COL["tau_" + JOINTS[0]] : COL["tau_" + JOINTS[0]] + 12] = plant.applied_torque
-        row[COL["tau_ff_" + JOINTS[0]] : COL["tau_ff_" + JOINTS[0]] + 12] = cmd.tau_ff
-        row[COL["abs_work_" + JOINTS[0]] : COL["abs_work_" + JOINTS[0]] + 12] = plant.tick_abs_work
-        row[COL["tau_est_" + JOINTS[0]] : COL["tau_est_" + JOINTS[0]] + 12] = plant.torque_estimate
-        row[COL["belt_x"]] = plant.belt_x
-        row[COL["contact_FR"] : COL["contact_FR"] + 4] = foot_contact
-        row[COL["grf_FR_x"] : COL["grf_FR_x"] + 12] = grf.ravel()
-        row[COL["foot_FR_x"] : COL["foot_FR_x"] + 12] = st.foot_position.ravel()
+        row[L.t] = t
+        row[L.phase] = PHASES.index(phase)
+        row[L.speed_cmd] = v_cmd
+        row[L.position] = st.position
+        row[L.quaternion] = st.quaternion
+        row[L.euler] = _euler_zyx(st.rotation)
+        row[L.velocity] = st.velocity
+        row[L.omega] = st.angular_velocity
+        row[L.q] = st.joint_position
+        row[L.qd] = st.joint_velocity
+        row[L.tau] = plant.applied_torque
+        row[L.tau_ff] = cmd.tau_ff
+        row[L.abs_work] = plant.tick_abs_work
+        row[L.tau_est] = plant.torque_estimate
+        row[L.belt_x] = plant.belt_x
+        row[L.contact] = foot_contact
+        row[L.grf] = grf.ravel()
+        row[L.foot] = st.foot_position.ravel()
         if info is not None:
-            row[COL["stride"]] = info.stride_index
-            row[COL["stride_phase"]] = info.stride_phase
-            row[COL["stance_pair"]] = info.stance_pair
-            row[COL["qp_ok"]] = info.qp_ok
-            row[COL["contact_sched_FR"] : COL["contact_sched_FR"] + 4] = info.scheduled_contact
-            row[COL["qp_force_FR_x"] : COL["qp_force_FR_x"] + 12] = info.qp_forces.ravel()
-            row[COL["foot_target_FR_x"] : COL["foot_target_FR_x"] + 12] = info.foot_targets.ravel()
-            row[COL["hip_height_ref"]] = info.hip_height_reference
-            row[COL["pitch_ref"]] = info.pitch_reference
-            row[COL["hip_ref_x"] : COL["hip_ref_z"] + 1] = info.hip_reference
-            row[COL["wrench_fx"] : COL["wrench_mz"] + 1] = info.wrench_des
+            row[L.stride] = info.stride_index
+            row[L.stride_phase] = info.stride_phase
+            row[L.stance_pair] = info.stance_pair
+            row[L.qp_ok] = info.qp_ok
+            row[L.contact_sched] = info.scheduled_contact
+            row[L.qp_force] = info.qp_forces.ravel()
+            row[L.foot_target] = info.foot_targets.ravel()
+            row[L.hip_height_ref] = info.hip_height_reference
+            row[L.pitch_ref] = info.pitch_reference
+            row[L.hip_ref] = info.hip_reference
+            row[L.wrench] = info.wrench_des
 
-        finite = bool(np.isfinite(plant.data.qpos).all() and np.isfinite(plant.data.qvel).all())
         why = monitor.check(
             st.position,
             st.rotation,
             st.velocity,
-            finite,
+            plant.finite,
             body_contact,
             controller.qp_failures_in_a_row if controller else 0,
             v_cmd,

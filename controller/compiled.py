@@ -1,0 +1,644 @@
+"""The controller's per-tick arithmetic, compiled with numba: the leg IK core, the legs' joint commands,
+the impulse law's wrench and the force QP's cost terms.
+
+Why compiled: a control tick does a few hundred operations on 3-vectors and 3x3 matrices; as numpy calls
+each costs about a microsecond of interpreter overhead, so the controller cost several times the physics
+of its tick.  Here the same arithmetic runs as machine code (``./run bench`` prints the split).
+
+Pure functions on arrays and floats, with no state of their own: the callers in ``bounding``, ``qp`` and
+``kinematics`` own the state and pass it in (arrays the kernels update in place are named so).  The
+functions are compiled on first use and cached on disk next to this file (``__pycache__``), so only the
+first process after a change pays the compile time (tens of seconds).  No fast-math: IEEE arithmetic,
+the same numbers for the same inputs.
+
+Conventions are the callers' (world frame, legs FR, FL, RR, RL, joints hip, thigh, calf per leg).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+#: ``leg_ik_core`` status codes
+IK_OK, IK_INSIDE_ABDUCTION, IK_OUT_OF_REACH = 0, 1, 2
+
+_jit = njit(cache=True, nogil=True)
+
+
+@_jit
+def _mm(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """3x3 times 3x3."""
+    out = np.empty((3, 3))
+    for i in range(3):
+        for j in range(3):
+            out[i, j] = a[i, 0] * b[0, j] + a[i, 1] * b[1, j] + a[i, 2] * b[2, j]
+    return out
+
+
+@_jit
+def _mv(a: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """3x3 times a 3-vector."""
+    out = np.empty(3)
+    for i in range(3):
+        out[i] = a[i, 0] * x[0] + a[i, 1] * x[1] + a[i, 2] * x[2]
+    return out
+
+
+@_jit
+def _mtv(a: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """3x3 transposed times a 3-vector."""
+    out = np.empty(3)
+    for i in range(3):
+        out[i] = a[0, i] * x[0] + a[1, i] * x[1] + a[2, i] * x[2]
+    return out
+
+
+@_jit
+def leg_ik_core(px: float, py: float, pz: float, l1: float, l2: float, l3: float) -> tuple[float, float, float, int]:
+    """(hip, thigh, calf, status) placing the foot at (px, py, pz) relative to the hip joint (trunk frame),
+    knee-backward branch; ``l1`` the signed abduction offset.  An unreachable point is clamped onto the
+    workspace (``kinematics.leg_ik`` documents the clamp) and the status says which bound applied."""
+    status = IK_OK
+    r2 = py * py + pz * pz - l1 * l1
+    if r2 < 0.0:
+        status = IK_INSIDE_ABDUCTION
+        r2 = 0.0
+    big_l = math.sqrt(r2)
+    q1 = math.atan2(pz * l1 + py * big_l, py * l1 - pz * big_l)
+    b2 = px * px + r2
+    cos_knee = (b2 - l2 * l2 - l3 * l3) / (2.0 * l2 * l3)
+    if cos_knee < -1.0 or cos_knee > 1.0:
+        if status == IK_OK:
+            status = IK_OUT_OF_REACH
+        cos_knee = min(1.0, max(-1.0, cos_knee))
+    q3 = -math.acos(cos_knee)
+    a_ = l2 + l3 * math.cos(q3)
+    b_ = l3 * math.sin(q3)
+    q2 = math.atan2(-a_ * px - b_ * big_l, -b_ * px + a_ * big_l)
+    return q1, q2, q3, status
+
+
+@_jit
+def _solve3(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """x with a x = b, 3x3, Cramer's rule (``a`` is symmetric positive definite where it is used)."""
+    c00 = a[1, 1] * a[2, 2] - a[1, 2] * a[2, 1]
+    c01 = a[1, 0] * a[2, 2] - a[1, 2] * a[2, 0]
+    c02 = a[1, 0] * a[2, 1] - a[1, 1] * a[2, 0]
+    det = a[0, 0] * c00 - a[0, 1] * c01 + a[0, 2] * c02
+    x = np.empty(3)
+    x[0] = (
+        b[0] * c00 - a[0, 1] * (b[1] * a[2, 2] - a[1, 2] * b[2]) + a[0, 2] * (b[1] * a[2, 1] - a[1, 1] * b[2])
+    ) / det
+    x[1] = (
+        a[0, 0] * (b[1] * a[2, 2] - a[1, 2] * b[2]) - b[0] * c01 + a[0, 2] * (a[1, 0] * b[2] - b[1] * a[2, 0])
+    ) / det
+    x[2] = (
+        a[0, 0] * (a[1, 1] * b[2] - b[1] * a[2, 1]) - a[0, 1] * (a[1, 0] * b[2] - b[1] * a[2, 0]) + b[0] * c02
+    ) / det
+    return x
+
+
+#: layout of the ``legs_command`` parameter vector
+(
+    LP_FORCE_RAMP,
+    LP_STANCE_KP,
+    LP_STANCE_KD,
+    LP_SWING_KP_CART,
+    LP_SWING_KD_CART,
+    LP_STEP_HEIGHT,
+    LP_K_LATERAL,
+    LP_TOUCHDOWN_Z,
+    LP_EARLY_CONTACT,
+    LP_L1,
+    LP_L2,
+    LP_L3,
+    LP_SIZE,
+) = range(13)
+
+
+@_jit
+def legs_command(
+    contact: np.ndarray,
+    phase: np.ndarray,
+    forces: np.ndarray,
+    heading: np.ndarray,
+    v_cmd: np.ndarray,
+    position: np.ndarray,
+    velocity: np.ndarray,
+    omega: np.ndarray,
+    rotation: np.ndarray,
+    foot_position: np.ndarray,
+    foot_velocity: np.ndarray,
+    jacobian: np.ndarray,
+    joint_position: np.ndarray,
+    foot_sensor: np.ndarray,
+    has_sensor: bool,
+    duty: np.ndarray,
+    stride_duration: float,
+    dt: float,
+    stance_ticks: np.ndarray,
+    was_stance: np.ndarray,
+    swing_start: np.ndarray,
+    neutral_offsets: np.ndarray,
+    hip_offsets: np.ndarray,
+    leg_side: np.ndarray,
+    k_forward: np.ndarray,
+    swing_joint_kp: np.ndarray,
+    swing_joint_kd: np.ndarray,
+    prm: np.ndarray,
+    tau: np.ndarray,
+    q_des: np.ndarray,
+    qd_des: np.ndarray,
+    kp: np.ndarray,
+    kd: np.ndarray,
+    targets: np.ndarray,
+) -> None:
+    """Joint commands of the four legs (``BoundingController._legs`` says what they are).
+
+    Updates in place the controller's leg state (``stance_ticks``, ``was_stance``, ``swing_start``) and
+    writes the outputs ``tau``, ``q_des``, ``qd_des``, ``kp``, ``kd`` (12,) and ``targets`` (4, 3).
+    ``prm``: the scalars, laid out as the ``LP_*`` indices (``LP_EARLY_CONTACT`` NaN: no early-contact
+    hold)."""
+    two_pi = 2.0 * math.pi
+    early = prm[LP_EARLY_CONTACT]
+    h = prm[LP_STEP_HEIGHT]
+    f = np.empty(3)
+    rel = np.empty(3)
+    normal = np.empty((3, 3))
+    rhs = np.empty(3)
+    for leg in range(4):
+        c = contact[leg]
+        j0 = 3 * leg
+        # stance bookkeeping: ticks since touchdown (the force ramp), swing start at lift-off
+        if c:
+            stance_ticks[leg] = stance_ticks[leg] + 1 if was_stance[leg] else 1
+        else:
+            stance_ticks[leg] = 0
+            if was_stance[leg]:
+                swing_start[leg, :] = foot_position[leg, :]
+        was_stance[leg] = c
+        swing = not c
+        if swing and has_sensor and not math.isnan(early):
+            # landed early: hold with the stance gains, no swing force, until the stance
+            swing = not (foot_sensor[leg] and phase[leg] >= early)
+        stance_time = duty[leg] * stride_duration
+        swing_time = (1.0 - duty[leg]) * stride_duration
+        for i in range(3):
+            targets[leg, i] = foot_position[leg, i]
+            q_des[j0 + i] = joint_position[j0 + i]
+            qd_des[j0 + i] = 0.0
+            kp[j0 + i] = prm[LP_STANCE_KP]
+            kd[j0 + i] = prm[LP_STANCE_KD]
+            tau[j0 + i] = 0.0
+        if c:
+            # stance: tau = -J^T lam, times the force ramp
+            ramp = 1.0
+            if prm[LP_FORCE_RAMP] > 0.0:
+                ramp = math.tanh(prm[LP_FORCE_RAMP] * stance_ticks[leg] * dt / stance_time)
+            for j in range(3):
+                acc = 0.0
+                for i in range(3):
+                    acc += jacobian[leg, i, j] * forces[leg, i]
+                tau[j0 + j] = -acc * ramp
+        if not swing:
+            continue
+        # Raibert foothold under the hip's neutral point (heading frame offsets)
+        lead = (1.0 - phase[leg]) * swing_time + 0.5 * stance_time
+        end = np.empty(3)
+        for i in range(3):
+            end[i] = position[i] + (
+                heading[i, 0] * neutral_offsets[leg, 0]
+                + heading[i, 1] * neutral_offsets[leg, 1]
+                + heading[i, 2] * neutral_offsets[leg, 2]
+            )
+        end[0] += velocity[0] * lead + k_forward[leg] * (velocity[0] - v_cmd[0])
+        end[1] += velocity[1] * lead + prm[LP_K_LATERAL] * (velocity[1] - v_cmd[1])
+        end[2] = prm[LP_TOUCHDOWN_Z]
+        # the cycloid from the lift-off point
+        ph = min(max(phase[leg], 0.0), 1.0)
+        s = two_pi * ph
+        w = (s - math.sin(s)) / two_pi
+        dw = (1.0 - math.cos(s)) / swing_time
+        goal = np.empty(3)
+        goal_vel = np.empty(3)
+        for i in range(3):
+            delta = end[i] - swing_start[leg, i]
+            goal[i] = swing_start[leg, i] + delta * w
+            goal_vel[i] = delta * dw
+        goal[2] += h * (1.0 - math.cos(s)) / 2.0
+        goal_vel[2] += h * math.pi * math.sin(s) / swing_time
+        # Cartesian PD force through J^T
+        for i in range(3):
+            f[i] = prm[LP_SWING_KP_CART] * (goal[i] - foot_position[leg, i]) + prm[LP_SWING_KD_CART] * (
+                goal_vel[i] - foot_velocity[leg, i]
+            )
+            targets[leg, i] = goal[i]
+            rel[i] = foot_position[leg, i] - position[i]
+        for j in range(3):
+            acc = 0.0
+            for i in range(3):
+                acc += jacobian[leg, i, j] * f[i]
+            tau[j0 + j] = acc
+        # joint rates: damped least squares of the foot's velocity relative to the trunk
+        relative = np.empty(3)
+        relative[0] = goal_vel[0] - velocity[0] - (omega[1] * rel[2] - omega[2] * rel[1])
+        relative[1] = goal_vel[1] - velocity[1] - (omega[2] * rel[0] - omega[0] * rel[2])
+        relative[2] = goal_vel[2] - velocity[2] - (omega[0] * rel[1] - omega[1] * rel[0])
+        for a in range(3):
+            acc = 0.0
+            for i in range(3):
+                acc += jacobian[leg, i, a] * relative[i]
+            rhs[a] = acc
+            for b in range(3):
+                acc = 0.0
+                for i in range(3):
+                    acc += jacobian[leg, i, a] * jacobian[leg, i, b]
+                normal[a, b] = acc + (1e-6 if a == b else 0.0)
+        rates = _solve3(normal, rhs)
+        # joint targets: IK of the goal relative to the hip, trunk frame
+        gb = np.empty(3)
+        for i in range(3):
+            gb[i] = (
+                rotation[0, i] * (goal[0] - position[0])
+                + rotation[1, i] * (goal[1] - position[1])
+                + rotation[2, i] * (goal[2] - position[2])
+                - hip_offsets[leg, i]
+            )
+        q1, q2, q3, _ = leg_ik_core(gb[0], gb[1], gb[2], prm[LP_L1] * leg_side[leg], prm[LP_L2], prm[LP_L3])
+        q_des[j0] = q1
+        q_des[j0 + 1] = q2
+        q_des[j0 + 2] = q3
+        for i in range(3):
+            qd_des[j0 + i] = rates[i]
+            kp[j0 + i] = swing_joint_kp[i]
+            kd[j0 + i] = swing_joint_kd[i]
+
+
+@_jit
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    out = np.empty(3)
+    out[0] = a[1] * b[2] - a[2] * b[1]
+    out[1] = a[2] * b[0] - a[0] * b[2]
+    out[2] = a[0] * b[1] - a[1] * b[0]
+    return out
+
+
+@_jit
+def rotation_log(r: np.ndarray) -> np.ndarray:
+    """Axis-angle vector of a rotation matrix (rad)."""
+    cos_angle = max(-1.0, min(1.0, (r[0, 0] + r[1, 1] + r[2, 2] - 1.0) / 2.0))
+    angle = math.acos(cos_angle)
+    axis = np.empty(3)
+    axis[0] = r[2, 1] - r[1, 2]
+    axis[1] = r[0, 2] - r[2, 0]
+    axis[2] = r[1, 0] - r[0, 1]
+    if angle < 1e-6:
+        return 0.5 * axis
+    if math.pi - angle < 1e-6:
+        # near pi: the axis from the symmetric part
+        k = 0
+        for i in range(1, 3):
+            if r[i, i] > r[k, k]:
+                k = i
+        mkk = (r[k, k] + 1.0) / 2.0
+        out = np.empty(3)
+        for i in range(3):
+            out[i] = angle * ((r[i, k] + (1.0 if i == k else 0.0)) / 2.0) / math.sqrt(max(mkk, 1e-12))
+        return out
+    return angle / (2.0 * math.sin(angle)) * axis
+
+
+#: layout of the ``impulse_wrench`` parameter vector
+(
+    WP_MASS,
+    WP_PITCH_INERTIA,
+    WP_FZ_PLAN,
+    WP_SPEED_RATE_ACC,
+    WP_BALANCE,
+    WP_PITCH_FORCE_KP,
+    WP_PITCH_FORCE_KD,
+    WP_PITCH_ERROR,
+    WP_RATE_ERROR,
+    WP_PAIR_SIGN,
+    WP_SIZE,
+) = range(11)
+
+
+@_jit
+def impulse_wrench(
+    rotation: np.ndarray,
+    omega: np.ndarray,
+    position: np.ndarray,
+    velocity: np.ndarray,
+    com: np.ndarray,
+    lever: np.ndarray,
+    heading: np.ndarray,
+    hip_centre_body: np.ndarray,
+    hip_des: np.ndarray,
+    hip_vel_des: np.ndarray,
+    v_cmd: np.ndarray,
+    kp: np.ndarray,
+    kd: np.ndarray,
+    kpw: np.ndarray,
+    kdw: np.ndarray,
+    lin_limit: np.ndarray,
+    ang_limit: np.ndarray,
+    inertia: np.ndarray,
+    rot_des: np.ndarray,
+    omega_des: np.ndarray,
+    prm: np.ndarray,
+) -> np.ndarray:
+    """Desired wrench (force; moment about the COM; world, N and N m) of the stance pair under the impulse
+    law (``BoundingController._impulse_wrench`` says what it is).  ``lever``: mean stance foot of the
+    pair minus the COM; ``prm``: the scalars, laid out as the ``WP_*`` indices."""
+    m = prm[WP_MASS]
+    height = max(-lever[2], 0.1)
+    # vertical: the stance hip's PD on paper eq. 2 (the planned force is added below)
+    hip_body = _mv(rotation, hip_centre_body)
+    hip = position + hip_body
+    hip_vel = velocity + _cross(omega, hip_body)
+    acc = np.zeros(3)
+    acc[2] = kp[2] * (hip_des[2] - hip[2]) + kd[2] * (hip_vel_des[2] - hip_vel[2])
+    # horizontal, heading frame: hip-position and speed PD, plus the commanded speed's rate
+    e_pos = np.empty(2)
+    e_vel = np.empty(2)
+    for a in range(2):
+        e_pos[a] = heading[0, a] * (hip_des[0] - hip[0]) + heading[1, a] * (hip_des[1] - hip[1])
+        e_vel[a] = heading[0, a] * (v_cmd[0] - velocity[0]) + heading[1, a] * (v_cmd[1] - velocity[1])
+    a_xy = np.empty(2)
+    for a in range(2):
+        a_xy[a] = kp[a] * e_pos[a] + kd[a] * e_vel[a]
+    a_xy[0] += prm[WP_SPEED_RATE_ACC]
+    for i in range(2):
+        acc[i] = heading[i, 0] * a_xy[0] + heading[i, 1] * a_xy[1]
+    for i in range(3):
+        acc[i] = min(max(acc[i], -lin_limit[i]), lin_limit[i])
+    # pitch: horizontal force balancing (1 - c) of the planned moment, plus the pitch PD
+    forward = heading[:, 0].copy()
+    lateral = heading[:, 1].copy()
+    arm = abs(forward[0] * lever[0] + forward[1] * lever[1] + forward[2] * lever[2])
+    balance = prm[WP_BALANCE] * prm[WP_FZ_PLAN] * arm / height * prm[WP_PAIR_SIGN]
+    pitch_fx = -(prm[WP_PITCH_INERTIA] / height) * (
+        prm[WP_PITCH_FORCE_KP] * prm[WP_PITCH_ERROR] + prm[WP_PITCH_FORCE_KD] * prm[WP_RATE_ERROR]
+    )
+    force = m * acc + forward * (balance + pitch_fx)
+    force[2] += prm[WP_FZ_PLAN]
+    # moment: what that force at the pair's feet gives, plus roll and yaw PD
+    ang = kpw * rotation_log(_mm(rot_des, rotation.T)) + kdw * (omega_des - omega)
+    ang_lat = lateral[0] * ang[0] + lateral[1] * ang[1] + lateral[2] * ang[2]
+    for i in range(3):
+        ang[i] -= lateral[i] * ang_lat
+        ang[i] = min(max(ang[i], -ang_limit[i]), ang_limit[i])
+    body = _mtv(rotation, ang)
+    for i in range(3):
+        body[i] *= inertia[i]
+    moment = _cross(lever, force) + _mv(rotation, body)
+    out = np.empty(6)
+    out[:3] = force
+    out[3:] = moment
+    return out
+
+
+@_jit
+def qp_cost(
+    foot_from_com: np.ndarray,
+    legs: np.ndarray,
+    w1: np.ndarray,
+    regularisation: np.ndarray,
+    b_d: np.ndarray,
+    previous: np.ndarray,
+    smooth: float,
+) -> tuple[np.ndarray, np.ndarray]:
+    """(Hessian, gradient) of the force QP (``qp`` module docstring) over the stance feet ``legs``:
+    A^T W1 A + diag(regularisation) and -A^T W1 b_d - smooth lam_prev.  The Hessian is symmetric, so
+    it is returned as a Fortran-ordered array (what PIQP takes without a copy)."""
+    k = legs.shape[0]
+    n = 3 * k
+    a = np.zeros((6, n))
+    for j in range(k):
+        c = 3 * j
+        rx, ry, rz = foot_from_com[legs[j], 0], foot_from_com[legs[j], 1], foot_from_com[legs[j], 2]
+        a[0, c] = 1.0
+        a[1, c + 1] = 1.0
+        a[2, c + 2] = 1.0
+        a[3, c + 1] = -rz
+        a[3, c + 2] = ry
+        a[4, c] = rz
+        a[4, c + 2] = -rx
+        a[5, c] = -ry
+        a[5, c + 1] = rx
+    hessian = np.empty((n, n))
+    gradient = np.empty(n)
+    for r in range(n):
+        g = 0.0
+        for i in range(6):
+            g += a[i, r] * w1[i] * b_d[i]
+        gradient[r] = -g - smooth * previous[legs[r // 3], r % 3]
+        for c in range(n):
+            h = 0.0
+            for i in range(6):
+                h += a[i, r] * w1[i] * a[i, c]
+            hessian[c, r] = h
+        hessian[r, r] += regularisation[r]
+    return hessian.T, gradient
+
+
+# --- the robot state a control tick sees, from MuJoCo's qpos / qvel ------------------------------------
+
+#: layout of the state vector ``robot_state`` fills (slices; shapes in ``controller.bounding.RobotState``)
+S_POSITION = slice(0, 3)
+S_QUATERNION = slice(3, 7)
+S_ROTATION = slice(7, 16)
+S_VELOCITY = slice(16, 19)
+S_OMEGA = slice(19, 22)
+S_JOINT_POSITION = slice(22, 34)
+S_JOINT_VELOCITY = slice(34, 46)
+S_FOOT_POSITION = slice(46, 58)
+S_FOOT_VELOCITY = slice(58, 70)
+S_LEG_JACOBIAN = slice(70, 106)
+S_COM = slice(106, 109)
+S_SIZE = 109
+
+
+@_jit
+def _axis_rotation(axis: int, angle: float) -> np.ndarray:
+    c, s = math.cos(angle), math.sin(angle)
+    r = np.zeros((3, 3))
+    if axis == 0:
+        r[0, 0] = 1.0
+        r[1, 1], r[1, 2], r[2, 1], r[2, 2] = c, -s, s, c
+    elif axis == 1:
+        r[1, 1] = 1.0
+        r[0, 0], r[0, 2], r[2, 0], r[2, 2] = c, s, -s, c
+    else:
+        r[2, 2] = 1.0
+        r[0, 0], r[0, 1], r[1, 0], r[1, 1] = c, -s, s, c
+    return r
+
+
+@_jit
+def robot_state(
+    qpos: np.ndarray,
+    qvel: np.ndarray,
+    belt_x: float,
+    belt_v: float,
+    base_mass: float,
+    base_lever: np.ndarray,
+    placement_translation: np.ndarray,
+    placement_rotation: np.ndarray,
+    axis: np.ndarray,
+    link_mass: np.ndarray,
+    link_lever: np.ndarray,
+    foot_offset: np.ndarray,
+    out: np.ndarray,
+) -> bool:
+    """Fill ``out`` (``S_SIZE``) with the controller's view of the robot, the ``S_*`` layout: base pose
+    and velocity (world frame; angular velocity rotated from MuJoCo's body frame), joints, foot-sphere
+    centres, their velocities and world-aligned leg Jacobians, whole-body COM.  On a treadmill
+    (``belt_x``, ``belt_v``: the belt's displacement and velocity along x) positions and velocities are
+    the belt's frame.  Returns whether the state is finite.
+
+    The legs are serial chains of three revolute joints on the trunk (``ChainKinematics`` checks this of
+    the Pinocchio model it takes these arrays from): ``placement_*`` (4, 3, ...) each joint's placement
+    in its parent, ``axis`` (4, 3) its axis (0 x, 1 y, 2 z), ``link_*`` its link's mass and COM (joint
+    frame), ``foot_offset`` (4, 3) the foot centre in the calf joint's frame."""
+    finite = True
+    for i in range(19):
+        if not math.isfinite(qpos[i]):
+            finite = False
+    for i in range(18):
+        if not math.isfinite(qvel[i]):
+            finite = False
+    w, x, y, z = qpos[3], qpos[4], qpos[5], qpos[6]
+    rot = out[7:16].reshape(3, 3)
+    rot[0, 0], rot[0, 1], rot[0, 2] = 1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)
+    rot[1, 0], rot[1, 1], rot[1, 2] = 2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)
+    rot[2, 0], rot[2, 1], rot[2, 2] = 2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)
+    omega = out[19:22]
+    for i in range(3):
+        out[i] = qpos[i]
+        out[16 + i] = qvel[i]
+        omega[i] = rot[i, 0] * qvel[3] + rot[i, 1] * qvel[4] + rot[i, 2] * qvel[5]
+    total = base_mass
+    com = out[106:109]
+    for i in range(3):
+        com[i] = base_mass * (
+            qpos[i] + rot[i, 0] * base_lever[0] + rot[i, 1] * base_lever[1] + rot[i, 2] * base_lever[2]
+        )
+    r = np.empty((3, 3))
+    tmp = np.empty((3, 3))
+    o = np.empty(3)
+    origins = np.empty((3, 3))
+    axes = np.empty((3, 3))
+    d = np.empty(3)
+    for leg in range(4):
+        r[:, :] = rot
+        o[:] = qpos[0:3]
+        for k in range(3):
+            pt = placement_translation[leg, k]
+            for i in range(3):
+                o[i] += r[i, 0] * pt[0] + r[i, 1] * pt[1] + r[i, 2] * pt[2]
+            # r <- r * placement rotation * rotation about the joint axis
+            pr = placement_rotation[leg, k]
+            for i in range(3):
+                for j in range(3):
+                    tmp[i, j] = r[i, 0] * pr[0, j] + r[i, 1] * pr[1, j] + r[i, 2] * pr[2, j]
+            ax = axis[leg, k]
+            c, sn = math.cos(qpos[7 + 3 * leg + k]), math.sin(qpos[7 + 3 * leg + k])
+            # the two columns other than the axis rotate: (e_a, e_b) -> (c e_a + s e_b, -s e_a + c e_b)
+            ia, ib = (ax + 1) % 3, (ax + 2) % 3
+            for i in range(3):
+                r[i, ax] = tmp[i, ax]
+                r[i, ia] = c * tmp[i, ia] + sn * tmp[i, ib]
+                r[i, ib] = -sn * tmp[i, ia] + c * tmp[i, ib]
+            lv = link_lever[leg, k]
+            m = link_mass[leg, k]
+            total += m
+            for i in range(3):
+                origins[k, i] = o[i]
+                axes[k, i] = r[i, ax]
+                com[i] += m * (o[i] + r[i, 0] * lv[0] + r[i, 1] * lv[1] + r[i, 2] * lv[2])
+        fo = foot_offset[leg]
+        b0 = 46 + 3 * leg
+        v0 = 58 + 3 * leg
+        for i in range(3):
+            out[b0 + i] = o[i] + r[i, 0] * fo[0] + r[i, 1] * fo[1] + r[i, 2] * fo[2]
+            d[i] = out[b0 + i] - qpos[i]
+        out[v0] = qvel[0] + omega[1] * d[2] - omega[2] * d[1]
+        out[v0 + 1] = qvel[1] + omega[2] * d[0] - omega[0] * d[2]
+        out[v0 + 2] = qvel[2] + omega[0] * d[1] - omega[1] * d[0]
+        for k in range(3):
+            for i in range(3):
+                d[i] = out[b0 + i] - origins[k, i]
+            qd = qvel[6 + 3 * leg + k]
+            j0 = 70 + 9 * leg + k
+            cx = axes[k, 1] * d[2] - axes[k, 2] * d[1]
+            cy = axes[k, 2] * d[0] - axes[k, 0] * d[2]
+            cz = axes[k, 0] * d[1] - axes[k, 1] * d[0]
+            out[j0], out[j0 + 3], out[j0 + 6] = cx, cy, cz
+            out[v0] += cx * qd
+            out[v0 + 1] += cy * qd
+            out[v0 + 2] += cz * qd
+    for i in range(3):
+        com[i] /= total
+    out[3:7] = qpos[3:7]
+    out[22:34] = qpos[7:19]
+    out[34:46] = qvel[6:18]
+    if belt_x != 0.0 or belt_v != 0.0:
+        out[0] -= belt_x
+        out[106] -= belt_x
+        out[16] -= belt_v
+        for leg in range(4):
+            out[46 + 3 * leg] -= belt_x
+            out[58 + 3 * leg] -= belt_v
+    return finite
+
+
+@_jit
+def tick_references(
+    rotation: np.ndarray,
+    position: np.ndarray,
+    speed: float,
+    dt: float,
+    pitch_ref: float,
+    pitch_rate_ref: float,
+    window_x: float,
+    window_y: float,
+    hip_x: float,
+    start: bool,
+    hip_targets: np.ndarray,
+    heading: np.ndarray,
+    v_cmd: np.ndarray,
+    rot_des: np.ndarray,
+    omega_des: np.ndarray,
+) -> None:
+    """The references of one tick (``BoundingController.step``, step 2): the heading (yaw only) frame,
+    the commanded velocity along it, the desired orientation (heading, then ``pitch_ref`` about its y)
+    and angular velocity; and the pair hip targets (``hip_targets`` (2, 2): front, rear; x, y), which
+    integrate the command within ``window_x``/``window_y`` m of the measured hips (``start``: set them
+    to the measured hips first).  Writes ``heading``, ``v_cmd``, ``rot_des``, ``omega_des``."""
+    yaw = math.atan2(rotation[1, 0], rotation[0, 0])
+    c, s = math.cos(yaw), math.sin(yaw)
+    heading[:, :] = 0.0
+    heading[0, 0], heading[0, 1], heading[1, 0], heading[1, 1], heading[2, 2] = c, -s, s, c, 1.0
+    for i in range(3):
+        v_cmd[i] = heading[i, 0] * speed
+    cp, sp = math.cos(pitch_ref), math.sin(pitch_ref)
+    # heading times the rotation by pitch_ref about y
+    for i in range(3):
+        rot_des[i, 0] = heading[i, 0] * cp - heading[i, 2] * sp
+        rot_des[i, 1] = heading[i, 1]
+        rot_des[i, 2] = heading[i, 0] * sp + heading[i, 2] * cp
+        omega_des[i] = heading[i, 1] * pitch_rate_ref
+    for k in range(2):
+        sign = 1.0 if k == 0 else -1.0
+        hx = position[0] + sign * hip_x * rotation[0, 0]
+        hy = position[1] + sign * hip_x * rotation[1, 0]
+        if start:
+            hip_targets[k, 0], hip_targets[k, 1] = hx, hy
+        tx = hip_targets[k, 0] + v_cmd[0] * dt
+        ty = hip_targets[k, 1] + v_cmd[1] * dt
+        hip_targets[k, 0] = min(max(tx, hx - window_x), hx + window_x)
+        hip_targets[k, 1] = min(max(ty, hy - window_y), hy + window_y)
