@@ -64,6 +64,9 @@ NOMINAL_FEET_XY = HIP_OFFSETS[:, :2] + np.array([[0.0, 0.0838 * s] for s in LEG_
 HIP_CENTRE_BODY = {"front": np.array([HIP_X, 0.0, 0.0]), "rear": np.array([-HIP_X, 0.0, 0.0])}
 PAIRS = {"front": (0, 1), "rear": (2, 3)}
 STANCE_LAWS = ("impulse", "authors")
+#: the stance set (FR, FL, RR, RL) of each contact bit mask (bit ``leg`` set: in stance)
+STANCE_SETS = tuple(tuple(bool(m >> leg & 1) for leg in range(4)) for m in range(16))
+_NAN3 = np.full(3, math.nan)
 
 
 @dataclass(frozen=True)
@@ -162,6 +165,7 @@ class RobotState:
     leg_jacobian: np.ndarray  # (4, 3, 3) d foot / d leg joints, world-aligned
     com: np.ndarray  # (3,) whole-body centre of mass, m
     foot_contact: np.ndarray | None = None  # (4,) bool, the foot sensors (None: not available)
+    vector: np.ndarray | None = None  # the fields' common storage when made by ``from_vector``
 
     @classmethod
     def from_vector(cls, time: float, x: np.ndarray, foot_contact: np.ndarray | None = None) -> RobotState:
@@ -181,6 +185,7 @@ class RobotState:
             x[compiled.S_LEG_JACOBIAN].reshape(4, 3, 3),
             x[compiled.S_COM],
             foot_contact,
+            x,
         )
 
 
@@ -252,6 +257,8 @@ class BoundingController:
         self._was_stance = np.ones(4, dtype=bool)
         self._stance_ticks = np.zeros(4, dtype=int)
         self._plans: dict[PeriodicGait, ImpulsePlan] = {}
+        self._plan_for: PeriodicGait | None = None
+        self._last_plan: ImpulsePlan | None = None
         self._last_speed: float | None = None
         self._speed_rate = 0.0
         self._lin_limit = np.asarray(params.linear_acceleration_limit, dtype=float)
@@ -283,8 +290,8 @@ class BoundingController:
         offsets = np.array([params.swing.foothold_offset_front] * 2 + [params.swing.foothold_offset_rear] * 2)
         self._neutral_offsets = np.column_stack([NOMINAL_FEET_XY[:, 0] + offsets, NOMINAL_FEET_XY[:, 1], np.zeros(4)])
         self._k_forward = np.array([params.swing.k_forward_front] * 2 + [params.swing.k_forward_rear] * 2)
-        self._duty_for: PeriodicGait | None = None
-        self._duty = np.zeros(4)
+        self._arrays_for: PeriodicGait | None = None
+        self._gait_offsets = self._duty = np.zeros(4)
         self._gains = {
             key: tuple(
                 np.asarray(v, dtype=float) for v in (g.kp_position, g.kd_position, g.kp_orientation, g.kd_orientation)
@@ -329,6 +336,8 @@ class BoundingController:
         return tg
 
     def _plan(self, gait: PeriodicGait, s: RobotState) -> ImpulsePlan:
+        if gait is self._plan_for:
+            return self._last_plan
         plan = self._plans.get(gait)
         if plan is None:
             com_x = float((s.rotation.T @ (s.com - s.position))[0])
@@ -347,6 +356,7 @@ class BoundingController:
                 self.p.max_pitch_amplitude,
             )
             self._plans[gait] = plan
+        self._plan_for, self._last_plan = gait, plan
         return plan
 
     # --- one tick ------------------------------------------------------------------------------
@@ -362,11 +372,10 @@ class BoundingController:
         self._last_tg = tg
         gait = self.gait
         T = gait.stride_duration
-        contact = np.zeros(4, dtype=bool)
-        phase = np.zeros(4)
-        for leg in range(4):
-            contact[leg], phase[leg] = gait.leg_state(leg, tg)
-        stride_phase = gait.stride_phase(tg)
+        contact = np.empty(4, dtype=bool)
+        phase = np.empty(4)
+        offsets, duty = self._gait_arrays(gait)
+        stride_phase, mask = compiled.gait_state(tg, T, offsets, duty, contact, phase)
         if contact[0] or contact[1]:
             pair_name, pair_code = "front", 1
         elif contact[2] or contact[3]:
@@ -405,7 +414,7 @@ class BoundingController:
         # 3. stance wrench and force QP
         forces = np.zeros((4, 3))
         qp_ok = True
-        hip_des = np.full(3, math.nan)
+        hip_des = _NAN3.copy()
         hip_z_ref = math.nan
         wrench = np.zeros(6)
         if pair_name is not None:
@@ -440,10 +449,11 @@ class BoundingController:
             else:
                 wrench = self._authors_wrench(s, pair_name, gains, hip_des, hip_vel_des, rot_des, omega_des)
             res = self.qp.solve_wrench(
-                tuple(contact),
-                s.foot_position - s.com,
+                STANCE_SETS[mask],
+                s.foot_position,
                 wrench,
                 s.leg_jacobian if p.qp.torque_limit is not None else None,
+                com=s.com,
             )
             forces = res.forces
             qp_ok = res.ok
@@ -596,7 +606,7 @@ class BoundingController:
             s.joint_position,
             sensor if sensor is not None else self._no_sensor,
             sensor is not None,
-            self._duty_array(gait),
+            self._gait_arrays(gait)[1],
             gait.stride_duration,
             self.dt,
             self._stance_ticks,
@@ -618,7 +628,10 @@ class BoundingController:
         )
         return cmd, targets
 
-    def _duty_array(self, gait: PeriodicGait) -> np.ndarray:
-        if self._duty_for is not gait:
-            self._duty, self._duty_for = np.asarray(gait.duty_factors, dtype=float), gait
-        return self._duty
+    def _gait_arrays(self, gait: PeriodicGait) -> tuple[np.ndarray, np.ndarray]:
+        """(phase offsets, duty factors) of ``gait`` as arrays, kept while the gait lasts."""
+        if self._arrays_for is not gait:
+            self._gait_offsets = np.asarray(gait.offsets, dtype=float)
+            self._duty = np.asarray(gait.duty_factors, dtype=float)
+            self._arrays_for = gait
+        return self._gait_offsets, self._duty

@@ -403,7 +403,8 @@ def impulse_wrench(
 
 @_jit
 def qp_cost(
-    foot_from_com: np.ndarray,
+    feet: np.ndarray,
+    com: np.ndarray,
     legs: np.ndarray,
     w1: np.ndarray,
     regularisation: np.ndarray,
@@ -411,7 +412,8 @@ def qp_cost(
     previous: np.ndarray,
     smooth: float,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """(Hessian, gradient) of the force QP (``qp`` module docstring) over the stance feet ``legs``:
+    """(Hessian, gradient) of the force QP (``qp`` module docstring) over the stance feet ``legs``, with
+    foot positions ``feet`` (4, 3) taken relative to ``com``:
     A^T W1 A + diag(regularisation) and -A^T W1 b_d - smooth lam_prev.  The Hessian is symmetric, so
     it is returned as a Fortran-ordered array (what PIQP takes without a copy)."""
     k = legs.shape[0]
@@ -419,7 +421,7 @@ def qp_cost(
     a = np.zeros((6, n))
     for j in range(k):
         c = 3 * j
-        rx, ry, rz = foot_from_com[legs[j], 0], foot_from_com[legs[j], 1], foot_from_com[legs[j], 2]
+        rx, ry, rz = feet[legs[j], 0] - com[0], feet[legs[j], 1] - com[1], feet[legs[j], 2] - com[2]
         a[0, c] = 1.0
         a[1, c + 1] = 1.0
         a[2, c + 2] = 1.0
@@ -642,3 +644,34 @@ def tick_references(
         ty = hip_targets[k, 1] + v_cmd[1] * dt
         hip_targets[k, 0] = min(max(tx, hx - window_x), hx + window_x)
         hip_targets[k, 1] = min(max(ty, hy - window_y), hy + window_y)
+
+
+@_jit
+def qp_unpack(x: np.ndarray, legs: np.ndarray, forces: np.ndarray) -> bool:
+    """Scatter the QP solution ``x`` (3 per stance foot) into ``forces`` (4, 3); False (and ``forces``
+    untouched) when it is not finite."""
+    for i in range(x.shape[0]):
+        if not math.isfinite(x[i]):
+            return False
+    for j in range(legs.shape[0]):
+        for a in range(3):
+            forces[legs[j], a] = x[3 * j + a]
+    return True
+
+
+@_jit
+def gait_state(
+    t: float, stride_duration: float, offsets: np.ndarray, duty: np.ndarray, contact: np.ndarray, phase: np.ndarray
+) -> tuple[float, int]:
+    """``PeriodicGait.leg_state`` of the four legs at gait time ``t`` into ``contact`` and ``phase``;
+    returns (``PeriodicGait.stride_phase``, the contacts as bits: 1 << leg set in stance)."""
+    mask = 0
+    for leg in range(4):
+        u = (t / stride_duration - offsets[leg]) % 1.0
+        d = duty[leg]
+        if u < d:
+            contact[leg], phase[leg] = True, u / d
+            mask |= 1 << leg
+        else:
+            contact[leg], phase[leg] = False, (u - d) / (1.0 - d)
+    return (t / stride_duration - offsets[0] + 1e-9) % 1.0, mask

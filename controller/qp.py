@@ -21,14 +21,14 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass
-from itertools import combinations
 
 import numpy as np
 import piqp
 
-from controller.compiled import qp_cost
+from controller.compiled import qp_cost, qp_unpack
 
 GRAVITY_VECTOR = np.array([0.0, 0.0, -9.81])
+_ORIGIN = np.zeros(3)
 
 
 @dataclass(frozen=True)
@@ -69,12 +69,11 @@ class ForceQP:
         self.w1 = np.asarray(weights.wrench, dtype=float)
         self.w2 = np.asarray(weights.force, dtype=float)
         self.previous = np.zeros((4, 3))
-        self._solvers: dict[tuple, piqp.DenseSolver] = {}
+        # per (stance set, torque rows): stance legs, their index array, regularisation, PIQP solver (its
+        # dimensions are fixed by the set)
+        self._entries: dict[tuple, tuple] = {}
         self._regularisation = {
             k: weights.alpha * np.tile(self.w2, k) + weights.beta * weights.smoothness for k in range(1, 5)
-        }
-        self._leg_index = {
-            k: {legs: np.array(legs, dtype=np.int64) for legs in combinations(range(4), k)} for k in range(1, 5)
         }
         self.failures = 0
         self.solves = 0
@@ -147,58 +146,54 @@ class ForceQP:
         foot_from_com: np.ndarray,
         b_d: np.ndarray,
         leg_jacobians: np.ndarray | None = None,
+        com: np.ndarray | None = None,
     ) -> QPResult:
-        """Forces for the desired wrench ``b_d`` = (force, moment about the COM), world frame."""
+        """Forces for the desired wrench ``b_d`` = (force, moment about the COM), world frame.  With
+        ``com`` (3,) given, ``foot_from_com`` holds world foot positions and the COM is subtracted here."""
         t0 = time.perf_counter()
         try:
-            return self._solve_wrench(stance, foot_from_com, b_d, leg_jacobians)
+            return self._solve_wrench(stance, foot_from_com, b_d, leg_jacobians, _ORIGIN if com is None else com)
         finally:
             self.solve_time += time.perf_counter() - t0
 
     def _solve_wrench(
         self,
         stance: tuple[bool, ...],
-        foot_from_com: np.ndarray,
+        feet: np.ndarray,
         b_d: np.ndarray,
         leg_jacobians: np.ndarray | None,
+        com: np.ndarray,
     ) -> QPResult:
         forces = np.zeros((4, 3))
-        legs = [i for i in range(4) if stance[i]]
-        if not legs:
-            self.previous[:] = 0.0
-            return QPResult(forces, True, "no stance feet")
-        k = len(legs)
         w = self.weights
-        hessian, gradient = qp_cost(
-            foot_from_com,
-            self._leg_index[k][tuple(legs)],
-            self.w1,
-            self._regularisation[k],
-            b_d,
-            self.previous,
-            w.beta * w.smoothness,
-        )
-
         torque_rows = leg_jacobians is not None and w.torque_limit is not None
-        key = (tuple(stance), torque_rows)
-        solver = self._solvers.get(key)
+        key = (stance, torque_rows)
+        entry = self._entries.get(key)
+        if entry is None:
+            legs = [i for i in range(4) if stance[i]]
+            if not legs:
+                self.previous[:] = 0.0
+                return QPResult(forces, True, "no stance feet")
+            entry = self._entries[key] = (legs, np.array(legs, dtype=np.int64), self._regularisation[len(legs)], None)
+        legs, leg_index, regularisation, solver = entry
+        hessian, gradient = qp_cost(
+            feet, com, leg_index, self.w1, regularisation, b_d, self.previous, w.beta * w.smoothness
+        )
         if solver is None:
             solver = piqp.DenseSolver()
             solver.settings.verbose = False
             g, h_l, h_u, x_l, x_u = self._constraints(legs, leg_jacobians if torque_rows else None)
             solver.setup(hessian, gradient, None, None, g, h_l, h_u, x_l, x_u)
-            self._solvers[key] = solver
+            self._entries[key] = (legs, leg_index, regularisation, solver)
         elif torque_rows:
             solver.update(P=hessian, c=gradient, G=self._constraints(legs, leg_jacobians)[0])
         else:
             solver.update(P=hessian, c=gradient)
         status = solver.solve()
         self.solves += 1
-        x = solver.result.x
-        if status != piqp.PIQP_SOLVED or not np.all(np.isfinite(x)):
+        if status != piqp.PIQP_SOLVED or not qp_unpack(solver.result.x, leg_index, forces):
             self.failures += 1
             self.previous[:] = 0.0
-            return QPResult(forces, False, str(status))
-        forces[legs] = x.reshape(k, 3)
+            return QPResult(np.zeros((4, 3)), False, str(status))
         self.previous[:] = forces
         return QPResult(forces, True, "solved")

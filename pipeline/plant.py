@@ -147,6 +147,10 @@ class Plant:
         self._touch = np.asarray(ix.foot_touch, dtype=np.int64)
         self._act = tuple(np.asarray(a, dtype=np.int64) for a in (ix.act_tau, ix.act_kp, ix.act_kd))
         self._v_pre = np.zeros(12)
+        # MuJoCo's arrays of the plant's data, as views kept for the physics loop
+        self._views = (self.data.qfrc_actuator, self.data.qvel, self.data.sensordata, self._v_pre, self._touch)
+        self._timestep = float(model.opt.timestep)
+        self._substeps: dict[float, int] = {}
         self.finite = True  # qpos and qvel finite after the last tick
         self.applied_torque = np.zeros(12)  # applied at the first physics step of the last tick, N m
         self.tick_abs_work = np.zeros(12)  # physics-rate sum |tau qd| dt of the last tick, J
@@ -204,25 +208,33 @@ class Plant:
 
     def advance(self, control_dt: float) -> None:
         m, d = self.model, self.data
+        n = self._substeps.get(control_dt)
+        if n is None:
+            n = self._substeps[control_dt] = round(control_dt / self._timestep)
         work = np.zeros(12)
         normal = np.zeros(4)
-        n = round(control_dt / m.opt.timestep)
-        qfrc, qvel, sensordata, v_pre, touch = d.qfrc_actuator, d.qvel, d.sensordata, self._v_pre, self._touch
+        qfrc, qvel, sensordata, v_pre, touch = self._views
+        step, after = mujoco.mj_step, _after_substep
         v_pre[:] = qvel[6:18]
-        for k in range(n):
-            mujoco.mj_step(m, d)
-            # qfrc_actuator was computed from the pre-step state (after MuJoCo's torque clamp)
-            if k == 0:
-                self.applied_torque = qfrc[6:18].copy()
-            _after_substep(qfrc, qvel, v_pre, work, sensordata, touch, normal)
-        self.tick_abs_work = work * m.opt.timestep
+        step(m, d)
+        # qfrc_actuator was computed from the pre-step state (after MuJoCo's torque clamp)
+        applied = qfrc[6:18].copy()
+        after(qfrc, qvel, v_pre, work, sensordata, touch, normal)
+        for _ in range(n - 1):
+            step(m, d)
+            after(qfrc, qvel, v_pre, work, sensordata, touch, normal)
+        self.applied_torque = applied
+        work *= self._timestep
+        self.tick_abs_work = work
         # the foot sensors, with the bandwidth of the control loop: the stiff contact chatters at the
         # physics rate, so a single physics step can read zero force on a planted foot
-        self.foot_normal_force = normal / n
+        normal /= n
+        self.foot_normal_force = normal
         self.foot_force, self.body_contact, deepest, self.finite = self.contact_forces()
-        self.max_penetration = max(self.max_penetration, deepest)
+        if deepest > self.max_penetration:
+            self.max_penetration = deepest
         noise = self.actuator.torque_noise
-        self.torque_estimate = self.applied_torque + (self._rng.normal(0.0, noise, 12) if noise else 0.0)
+        self.torque_estimate = applied + self._rng.normal(0.0, noise, 12) if noise else applied
 
     def contact_forces(self) -> tuple[np.ndarray, str, float, bool]:
         """(ground-on-foot force per foot (4, 3), world frame, N; the name of a non-foot geom touching

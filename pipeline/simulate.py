@@ -18,8 +18,19 @@ from dataclasses import asdict, dataclass, field
 
 import numpy as np
 import pandas as pd
+from numba import njit
 
-from controller.bounding import BoundingController, ControllerParams, JointCommand, pitch_of
+from controller.bounding import BoundingController, ControllerParams, JointCommand
+from controller.compiled import (
+    S_FOOT_POSITION,
+    S_JOINT_POSITION,
+    S_JOINT_VELOCITY,
+    S_OMEGA,
+    S_POSITION,
+    S_QUATERNION,
+    S_ROTATION,
+    S_VELOCITY,
+)
 from controller.gait import BoundingGait
 from controller.protocol import PHASES, FailureCriteria, FailureMonitor, Protocol, ProtocolSettings
 from pipeline.gait_analysis import measure_bound
@@ -91,34 +102,58 @@ COLUMNS = _columns()
 COL = {c: i for i, c in enumerate(COLUMNS)}
 
 
-class _LogSlices:
-    """Where each logged quantity goes in a log row (an index or a slice of COLUMNS)."""
-
-    def __init__(self) -> None:
-        def span(first: str, n: int) -> slice:
-            return slice(COL[first], COL[first] + n)
-
-        for name in ("t", "phase", "speed_cmd", "stride", "stride_phase", "stance_pair", "qp_ok", "belt_x"):
-            setattr(self, name, COL[name])
-        self.hip_height_ref, self.pitch_ref = COL["hip_height_ref"], COL["pitch_ref"]
-        self.position, self.quaternion, self.euler = span("x", 3), span("qw", 4), span("roll", 3)
-        self.velocity, self.omega = span("vx", 3), span("wx", 3)
-        for prefix in ("q", "qd", "tau", "tau_ff", "abs_work", "tau_est"):
-            setattr(self, prefix, span(f"{prefix}_{JOINTS[0]}", 12))
-        self.contact, self.contact_sched = span("contact_FR", 4), span("contact_sched_FR", 4)
-        for prefix in ("grf", "qp_force", "foot", "foot_target"):
-            setattr(self, prefix, span(f"{prefix}_FR_x", 12))
-        self.hip_ref, self.wrench = span("hip_ref_x", 3), span("wrench_fx", 6)
-        # the spans above must be contiguous in COLUMNS in the order they are written
-        assert COLUMNS[self.omega.stop - 1] == "wz" and COLUMNS[self.wrench.stop - 1] == "wrench_mz"
+#: where the per-tick kernels write (``_log_state``, ``_log_decision``): the first column of each quantity
+LOG_AT = np.array(
+    [
+        COL[c]
+        for c in (
+            *("t", "phase", "speed_cmd", "x", "qw", "roll", "vx", "wx"),
+            *(f"{p}_{JOINTS[0]}" for p in ("q", "qd", "tau", "tau_ff", "abs_work", "tau_est")),
+            *("belt_x", "contact_FR", "grf_FR_x", "foot_FR_x"),
+            *("stride", "stride_phase", "stance_pair", "qp_ok", "contact_sched_FR", "qp_force_FR_x"),
+            *("foot_target_FR_x", "hip_height_ref", "pitch_ref", "hip_ref_x", "wrench_fx"),
+        )
+    ],
+    dtype=np.int64,
+)
 
 
-L = _LogSlices()
+@njit(cache=True, nogil=True)
+def _log_state(row, at, t, phase, v_cmd, x, tau, tau_ff, abs_work, tau_est, belt_x, contact, grf):
+    """The tick's state and plant read-outs into a log row (``x``: the controller's state vector)."""
+    row[at[0]], row[at[1]], row[at[2]] = t, phase, v_cmd
+    row[at[3] : at[3] + 3] = x[S_POSITION]
+    row[at[4] : at[4] + 4] = x[S_QUATERNION]
+    r = x[S_ROTATION]  # row major
+    row[at[5]] = math.atan2(r[7], r[8])
+    row[at[5] + 1] = math.asin(max(-1.0, min(1.0, -r[6])))  # pitch_of
+    row[at[5] + 2] = math.atan2(r[3], r[0])
+    row[at[6] : at[6] + 3] = x[S_VELOCITY]
+    row[at[7] : at[7] + 3] = x[S_OMEGA]
+    row[at[8] : at[8] + 12] = x[S_JOINT_POSITION]
+    row[at[9] : at[9] + 12] = x[S_JOINT_VELOCITY]
+    row[at[10] : at[10] + 12] = tau
+    row[at[11] : at[11] + 12] = tau_ff
+    row[at[12] : at[12] + 12] = abs_work
+    row[at[13] : at[13] + 12] = tau_est
+    row[at[14]] = belt_x
+    for leg in range(4):
+        row[at[15] + leg] = 1.0 if contact[leg] else 0.0
+    row[at[16] : at[16] + 12] = grf.ravel()
+    row[at[17] : at[17] + 12] = x[S_FOOT_POSITION]
 
 
-def _euler_zyx(rot: np.ndarray) -> tuple[float, float, float]:
-    pitch = pitch_of(rot)
-    return math.atan2(rot[2, 1], rot[2, 2]), pitch, math.atan2(rot[1, 0], rot[0, 0])
+@njit(cache=True, nogil=True)
+def _log_decision(row, at, stride, stride_phase, pair, ok, sched, qp_forces, targets, hip_height, pitch, hip, wrench):
+    """What the controller decided this tick (``TickInfo``) into a log row."""
+    row[at[18]], row[at[19]], row[at[20]], row[at[21]] = stride, stride_phase, pair, 1.0 if ok else 0.0
+    for leg in range(4):
+        row[at[22] + leg] = 1.0 if sched[leg] else 0.0
+    row[at[23] : at[23] + 12] = qp_forces.ravel()
+    row[at[24] : at[24] + 12] = targets.ravel()
+    row[at[25]], row[at[26]] = hip_height, pitch
+    row[at[27] : at[27] + 3] = hip
+    row[at[28] : at[28] + 6] = wrench
 
 
 def stand_command() -> JointCommand:
@@ -205,36 +240,37 @@ def simulate(spec: RunSpec, progress=None) -> RunResult:
         timing["physics"] += perf() - c3
 
         row = log[n]
-        row[L.t] = t
-        row[L.phase] = PHASES.index(phase)
-        row[L.speed_cmd] = v_cmd
-        row[L.position] = st.position
-        row[L.quaternion] = st.quaternion
-        row[L.euler] = _euler_zyx(st.rotation)
-        row[L.velocity] = st.velocity
-        row[L.omega] = st.angular_velocity
-        row[L.q] = st.joint_position
-        row[L.qd] = st.joint_velocity
-        row[L.tau] = plant.applied_torque
-        row[L.tau_ff] = cmd.tau_ff
-        row[L.abs_work] = plant.tick_abs_work
-        row[L.tau_est] = plant.torque_estimate
-        row[L.belt_x] = plant.belt_x
-        row[L.contact] = foot_contact
-        row[L.grf] = grf.ravel()
-        row[L.foot] = st.foot_position.ravel()
+        _log_state(
+            row,
+            LOG_AT,
+            t,
+            PHASES.index(phase),
+            v_cmd,
+            st.vector,
+            plant.applied_torque,
+            cmd.tau_ff,
+            plant.tick_abs_work,
+            plant.torque_estimate,
+            plant.belt_x,
+            foot_contact,
+            grf,
+        )
         if info is not None:
-            row[L.stride] = info.stride_index
-            row[L.stride_phase] = info.stride_phase
-            row[L.stance_pair] = info.stance_pair
-            row[L.qp_ok] = info.qp_ok
-            row[L.contact_sched] = info.scheduled_contact
-            row[L.qp_force] = info.qp_forces.ravel()
-            row[L.foot_target] = info.foot_targets.ravel()
-            row[L.hip_height_ref] = info.hip_height_reference
-            row[L.pitch_ref] = info.pitch_reference
-            row[L.hip_ref] = info.hip_reference
-            row[L.wrench] = info.wrench_des
+            _log_decision(
+                row,
+                LOG_AT,
+                info.stride_index,
+                info.stride_phase,
+                info.stance_pair,
+                info.qp_ok,
+                info.scheduled_contact,
+                info.qp_forces,
+                info.foot_targets,
+                info.hip_height_reference,
+                info.pitch_reference,
+                info.hip_reference,
+                info.wrench_des,
+            )
 
         why = monitor.check(
             st.position,
