@@ -148,45 +148,34 @@ class ControllerParams:
             raise ValueError(f"early_contact_phase must be in [0, 1] or None, got {self.early_contact_phase}")
 
 
-@dataclass
+def _view(part: slice, shape: tuple[int, ...], doc: str) -> property:
+    return property(lambda self: self.vector[part].reshape(shape), doc=doc)
+
+
 class RobotState:
-    """What the controller sees each tick (ground truth by default).  World frame unless noted."""
+    """What the controller sees each tick (ground truth by default).  World frame unless noted.
 
-    time: float  # s
-    position: np.ndarray  # trunk origin, m
-    rotation: np.ndarray  # trunk to world
-    quaternion: np.ndarray  # the same rotation, (w, x, y, z)
-    velocity: np.ndarray  # trunk origin, m/s
-    angular_velocity: np.ndarray  # rad/s, world frame
-    joint_position: np.ndarray  # (12,) rad
-    joint_velocity: np.ndarray  # (12,) rad/s
-    foot_position: np.ndarray  # (4, 3) foot-sphere centres, m
-    foot_velocity: np.ndarray  # (4, 3) m/s
-    leg_jacobian: np.ndarray  # (4, 3, 3) d foot / d leg joints, world-aligned
-    com: np.ndarray  # (3,) whole-body centre of mass, m
-    foot_contact: np.ndarray | None = None  # (4,) bool, the foot sensors (None: not available)
-    vector: np.ndarray | None = None  # the fields' common storage when made by ``from_vector``
+    The quantities are views of one vector, ``vector``, in the ``controller.compiled.S_*`` layout (what
+    ``ChainKinematics.state`` fills), which the compiled kernels read directly."""
 
-    @classmethod
-    def from_vector(cls, time: float, x: np.ndarray, foot_contact: np.ndarray | None = None) -> RobotState:
-        """The state whose fields are views of ``x``, a vector in the ``controller.compiled.S_*`` layout
-        (what ``ChainKinematics.state`` returns)."""
-        return cls(
-            time,
-            x[compiled.S_POSITION],
-            x[compiled.S_ROTATION].reshape(3, 3),
-            x[compiled.S_QUATERNION],
-            x[compiled.S_VELOCITY],
-            x[compiled.S_OMEGA],
-            x[compiled.S_JOINT_POSITION],
-            x[compiled.S_JOINT_VELOCITY],
-            x[compiled.S_FOOT_POSITION].reshape(4, 3),
-            x[compiled.S_FOOT_VELOCITY].reshape(4, 3),
-            x[compiled.S_LEG_JACOBIAN].reshape(4, 3, 3),
-            x[compiled.S_COM],
-            foot_contact,
-            x,
-        )
+    __slots__ = ("time", "vector", "foot_contact")
+
+    def __init__(self, time: float, vector: np.ndarray, foot_contact: np.ndarray | None = None) -> None:
+        self.time = time  # s
+        self.vector = vector
+        self.foot_contact = foot_contact  # (4,) bool, the foot sensors (None: not available)
+
+    position = _view(compiled.S_POSITION, (3,), "trunk origin, m")
+    rotation = _view(compiled.S_ROTATION, (3, 3), "trunk to world")
+    quaternion = _view(compiled.S_QUATERNION, (4,), "the same rotation, (w, x, y, z)")
+    velocity = _view(compiled.S_VELOCITY, (3,), "trunk origin, m/s")
+    angular_velocity = _view(compiled.S_OMEGA, (3,), "rad/s, world frame")
+    joint_position = _view(compiled.S_JOINT_POSITION, (12,), "rad")
+    joint_velocity = _view(compiled.S_JOINT_VELOCITY, (12,), "rad/s")
+    foot_position = _view(compiled.S_FOOT_POSITION, (4, 3), "foot-sphere centres, m")
+    foot_velocity = _view(compiled.S_FOOT_VELOCITY, (4, 3), "m/s")
+    leg_jacobian = _view(compiled.S_LEG_JACOBIAN, (4, 3, 3), "d foot / d leg joints, world-aligned")
+    com = _view(compiled.S_COM, (3,), "whole-body centre of mass, m")
 
 
 @dataclass
@@ -263,10 +252,6 @@ class BoundingController:
         self._speed_rate = 0.0
         self._lin_limit = np.asarray(params.linear_acceleration_limit, dtype=float)
         self._ang_limit = np.asarray(params.angular_acceleration_limit, dtype=float)
-        self._swing_kp = np.asarray(params.swing_joint_kp, dtype=float)
-        self._swing_kd = np.asarray(params.swing_joint_kd, dtype=float)
-        self._inertia_diag = np.asarray(params.inertia, dtype=float)
-        self._leg_side = np.asarray(LEG_SIDE, dtype=float)
         self._no_sensor = np.zeros(4, dtype=bool)
         prm = np.zeros(compiled.LP_SIZE)
         prm[compiled.LP_FORCE_RAMP] = params.force_ramp
@@ -280,28 +265,35 @@ class BoundingController:
         early = params.early_contact_phase
         prm[compiled.LP_EARLY_CONTACT] = math.nan if early is None else early
         prm[compiled.LP_L1], prm[compiled.LP_L2], prm[compiled.LP_L3] = ABDUCTION_OFFSET, THIGH_LENGTH, CALF_LENGTH
+        prm[compiled.LP_SWING_JOINT_KP : compiled.LP_SWING_JOINT_KP + 3] = params.swing_joint_kp
+        prm[compiled.LP_SWING_JOINT_KD : compiled.LP_SWING_JOINT_KD + 3] = params.swing_joint_kd
         self._legs_prm = prm
         wp = np.zeros(compiled.WP_SIZE)
         wp[compiled.WP_MASS] = params.mass
         wp[compiled.WP_PITCH_INERTIA] = params.inertia[1]
         wp[compiled.WP_PITCH_FORCE_KP] = params.pitch_force_kp
         wp[compiled.WP_PITCH_FORCE_KD] = params.pitch_force_kd
+        wp[compiled.WP_SHARE_GAIN] = params.share_gain
+        wp[compiled.WP_SHARE_MAX] = params.share_max
+        self._wrench_plan: ImpulsePlan | None = None
+        self._limits = np.array([params.linear_acceleration_limit, params.angular_acceleration_limit, params.inertia])
         self._wrench_prm = wp
         offsets = np.array([params.swing.foothold_offset_front] * 2 + [params.swing.foothold_offset_rear] * 2)
-        self._neutral_offsets = np.column_stack([NOMINAL_FEET_XY[:, 0] + offsets, NOMINAL_FEET_XY[:, 1], np.zeros(4)])
-        self._k_forward = np.array([params.swing.k_forward_front] * 2 + [params.swing.k_forward_rear] * 2)
+        neutral = np.column_stack([NOMINAL_FEET_XY[:, 0] + offsets, NOMINAL_FEET_XY[:, 1], np.zeros(4)])
+        k_forward = [params.swing.k_forward_front] * 2 + [params.swing.k_forward_rear] * 2
+        self._legs_const = np.column_stack([neutral, HIP_OFFSETS, LEG_SIDE, k_forward])
         self._arrays_for: PeriodicGait | None = None
         self._gait_offsets = self._duty = np.zeros(4)
-        self._gains = {
-            key: tuple(
-                np.asarray(v, dtype=float) for v in (g.kp_position, g.kd_position, g.kp_orientation, g.kd_orientation)
-            )
-            for key, g in (
+        # the stance gains (kp, kd of the hip position; kp, kd of the orientation: rows) per (pair, late)
+        table = {
+            k: np.array([g.kp_position, g.kd_position, g.kp_orientation, g.kd_orientation], dtype=float)
+            for k, g in (
                 ("early", params.early_stance),
-                ("front_late", params.front_late_stance),
-                ("rear_late", params.rear_late_stance),
+                ("front", params.front_late_stance),
+                ("rear", params.rear_late_stance),
             )
         }
+        self._gains = {(pair, late): table[pair if late else "early"] for pair in PAIRS for late in (False, True)}
 
     # --- gait -----------------------------------------------------------------------------------
     def request_gait(self, gait: PeriodicGait | list[PeriodicGait], now: float) -> None:
@@ -393,8 +385,7 @@ class BoundingController:
             pitch_ref, pitch_rate_ref = p.pitch(speed, stride_phase), 0.0
         heading, v_cmd_world, rot_des, omega_des = self._refs
         compiled.tick_references(
-            s.rotation,
-            s.position,
+            s.vector,
             speed,
             self.dt,
             pitch_ref,
@@ -426,8 +417,8 @@ class BoundingController:
             target = self._hip_targets[0 if pair_name == "front" else 1]
             hip_des = np.array([target[0], target[1], hip_z_ref + self.foot_plane])
             hip_vel_des = np.array([v_cmd_world[0], v_cmd_world[1], hip_zd_ref if p.hip_height_feedforward else 0.0])
-            late = phase[legs[1] if pair_name == "front" else legs[0]] > p.late_stance_phase
-            gains = self._gains["early" if not late else f"{pair_name}_late"]
+            late = bool(phase[legs[1] if pair_name == "front" else legs[0]] > p.late_stance_phase)
+            gains = self._gains[pair_name, late]
             if p.stance_law == "impulse":
                 wrench = self._impulse_wrench(
                     s,
@@ -485,7 +476,7 @@ class BoundingController:
         pair: str,
         contact: np.ndarray,
         plan: ImpulsePlan,
-        gains: tuple[np.ndarray, ...],
+        gains: np.ndarray,
         t_stance: float,
         stance_duration: float,
         hip_des: np.ndarray,
@@ -499,51 +490,28 @@ class BoundingController:
     ) -> np.ndarray:
         """Desired wrench (force; moment about the COM; world, N and N m) of the stance pair under the
         impulse law (module docstring)."""
-        p = self.p
-        rot, omega = s.rotation, s.angular_velocity
-        kp, kd, kpw, kdw = gains
-        a, b = PAIRS[pair]
-        if contact[a] and contact[b]:
-            lever = (s.foot_position[a] + s.foot_position[b]) / 2.0 - s.com
-        else:
-            lever = s.foot_position[a if contact[a] else b] - s.com
-        # vertical: planned impulse with the pitch-corrected share (the kernel adds the hip PD on eq. 2)
-        pitch_error = pitch_ref - pitch_of(rot)
-        shift = min(max(p.share_gain * pitch_error, -p.share_max), p.share_max)
-        share = plan.share_front - shift if pair == "front" else plan.share_rear + shift
         w = self._wrench_prm
-        w[compiled.WP_FZ_PLAN] = plan.vertical_force(pair, t_stance, share)
+        if plan is not self._wrench_plan:
+            w[compiled.WP_SHARE_FRONT], w[compiled.WP_SHARE_REAR] = plan.share_front, plan.share_rear
+            w[compiled.WP_DUTY_FRONT], w[compiled.WP_DUTY_REAR] = plan.duty
+            w[compiled.WP_STRIDE], w[compiled.WP_PROFILE_MEAN] = plan.T, plan.profile_mean
+            w[compiled.WP_EXPONENT], w[compiled.WP_BALANCE] = plan.exponent, 1.0 - plan.pitch_freedom
+            self._wrench_plan = plan
         # the commanded speed's rate spread over the stance time of the stride (both pairs are in stance
         # for about 2 gamma of it)
         w[compiled.WP_SPEED_RATE_ACC] = self._speed_rate / max(2.0 * stance_duration / plan.T, 0.05)
-        # pitch: the horizontal force cancels (1 - c) of the planned vertical force's moment (front pair
-        # braking, rear pair pushing) and carries the pitch PD (its moment arm is the COM height)
-        w[compiled.WP_BALANCE] = 1.0 - plan.pitch_freedom
-        w[compiled.WP_PAIR_SIGN] = -1.0 if pair == "front" else 1.0
-        w[compiled.WP_PITCH_ERROR] = pitch_error
-        lateral = heading[:, 1]
-        w[compiled.WP_RATE_ERROR] = pitch_rate_ref - (
-            lateral[0] * omega[0] + lateral[1] * omega[1] + lateral[2] * omega[2]
-        )
+        w[compiled.WP_PITCH_REF], w[compiled.WP_PITCH_RATE_REF] = pitch_ref, pitch_rate_ref
+        w[compiled.WP_TIME_IN_STANCE] = t_stance
         return compiled.impulse_wrench(
-            rot,
-            omega,
-            s.position,
-            s.velocity,
-            s.com,
-            lever,
+            s.vector,
+            contact,
+            pair == "rear",
             heading,
-            HIP_CENTRE_BODY[pair],
             hip_des,
             hip_vel_des,
             v_cmd_world,
-            kp,
-            kd,
-            kpw,
-            kdw,
-            self._lin_limit,
-            self._ang_limit,
-            self._inertia_diag,
+            gains,
+            self._limits,
             rot_des,
             omega_des,
             w,
@@ -553,7 +521,7 @@ class BoundingController:
         self,
         s: RobotState,
         pair: str,
-        gains: tuple[np.ndarray, ...],
+        gains: np.ndarray,
         hip_des: np.ndarray,
         hip_vel_des: np.ndarray,
         rot_des: np.ndarray,
@@ -588,22 +556,14 @@ class BoundingController:
         targets and gains.  All four legs at once (leg axis first)."""
         gait = self.gait
         sensor = s.foot_contact
-        cmd = JointCommand(np.empty(12), np.empty(12), np.empty(12), np.empty(12), np.empty(12))
-        targets = np.empty((4, 3))
+        out = np.empty(compiled.LEGS_OUT_SIZE)
         compiled.legs_command(
             contact,
             phase,
             forces,
             heading,
             v_cmd_world,
-            s.position,
-            s.velocity,
-            s.angular_velocity,
-            s.rotation,
-            s.foot_position,
-            s.foot_velocity,
-            s.leg_jacobian,
-            s.joint_position,
+            s.vector,
             sensor if sensor is not None else self._no_sensor,
             sensor is not None,
             self._gait_arrays(gait)[1],
@@ -612,21 +572,11 @@ class BoundingController:
             self._stance_ticks,
             self._was_stance,
             self._swing_start,
-            self._neutral_offsets,
-            HIP_OFFSETS,
-            self._leg_side,
-            self._k_forward,
-            self._swing_kp,
-            self._swing_kd,
+            self._legs_const,
             self._legs_prm,
-            cmd.tau_ff,
-            cmd.q_des,
-            cmd.qd_des,
-            cmd.kp,
-            cmd.kd,
-            targets,
+            out,
         )
-        return cmd, targets
+        return JointCommand(out[0:12], out[12:24], out[24:36], out[36:48], out[48:60]), out[60:72].reshape(4, 3)
 
     def _gait_arrays(self, gait: PeriodicGait) -> tuple[np.ndarray, np.ndarray]:
         """(phase offsets, duty factors) of ``gait`` as arrays, kept while the gait lasts."""

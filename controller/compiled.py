@@ -21,10 +21,32 @@ import math
 import numpy as np
 from numba import njit
 
+from robot.constants import HIP_X
+
 #: ``leg_ik_core`` status codes
 IK_OK, IK_INSIDE_ABDUCTION, IK_OUT_OF_REACH = 0, 1, 2
 
 _jit = njit(cache=True, nogil=True)
+
+#: hip centres (midpoint of a pair's hip joints) along the trunk x axis, +- this, m
+HIP_X_BODY = HIP_X
+
+
+# --- the robot state a control tick sees, from MuJoCo's qpos / qvel ------------------------------------
+
+#: layout of the state vector ``robot_state`` fills (slices; shapes in ``controller.bounding.RobotState``)
+S_POSITION = slice(0, 3)
+S_QUATERNION = slice(3, 7)
+S_ROTATION = slice(7, 16)
+S_VELOCITY = slice(16, 19)
+S_OMEGA = slice(19, 22)
+S_JOINT_POSITION = slice(22, 34)
+S_JOINT_VELOCITY = slice(34, 46)
+S_FOOT_POSITION = slice(46, 58)
+S_FOOT_VELOCITY = slice(58, 70)
+S_LEG_JACOBIAN = slice(70, 106)
+S_COM = slice(106, 109)
+S_SIZE = 109
 
 
 @_jit
@@ -101,21 +123,23 @@ def _solve3(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 
 #: layout of the ``legs_command`` parameter vector
-(
-    LP_FORCE_RAMP,
-    LP_STANCE_KP,
-    LP_STANCE_KD,
-    LP_SWING_KP_CART,
-    LP_SWING_KD_CART,
-    LP_STEP_HEIGHT,
-    LP_K_LATERAL,
-    LP_TOUCHDOWN_Z,
-    LP_EARLY_CONTACT,
-    LP_L1,
-    LP_L2,
-    LP_L3,
-    LP_SIZE,
-) = range(13)
+LP_FORCE_RAMP = 0
+LP_STANCE_KP = 1
+LP_STANCE_KD = 2
+LP_SWING_KP_CART = 3
+LP_SWING_KD_CART = 4
+LP_STEP_HEIGHT = 5
+LP_K_LATERAL = 6
+LP_TOUCHDOWN_Z = 7
+LP_EARLY_CONTACT = 8
+LP_L1, LP_L2, LP_L3 = 9, 10, 11  # abduction offset, thigh, calf, m
+LP_SWING_JOINT_KP = 12  # 3: hip, thigh, calf
+LP_SWING_JOINT_KD = 15  # 3
+LP_SIZE = 18
+#: columns of ``legs_command``'s per-leg constants
+LC_NEUTRAL, LC_HIP, LC_SIDE, LC_K_FORWARD, LC_SIZE = 0, 3, 6, 7, 8
+#: size of ``legs_command``'s output
+LEGS_OUT_SIZE = 72
 
 
 @_jit
@@ -125,14 +149,7 @@ def legs_command(
     forces: np.ndarray,
     heading: np.ndarray,
     v_cmd: np.ndarray,
-    position: np.ndarray,
-    velocity: np.ndarray,
-    omega: np.ndarray,
-    rotation: np.ndarray,
-    foot_position: np.ndarray,
-    foot_velocity: np.ndarray,
-    jacobian: np.ndarray,
-    joint_position: np.ndarray,
+    x: np.ndarray,
     foot_sensor: np.ndarray,
     has_sensor: bool,
     duty: np.ndarray,
@@ -141,26 +158,26 @@ def legs_command(
     stance_ticks: np.ndarray,
     was_stance: np.ndarray,
     swing_start: np.ndarray,
-    neutral_offsets: np.ndarray,
-    hip_offsets: np.ndarray,
-    leg_side: np.ndarray,
-    k_forward: np.ndarray,
-    swing_joint_kp: np.ndarray,
-    swing_joint_kd: np.ndarray,
+    legs_const: np.ndarray,
     prm: np.ndarray,
-    tau: np.ndarray,
-    q_des: np.ndarray,
-    qd_des: np.ndarray,
-    kp: np.ndarray,
-    kd: np.ndarray,
-    targets: np.ndarray,
+    out: np.ndarray,
 ) -> None:
-    """Joint commands of the four legs (``BoundingController._legs`` says what they are).
+    """Joint commands of the four legs (``BoundingController._legs`` says what they are) for the state
+    vector ``x`` (``S_*`` layout).
 
     Updates in place the controller's leg state (``stance_ticks``, ``was_stance``, ``swing_start``) and
-    writes the outputs ``tau``, ``q_des``, ``qd_des``, ``kp``, ``kd`` (12,) and ``targets`` (4, 3).
-    ``prm``: the scalars, laid out as the ``LP_*`` indices (``LP_EARLY_CONTACT`` NaN: no early-contact
-    hold)."""
+    writes ``out`` (``LEGS_OUT_SIZE``): tau, q_des, qd_des, kp, kd (12 each) and the foot targets (4 x 3).
+    ``legs_const`` (4, ``LC_SIZE``) per leg: the foothold's neutral offset (heading frame), the hip
+    offset (trunk frame), the side (+1 left) and the forward Raibert gain; ``prm``: the scalars, laid
+    out as the ``LP_*`` indices (``LP_EARLY_CONTACT`` NaN: no early-contact hold)."""
+    position, velocity, omega = x[S_POSITION], x[S_VELOCITY], x[S_OMEGA]
+    rotation = x[S_ROTATION].reshape(3, 3)
+    foot_position = x[S_FOOT_POSITION].reshape(4, 3)
+    foot_velocity = x[S_FOOT_VELOCITY].reshape(4, 3)
+    jacobian = x[S_LEG_JACOBIAN].reshape(4, 3, 3)
+    joint_position = x[S_JOINT_POSITION]
+    tau, q_des, qd_des, kp, kd = out[0:12], out[12:24], out[24:36], out[36:48], out[48:60]
+    targets = out[60:72].reshape(4, 3)
     two_pi = 2.0 * math.pi
     early = prm[LP_EARLY_CONTACT]
     h = prm[LP_STEP_HEIGHT]
@@ -209,11 +226,11 @@ def legs_command(
         end = np.empty(3)
         for i in range(3):
             end[i] = position[i] + (
-                heading[i, 0] * neutral_offsets[leg, 0]
-                + heading[i, 1] * neutral_offsets[leg, 1]
-                + heading[i, 2] * neutral_offsets[leg, 2]
+                heading[i, 0] * legs_const[leg, LC_NEUTRAL]
+                + heading[i, 1] * legs_const[leg, LC_NEUTRAL + 1]
+                + heading[i, 2] * legs_const[leg, LC_NEUTRAL + 2]
             )
-        end[0] += velocity[0] * lead + k_forward[leg] * (velocity[0] - v_cmd[0])
+        end[0] += velocity[0] * lead + legs_const[leg, LC_K_FORWARD] * (velocity[0] - v_cmd[0])
         end[1] += velocity[1] * lead + prm[LP_K_LATERAL] * (velocity[1] - v_cmd[1])
         end[2] = prm[LP_TOUCHDOWN_Z]
         # the cycloid from the lift-off point
@@ -264,16 +281,16 @@ def legs_command(
                 rotation[0, i] * (goal[0] - position[0])
                 + rotation[1, i] * (goal[1] - position[1])
                 + rotation[2, i] * (goal[2] - position[2])
-                - hip_offsets[leg, i]
+                - legs_const[leg, LC_HIP + i]
             )
-        q1, q2, q3, _ = leg_ik_core(gb[0], gb[1], gb[2], prm[LP_L1] * leg_side[leg], prm[LP_L2], prm[LP_L3])
+        q1, q2, q3, _ = leg_ik_core(gb[0], gb[1], gb[2], prm[LP_L1] * legs_const[leg, LC_SIDE], prm[LP_L2], prm[LP_L3])
         q_des[j0] = q1
         q_des[j0 + 1] = q2
         q_des[j0 + 2] = q3
         for i in range(3):
             qd_des[j0 + i] = rates[i]
-            kp[j0 + i] = swing_joint_kp[i]
-            kd[j0 + i] = swing_joint_kd[i]
+            kp[j0 + i] = prm[LP_SWING_JOINT_KP + i]
+            kd[j0 + i] = prm[LP_SWING_JOINT_KD + i]
 
 
 @_jit
@@ -310,53 +327,96 @@ def rotation_log(r: np.ndarray) -> np.ndarray:
     return angle / (2.0 * math.sin(angle)) * axis
 
 
-#: layout of the ``impulse_wrench`` parameter vector
+@_jit
+def planned_force(
+    share: float, mass: float, duty: float, stride_duration: float, profile_mean: float, exponent: float, t: float
+) -> float:
+    """``ImpulsePlan.vertical_force``: the vertical force (N) of a pair carrying ``share`` of the
+    stride's weight impulse, ``t`` s into a stance of ``duty`` stride_duration, sin^exponent profile
+    normalised by its mean ``profile_mean``."""
+    share = min(max(share, 0.0), 1.0)
+    frac = min(max(t / (duty * stride_duration), 0.0), 1.0)
+    return share * mass * 9.81 / duty / profile_mean * math.sin(math.pi * frac) ** exponent
+
+
+#: layout of the ``impulse_wrench`` parameter vector: the controller's constants, the impulse plan's
+#: (``ImpulsePlan``), then the tick's
 (
     WP_MASS,
     WP_PITCH_INERTIA,
-    WP_FZ_PLAN,
-    WP_SPEED_RATE_ACC,
-    WP_BALANCE,
     WP_PITCH_FORCE_KP,
     WP_PITCH_FORCE_KD,
-    WP_PITCH_ERROR,
-    WP_RATE_ERROR,
-    WP_PAIR_SIGN,
+    WP_SHARE_GAIN,
+    WP_SHARE_MAX,
+    WP_SHARE_FRONT,
+    WP_SHARE_REAR,
+    WP_DUTY_FRONT,
+    WP_DUTY_REAR,
+    WP_STRIDE,
+    WP_PROFILE_MEAN,
+    WP_EXPONENT,
+    WP_BALANCE,
+    WP_SPEED_RATE_ACC,
+    WP_PITCH_REF,
+    WP_PITCH_RATE_REF,
+    WP_TIME_IN_STANCE,
     WP_SIZE,
-) = range(11)
+) = range(19)
 
 
 @_jit
 def impulse_wrench(
-    rotation: np.ndarray,
-    omega: np.ndarray,
-    position: np.ndarray,
-    velocity: np.ndarray,
-    com: np.ndarray,
-    lever: np.ndarray,
+    x: np.ndarray,
+    contact: np.ndarray,
+    rear: bool,
     heading: np.ndarray,
-    hip_centre_body: np.ndarray,
     hip_des: np.ndarray,
     hip_vel_des: np.ndarray,
     v_cmd: np.ndarray,
-    kp: np.ndarray,
-    kd: np.ndarray,
-    kpw: np.ndarray,
-    kdw: np.ndarray,
-    lin_limit: np.ndarray,
-    ang_limit: np.ndarray,
-    inertia: np.ndarray,
+    gains: np.ndarray,
+    limits: np.ndarray,
     rot_des: np.ndarray,
     omega_des: np.ndarray,
     prm: np.ndarray,
 ) -> np.ndarray:
-    """Desired wrench (force; moment about the COM; world, N and N m) of the stance pair under the impulse
-    law (``BoundingController._impulse_wrench`` says what it is).  ``lever``: mean stance foot of the
-    pair minus the COM; ``prm``: the scalars, laid out as the ``WP_*`` indices."""
+    """Desired wrench (force; moment about the COM; world, N and N m) of the stance pair (front, or
+    ``rear``) under the impulse law (``BoundingController._impulse_wrench`` says what it is), for the
+    state vector ``x`` (``S_*`` layout).  ``gains`` (4, 3): kp, kd of the hip position and kp, kd of the
+    orientation; ``limits`` (3, 3): linear and angular acceleration limits and the SRB inertia (body
+    diagonal); ``prm``: the scalars, laid out as the ``WP_*`` indices."""
+    rotation = x[S_ROTATION].reshape(3, 3)
+    position, velocity, omega, com = x[S_POSITION], x[S_VELOCITY], x[S_OMEGA], x[S_COM]
+    feet = x[S_FOOT_POSITION].reshape(4, 3)
+    kp, kd, kpw, kdw = gains[0], gains[1], gains[2], gains[3]
     m = prm[WP_MASS]
+    # the pair's mean stance foot relative to the COM
+    a = 2 if rear else 0
+    lever = np.empty(3)
+    for i in range(3):
+        if contact[a] and contact[a + 1]:
+            lever[i] = (feet[a, i] + feet[a + 1, i]) / 2.0 - com[i]
+        else:
+            lever[i] = feet[a if contact[a] else a + 1, i] - com[i]
     height = max(-lever[2], 0.1)
-    # vertical: the stance hip's PD on paper eq. 2 (the planned force is added below)
-    hip_body = _mv(rotation, hip_centre_body)
+    pitch_error = prm[WP_PITCH_REF] - math.asin(max(-1.0, min(1.0, -rotation[2, 0])))
+    lateral = heading[:, 1].copy()
+    forward = heading[:, 0].copy()
+    rate_error = prm[WP_PITCH_RATE_REF] - (lateral[0] * omega[0] + lateral[1] * omega[1] + lateral[2] * omega[2])
+    # vertical: the planned impulse with the pitch-corrected share, plus the stance hip's PD on eq. 2
+    shift = min(max(prm[WP_SHARE_GAIN] * pitch_error, -prm[WP_SHARE_MAX]), prm[WP_SHARE_MAX])
+    share = prm[WP_SHARE_REAR] + shift if rear else prm[WP_SHARE_FRONT] - shift
+    fz_plan = planned_force(
+        share,
+        m,
+        prm[WP_DUTY_REAR] if rear else prm[WP_DUTY_FRONT],
+        prm[WP_STRIDE],
+        prm[WP_PROFILE_MEAN],
+        prm[WP_EXPONENT],
+        prm[WP_TIME_IN_STANCE],
+    )
+    hip_body = np.empty(3)
+    for i in range(3):
+        hip_body[i] = (-1.0 if rear else 1.0) * HIP_X_BODY * rotation[i, 0]
     hip = position + hip_body
     hip_vel = velocity + _cross(omega, hip_body)
     acc = np.zeros(3)
@@ -364,36 +424,35 @@ def impulse_wrench(
     # horizontal, heading frame: hip-position and speed PD, plus the commanded speed's rate
     e_pos = np.empty(2)
     e_vel = np.empty(2)
-    for a in range(2):
-        e_pos[a] = heading[0, a] * (hip_des[0] - hip[0]) + heading[1, a] * (hip_des[1] - hip[1])
-        e_vel[a] = heading[0, a] * (v_cmd[0] - velocity[0]) + heading[1, a] * (v_cmd[1] - velocity[1])
+    for k in range(2):
+        e_pos[k] = heading[0, k] * (hip_des[0] - hip[0]) + heading[1, k] * (hip_des[1] - hip[1])
+        e_vel[k] = heading[0, k] * (v_cmd[0] - velocity[0]) + heading[1, k] * (v_cmd[1] - velocity[1])
     a_xy = np.empty(2)
-    for a in range(2):
-        a_xy[a] = kp[a] * e_pos[a] + kd[a] * e_vel[a]
+    for k in range(2):
+        a_xy[k] = kp[k] * e_pos[k] + kd[k] * e_vel[k]
     a_xy[0] += prm[WP_SPEED_RATE_ACC]
     for i in range(2):
         acc[i] = heading[i, 0] * a_xy[0] + heading[i, 1] * a_xy[1]
     for i in range(3):
-        acc[i] = min(max(acc[i], -lin_limit[i]), lin_limit[i])
-    # pitch: horizontal force balancing (1 - c) of the planned moment, plus the pitch PD
-    forward = heading[:, 0].copy()
-    lateral = heading[:, 1].copy()
+        acc[i] = min(max(acc[i], -limits[0, i]), limits[0, i])
+    # pitch: horizontal force balancing (1 - c) of the planned moment (front pair braking, rear pair
+    # pushing), plus the pitch PD (its moment arm is the COM height)
     arm = abs(forward[0] * lever[0] + forward[1] * lever[1] + forward[2] * lever[2])
-    balance = prm[WP_BALANCE] * prm[WP_FZ_PLAN] * arm / height * prm[WP_PAIR_SIGN]
+    balance = prm[WP_BALANCE] * fz_plan * arm / height * (1.0 if rear else -1.0)
     pitch_fx = -(prm[WP_PITCH_INERTIA] / height) * (
-        prm[WP_PITCH_FORCE_KP] * prm[WP_PITCH_ERROR] + prm[WP_PITCH_FORCE_KD] * prm[WP_RATE_ERROR]
+        prm[WP_PITCH_FORCE_KP] * pitch_error + prm[WP_PITCH_FORCE_KD] * rate_error
     )
     force = m * acc + forward * (balance + pitch_fx)
-    force[2] += prm[WP_FZ_PLAN]
+    force[2] += fz_plan
     # moment: what that force at the pair's feet gives, plus roll and yaw PD
     ang = kpw * rotation_log(_mm(rot_des, rotation.T)) + kdw * (omega_des - omega)
     ang_lat = lateral[0] * ang[0] + lateral[1] * ang[1] + lateral[2] * ang[2]
     for i in range(3):
         ang[i] -= lateral[i] * ang_lat
-        ang[i] = min(max(ang[i], -ang_limit[i]), ang_limit[i])
+        ang[i] = min(max(ang[i], -limits[1, i]), limits[1, i])
     body = _mtv(rotation, ang)
     for i in range(3):
-        body[i] *= inertia[i]
+        body[i] *= limits[2, i]
     moment = _cross(lever, force) + _mv(rotation, body)
     out = np.empty(6)
     out[:3] = force
@@ -445,23 +504,6 @@ def qp_cost(
             hessian[c, r] = h
         hessian[r, r] += regularisation[r]
     return hessian.T, gradient
-
-
-# --- the robot state a control tick sees, from MuJoCo's qpos / qvel ------------------------------------
-
-#: layout of the state vector ``robot_state`` fills (slices; shapes in ``controller.bounding.RobotState``)
-S_POSITION = slice(0, 3)
-S_QUATERNION = slice(3, 7)
-S_ROTATION = slice(7, 16)
-S_VELOCITY = slice(16, 19)
-S_OMEGA = slice(19, 22)
-S_JOINT_POSITION = slice(22, 34)
-S_JOINT_VELOCITY = slice(34, 46)
-S_FOOT_POSITION = slice(46, 58)
-S_FOOT_VELOCITY = slice(58, 70)
-S_LEG_JACOBIAN = slice(70, 106)
-S_COM = slice(106, 109)
-S_SIZE = 109
 
 
 @_jit
@@ -600,8 +642,7 @@ def robot_state(
 
 @_jit
 def tick_references(
-    rotation: np.ndarray,
-    position: np.ndarray,
+    x: np.ndarray,
     speed: float,
     dt: float,
     pitch_ref: float,
@@ -620,7 +661,10 @@ def tick_references(
     the commanded velocity along it, the desired orientation (heading, then ``pitch_ref`` about its y)
     and angular velocity; and the pair hip targets (``hip_targets`` (2, 2): front, rear; x, y), which
     integrate the command within ``window_x``/``window_y`` m of the measured hips (``start``: set them
-    to the measured hips first).  Writes ``heading``, ``v_cmd``, ``rot_des``, ``omega_des``."""
+    to the measured hips first).  ``x``: the state vector (``S_*`` layout).  Writes ``heading``,
+    ``v_cmd``, ``rot_des``, ``omega_des``."""
+    rotation = x[S_ROTATION].reshape(3, 3)
+    position = x[S_POSITION]
     yaw = math.atan2(rotation[1, 0], rotation[0, 0])
     c, s = math.cos(yaw), math.sin(yaw)
     heading[:, :] = 0.0

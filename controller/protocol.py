@@ -107,6 +107,7 @@ class FailureMonitor:
     def __init__(self, criteria: FailureCriteria, control_dt: float) -> None:
         self.c = criteria
         self.window = deque(maxlen=max(1, round(criteria.speed_window / control_dt)))
+        self._cos_tilt = math.cos(math.radians(criteria.max_tilt_deg))
         self._window_sum = 0.0  # of the speeds in the window
         self._ticks = 0
 
@@ -124,7 +125,7 @@ class FailureMonitor:
         c = self.c
         if not finite:
             return "non-finite state"
-        if rotation[2, 2] < math.cos(math.radians(c.max_tilt_deg)):
+        if rotation[2, 2] < self._cos_tilt:
             return f"tilt beyond {c.max_tilt_deg:.0f} deg"
         if position[2] < c.min_height:
             return f"trunk below {c.min_height} m"

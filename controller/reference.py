@@ -13,6 +13,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from controller.compiled import planned_force
+
 
 @dataclass(frozen=True)
 class SlipCoefficients:
@@ -156,10 +158,7 @@ class ImpulsePlan:
         duty = self.duty[0] if pair == "front" else self.duty[1]
         if share is None:
             share = self.share_front if pair == "front" else self.share_rear
-        share = min(max(share, 0.0), 1.0)
-        frac = min(max(time_in_stance / (duty * self.T), 0.0), 1.0)
-        shape = math.sin(math.pi * frac) ** self.exponent
-        return share * self.mass * 9.81 / duty / self.profile_mean * shape
+        return planned_force(share, self.mass, duty, self.T, self.profile_mean, self.exponent, time_in_stance)
 
     def pitch(self, stride_phase: float) -> tuple[float, float]:
         """(pitch, pitch rate) reference at ``stride_phase`` in [0, 1): rad (positive nose down), rad/s."""

@@ -149,6 +149,7 @@ class Plant:
         self._v_pre = np.zeros(12)
         # MuJoCo's arrays of the plant's data, as views kept for the physics loop
         self._views = (self.data.qfrc_actuator, self.data.qvel, self.data.sensordata, self._v_pre, self._touch)
+        self._actuator_views = (self.data.ctrl, model.actuator_gainprm, model.actuator_biasprm)
         self._timestep = float(model.opt.timestep)
         self._substeps: dict[float, int] = {}
         self.finite = True  # qpos and qvel finite after the last tick
@@ -180,21 +181,11 @@ class Plant:
         if self.index.belt_dof >= 0:
             bx, bv = float(d.qpos[self.index.belt_qpos]), float(d.qvel[self.index.belt_dof])
         x, _ = self.kin.state(d.qpos, d.qvel, bx, bv)
-        return RobotState.from_vector(float(d.time), x, foot_contact)
+        return RobotState(float(d.time), x, foot_contact)
 
     def apply(self, cmd: JointCommand) -> None:
-        d, m = self.data, self.model
-        _apply_command(
-            d.ctrl,
-            m.actuator_gainprm,
-            m.actuator_biasprm,
-            *self._act,
-            cmd.tau_ff,
-            cmd.q_des,
-            cmd.qd_des,
-            cmd.kp,
-            cmd.kd,
-        )
+        d = self.data
+        _apply_command(*self._actuator_views, *self._act, cmd.tau_ff, cmd.q_des, cmd.qd_des, cmd.kp, cmd.kd)
         a = self.actuator
         if a.knee_speed is not None:
             # torque-speed line: the torque that speeds a joint up falls from 33.5 N m at knee_speed to 0

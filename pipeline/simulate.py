@@ -195,7 +195,7 @@ def simulate(spec: RunSpec, progress=None) -> RunResult:
     n = 0
     threshold = spec.sim.contact_threshold
     perf = wallclock.perf_counter
-    timing = dict.fromkeys(("physics", "state and kinematics", "force QP", "controller, rest"), 0.0)
+    t_physics = t_state = t_qp = t_controller = 0.0  # s, wall time per part of the loop
     for n in range(n_max):
         # the foot sensors: mean normal force over the physics steps of the last tick
         grf, body_contact = plant.foot_force, plant.body_contact
@@ -203,7 +203,7 @@ def simulate(spec: RunSpec, progress=None) -> RunResult:
         c0 = perf()
         st = plant.read_state(foot_contact)
         c1 = perf()
-        timing["state and kinematics"] += c1 - c0
+        t_state += c1 - c0
         t = st.time
         stride_count = controller.stride_count if controller else 0
         switched = controller.gait_switched if controller else False
@@ -228,8 +228,8 @@ def simulate(spec: RunSpec, progress=None) -> RunResult:
             c2 = perf()
             cmd, info = controller.step(st, v_cmd)
             dq = controller.qp.solve_time - q0
-            timing["force QP"] += dq
-            timing["controller, rest"] += perf() - c2 - dq
+            t_qp += dq
+            t_controller += perf() - c2 - dq
         if spec.sim.latency_ticks:
             pending.append(cmd)
             plant.apply(pending.pop(0))
@@ -237,7 +237,7 @@ def simulate(spec: RunSpec, progress=None) -> RunResult:
             plant.apply(cmd)
         c3 = perf()
         plant.advance(dt)
-        timing["physics"] += perf() - c3
+        t_physics += perf() - c3
 
         row = log[n]
         _log_state(
@@ -315,7 +315,12 @@ def simulate(spec: RunSpec, progress=None) -> RunResult:
         "max_penetration_m": plant.max_penetration,
         "qp_solves": controller.qp.solves if controller else 0,
         "qp_failures": controller.qp.failures if controller else 0,
-        "timing_s": timing,
+        "timing_s": {
+            "physics": t_physics,
+            "state and kinematics": t_state,
+            "force QP": t_qp,
+            "controller, rest": t_controller,
+        },
         "recorded_strides": len(strides),
         **stats,
         "spec": _plain(asdict(spec)),
