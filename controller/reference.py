@@ -151,6 +151,7 @@ class ImpulsePlan:
         angle *= pitch_freedom
         angle += mean_pitch - angle.mean()
         self._phase, self._rate, self._angle = phase, rate, angle
+        self._samples = list(zip(angle.tolist(), rate.tolist(), strict=True))  # for ``pitch``, per tick
 
     def vertical_force(self, pair: str, time_in_stance: float, share: float | None = None) -> float:
         """Planned vertical force of ``pair`` ("front"/"rear") at ``time_in_stance`` s, N, carrying
@@ -167,11 +168,8 @@ class ImpulsePlan:
         u = (stride_phase % 1.0) * n - 0.5
         i = math.floor(u)
         w = u - i
-        a, b = i % n, (i + 1) % n
-        return (
-            float((1.0 - w) * self._angle[a] + w * self._angle[b]),
-            float((1.0 - w) * self._rate[a] + w * self._rate[b]),
-        )
+        (angle_a, rate_a), (angle_b, rate_b) = self._samples[i % n], self._samples[(i + 1) % n]
+        return (1.0 - w) * angle_a + w * angle_b, (1.0 - w) * rate_a + w * rate_b
 
     @property
     def pitch_amplitude(self) -> float:

@@ -1,11 +1,13 @@
-"""Benchmark: physics alone against the controller's pieces, as ratios measured in one run.
+"""Benchmark: the closed loop against the physics alone, and the controller's cost per tick by part, as
+ratios measured within one run.
 
-    ./run bench            (python -m pipeline.bench [--seconds S])
+    ./run bench            (python -m pipeline.bench [--runs N] [--calls N] [--sweep-runs N])
 
-Prints per-call costs (median of repeated batches) and the ratios that matter: MuJoCo steps per second for
-the standing A1 at the physics step, the Pinocchio calls the controller makes per tick against one
-control tick of physics.  Machines are shared and noisy: compare ratios from one run, not absolute times
-across runs.
+Prints per-call costs (median of repeated batches: MuJoCo's step of the standing A1, the Pinocchio
+kinematics the compiled per-tick kinematics replaced, the leg FK/IK), then a few closed-loop runs (a
+short bound at 0.5 m/s) with MuJoCo's steps timed inside the loop, so that "physics alone" is the
+physics of the same bounding motion, and the ratios' median over the runs.  Machines are shared and
+noisy: compare ratios from one run, not absolute times across runs.
 """
 
 from __future__ import annotations
@@ -17,7 +19,7 @@ from collections.abc import Callable
 
 import mujoco
 
-from controller.kinematics import FootKinematics, leg_fk, leg_ik
+from controller.kinematics import ChainKinematics, FootKinematics, leg_fk, leg_ik
 from controller.protocol import ProtocolSettings
 from pipeline.simulate import RunSpec, simulate
 from robot.constants import STAND_POSE_LEG
@@ -38,6 +40,7 @@ def per_call(fn: Callable[[], object], calls: int, repeats: int = 5) -> float:
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--calls", type=int, default=4000, help="calls per timed batch")
+    parser.add_argument("--runs", type=int, default=3, help="closed-loop runs (the ratios' median is printed)")
     parser.add_argument("--sweep-runs", type=int, default=6, help="runs of the 1-vs-2-worker sweep (0: skip)")
     args = parser.parse_args(argv)
 
@@ -51,48 +54,78 @@ def main(argv: list[str] | None = None) -> None:
     substeps = round(0.002 / dt)
 
     t_step = per_call(lambda: mujoco.mj_step(model, data), args.calls)
-    kin = FootKinematics(build_pinocchio_model())
-    q, v = kin.state_map.mujoco_to_pinocchio(data.qpos, data.qvel)
-    t_conv = per_call(lambda: kin.state_map.mujoco_to_pinocchio(data.qpos, data.qvel), args.calls)
-    t_kin = per_call(lambda: kin.update(q, v), args.calls)
+    pin_model = build_pinocchio_model()
+    kin = FootKinematics(pin_model)
+    chain = ChainKinematics(pin_model)
+    chain.state(data.qpos, data.qvel)  # compiled on first use
+    t_pin = per_call(lambda: kin.update(*kin.state_map.mujoco_to_pinocchio(data.qpos, data.qvel)), args.calls)
+    t_chain = per_call(lambda: chain.state(data.qpos, data.qvel), args.calls)
     p = leg_fk(STAND_POSE_LEG, 1)
     t_fk = per_call(lambda: leg_fk(STAND_POSE_LEG, 1), args.calls)
     t_ik = per_call(lambda: leg_ik(p, 1), args.calls)
-
-    tick_physics = substeps * t_step
-    tick_kin = t_conv + t_kin + 4 * t_ik
     print(f"physics step {dt * 1e3:.2f} ms, control tick 2 ms = {substeps} physics steps")
     print(
-        f"  MuJoCo mj_step (standing A1)      {t_step * 1e6:8.2f} us   {1 / t_step:10.0f} steps/s"
+        f"  MuJoCo mj_step (standing A1)                  {t_step * 1e6:8.2f} us   {1 / t_step:10.0f} steps/s"
         f"   {1 / t_step * dt:6.1f} x real time"
     )
-    print(f"  state conversion MuJoCo->Pin      {t_conv * 1e6:8.2f} us")
-    print(f"  FootKinematics.update (4 feet)    {t_kin * 1e6:8.2f} us")
-    print(f"  closed-form leg FK                {t_fk * 1e6:8.2f} us")
-    print(f"  closed-form leg IK                {t_ik * 1e6:8.2f} us")
-    # closed loop: the bounding controller driving the plant (a short bound at 0.5 m/s)
+    print(f"  Pinocchio: state conversion + foot kinematics {t_pin * 1e6:8.2f} us   (the reference, tests)")
+    print(f"  compiled state + kinematics (ChainKinematics) {t_chain * 1e6:8.2f} us   (the loop's)")
+    print(f"  closed-form leg FK                            {t_fk * 1e6:8.2f} us")
+    print(f"  closed-form leg IK                            {t_ik * 1e6:8.2f} us")
+    # closed loop: the bounding controller driving the plant (a short bound at 0.5 m/s), a few times: the
+    # ratios are taken within each run (the machines are shared), their median printed last
     spec = RunSpec(speed=0.5, protocol=ProtocolSettings(hold_time=1.0, settle_strides=5, record_strides=10))
-    result = simulate(spec)
-    meta = result.meta
-    ticks = meta["sim_time_s"] / spec.sim.control_dt
-    closed_rtf = meta["sim_time_s"] / meta["wall_time_s"]
-    physics_rtf = dt / t_step
-    print(f"closed loop ({meta['status']}, {meta['sim_time_s']:.1f} s simulated at 0.5 m/s):")
-    print(f"  {closed_rtf:6.1f} x real time   ({meta['wall_time_s'] / ticks * 1e6:7.1f} us per 2 ms tick)")
-    for part, seconds in meta["timing_s"].items():
-        print(f"    {part:22s} {seconds / ticks * 1e6:7.1f} us/tick")
-    rest = (
-        meta["timing_s"]["state and kinematics"] + meta["timing_s"]["force QP"] + meta["timing_s"]["controller, rest"]
+    ratios = []
+    for run in range(args.runs):
+        ratios.append(closed_loop(spec, run, standing_step=t_step))
+    print(f"ratios, median of {args.runs} runs (each measured within one run):")
+    names = (
+        ("controller / physics", "controller per tick (state + QP + rest) / MuJoCo steps per tick", "<= 1"),
+        ("closed / physics", "closed-loop throughput / physics-only throughput (same motion)", ">= 0.5"),
+        ("controller / plant", "controller per tick / plant per tick (steps + physics-rate accounting)", ""),
+        ("closed / plant", "closed-loop throughput / plant-only throughput", ""),
+        ("closed / standing", "closed-loop throughput / mj_step of the standing A1", ""),
     )
-    print("ratios (same run):")
-    print(f"  kinematics per tick (conv + update + 4 IK) / physics per tick = {tick_kin / tick_physics:.2f}")
-    print(f"  closed-loop throughput / physics-only throughput            = {closed_rtf / physics_rtf:.2f}")
-    print(
-        f"  controller per tick (state + QP + rest) / physics per tick    = "
-        f"{rest / meta['timing_s']['physics']:.2f}   (target: <= 1)"
-    )
+    for key, text, target in names:
+        value = statistics.median(r[key] for r in ratios)
+        print(f"  {text:74s} = {value:5.2f}" + (f"   (target: {target})" if target else ""))
     if args.sweep_runs:
         sweep_scaling(args.sweep_runs)
+
+
+def closed_loop(spec: RunSpec, run: int, standing_step: float) -> dict[str, float]:
+    """One closed-loop run with MuJoCo's steps timed: its cost per control tick by part, and ratios."""
+    result = simulate(spec, time_steps=True)
+    meta = result.meta
+    dt = spec.sim.timestep
+    ticks = meta["sim_time_s"] / spec.sim.control_dt
+    timing = {k: v / ticks for k, v in meta["timing_s"].items()}  # s per tick
+    total = meta["wall_time_s"] / ticks
+    steps = timing["MuJoCo steps"]
+    controller = timing["state and kinematics"] + timing["force QP"] + timing["controller, rest"]
+    loop = total - timing["physics"] - controller
+    print(
+        f"closed loop, run {run + 1} ({meta['status']}, {meta['sim_time_s']:.1f} s simulated at {spec.speed} m/s): "
+        f"{meta['sim_time_s'] / meta['wall_time_s']:5.1f} x real time, {total * 1e6:6.1f} us per 2 ms tick"
+    )
+    rows = (
+        ("physics: MuJoCo steps", steps),
+        ("physics: plant accounting (work, contacts)", timing["physics"] - steps),
+        ("controller: state and kinematics", timing["state and kinematics"]),
+        ("controller: force QP (PIQP)", timing["force QP"]),
+        ("controller: rest", timing["controller, rest"]),
+        ("loop: log row, failure checks, protocol", loop),
+    )
+    for name, seconds in rows:
+        print(f"    {name:44s} {seconds * 1e6:7.1f} us/tick")
+    substeps = round(spec.sim.control_dt / dt)
+    return {
+        "controller / physics": controller / steps,
+        "closed / physics": steps / total,
+        "controller / plant": controller / timing["physics"],
+        "closed / plant": timing["physics"] / total,
+        "closed / standing": substeps * standing_step / total,
+    }
 
 
 def sweep_scaling(n: int) -> None:

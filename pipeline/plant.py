@@ -14,6 +14,7 @@ tick, the reference against which the 500 Hz energy estimate is checked.
 from __future__ import annotations
 
 import math
+import time
 from dataclasses import dataclass
 
 import mujoco
@@ -44,14 +45,17 @@ def _apply_command(ctrl, gainprm, biasprm, act_tau, act_kp, act_kd, tau_ff, q_de
 
 
 @_jit
-def _after_substep(qfrc_actuator, qvel, v_pre, work, sensordata, touch, normal):
-    """Accumulate one physics step: |tau qd| per joint with qd from before the step (``v_pre``), the
-    foot sensors' normal force; then keep this step's joint rates in ``v_pre`` for the next one."""
+def _after_substep(qfrc_actuator, qvel, v_pre, acc, sensordata, touch, first):
+    """Accumulate one physics step into ``acc``: |tau qd| per joint (0:12) with qd from before the step
+    (``v_pre``), the foot sensors' normal force (12:16); the applied torque of the tick's ``first`` step
+    (16:28).  Then keep this step's joint rates in ``v_pre`` for the next one."""
     for i in range(12):
-        work[i] += abs(qfrc_actuator[6 + i] * v_pre[i])
+        acc[i] += abs(qfrc_actuator[6 + i] * v_pre[i])
         v_pre[i] = qvel[6 + i]
+        if first:
+            acc[16 + i] = qfrc_actuator[6 + i]
     for leg in range(4):
-        normal[leg] += sensordata[touch[leg]]
+        acc[12 + leg] += sensordata[touch[leg]]
 
 
 @_jit
@@ -152,6 +156,9 @@ class Plant:
         self._actuator_views = (self.data.ctrl, model.actuator_gainprm, model.actuator_biasprm)
         self._timestep = float(model.opt.timestep)
         self._substeps: dict[float, int] = {}
+        # benchmarks: time the MuJoCo steps alone (wall s in ``step_time``)
+        self.time_steps = False
+        self.step_time = 0.0
         self.finite = True  # qpos and qvel finite after the last tick
         self.applied_torque = np.zeros(12)  # applied at the first physics step of the last tick, N m
         self.tick_abs_work = np.zeros(12)  # physics-rate sum |tau qd| dt of the last tick, J
@@ -202,30 +209,30 @@ class Plant:
         n = self._substeps.get(control_dt)
         if n is None:
             n = self._substeps[control_dt] = round(control_dt / self._timestep)
-        work = np.zeros(12)
-        normal = np.zeros(4)
+        acc = np.zeros(28)
         qfrc, qvel, sensordata, v_pre, touch = self._views
-        step, after = mujoco.mj_step, _after_substep
+        step, after = (self._timed_step if self.time_steps else mujoco.mj_step), _after_substep
         v_pre[:] = qvel[6:18]
-        step(m, d)
-        # qfrc_actuator was computed from the pre-step state (after MuJoCo's torque clamp)
-        applied = qfrc[6:18].copy()
-        after(qfrc, qvel, v_pre, work, sensordata, touch, normal)
-        for _ in range(n - 1):
+        for k in range(n):
             step(m, d)
-            after(qfrc, qvel, v_pre, work, sensordata, touch, normal)
-        self.applied_torque = applied
-        work *= self._timestep
-        self.tick_abs_work = work
+            # qfrc_actuator was computed from the pre-step state (after MuJoCo's torque clamp)
+            after(qfrc, qvel, v_pre, acc, sensordata, touch, k == 0)
+        acc[0:12] *= self._timestep
         # the foot sensors, with the bandwidth of the control loop: the stiff contact chatters at the
         # physics rate, so a single physics step can read zero force on a planted foot
-        normal /= n
-        self.foot_normal_force = normal
+        acc[12:16] /= n
+        self.tick_abs_work, self.foot_normal_force, self.applied_torque = acc[0:12], acc[12:16], acc[16:28]
         self.foot_force, self.body_contact, deepest, self.finite = self.contact_forces()
         if deepest > self.max_penetration:
             self.max_penetration = deepest
         noise = self.actuator.torque_noise
+        applied = self.applied_torque
         self.torque_estimate = applied + self._rng.normal(0.0, noise, 12) if noise else applied
+
+    def _timed_step(self, m: mujoco.MjModel, d: mujoco.MjData) -> None:
+        t0 = time.perf_counter()
+        mujoco.mj_step(m, d)
+        self.step_time += time.perf_counter() - t0
 
     def contact_forces(self) -> tuple[np.ndarray, str, float, bool]:
         """(ground-on-foot force per foot (4, 3), world frame, N; the name of a non-foot geom touching

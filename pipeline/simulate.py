@@ -20,7 +20,7 @@ import numpy as np
 import pandas as pd
 from numba import njit
 
-from controller.bounding import BoundingController, ControllerParams, JointCommand
+from controller.bounding import BoundingController, ControllerParams, JointCommand, TickInfo
 from controller.compiled import (
     S_FOOT_POSITION,
     S_JOINT_POSITION,
@@ -119,8 +119,12 @@ LOG_AT = np.array(
 
 
 @njit(cache=True, nogil=True)
-def _log_state(row, at, t, phase, v_cmd, x, tau, tau_ff, abs_work, tau_est, belt_x, contact, grf):
-    """The tick's state and plant read-outs into a log row (``x``: the controller's state vector)."""
+def _log_tick(
+    row, at, t, phase, v_cmd, x, tau, tau_ff, abs_work, tau_est, belt_x, contact, grf,
+    decided, stride, stride_phase, pair, ok, sched, qp_forces, targets, hip_height, pitch, hip, wrench,
+):  # fmt: skip
+    """One tick into a log row: the state (``x``: the controller's state vector) and the plant's
+    read-outs; when ``decided``, what the controller decided (the ``TickInfo`` fields that follow)."""
     row[at[0]], row[at[1]], row[at[2]] = t, phase, v_cmd
     row[at[3] : at[3] + 3] = x[S_POSITION]
     row[at[4] : at[4] + 4] = x[S_QUATERNION]
@@ -141,19 +145,32 @@ def _log_state(row, at, t, phase, v_cmd, x, tau, tau_ff, abs_work, tau_est, belt
         row[at[15] + leg] = 1.0 if contact[leg] else 0.0
     row[at[16] : at[16] + 12] = grf.ravel()
     row[at[17] : at[17] + 12] = x[S_FOOT_POSITION]
+    if decided:
+        row[at[18]], row[at[19]], row[at[20]], row[at[21]] = stride, stride_phase, pair, 1.0 if ok else 0.0
+        for leg in range(4):
+            row[at[22] + leg] = 1.0 if sched[leg] else 0.0
+        row[at[23] : at[23] + 12] = qp_forces.ravel()
+        row[at[24] : at[24] + 12] = targets.ravel()
+        row[at[25]], row[at[26]] = hip_height, pitch
+        row[at[27] : at[27] + 3] = hip
+        row[at[28] : at[28] + 6] = wrench
 
 
-@njit(cache=True, nogil=True)
-def _log_decision(row, at, stride, stride_phase, pair, ok, sched, qp_forces, targets, hip_height, pitch, hip, wrench):
-    """What the controller decided this tick (``TickInfo``) into a log row."""
-    row[at[18]], row[at[19]], row[at[20]], row[at[21]] = stride, stride_phase, pair, 1.0 if ok else 0.0
-    for leg in range(4):
-        row[at[22] + leg] = 1.0 if sched[leg] else 0.0
-    row[at[23] : at[23] + 12] = qp_forces.ravel()
-    row[at[24] : at[24] + 12] = targets.ravel()
-    row[at[25]], row[at[26]] = hip_height, pitch
-    row[at[27] : at[27] + 3] = hip
-    row[at[28] : at[28] + 6] = wrench
+#: what a stand tick logs of the controller's decisions: nothing (``_log_tick`` skips it)
+_NO_DECISION = TickInfo(
+    np.zeros(4, dtype=bool),
+    np.zeros(4),
+    0,
+    0,
+    0.0,
+    np.zeros((4, 3)),
+    True,
+    np.zeros(3),
+    0.0,
+    0.0,
+    np.zeros((4, 3)),
+    np.zeros(6),
+)
 
 
 def stand_command() -> JointCommand:
@@ -166,14 +183,16 @@ def stand_command() -> JointCommand:
     )
 
 
-def simulate(spec: RunSpec, progress=None) -> RunResult:
-    """Run ``spec`` to the end of its recording or to its first failure."""
+def simulate(spec: RunSpec, progress=None, time_steps: bool = False) -> RunResult:
+    """Run ``spec`` to the end of its recording or to its first failure.  ``time_steps`` (benchmarks):
+    also time MuJoCo's steps alone (``meta["timing_s"]["MuJoCo steps"]``, part of "physics")."""
     wall0 = wallclock.perf_counter()
     dt = spec.sim.control_dt
     default = spec.default_gait.periodic(dt)
     spec.gait.periodic(dt)
     model = build_mujoco_model(spec.sim.scene, spec.sim.timestep, spec.contact)
     plant = Plant(model, actuator=spec.actuator, belt_speed=spec.sim.belt_speed)
+    plant.time_steps = time_steps
     reset_to_stand(model, plant.data, plant.index)
     plant.start_belt()
     protocol = Protocol(spec.protocol, spec.speed)
@@ -239,9 +258,9 @@ def simulate(spec: RunSpec, progress=None) -> RunResult:
         plant.advance(dt)
         t_physics += perf() - c3
 
-        row = log[n]
-        _log_state(
-            row,
+        i = info if info is not None else _NO_DECISION
+        _log_tick(
+            log[n],
             LOG_AT,
             t,
             PHASES.index(phase),
@@ -254,23 +273,19 @@ def simulate(spec: RunSpec, progress=None) -> RunResult:
             plant.belt_x,
             foot_contact,
             grf,
+            info is not None,
+            i.stride_index,
+            i.stride_phase,
+            i.stance_pair,
+            i.qp_ok,
+            i.scheduled_contact,
+            i.qp_forces,
+            i.foot_targets,
+            i.hip_height_reference,
+            i.pitch_reference,
+            i.hip_reference,
+            i.wrench_des,
         )
-        if info is not None:
-            _log_decision(
-                row,
-                LOG_AT,
-                info.stride_index,
-                info.stride_phase,
-                info.stance_pair,
-                info.qp_ok,
-                info.scheduled_contact,
-                info.qp_forces,
-                info.foot_targets,
-                info.hip_height_reference,
-                info.pitch_reference,
-                info.hip_reference,
-                info.wrench_des,
-            )
 
         why = monitor.check(
             st.position,
@@ -320,6 +335,7 @@ def simulate(spec: RunSpec, progress=None) -> RunResult:
             "state and kinematics": t_state,
             "force QP": t_qp,
             "controller, rest": t_controller,
+            **({"MuJoCo steps": plant.step_time} if time_steps else {}),
         },
         "recorded_strides": len(strides),
         **stats,
