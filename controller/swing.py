@@ -3,6 +3,9 @@
 Positions in the world frame (m), velocities m/s, times s.  The authors' law (controller.md section 4):
 x and y follow a cycloid start + (end - start)(s - sin s)/(2 pi), z rises by the step height h with
 (1 - cos s)/2, with s = 2 pi * swing phase; the end point is recomputed every tick.
+
+The controller evaluates these laws inside its compiled legs kernel (``controller.compiled.legs_command``);
+the numpy functions here are their readable statement, which the tests hold the kernel to.
 """
 
 from __future__ import annotations

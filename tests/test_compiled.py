@@ -1,0 +1,287 @@
+"""The compiled per-tick code against independent computations: the chain kinematics against Pinocchio,
+the contact read-out against MuJoCo's mj_contactForce, the legs kernel against the numpy swing laws,
+leg IK and a LAPACK solve, the impulse wrench against its identities, the rotation log against
+Rodrigues' formula, the gait kernel against PeriodicGait."""
+
+from __future__ import annotations
+
+import math
+
+import mujoco
+import numpy as np
+import pytest
+
+from controller import compiled
+from controller.bounding import NOMINAL_FEET_XY, BoundingController, ControllerParams, RobotState
+from controller.compiled import (
+    S_COM,
+    S_FOOT_POSITION,
+    S_FOOT_VELOCITY,
+    S_LEG_JACOBIAN,
+    S_OMEGA,
+    S_ROTATION,
+    S_VELOCITY,
+    gait_state,
+    legs_command,
+    rotation_log,
+)
+from controller.gait import BoundingGait, PeriodicGait
+from controller.kinematics import ChainKinematics, leg_ik, quat_wxyz_to_matrix
+from controller.reference import ImpulsePlan
+from controller.swing import cycloid, raibert_foothold
+from pipeline.plant import Plant
+from pipeline.simulate import stand_command
+from robot.constants import FOOT_RADIUS, HIP_OFFSETS, LEG_SIDE, STAND_POSE
+from robot.model import build_mujoco_model, build_pinocchio_model, reset_to_stand
+
+
+def random_state(rng):
+    qpos = np.zeros(19)
+    qpos[:3] = rng.normal(size=3)
+    quat = rng.normal(size=4)
+    qpos[3:7] = quat / np.linalg.norm(quat)
+    qpos[7:] = STAND_POSE + rng.uniform(-0.6, 0.6, 12)
+    return qpos, rng.normal(size=18)
+
+
+@pytest.fixture(scope="module")
+def chain():
+    return ChainKinematics(build_pinocchio_model())
+
+
+def test_chain_kinematics_equals_pinocchio(chain, kin):
+    rng = np.random.default_rng(11)
+    assert chain.mass == pytest.approx(kin.mass, abs=1e-12)
+    for _ in range(50):
+        qpos, qvel = random_state(rng)
+        x, finite = chain.state(qpos, qvel)
+        assert finite
+        q, v = kin.state_map.mujoco_to_pinocchio(qpos, qvel)
+        kin.update(q, v)
+        rot = quat_wxyz_to_matrix(qpos[3:7])
+        np.testing.assert_allclose(x[S_ROTATION].reshape(3, 3), rot, atol=1e-14)
+        np.testing.assert_allclose(x[S_OMEGA], rot @ qvel[3:6], atol=1e-12)
+        np.testing.assert_allclose(x[S_FOOT_POSITION].reshape(4, 3), kin.positions, atol=1e-12)
+        np.testing.assert_allclose(x[S_FOOT_VELOCITY].reshape(4, 3), kin.velocities, atol=1e-12)
+        np.testing.assert_allclose(x[S_LEG_JACOBIAN].reshape(4, 3, 3), kin.leg_jacobians, atol=1e-12)
+        np.testing.assert_allclose(x[S_COM], kin.com, atol=1e-12)
+        s = RobotState(0.0, x)
+        np.testing.assert_array_equal(s.joint_position, qpos[7:])
+        np.testing.assert_array_equal(s.joint_velocity, qvel[6:])
+    # on a treadmill: positions and velocities along x in the belt's frame, nothing else moves
+    belt, _ = chain.state(qpos, qvel, 0.7, -1.5)
+    shifted = x.copy()
+    for part, delta in ((slice(0, 1), 0.7), (S_COM, 0.7), (S_VELOCITY, -1.5)):
+        shifted[part.start] -= delta
+    shifted[S_FOOT_POSITION.start : S_FOOT_POSITION.stop : 3] -= 0.7
+    shifted[S_FOOT_VELOCITY.start : S_FOOT_VELOCITY.stop : 3] += 1.5
+    np.testing.assert_allclose(belt, shifted, atol=1e-14)
+    qpos[9] = math.nan
+    assert not chain.state(qpos, qvel)[1]
+
+
+def test_chain_kinematics_rejects_other_trees():
+    model = build_pinocchio_model()
+    model.names[3] = "a_renamed_joint"  # the FL thigh
+    with pytest.raises(ValueError, match="FL_foot: expected the chain"):
+        ChainKinematics(model)
+
+
+def test_contact_forces_equal_mj_contact_force():
+    model = build_mujoco_model()
+    plant = Plant(model)
+    reset_to_stand(model, plant.data, plant.index, height=0.4)
+    seen = 0
+    for _ in range(400):  # a drop onto the feet: impacts, sliding, settling
+        plant.apply(stand_command())
+        plant.advance(0.002)
+        m, d = plant.model, plant.data
+        expected = np.zeros((4, 3))
+        f6 = np.zeros(6)
+        for i in range(d.ncon):
+            c = d.contact[i]
+            g1, g2 = int(c.geom1), int(c.geom2)
+            if plant.index.ground_geom not in (g1, g2):
+                continue
+            other, sign = (g2, 1.0) if g1 == plant.index.ground_geom else (g1, -1.0)
+            leg = list(plant.index.foot_geom).index(other)
+            mujoco.mj_contactForce(m, d, i, f6)
+            expected[leg] += sign * (c.frame.reshape(3, 3).T @ f6[:3])
+        forces, body, deepest, finite = plant.contact_forces()
+        np.testing.assert_allclose(forces, expected, atol=1e-9)
+        assert body == "" and finite
+        if d.ncon:
+            assert deepest == pytest.approx(max(0.0, -d.contact.dist[: d.ncon].min()))
+            seen += 1
+    assert seen > 300
+    assert plant.foot_force[:, 2].sum() == pytest.approx(9.81 * 12.777, rel=0.05)  # standing: the weight
+
+
+def test_legs_kernel_equals_the_numpy_laws(chain):
+    """Every output of ``legs_command`` recomputed with the readable numpy laws (swing.cycloid,
+    swing.raibert_foothold, kinematics.leg_ik, np.linalg.solve)."""
+    rng = np.random.default_rng(5)
+    p = ControllerParams()
+    gait = BoundingGait(0.22, 0.5, 0.22).periodic(0.002)
+    ctrl = BoundingController(p, gait, 0.002, foot_plane_height=FOOT_RADIUS)
+    duty = np.asarray(gait.duty_factors)
+    for _ in range(40):
+        qpos, qvel = random_state(rng)
+        qpos[3:7] = [1.0, 0.0, rng.normal(0, 0.05), rng.normal(0, 0.1)]
+        qpos[3:7] /= np.linalg.norm(qpos[3:7])
+        x, _ = chain.state(qpos, qvel)
+        s = RobotState(0.0, x)
+        contact = rng.uniform(size=4) < 0.5
+        phase = rng.uniform(size=4)
+        sensor = rng.uniform(size=4) < 0.5
+        forces = rng.normal(size=(4, 3)) * 50
+        yaw = rng.normal(0, 0.2)
+        heading = np.array([[math.cos(yaw), -math.sin(yaw), 0], [math.sin(yaw), math.cos(yaw), 0], [0, 0, 1.0]])
+        v_cmd = heading[:, 0] * 1.5
+        ticks0, was0, start0 = rng.integers(0, 30, 4), rng.uniform(size=4) < 0.5, rng.normal(size=(4, 3))
+        ticks, was, start = ticks0.copy(), was0.copy(), start0.copy()
+        out = np.empty(compiled.LEGS_OUT_SIZE)
+        legs_command(
+            contact, phase, forces, heading, v_cmd, x, sensor, True, duty, 0.22, 0.002,
+            ticks, was, start, ctrl._legs_const, ctrl._legs_prm, out,
+        )  # fmt: skip
+        tau, q_des, qd_des, kp, kd = (out[12 * k : 12 * k + 12].reshape(4, 3) for k in range(5))
+        targets = out[60:72].reshape(4, 3)
+        # independent: the numpy laws, leg by leg
+        jac, feet = s.leg_jacobian, s.foot_position
+        stance_time, swing_time = duty * 0.22, (1 - duty) * 0.22
+        exp_ticks = np.where(contact, np.where(was0, ticks0 + 1, 1), 0)
+        np.testing.assert_array_equal(ticks, exp_ticks)
+        np.testing.assert_array_equal(was, contact)
+        exp_start = np.where((~contact & was0)[:, None], feet, start0)
+        np.testing.assert_allclose(start, exp_start)
+        offsets = np.array([p.swing.foothold_offset_front] * 2 + [p.swing.foothold_offset_rear] * 2)
+        neutral = np.column_stack([NOMINAL_FEET_XY[:, 0] + offsets, NOMINAL_FEET_XY[:, 1], np.zeros(4)])
+        k_fwd = np.array([p.swing.k_forward_front] * 2 + [p.swing.k_forward_rear] * 2)
+        for leg in range(4):
+            swing = not contact[leg] and not (sensor[leg] and phase[leg] >= p.early_contact_phase)
+            j = jac[leg]
+            if contact[leg]:
+                ramp = math.tanh(p.force_ramp * exp_ticks[leg] * 0.002 / stance_time[leg])
+                np.testing.assert_allclose(tau[leg], -j.T @ forces[leg] * ramp, atol=1e-10)
+            if not swing:
+                if not contact[leg]:
+                    np.testing.assert_array_equal(tau[leg], 0.0)
+                np.testing.assert_array_equal(q_des[leg], qpos[7 + 3 * leg : 10 + 3 * leg])
+                np.testing.assert_array_equal(kp[leg], p.stance_joint_kp)
+                np.testing.assert_array_equal(qd_des[leg], 0.0)
+                np.testing.assert_array_equal(targets[leg], feet[leg])
+                continue
+            end = raibert_foothold(
+                s.position + heading @ neutral[leg],
+                s.velocity,
+                v_cmd,
+                (1 - phase[leg]) * swing_time[leg],
+                stance_time[leg],
+                k_fwd[leg],
+                p.swing.k_lateral,
+                FOOT_RADIUS + p.swing.touchdown_height,
+            )
+            goal, goal_vel = cycloid(exp_start[leg], end, phase[leg], swing_time[leg], p.swing.step_height)
+            f = p.swing_kp_cartesian * (goal - feet[leg]) + p.swing_kd_cartesian * (goal_vel - s.foot_velocity[leg])
+            np.testing.assert_allclose(targets[leg], goal, atol=1e-12)
+            np.testing.assert_allclose(tau[leg], j.T @ f, atol=1e-9)
+            rel = goal_vel - s.velocity - np.cross(s.angular_velocity, feet[leg] - s.position)
+            rates = np.linalg.solve(j.T @ j + 1e-6 * np.eye(3), j.T @ rel)
+            np.testing.assert_allclose(qd_des[leg], rates, rtol=1e-7, atol=1e-7)
+            body = s.rotation.T @ (goal - s.position) - HIP_OFFSETS[leg]
+            np.testing.assert_allclose(q_des[leg], leg_ik(body, LEG_SIDE[leg], clamp=True), atol=1e-12)
+            np.testing.assert_array_equal(kp[leg], p.swing_joint_kp)
+            np.testing.assert_array_equal(kd[leg], p.swing_joint_kd)
+
+
+@pytest.mark.parametrize("rear", [False, True])
+def test_impulse_wrench_identities(chain, rear):
+    """At zero tracking errors the impulse law asks for exactly the planned vertical force at the pair's
+    feet: force (0, 0, F_plan), moment lever x force (c = 1: no balancing horizontal force)."""
+    qpos = np.zeros(19)
+    qpos[:3] = [0.3, 0.0, 0.3]
+    qpos[3:7] = [math.cos(0.05), 0.0, math.sin(0.05), 0.0]  # pitched 0.1 rad
+    qpos[7:] = STAND_POSE
+    qvel = np.zeros(18)
+    qvel[0], qvel[4] = 0.5, 0.3
+    x, _ = chain.state(qpos, qvel)
+    s = RobotState(0.0, x)
+    rot, omega = s.rotation, s.angular_velocity
+    plan = ImpulsePlan(0.22, 0.22, 0.5, 0.22, 12.777, 0.3475, 0.0, 0.1805, profile_exponent=0.5)
+    contact = np.array([not rear, not rear, rear, rear])
+    a = 2 if rear else 0
+    hip_body = (-1 if rear else 1) * 0.1805 * rot[:, 0]
+    prm = np.zeros(compiled.WP_SIZE)
+    prm[compiled.WP_MASS], prm[compiled.WP_PITCH_INERTIA] = 12.777, 0.3475
+    prm[compiled.WP_PITCH_FORCE_KP], prm[compiled.WP_PITCH_FORCE_KD] = 100.0, 10.0
+    prm[compiled.WP_SHARE_GAIN], prm[compiled.WP_SHARE_MAX] = 1.5, 0.3
+    prm[compiled.WP_SHARE_FRONT], prm[compiled.WP_SHARE_REAR] = plan.share_front, plan.share_rear
+    prm[compiled.WP_DUTY_FRONT], prm[compiled.WP_DUTY_REAR] = plan.duty
+    prm[compiled.WP_STRIDE], prm[compiled.WP_PROFILE_MEAN], prm[compiled.WP_EXPONENT] = 0.22, plan.profile_mean, 0.5
+    prm[compiled.WP_BALANCE] = 0.0
+    prm[compiled.WP_PITCH_REF] = math.asin(-rot[2, 0])
+    prm[compiled.WP_PITCH_RATE_REF] = omega[1]
+    prm[compiled.WP_TIME_IN_STANCE] = 0.02
+    gains = np.array([[70, 70, 70], [20, 20, 20], [400, 100, 400], [50, 10, 50]], dtype=float)
+    limits = np.array([[70, 50, 90], [160, 660, 160], [0.132, 0.3475, 0.3775]], dtype=float)
+    wrench = compiled.impulse_wrench(
+        x, contact, rear, np.eye(3), s.position + hip_body, s.velocity + np.cross(omega, hip_body),
+        s.velocity.copy(), gains, limits, rot.copy(), omega.copy(), prm,
+    )  # fmt: skip
+    fz = plan.vertical_force("rear" if rear else "front", 0.02)
+    assert fz > 12.777 * 9.81  # carries more than the weight while half the stride is in flight
+    np.testing.assert_allclose(wrench[:3], [0.0, 0.0, fz], atol=1e-9)
+    lever = (s.foot_position[a] + s.foot_position[a + 1]) / 2 - s.com
+    np.testing.assert_allclose(wrench[3:], np.cross(lever, wrench[:3]), atol=1e-9)
+
+
+def test_rotation_log_inverts_rodrigues():
+    rng = np.random.default_rng(3)
+    for angle in [1e-8, 1e-3, 0.5, 2.0, 3.0, math.pi - 1e-7]:
+        for _ in range(5):
+            axis = rng.normal(size=3)
+            axis /= np.linalg.norm(axis)
+            k = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
+            r = np.eye(3) + math.sin(angle) * k + (1 - math.cos(angle)) * k @ k
+            w = rotation_log(r)
+            if angle > math.pi - 1e-6:  # the axis's sign is undetermined at pi
+                w = w if w @ axis > 0 else -w
+            np.testing.assert_allclose(w, angle * axis, atol=1e-6 if angle > 3 else 1e-10)
+
+
+def test_gait_kernel_equals_periodic_gait():
+    rng = np.random.default_rng(4)
+    gait = PeriodicGait((0.3, 0.25, 0.4, 0.35), (0.0, 0.1, 0.55, 0.6), 0.24)
+    offsets, duty = np.asarray(gait.offsets), np.asarray(gait.duty_factors)
+    contact, phase = np.empty(4, dtype=bool), np.empty(4)
+    for t in rng.uniform(0, 10, 500):
+        stride_phase, mask = gait_state(t, gait.stride_duration, offsets, duty, contact, phase)
+        assert stride_phase == pytest.approx(gait.stride_phase(t), abs=1e-12)
+        for leg in range(4):
+            c, ph = gait.leg_state(leg, t)
+            assert contact[leg] == c and bool(mask >> leg & 1) == c
+            assert phase[leg] == pytest.approx(ph, abs=1e-12)
+
+
+def test_tick_references():
+    yaw, pitch = 0.3, -0.2
+    rot = np.array([[math.cos(yaw), -math.sin(yaw), 0], [math.sin(yaw), math.cos(yaw), 0], [0, 0, 1.0]])
+    x = np.zeros(compiled.S_SIZE)
+    x[S_ROTATION] = rot.ravel()
+    x[0:3] = [1.0, 2.0, 0.3]
+    targets = np.zeros((2, 2))
+    out = np.zeros((3, 3)), np.zeros(3), np.zeros((3, 3)), np.zeros(3)
+    compiled.tick_references(x, 1.5, 0.002, pitch, 0.7, 0.05, 0.05, 0.1805, True, targets, *out)
+    heading, v_cmd, rot_des, omega_des = out
+    np.testing.assert_allclose(heading, rot, atol=1e-15)
+    np.testing.assert_allclose(v_cmd, 1.5 * rot[:, 0])
+    ry = np.array([[math.cos(pitch), 0, math.sin(pitch)], [0, 1, 0], [-math.sin(pitch), 0, math.cos(pitch)]])
+    np.testing.assert_allclose(rot_des, rot @ ry, atol=1e-15)
+    np.testing.assert_allclose(omega_des, 0.7 * rot[:, 1])
+    hips = np.array([1.0, 2.0]) + np.outer([1, -1], 0.1805 * rot[:2, 0])
+    np.testing.assert_allclose(targets, hips + 0.002 * v_cmd[:2])
+    # the targets integrate the command but stay within the window of the measured hips
+    for _ in range(100):
+        compiled.tick_references(x, 1.5, 0.002, pitch, 0.7, 0.05, 0.05, 0.1805, False, targets, *out)
+    np.testing.assert_allclose(targets - hips, np.tile(np.clip(0.2 * v_cmd[:2], -0.05, 0.05), (2, 1)))
