@@ -41,7 +41,7 @@ def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--calls", type=int, default=4000, help="calls per timed batch")
     parser.add_argument("--runs", type=int, default=3, help="closed-loop runs (the ratios' median is printed)")
-    parser.add_argument("--sweep-runs", type=int, default=6, help="runs of the 1-vs-2-worker sweep (0: skip)")
+    parser.add_argument("--sweep-runs", type=int, default=16, help="runs of the 1-vs-2-worker sweep (0: skip)")
     args = parser.parse_args(argv)
 
     model = build_mujoco_model()
@@ -129,21 +129,22 @@ def closed_loop(spec: RunSpec, run: int, standing_step: float) -> dict[str, floa
 
 
 def sweep_scaling(n: int) -> None:
-    """The same short runs with 1 and with 2 worker processes: sweep throughput ratio."""
+    """The same runs with 1 and with 2 worker processes: sweep throughput ratio.  Each run simulates
+    about 9 s (20 recorded strides), so that the pool's fixed costs weigh as little as in a real sweep."""
     import tempfile
 
     from controller.gait import BoundingGait
     from pipeline.sweep import run_many
 
-    short = ProtocolSettings(hold_time=0.5, transition_strides=2, settle_strides=2, record_strides=6)
-    specs = [RunSpec(speed=0.5, gait=BoundingGait(0.20 + 0.02 * i, 0.5, 0.22), protocol=short) for i in range(n)]
+    protocol = ProtocolSettings(hold_time=0.5, transition_strides=2, settle_strides=2, record_strides=20)
+    specs = [RunSpec(speed=0.5, gait=BoundingGait(0.20 + 0.01 * i, 0.5, 0.22), protocol=protocol) for i in range(n)]
     times = {}
     for workers in (1, 2):
         with tempfile.TemporaryDirectory() as tmp:
             t0 = time.perf_counter()
             run_many(specs, tmp, workers=workers, log="none", quiet=True)
             times[workers] = time.perf_counter() - t0
-    print(f"sweep of {n} short runs: 1 worker {times[1]:.1f} s, 2 workers {times[2]:.1f} s")
+    print(f"sweep of {n} runs: 1 worker {times[1]:.1f} s, 2 workers {times[2]:.1f} s")
     print(
         f"  throughput 2 workers / 1 worker                             = {times[1] / times[2]:.2f}   (target: >= 1.8)"
     )
