@@ -66,7 +66,7 @@ PAIRS = {"front": (0, 1), "rear": (2, 3)}
 STANCE_LAWS = ("impulse", "authors")
 #: the stance set (FR, FL, RR, RL) of each contact bit mask (bit ``leg`` set: in stance)
 STANCE_SETS = tuple(tuple(bool(m >> leg & 1) for leg in range(4)) for m in range(16))
-_NAN3 = np.full(3, math.nan)
+_NO_FORCES = np.zeros((4, 3))  # the QP's forces in flight (read only)
 
 
 @dataclass(frozen=True)
@@ -178,34 +178,68 @@ class RobotState:
     com = _view(compiled.S_COM, (3,), "whole-body centre of mass, m")
 
 
-@dataclass
 class JointCommand:
     """Per-joint command for the plant's joint controller:
-    tau = tau_ff + kp (q_des - q) + kd (qd_des - qd), all (12,), project joint order."""
+    tau = tau_ff + kp (q_des - q) + kd (qd_des - qd), all (12,), project joint order.
 
-    tau_ff: np.ndarray
-    q_des: np.ndarray
-    qd_des: np.ndarray
-    kp: np.ndarray
-    kd: np.ndarray
+    Stored as one vector (``vector``: tau_ff, q_des, qd_des, kp, kd, 12 each); the fields are views."""
+
+    __slots__ = ("vector",)
+
+    def __init__(self, tau_ff, q_des, qd_des, kp, kd) -> None:  # each (12,), or broadcast to it
+        self.vector = np.concatenate(
+            [np.broadcast_to(np.asarray(v, dtype=float), (12,)) for v in (tau_ff, q_des, qd_des, kp, kd)]
+        )
+
+    @classmethod
+    def from_vector(cls, vector: np.ndarray) -> JointCommand:
+        """The command stored in ``vector`` (at least 60 entries, the layout above), not copied."""
+        cmd = cls.__new__(cls)
+        cmd.vector = vector
+        return cmd
+
+    tau_ff = _view(slice(0, 12), (12,), "feed-forward torque, N m")
+    q_des = _view(slice(12, 24), (12,), "joint position targets, rad")
+    qd_des = _view(slice(24, 36), (12,), "joint velocity targets, rad/s")
+    kp = _view(slice(36, 48), (12,), "N m/rad")
+    kd = _view(slice(48, 60), (12,), "N m s/rad")
 
 
-@dataclass
 class TickInfo:
-    """What the controller decided this tick, for the log."""
+    """What the controller decided this tick, for the log: views of the tick's decision vector
+    (``vector``, the ``controller.compiled.D_*`` layout, which also holds the joint command)."""
 
-    scheduled_contact: np.ndarray  # (4,) bool
-    leg_phase: np.ndarray  # (4,)
-    stance_pair: int  # 0 flight, 1 front, 2 rear
-    stride_index: int  # strides started since bounding began
-    stride_phase: float
-    qp_forces: np.ndarray  # (4, 3) ground reaction forces asked of the QP, N (before the ramp)
-    qp_ok: bool
-    hip_reference: np.ndarray  # (3,) desired hip centre of the stance pair, m (nan in flight)
-    hip_height_reference: float  # m above the foot-centre plane (nan in flight)
-    pitch_reference: float  # rad
-    foot_targets: np.ndarray  # (4, 3) swing targets (stance: foot position), m
-    wrench_des: np.ndarray  # (6,) desired wrench about the COM, N and N m (0 in flight)
+    __slots__ = ("vector",)
+
+    def __init__(self, vector: np.ndarray) -> None:
+        self.vector = vector
+
+    @property
+    def scheduled_contact(self) -> np.ndarray:
+        """(4,) bool"""
+        return self.vector[compiled.D_CONTACT : compiled.D_CONTACT + 4] > 0.5
+
+    leg_phase = _view(slice(compiled.D_LEG_PHASE, compiled.D_LEG_PHASE + 4), (4,), "(4,) phase in stance or swing")
+    stance_pair = property(lambda self: int(self.vector[compiled.D_PAIR]), doc="0 flight, 1 front, 2 rear")
+    stride_index = property(lambda self: int(self.vector[compiled.D_STRIDE]), doc="strides since bounding began")
+    stride_phase = property(lambda self: float(self.vector[compiled.D_STRIDE_PHASE]))
+    qp_forces = _view(
+        slice(compiled.D_QP_FORCES, compiled.D_QP_FORCES + 12),
+        (4, 3),
+        "ground forces asked of the QP, N (before the ramp)",
+    )
+    qp_ok = property(lambda self: bool(self.vector[compiled.D_QP_OK]))
+    hip_reference = _view(
+        slice(compiled.D_HIP, compiled.D_HIP + 3), (3,), "desired stance hip centre, m (nan in flight)"
+    )
+    hip_height_reference = property(
+        lambda self: float(self.vector[compiled.D_HIP_HEIGHT]), doc="m above the foot-centre plane (nan in flight)"
+    )
+    pitch_reference = property(lambda self: float(self.vector[compiled.D_PITCH]), doc="rad")
+    foot_targets = _view(slice(compiled.D_TARGETS, compiled.D_TARGETS + 12), (4, 3), "swing targets (stance: foot), m")
+    wrench_des = _view(
+        slice(compiled.D_WRENCH, compiled.D_WRENCH + 6), (6,), "desired wrench about the COM (0 in flight)"
+    )
 
 
 def pitch_of(r: np.ndarray) -> float:
@@ -237,11 +271,13 @@ class BoundingController:
         self._switch_from = 0
         self._stride_base = 0
         self._last_tg = 0.0
+        self.stride_count = gait.stride_index(0.0)  # strides started since bounding began (``step``)
         # each pair's hip target (front, rear; x, y): integrates the command (``compiled.tick_references``)
         self._hip_targets = np.zeros((2, 2))
         self._hip_targets_set = False
         # this tick's heading frame, commanded velocity, desired orientation and angular velocity
-        self._refs = (np.zeros((3, 3)), np.zeros(3), np.zeros((3, 3)), np.zeros(3))
+        # (3, 3, 3): heading frame, desired orientation; row 2: commanded velocity, desired angular velocity
+        self._refs = np.zeros((3, 3, 3))
         self._swing_start = np.zeros((4, 3))
         self._was_stance = np.ones(4, dtype=bool)
         self._stance_ticks = np.zeros(4, dtype=int)
@@ -275,6 +311,11 @@ class BoundingController:
         wp[compiled.WP_PITCH_FORCE_KD] = params.pitch_force_kd
         wp[compiled.WP_SHARE_GAIN] = params.share_gain
         wp[compiled.WP_SHARE_MAX] = params.share_max
+        wp[compiled.WP_A1], wp[compiled.WP_A2] = params.slip.a1, params.slip.a2
+        wp[compiled.WP_A3], wp[compiled.WP_A4] = params.slip.a3, params.slip.a4
+        wp[compiled.WP_FOOT_PLANE] = foot_plane_height
+        wp[compiled.WP_LATE_PHASE] = params.late_stance_phase
+        wp[compiled.WP_FEEDFORWARD] = 1.0 if params.hip_height_feedforward else 0.0
         self._wrench_plan: ImpulsePlan | None = None
         self._limits = np.array([params.linear_acceleration_limit, params.angular_acceleration_limit, params.inertia])
         self._wrench_prm = wp
@@ -293,7 +334,8 @@ class BoundingController:
                 ("rear", params.rear_late_stance),
             )
         }
-        self._gains = {(pair, late): table[pair if late else "early"] for pair in PAIRS for late in (False, True)}
+        # (pair: front, rear; late: no, yes; 4, 3)
+        self._gain_table = np.array([[table["early"], table[pair]] for pair in ("front", "rear")])
 
     # --- gait -----------------------------------------------------------------------------------
     def request_gait(self, gait: PeriodicGait | list[PeriodicGait], now: float) -> None:
@@ -306,11 +348,6 @@ class BoundingController:
     @property
     def gait_switch_pending(self) -> bool:
         return bool(self._pending)
-
-    @property
-    def stride_count(self) -> int:
-        """Strides started since bounding began, across gait switches."""
-        return self._stride_base + self.gait.stride_index(self._last_tg)
 
     def _gait_time(self, t: float) -> float:
         """Gait time of the current gait, applying a pending switch at a stride boundary."""
@@ -358,138 +395,78 @@ class BoundingController:
         if self._last_speed is not None:
             self._speed_rate = (speed - self._last_speed) / self.dt
         self._last_speed = speed
+        D = compiled  # noqa: N806  (the decision vector's layout)
+        d = np.empty(D.D_SIZE)
 
-        # 1. gait phase
+        # 1-2. gait phase, pitch reference, references (heading, orientation, hip targets)
         tg = self._gait_time(s.time)
         self._last_tg = tg
         gait = self.gait
-        T = gait.stride_duration
+        offsets, duty = self._gait_arrays(gait)
+        plan = self._plan(gait, s)
         contact = np.empty(4, dtype=bool)
         phase = np.empty(4)
-        offsets, duty = self._gait_arrays(gait)
-        stride_phase, mask = compiled.gait_state(tg, T, offsets, duty, contact, phase)
-        if contact[0] or contact[1]:
-            pair_name, pair_code = "front", 1
-        elif contact[2] or contact[3]:
-            pair_name, pair_code = "rear", 2
-        else:
-            pair_name, pair_code = None, 0
-
-        # 2. references
-        plan = self._plan(gait, s)
-        if p.pitch.law == "impulse":
-            pitch_ref, pitch_rate_ref = plan.pitch(stride_phase)
-            pitch_ref *= p.pitch.scale
-            pitch_rate_ref *= p.pitch.scale
-        else:
-            pitch_ref, pitch_rate_ref = p.pitch(speed, stride_phase), 0.0
-        heading, v_cmd_world, rot_des, omega_des = self._refs
-        compiled.tick_references(
+        pitch_given = math.nan if p.pitch.law == "impulse" else p.pitch(speed, gait.stride_phase(tg))
+        _, mask, pitch_ref, pitch_rate_ref = compiled.tick_gait(
             s.vector,
+            tg,
+            gait.stride_duration,
+            offsets,
+            duty,
             speed,
             self.dt,
-            pitch_ref,
-            pitch_rate_ref,
+            *plan.samples,
+            p.pitch.scale,
+            pitch_given,
             p.hip_x_window[0] + p.hip_x_window[1] * abs(speed),
             p.hip_y_window,
-            HIP_X,
             not self._hip_targets_set,
             self._hip_targets,
-            heading,
-            v_cmd_world,
-            rot_des,
-            omega_des,
+            contact,
+            phase,
+            self._refs,
+            d,
         )
         self._hip_targets_set = True
+        pair_code = 1 if mask & 3 else (2 if mask & 12 else 0)
+        #: strides started since bounding began, across gait switches
+        self.stride_count = self._stride_base + gait.stride_index(tg)
+        d[D.D_STRIDE] = self.stride_count
+        d[D.D_PAIR] = pair_code
 
         # 3. stance wrench and force QP
-        forces = np.zeros((4, 3))
-        qp_ok = True
-        hip_des = _NAN3.copy()
-        hip_z_ref = math.nan
-        wrench = np.zeros(6)
-        if pair_name is not None:
-            legs = PAIRS[pair_name]
-            lead = legs[0] if contact[legs[0]] else legs[1]
-            t_stance = gait.time_in_stance(lead, tg)
-            stance_duration = gait.duty_factors[lead] * T
-            hip_z_ref, hip_zd_ref = hip_height_reference(t_stance, stance_duration, speed, p.slip)
-            target = self._hip_targets[0 if pair_name == "front" else 1]
-            hip_des = np.array([target[0], target[1], hip_z_ref + self.foot_plane])
-            hip_vel_des = np.array([v_cmd_world[0], v_cmd_world[1], hip_zd_ref if p.hip_height_feedforward else 0.0])
-            late = bool(phase[legs[1] if pair_name == "front" else legs[0]] > p.late_stance_phase)
-            gains = self._gains[pair_name, late]
+        forces = _NO_FORCES
+        if pair_code:
+            rear = pair_code == 2
             if p.stance_law == "impulse":
-                wrench = self._impulse_wrench(
-                    s,
-                    pair_name,
-                    contact,
-                    plan,
-                    gains,
-                    t_stance,
-                    stance_duration,
-                    hip_des,
-                    hip_vel_des,
-                    pitch_ref,
-                    pitch_rate_ref,
-                    rot_des,
-                    omega_des,
-                    heading,
-                    v_cmd_world,
-                )
+                w = self._impulse_prm(plan)
+                w[D.WP_SPEED], w[D.WP_SPEED_RATE] = speed, self._speed_rate
+                w[D.WP_PITCH_REF], w[D.WP_PITCH_RATE_REF] = pitch_ref, pitch_rate_ref
+                compiled.impulse_stance(
+                    s.vector, contact, phase, rear, tg, offsets, duty, self._refs, self._hip_targets,
+                    self._gain_table, self._limits, w, d,
+                )  # fmt: skip
             else:
-                wrench = self._authors_wrench(s, pair_name, gains, hip_des, hip_vel_des, rot_des, omega_des)
+                self._authors_stance(s, contact, phase, rear, tg, speed, d)
             res = self.qp.solve_wrench(
                 STANCE_SETS[mask],
                 s.foot_position,
-                wrench,
+                d[D.D_WRENCH : D.D_WRENCH + 6],
                 s.leg_jacobian if p.qp.torque_limit is not None else None,
                 com=s.com,
             )
             forces = res.forces
-            qp_ok = res.ok
+            d[D.D_QP_OK] = res.ok
             self.qp_failures_in_a_row = 0 if res.ok else self.qp_failures_in_a_row + 1
         else:
             self.qp.reset()
 
-        # 4-5. legs
-        cmd, targets = self._legs(s, contact, phase, forces, heading, v_cmd_world)
-        info = TickInfo(
-            scheduled_contact=contact,
-            leg_phase=phase,
-            stance_pair=pair_code,
-            stride_index=self._stride_base + gait.stride_index(tg),
-            stride_phase=stride_phase,
-            qp_forces=forces,
-            qp_ok=qp_ok,
-            hip_reference=hip_des,
-            hip_height_reference=hip_z_ref,
-            pitch_reference=pitch_ref,
-            foot_targets=targets,
-            wrench_des=wrench,
-        )
-        return cmd, info
+        # 4-5. legs (the joint command and the foot targets into the decision vector)
+        self._legs(s, contact, phase, forces, d)
+        return JointCommand.from_vector(d), TickInfo(d)
 
-    def _impulse_wrench(
-        self,
-        s: RobotState,
-        pair: str,
-        contact: np.ndarray,
-        plan: ImpulsePlan,
-        gains: np.ndarray,
-        t_stance: float,
-        stance_duration: float,
-        hip_des: np.ndarray,
-        hip_vel_des: np.ndarray,
-        pitch_ref: float,
-        pitch_rate_ref: float,
-        rot_des: np.ndarray,
-        omega_des: np.ndarray,
-        heading: np.ndarray,
-        v_cmd_world: np.ndarray,
-    ) -> np.ndarray:
-        """Desired wrench (force; moment about the COM; world, N and N m) of the stance pair under the
-        impulse law (module docstring)."""
+    def _impulse_prm(self, plan: ImpulsePlan) -> np.ndarray:
+        """The impulse law's parameter vector (``compiled.WP_*``) with ``plan``'s entries."""
         w = self._wrench_prm
         if plan is not self._wrench_plan:
             w[compiled.WP_SHARE_FRONT], w[compiled.WP_SHARE_REAR] = plan.share_front, plan.share_rear
@@ -497,25 +474,36 @@ class BoundingController:
             w[compiled.WP_STRIDE], w[compiled.WP_PROFILE_MEAN] = plan.T, plan.profile_mean
             w[compiled.WP_EXPONENT], w[compiled.WP_BALANCE] = plan.exponent, 1.0 - plan.pitch_freedom
             self._wrench_plan = plan
-        # the commanded speed's rate spread over the stance time of the stride (both pairs are in stance
-        # for about 2 gamma of it)
-        w[compiled.WP_SPEED_RATE_ACC] = self._speed_rate / max(2.0 * stance_duration / plan.T, 0.05)
-        w[compiled.WP_PITCH_REF], w[compiled.WP_PITCH_RATE_REF] = pitch_ref, pitch_rate_ref
-        w[compiled.WP_TIME_IN_STANCE] = t_stance
-        return compiled.impulse_wrench(
-            s.vector,
-            contact,
-            pair == "rear",
-            heading,
+        return w
+
+    def _authors_stance(
+        self, s: RobotState, contact: np.ndarray, phase: np.ndarray, rear: bool, tg: float, speed: float, d: np.ndarray
+    ) -> None:
+        """Step 3 under the authors' law (not compiled: not the default): the hip reference of eq. 2 and
+        the desired wrench, into the decision vector."""
+        p, gait = self.p, self.gait
+        pair = "rear" if rear else "front"
+        legs = PAIRS[pair]
+        lead = legs[0] if contact[legs[0]] else legs[1]
+        stance_duration = gait.duty_factors[lead] * gait.stride_duration
+        z, zd = hip_height_reference(gait.time_in_stance(lead, tg), stance_duration, speed, p.slip)
+        target = self._hip_targets[1 if rear else 0]
+        v_cmd = self._refs[2, 0]
+        hip_des = np.array([target[0], target[1], z + self.foot_plane])
+        hip_vel_des = np.array([v_cmd[0], v_cmd[1], zd if p.hip_height_feedforward else 0.0])
+        late = bool(phase[legs[0] if rear else legs[1]] > p.late_stance_phase)
+        wrench = self._authors_wrench(
+            s,
+            pair,
+            self._gain_table[1 if rear else 0, int(late)],
             hip_des,
             hip_vel_des,
-            v_cmd_world,
-            gains,
-            self._limits,
-            rot_des,
-            omega_des,
-            w,
+            self._refs[1],
+            self._refs[2, 1],
         )
+        d[compiled.D_HIP_HEIGHT] = z
+        d[compiled.D_HIP : compiled.D_HIP + 3] = hip_des
+        d[compiled.D_WRENCH : compiled.D_WRENCH + 6] = wrench
 
     def _authors_wrench(
         self,
@@ -543,26 +531,17 @@ class BoundingController:
         ang = np.minimum(np.maximum(ang, -self._ang_limit), self._ang_limit)
         return self.qp.desired_wrench(rot, acc, ang)
 
-    def _legs(
-        self,
-        s: RobotState,
-        contact: np.ndarray,
-        phase: np.ndarray,
-        forces: np.ndarray,
-        heading: np.ndarray,
-        v_cmd_world: np.ndarray,
-    ) -> tuple[JointCommand, np.ndarray]:
+    def _legs(self, s: RobotState, contact: np.ndarray, phase: np.ndarray, forces: np.ndarray, d: np.ndarray) -> None:
         """Stance torques from the QP forces; swing legs on the cycloid to their footholds; joint
-        targets and gains.  All four legs at once (leg axis first)."""
+        targets and gains (``compiled.legs_command``), into the decision vector ``d``."""
         gait = self.gait
         sensor = s.foot_contact
-        out = np.empty(compiled.LEGS_OUT_SIZE)
         compiled.legs_command(
             contact,
             phase,
             forces,
-            heading,
-            v_cmd_world,
+            self._refs[0],
+            self._refs[2, 0],
             s.vector,
             sensor if sensor is not None else self._no_sensor,
             sensor is not None,
@@ -574,9 +553,8 @@ class BoundingController:
             self._swing_start,
             self._legs_const,
             self._legs_prm,
-            out,
+            d,
         )
-        return JointCommand(out[0:12], out[12:24], out[24:36], out[36:48], out[48:60]), out[60:72].reshape(4, 3)
 
     def _gait_arrays(self, gait: PeriodicGait) -> tuple[np.ndarray, np.ndarray]:
         """(phase offsets, duty factors) of ``gait`` as arrays, kept while the gait lasts."""

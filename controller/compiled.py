@@ -178,6 +178,9 @@ def legs_command(
     joint_position = x[S_JOINT_POSITION]
     tau, q_des, qd_des, kp, kd = out[0:12], out[12:24], out[24:36], out[36:48], out[48:60]
     targets = out[60:72].reshape(4, 3)
+    if out.shape[0] >= D_SIZE:
+        # the decision vector: the QP's forces beside the command
+        out[D_QP_FORCES : D_QP_FORCES + 12] = forces.ravel()
     two_pi = 2.0 * math.pi
     early = prm[LP_EARLY_CONTACT]
     h = prm[LP_STEP_HEIGHT]
@@ -360,8 +363,17 @@ def planned_force(
     WP_PITCH_REF,
     WP_PITCH_RATE_REF,
     WP_TIME_IN_STANCE,
+    WP_A1,  # paper eq. 2's coefficients
+    WP_A2,
+    WP_A3,
+    WP_A4,
+    WP_FOOT_PLANE,  # height of the foot-centre plane above the world origin, m
+    WP_LATE_PHASE,  # stance phase after which the late gains apply
+    WP_FEEDFORWARD,  # 1: eq. 2's rate feeds the hip's desired velocity
+    WP_SPEED,  # the tick's commanded speed, m/s
+    WP_SPEED_RATE,  # its rate, m/s^2
     WP_SIZE,
-) = range(19)
+) = range(28)
 
 
 @_jit
@@ -719,3 +731,141 @@ def gait_state(
         else:
             contact[leg], phase[leg] = False, (u - d) / (1.0 - d)
     return (t / stride_duration - offsets[0] + 1e-9) % 1.0, mask
+
+
+# --- one tick of the controller, fused: the decision vector --------------------------------------------
+
+#: layout of a tick's decision vector (``BoundingController.step`` fills it; the joint command and
+#: ``TickInfo`` are views of it): the joint command (tau, q_des, qd_des, kp, kd) and foot targets as
+#: ``legs_command`` writes them, then the rest of what the controller decided
+D_COMMAND = 0  # 60
+D_TARGETS = 60  # 12
+D_QP_FORCES = 72  # 12
+D_STRIDE, D_STRIDE_PHASE, D_PAIR, D_QP_OK, D_HIP_HEIGHT, D_PITCH = 84, 85, 86, 87, 88, 89
+D_CONTACT = 90  # 4 (1.0 in stance)
+D_LEG_PHASE = 94  # 4
+D_HIP = 98  # 3
+D_WRENCH = 101  # 6
+D_SIZE = 107
+
+
+@_jit
+def slip_height(
+    time_in_stance: float, stance_duration: float, speed: float, a1: float, a2: float, a3: float, a4: float
+) -> tuple[float, float]:
+    """Paper eq. 2 (``reference.hip_height_reference``): desired hip height above the foot-centre plane
+    (m) and its rate (m/s), z = -(a1 + a2 v) sin(pi t_s / (T gamma)) + (a3 - a4 v)."""
+    s = min(max(time_in_stance / stance_duration, 0.0), 1.0)
+    amplitude = a1 + a2 * speed
+    z = -amplitude * math.sin(math.pi * s) + (a3 - a4 * speed)
+    zd = -amplitude * math.pi / stance_duration * math.cos(math.pi * s) if s < 1.0 else 0.0
+    return z, zd
+
+
+@_jit
+def plan_pitch(angle: np.ndarray, rate: np.ndarray, stride_phase: float) -> tuple[float, float]:
+    """``ImpulsePlan.pitch``: (pitch, pitch rate) interpolated periodically between the plan's samples,
+    which sit at (i + 0.5) / n of the stride."""
+    n = angle.shape[0]
+    u = (stride_phase % 1.0) * n - 0.5
+    i = math.floor(u)
+    w = u - i
+    a, b = i % n, (i + 1) % n
+    return (1.0 - w) * angle[a] + w * angle[b], (1.0 - w) * rate[a] + w * rate[b]
+
+
+@_jit
+def tick_gait(
+    x: np.ndarray,
+    t: float,
+    stride_duration: float,
+    offsets: np.ndarray,
+    duty: np.ndarray,
+    speed: float,
+    dt: float,
+    plan_angle: np.ndarray,
+    plan_rate: np.ndarray,
+    pitch_scale: float,
+    pitch_given: float,
+    window_x: float,
+    window_y: float,
+    start: bool,
+    hip_targets: np.ndarray,
+    contact: np.ndarray,
+    phase: np.ndarray,
+    refs: np.ndarray,
+    d: np.ndarray,
+) -> tuple[float, int, float, float]:
+    """Steps 1-2 of ``BoundingController.step`` in one call: ``gait_state`` at gait time ``t``, the
+    pitch reference (the impulse plan's samples times ``pitch_scale``; NaN ``pitch_given``: else that
+    pitch with zero rate) and ``tick_references``.  Writes ``contact``, ``phase``, ``refs`` (3, 3, 3):
+    heading, desired orientation, and (row 0) commanded velocity, (row 1) desired angular velocity, and
+    the decision vector's gait entries.  Returns (stride phase, contact bit mask, pitch, pitch rate)."""
+    stride_phase, mask = gait_state(t, stride_duration, offsets, duty, contact, phase)
+    if math.isnan(pitch_given):
+        pitch_ref, pitch_rate_ref = plan_pitch(plan_angle, plan_rate, stride_phase)
+        pitch_ref *= pitch_scale
+        pitch_rate_ref *= pitch_scale
+    else:
+        pitch_ref, pitch_rate_ref = pitch_given, 0.0
+    tick_references(
+        x, speed, dt, pitch_ref, pitch_rate_ref, window_x, window_y, HIP_X_BODY, start, hip_targets,
+        refs[0], refs[2, 0], refs[1], refs[2, 1],
+    )  # fmt: skip
+    d[D_STRIDE_PHASE] = stride_phase
+    d[D_PITCH] = pitch_ref
+    # in flight: no hip reference, no wrench, no QP (the stance step overwrites these)
+    d[D_HIP_HEIGHT] = math.nan
+    d[D_HIP : D_HIP + 3] = math.nan
+    d[D_WRENCH : D_WRENCH + 6] = 0.0
+    d[D_QP_OK] = 1.0
+    for leg in range(4):
+        d[D_CONTACT + leg] = 1.0 if contact[leg] else 0.0
+        d[D_LEG_PHASE + leg] = phase[leg]
+    return stride_phase, mask, pitch_ref, pitch_rate_ref
+
+
+@_jit
+def impulse_stance(
+    x: np.ndarray,
+    contact: np.ndarray,
+    phase: np.ndarray,
+    rear: bool,
+    t: float,
+    offsets: np.ndarray,
+    duty: np.ndarray,
+    refs: np.ndarray,
+    hip_targets: np.ndarray,
+    gains: np.ndarray,
+    limits: np.ndarray,
+    prm: np.ndarray,
+    d: np.ndarray,
+) -> None:
+    """Step 3 of ``BoundingController.step`` under the impulse law, up to the QP: the stance pair's time
+    in stance (its leading leg's), the hip reference of paper eq. 2 over the pair's hip target, the gain
+    case (``gains`` (pair, late, 4, 3)) and ``impulse_wrench``.  Writes the decision vector's hip height,
+    hip reference and wrench.  ``prm``: the ``WP_*`` layout (its tick entries are written here)."""
+    a = 2 if rear else 0
+    lead = a if contact[a] else a + 1
+    stride = prm[WP_STRIDE]
+    t_stance = ((t / stride - offsets[lead]) % 1.0) * stride
+    stance_duration = duty[lead] * stride
+    speed = prm[WP_SPEED]
+    z, zd = slip_height(t_stance, stance_duration, speed, prm[WP_A1], prm[WP_A2], prm[WP_A3], prm[WP_A4])
+    k = 1 if rear else 0
+    hip_des = np.empty(3)
+    hip_vel_des = np.empty(3)
+    hip_des[0], hip_des[1], hip_des[2] = hip_targets[k, 0], hip_targets[k, 1], z + prm[WP_FOOT_PLANE]
+    v_cmd = refs[2, 0]
+    hip_vel_des[0], hip_vel_des[1] = v_cmd[0], v_cmd[1]
+    hip_vel_des[2] = zd if prm[WP_FEEDFORWARD] > 0.0 else 0.0
+    # the late gains once the pair's trailing leg (front: FL; rear: RR) is past the late phase
+    late = 1 if phase[a + 1 if not rear else a] > prm[WP_LATE_PHASE] else 0
+    prm[WP_TIME_IN_STANCE] = t_stance
+    prm[WP_SPEED_RATE_ACC] = prm[WP_SPEED_RATE] / max(2.0 * stance_duration / stride, 0.05)
+    wrench = impulse_wrench(
+        x, contact, rear, refs[0], hip_des, hip_vel_des, v_cmd, gains[k, late], limits, refs[1], refs[2, 1], prm
+    )
+    d[D_HIP_HEIGHT] = z
+    d[D_HIP : D_HIP + 3] = hip_des
+    d[D_WRENCH : D_WRENCH + 6] = wrench

@@ -122,12 +122,38 @@ class FailureMonitor:
         commanded_speed: float,
         speed_is_held: bool,
     ) -> str | None:
+        """The first failure of this tick, or None (trunk ``position`` and ``velocity`` world frame,
+        ``rotation`` trunk to world)."""
+        return self.check_values(
+            float(position[2]),
+            float(rotation[2, 2]),
+            float(velocity[0]),
+            finite,
+            body_contact,
+            qp_failures_in_a_row,
+            commanded_speed,
+            speed_is_held,
+        )
+
+    def check_values(
+        self,
+        height: float,
+        uprightness: float,
+        forward_speed: float,
+        finite: bool,
+        body_contact: str,
+        qp_failures_in_a_row: int,
+        commanded_speed: float,
+        speed_is_held: bool,
+    ) -> str | None:
+        """``check`` on the numbers it reads: trunk height (m), the z component of the trunk's z axis
+        (cosine of the tilt), forward speed (m/s)."""
         c = self.c
         if not finite:
             return "non-finite state"
-        if rotation[2, 2] < self._cos_tilt:
+        if uprightness < self._cos_tilt:
             return f"tilt beyond {c.max_tilt_deg:.0f} deg"
-        if position[2] < c.min_height:
+        if height < c.min_height:
             return f"trunk below {c.min_height} m"
         if c.body_contact and body_contact:
             return f"{body_contact} touched the ground"
@@ -135,7 +161,7 @@ class FailureMonitor:
             return f"QP failed {qp_failures_in_a_row} ticks in a row"
         if len(self.window) == self.window.maxlen:
             self._window_sum -= self.window[0]
-        self.window.append(float(velocity[0]))
+        self.window.append(forward_speed)
         self._window_sum += self.window[-1]
         if speed_is_held and len(self.window) == self.window.maxlen:
             # the running sum, re-added exactly every window so that rounding cannot accumulate

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from controller.compiled import planned_force
+from controller.compiled import plan_pitch, planned_force, slip_height
 
 
 @dataclass(frozen=True)
@@ -32,11 +32,7 @@ def hip_height_reference(
 ) -> tuple[float, float]:
     """Desired height (m, above the foot-centre plane) and vertical velocity (m/s) of the stance pair's
     hip centre, paper eq. 2: z = -(a1 + a2 v) sin(pi t_s / (T gamma)) + (a3 - a4 v)."""
-    s = min(max(time_in_stance / stance_duration, 0.0), 1.0)
-    amplitude = c.a1 + c.a2 * speed
-    z = -amplitude * math.sin(math.pi * s) + (c.a3 - c.a4 * speed)
-    zd = -amplitude * math.pi / stance_duration * math.cos(math.pi * s) if s < 1.0 else 0.0
-    return z, zd
+    return slip_height(time_in_stance, stance_duration, speed, c.a1, c.a2, c.a3, c.a4)
 
 
 @dataclass(frozen=True)
@@ -151,7 +147,6 @@ class ImpulsePlan:
         angle *= pitch_freedom
         angle += mean_pitch - angle.mean()
         self._phase, self._rate, self._angle = phase, rate, angle
-        self._samples = list(zip(angle.tolist(), rate.tolist(), strict=True))  # for ``pitch``, per tick
 
     def vertical_force(self, pair: str, time_in_stance: float, share: float | None = None) -> float:
         """Planned vertical force of ``pair`` ("front"/"rear") at ``time_in_stance`` s, N, carrying
@@ -163,13 +158,12 @@ class ImpulsePlan:
 
     def pitch(self, stride_phase: float) -> tuple[float, float]:
         """(pitch, pitch rate) reference at ``stride_phase`` in [0, 1): rad (positive nose down), rad/s."""
-        # samples sit at (i + 0.5) / n: interpolate periodically between neighbours
-        n = len(self._phase)
-        u = (stride_phase % 1.0) * n - 0.5
-        i = math.floor(u)
-        w = u - i
-        (angle_a, rate_a), (angle_b, rate_b) = self._samples[i % n], self._samples[(i + 1) % n]
-        return (1.0 - w) * angle_a + w * angle_b, (1.0 - w) * rate_a + w * rate_b
+        return plan_pitch(self._angle, self._rate, stride_phase)
+
+    @property
+    def samples(self) -> tuple[np.ndarray, np.ndarray]:
+        """(pitch, pitch rate) at the plan's samples, (i + 0.5) / n of the stride."""
+        return self._angle, self._rate
 
     @property
     def pitch_amplitude(self) -> float:

@@ -30,10 +30,11 @@ _jit = njit(cache=True, nogil=True)
 
 
 @_jit
-def _apply_command(ctrl, gainprm, biasprm, act_tau, act_kp, act_kd, tau_ff, q_des, qd_des, kp, kd):
-    """Feed-forward torques, PD targets and per-joint PD gains into MuJoCo's actuators (the layout of
-    ``robot.model.set_joint_gains``: gain kp, bias -kp q on the position actuator; kd, -kd qd on the
-    velocity actuator)."""
+def _apply_command(ctrl, gainprm, biasprm, act_tau, act_kp, act_kd, command):
+    """Feed-forward torques, PD targets and per-joint PD gains (``command``: ``JointCommand.vector``)
+    into MuJoCo's actuators (the layout of ``robot.model.set_joint_gains``: gain kp, bias -kp q on the
+    position actuator; kd, -kd qd on the velocity actuator)."""
+    tau_ff, q_des, qd_des, kp, kd = command[0:12], command[12:24], command[24:36], command[36:48], command[48:60]
     for j in range(12):
         ctrl[act_tau[j]] = tau_ff[j]
         ctrl[act_kp[j]] = q_des[j]
@@ -192,7 +193,7 @@ class Plant:
 
     def apply(self, cmd: JointCommand) -> None:
         d = self.data
-        _apply_command(*self._actuator_views, *self._act, cmd.tau_ff, cmd.q_des, cmd.qd_des, cmd.kp, cmd.kd)
+        _apply_command(*self._actuator_views, *self._act, cmd.vector)
         a = self.actuator
         if a.knee_speed is not None:
             # torque-speed line: the torque that speeds a joint up falls from 33.5 N m at knee_speed to 0
@@ -211,12 +212,20 @@ class Plant:
             n = self._substeps[control_dt] = round(control_dt / self._timestep)
         acc = np.zeros(28)
         qfrc, qvel, sensordata, v_pre, touch = self._views
-        step, after = (self._timed_step if self.time_steps else mujoco.mj_step), _after_substep
+        step, after = mujoco.mj_step, _after_substep
         v_pre[:] = qvel[6:18]
-        for k in range(n):
-            step(m, d)
-            # qfrc_actuator was computed from the pre-step state (after MuJoCo's torque clamp)
-            after(qfrc, qvel, v_pre, acc, sensordata, touch, k == 0)
+        if self.time_steps:
+            perf = time.perf_counter
+            for k in range(n):
+                t0 = perf()
+                step(m, d)
+                self.step_time += perf() - t0
+                after(qfrc, qvel, v_pre, acc, sensordata, touch, k == 0)
+        else:
+            for k in range(n):
+                step(m, d)
+                # qfrc_actuator was computed from the pre-step state (after MuJoCo's torque clamp)
+                after(qfrc, qvel, v_pre, acc, sensordata, touch, k == 0)
         acc[0:12] *= self._timestep
         # the foot sensors, with the bandwidth of the control loop: the stiff contact chatters at the
         # physics rate, so a single physics step can read zero force on a planted foot
@@ -228,11 +237,6 @@ class Plant:
         noise = self.actuator.torque_noise
         applied = self.applied_torque
         self.torque_estimate = applied + self._rng.normal(0.0, noise, 12) if noise else applied
-
-    def _timed_step(self, m: mujoco.MjModel, d: mujoco.MjData) -> None:
-        t0 = time.perf_counter()
-        mujoco.mj_step(m, d)
-        self.step_time += time.perf_counter() - t0
 
     def contact_forces(self) -> tuple[np.ndarray, str, float, bool]:
         """(ground-on-foot force per foot (4, 3), world frame, N; the name of a non-foot geom touching

@@ -20,8 +20,20 @@ import numpy as np
 import pandas as pd
 from numba import njit
 
-from controller.bounding import BoundingController, ControllerParams, JointCommand, TickInfo
+from controller.bounding import BoundingController, ControllerParams, JointCommand
 from controller.compiled import (
+    D_CONTACT,
+    D_HIP,
+    D_HIP_HEIGHT,
+    D_PAIR,
+    D_PITCH,
+    D_QP_FORCES,
+    D_QP_OK,
+    D_SIZE,
+    D_STRIDE,
+    D_STRIDE_PHASE,
+    D_TARGETS,
+    D_WRENCH,
     S_FOOT_POSITION,
     S_JOINT_POSITION,
     S_JOINT_VELOCITY,
@@ -119,12 +131,10 @@ LOG_AT = np.array(
 
 
 @njit(cache=True, nogil=True)
-def _log_tick(
-    row, at, t, phase, v_cmd, x, tau, tau_ff, abs_work, tau_est, belt_x, contact, grf,
-    decided, stride, stride_phase, pair, ok, sched, qp_forces, targets, hip_height, pitch, hip, wrench,
-):  # fmt: skip
+def _log_tick(row, at, t, phase, v_cmd, x, tau, tau_ff, abs_work, tau_est, belt_x, contact, grf, decided, d):
     """One tick into a log row: the state (``x``: the controller's state vector) and the plant's
-    read-outs; when ``decided``, what the controller decided (the ``TickInfo`` fields that follow)."""
+    read-outs; when ``decided``, what the controller decided (``d``: its decision vector, the
+    ``controller.compiled.D_*`` layout)."""
     row[at[0]], row[at[1]], row[at[2]] = t, phase, v_cmd
     row[at[3] : at[3] + 3] = x[S_POSITION]
     row[at[4] : at[4] + 4] = x[S_QUATERNION]
@@ -146,31 +156,17 @@ def _log_tick(
     row[at[16] : at[16] + 12] = grf.ravel()
     row[at[17] : at[17] + 12] = x[S_FOOT_POSITION]
     if decided:
-        row[at[18]], row[at[19]], row[at[20]], row[at[21]] = stride, stride_phase, pair, 1.0 if ok else 0.0
-        for leg in range(4):
-            row[at[22] + leg] = 1.0 if sched[leg] else 0.0
-        row[at[23] : at[23] + 12] = qp_forces.ravel()
-        row[at[24] : at[24] + 12] = targets.ravel()
-        row[at[25]], row[at[26]] = hip_height, pitch
-        row[at[27] : at[27] + 3] = hip
-        row[at[28] : at[28] + 6] = wrench
+        row[at[18]], row[at[19]], row[at[20]], row[at[21]] = d[D_STRIDE], d[D_STRIDE_PHASE], d[D_PAIR], d[D_QP_OK]
+        row[at[22] : at[22] + 4] = d[D_CONTACT : D_CONTACT + 4]
+        row[at[23] : at[23] + 12] = d[D_QP_FORCES : D_QP_FORCES + 12]
+        row[at[24] : at[24] + 12] = d[D_TARGETS : D_TARGETS + 12]
+        row[at[25]], row[at[26]] = d[D_HIP_HEIGHT], d[D_PITCH]
+        row[at[27] : at[27] + 3] = d[D_HIP : D_HIP + 3]
+        row[at[28] : at[28] + 6] = d[D_WRENCH : D_WRENCH + 6]
 
 
-#: what a stand tick logs of the controller's decisions: nothing (``_log_tick`` skips it)
-_NO_DECISION = TickInfo(
-    np.zeros(4, dtype=bool),
-    np.zeros(4),
-    0,
-    0,
-    0.0,
-    np.zeros((4, 3)),
-    True,
-    np.zeros(3),
-    0.0,
-    0.0,
-    np.zeros((4, 3)),
-    np.zeros(6),
-)
+_NO_DECISION = np.zeros(D_SIZE)  # a stand tick's: nothing of it is logged (``_log_tick``)
+HELD = ("settle", "record")  # protocol phases in which the speed must be held
 
 
 def stand_command() -> JointCommand:
@@ -258,7 +254,6 @@ def simulate(spec: RunSpec, progress=None, time_steps: bool = False) -> RunResul
         plant.advance(dt)
         t_physics += perf() - c3
 
-        i = info if info is not None else _NO_DECISION
         _log_tick(
             log[n],
             LOG_AT,
@@ -274,28 +269,18 @@ def simulate(spec: RunSpec, progress=None, time_steps: bool = False) -> RunResul
             foot_contact,
             grf,
             info is not None,
-            i.stride_index,
-            i.stride_phase,
-            i.stance_pair,
-            i.qp_ok,
-            i.scheduled_contact,
-            i.qp_forces,
-            i.foot_targets,
-            i.hip_height_reference,
-            i.pitch_reference,
-            i.hip_reference,
-            i.wrench_des,
+            info.vector if info is not None else _NO_DECISION,
         )
-
-        why = monitor.check(
-            st.position,
-            st.rotation,
-            st.velocity,
+        x = st.vector
+        why = monitor.check_values(
+            x[2],  # trunk height
+            x[S_ROTATION.start + 8],  # R[2, 2]
+            x[S_VELOCITY.start],
             plant.finite,
             body_contact,
             controller.qp_failures_in_a_row if controller else 0,
             v_cmd,
-            phase in ("settle", "record"),
+            phase in HELD,
         )
         if why is None and n == n_max - 1:
             why = "did not finish its strides in the time allowed"
