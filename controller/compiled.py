@@ -1,15 +1,24 @@
-"""The controller's per-tick arithmetic, compiled with numba: the leg IK core, the legs' joint commands,
-the impulse law's wrench and the force QP's cost terms.
+"""The controller's per-tick arithmetic, compiled with numba.
+
+* the robot state a tick sees (``robot_state``: base, feet, leg Jacobians, COM, from MuJoCo's qpos/qvel;
+  the ``S_*`` layout), used through ``kinematics.ChainKinematics``;
+* one controller tick in three kernels that ``BoundingController.step`` calls around the force QP:
+  ``tick_gait`` (gait phase, pitch reference, references), ``impulse_stance`` (paper eq. 2 hip
+  reference, gain case and the impulse law's wrench) and ``legs_command`` (stance torques, swing legs,
+  joint targets and gains), writing the tick's decision vector (the ``D_*`` layout);
+* their parts, also used on their own: ``gait_state``, ``plan_pitch``, ``tick_references``,
+  ``slip_height``, ``planned_force``, ``impulse_wrench``, ``qp_cost``/``qp_unpack``, ``rotation_log``,
+  ``leg_ik_core``.
 
 Why compiled: a control tick does a few hundred operations on 3-vectors and 3x3 matrices; as numpy calls
 each costs about a microsecond of interpreter overhead, so the controller cost several times the physics
 of its tick.  Here the same arithmetic runs as machine code (``./run bench`` prints the split).
 
-Pure functions on arrays and floats, with no state of their own: the callers in ``bounding``, ``qp`` and
-``kinematics`` own the state and pass it in (arrays the kernels update in place are named so).  The
-functions are compiled on first use and cached on disk next to this file (``__pycache__``), so only the
-first process after a change pays the compile time (tens of seconds).  No fast-math: IEEE arithmetic,
-the same numbers for the same inputs.
+Pure functions on arrays and floats, with no state of their own: the callers in ``bounding``, ``qp``,
+``reference`` and ``kinematics`` own the state and pass it in (arrays the kernels update in place are
+named so).  The functions are compiled on first use and cached on disk next to this file
+(``__pycache__``), so only the first process after a change pays the compile time (about 15 s).  No
+fast-math: IEEE arithmetic, the same numbers for the same inputs.
 
 Conventions are the callers' (world frame, legs FR, FL, RR, RL, joints hip, thigh, calf per leg).
 """
@@ -516,22 +525,6 @@ def qp_cost(
             hessian[c, r] = h
         hessian[r, r] += regularisation[r]
     return hessian.T, gradient
-
-
-@_jit
-def _axis_rotation(axis: int, angle: float) -> np.ndarray:
-    c, s = math.cos(angle), math.sin(angle)
-    r = np.zeros((3, 3))
-    if axis == 0:
-        r[0, 0] = 1.0
-        r[1, 1], r[1, 2], r[2, 1], r[2, 2] = c, -s, s, c
-    elif axis == 1:
-        r[1, 1] = 1.0
-        r[0, 0], r[0, 2], r[2, 0], r[2, 2] = c, s, -s, c
-    else:
-        r[2, 2] = 1.0
-        r[0, 0], r[0, 1], r[1, 0], r[1, 1] = c, -s, s, c
-    return r
 
 
 @_jit

@@ -285,3 +285,94 @@ def test_tick_references():
     for _ in range(100):
         compiled.tick_references(x, 1.5, 0.002, pitch, 0.7, 0.05, 0.05, 0.1805, False, targets, *out)
     np.testing.assert_allclose(targets - hips, np.tile(np.clip(0.2 * v_cmd[:2], -0.05, 0.05), (2, 1)))
+
+
+def test_fused_gait_kernel_is_its_parts(chain):
+    """``tick_gait`` = ``gait_state``, the plan's pitch (times the scale) and ``tick_references``."""
+    rng = np.random.default_rng(9)
+    plan = ImpulsePlan(0.22, 0.22, 0.5, 0.22, 12.777, 0.3475, 0.0, 0.1805, profile_exponent=0.5)
+    gait = BoundingGait(0.22, 0.5, 0.22).periodic(0.002)
+    offsets, duty = np.asarray(gait.offsets), np.asarray(gait.duty_factors)
+    for _ in range(20):
+        x, _ = chain.state(*random_state(rng))
+        t, speed = rng.uniform(0, 3), rng.uniform(0.3, 2.5)
+        targets = rng.normal(size=(2, 2))
+        refs, d = np.zeros((3, 3, 3)), np.zeros(compiled.D_SIZE)
+        contact, phase = np.empty(4, dtype=bool), np.empty(4)
+        fused_targets = targets.copy()
+        stride_phase, mask, pitch, rate = compiled.tick_gait(
+            x, t, 0.22, offsets, duty, speed, 0.002, *plan.samples, 0.8, math.nan, 0.06, 0.05, False,
+            fused_targets, contact, phase, refs, d,
+        )  # fmt: skip
+        c2, p2 = np.empty(4, dtype=bool), np.empty(4)
+        assert (stride_phase, mask) == gait_state(t, 0.22, offsets, duty, c2, p2)
+        np.testing.assert_array_equal(contact, c2)
+        np.testing.assert_array_equal(phase, p2)
+        angle, angle_rate = plan.pitch(stride_phase)
+        assert (pitch, rate) == pytest.approx((0.8 * angle, 0.8 * angle_rate), abs=1e-15)
+        out = np.zeros((3, 3)), np.zeros(3), np.zeros((3, 3)), np.zeros(3)
+        compiled.tick_references(x, speed, 0.002, pitch, rate, 0.06, 0.05, 0.1805, False, targets, *out)
+        np.testing.assert_array_equal(fused_targets, targets)
+        for got, want in zip((refs[0], refs[2, 0], refs[1], refs[2, 1]), out, strict=True):
+            np.testing.assert_array_equal(got, want)
+        assert d[compiled.D_PITCH] == pitch and d[compiled.D_STRIDE_PHASE] == stride_phase
+        np.testing.assert_array_equal(d[compiled.D_CONTACT : compiled.D_CONTACT + 4], contact.astype(float))
+        assert math.isnan(d[compiled.D_HIP_HEIGHT]) and not d[compiled.D_WRENCH : compiled.D_WRENCH + 6].any()
+
+
+@pytest.mark.parametrize("rear", [False, True])
+def test_fused_stance_kernel_is_its_parts(chain, rear):
+    """``impulse_stance`` = paper eq. 2 over the pair's hip target (written out here), the gain case of
+    the pair's trailing leg, and ``impulse_wrench``."""
+    rng = np.random.default_rng(12 + rear)
+    p = ControllerParams()
+    gait = BoundingGait(0.3, 0.5, 0.24).periodic(0.002)
+    ctrl = BoundingController(p, gait, 0.002, foot_plane_height=FOOT_RADIUS)
+    offsets, duty = np.asarray(gait.offsets), np.asarray(gait.duty_factors)
+    plan = ImpulsePlan(0.3, 0.3, 0.5, 0.24, p.mass, p.inertia[1], 0.0, 0.1805, profile_exponent=0.5)
+    a = 2 if rear else 0
+    checked = 0
+    for t in rng.uniform(0, 3, 400):
+        contact, phase = np.empty(4, dtype=bool), np.empty(4)
+        gait_state(t, 0.24, offsets, duty, contact, phase)
+        if not (contact[a] or contact[a + 1]) or (not rear and contact[2:].any() and not contact[:2].any()):
+            continue
+        x, _ = chain.state(*random_state(rng))
+        refs = rng.normal(size=(3, 3, 3))
+        targets = rng.normal(size=(2, 2))
+        speed, speed_rate = rng.uniform(0.3, 2.5), rng.normal()
+        w = ctrl._impulse_prm(plan).copy()
+        w[compiled.WP_SPEED], w[compiled.WP_SPEED_RATE] = speed, speed_rate
+        w[compiled.WP_PITCH_REF], w[compiled.WP_PITCH_RATE_REF] = rng.normal(0, 0.2, 2)
+        d = np.zeros(compiled.D_SIZE)
+        compiled.impulse_stance(
+            x, contact, phase, rear, t, offsets, duty, refs, targets, ctrl._gain_table, ctrl._limits, w, d
+        )
+        lead = a if contact[a] else a + 1
+        t_stance = ((t / 0.24 - offsets[lead]) % 1.0) * 0.24
+        frac = min(max(t_stance / (duty[lead] * 0.24), 0.0), 1.0)
+        c = p.slip
+        z = -(c.a1 + c.a2 * speed) * math.sin(math.pi * frac) + (c.a3 - c.a4 * speed)
+        zd = -(c.a1 + c.a2 * speed) * math.pi / (duty[lead] * 0.24) * math.cos(math.pi * frac) if frac < 1 else 0.0
+        hip_des = np.array([*targets[1 if rear else 0], z + FOOT_RADIUS])
+        hip_vel_des = np.array([refs[2, 0, 0], refs[2, 0, 1], zd])
+        late = phase[a if rear else a + 1] > p.late_stance_phase
+        gains = np.array(
+            [
+                [*getattr(g, f)]
+                for g in [(p.rear_late_stance if rear else p.front_late_stance) if late else p.early_stance]
+                for f in ("kp_position", "kd_position", "kp_orientation", "kd_orientation")
+            ],
+            dtype=float,
+        )
+        w2 = w.copy()
+        w2[compiled.WP_TIME_IN_STANCE] = t_stance
+        w2[compiled.WP_SPEED_RATE_ACC] = speed_rate / max(2.0 * duty[lead] * 0.24 / 0.24, 0.05)
+        wrench = compiled.impulse_wrench(
+            x, contact, rear, refs[0], hip_des, hip_vel_des, refs[2, 0], gains, ctrl._limits, refs[1], refs[2, 1], w2
+        )
+        assert d[compiled.D_HIP_HEIGHT] == pytest.approx(z, abs=1e-15)
+        np.testing.assert_allclose(d[compiled.D_HIP : compiled.D_HIP + 3], hip_des, atol=1e-15)
+        np.testing.assert_allclose(d[compiled.D_WRENCH : compiled.D_WRENCH + 6], wrench, rtol=1e-12, atol=1e-9)
+        checked += 1
+    assert checked > 50
