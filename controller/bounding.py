@@ -187,9 +187,9 @@ class JointCommand:
     __slots__ = ("vector",)
 
     def __init__(self, tau_ff, q_des, qd_des, kp, kd) -> None:  # each (12,), or broadcast to it
-        self.vector = np.concatenate(
-            [np.broadcast_to(np.asarray(v, dtype=float), (12,)) for v in (tau_ff, q_des, qd_des, kp, kd)]
-        )
+        self.vector = np.empty(60)
+        for k, v in enumerate((tau_ff, q_des, qd_des, kp, kd)):
+            self.vector[12 * k : 12 * k + 12] = v
 
     @classmethod
     def from_vector(cls, vector: np.ndarray) -> JointCommand:

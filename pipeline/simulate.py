@@ -194,7 +194,8 @@ def simulate(spec: RunSpec, progress=None, time_steps: bool = False) -> RunResul
     protocol = Protocol(spec.protocol, spec.speed)
     monitor = FailureMonitor(spec.failure, dt)
     controller: BoundingController | None = None
-    pending = [stand_command()] * spec.sim.latency_ticks
+    stand = stand_command()  # the plant only reads commands: one serves every stand tick
+    pending = [stand] * spec.sim.latency_ticks
 
     max_time = (
         spec.protocol.stand_time
@@ -229,7 +230,7 @@ def simulate(spec: RunSpec, progress=None, time_steps: bool = False) -> RunResul
                 break
         v_cmd = protocol.speed(t)
         if phase == "stand":
-            cmd, info = stand_command(), None
+            cmd, info = stand, None
         else:
             if controller is None:
                 start = t - spec.protocol.start_phase * default.stride_duration
