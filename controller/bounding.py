@@ -149,6 +149,8 @@ class ControllerParams:
 
 
 def _view(part: slice, shape: tuple[int, ...], doc: str) -> property:
+    if len(shape) == 1:
+        return property(lambda self: self.vector[part], doc=doc)
     return property(lambda self: self.vector[part].reshape(shape), doc=doc)
 
 
@@ -462,7 +464,7 @@ class BoundingController:
             self.qp.reset()
 
         # 4-5. legs (the joint command and the foot targets into the decision vector)
-        self._legs(s, contact, phase, forces, d)
+        self._legs(s, contact, phase, forces, duty, d)
         return JointCommand.from_vector(d), TickInfo(d)
 
     def _impulse_prm(self, plan: ImpulsePlan) -> np.ndarray:
@@ -531,7 +533,9 @@ class BoundingController:
         ang = np.minimum(np.maximum(ang, -self._ang_limit), self._ang_limit)
         return self.qp.desired_wrench(rot, acc, ang)
 
-    def _legs(self, s: RobotState, contact: np.ndarray, phase: np.ndarray, forces: np.ndarray, d: np.ndarray) -> None:
+    def _legs(
+        self, s: RobotState, contact: np.ndarray, phase: np.ndarray, forces: np.ndarray, duty: np.ndarray, d: np.ndarray
+    ) -> None:
         """Stance torques from the QP forces; swing legs on the cycloid to their footholds; joint
         targets and gains (``compiled.legs_command``), into the decision vector ``d``."""
         gait = self.gait
@@ -545,7 +549,7 @@ class BoundingController:
             s.vector,
             sensor if sensor is not None else self._no_sensor,
             sensor is not None,
-            self._gait_arrays(gait)[1],
+            duty,
             gait.stride_duration,
             self.dt,
             self._stance_ticks,

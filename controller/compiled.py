@@ -37,9 +37,6 @@ IK_OK, IK_INSIDE_ABDUCTION, IK_OUT_OF_REACH = 0, 1, 2
 
 _jit = njit(cache=True, nogil=True)
 
-#: hip centres (midpoint of a pair's hip joints) along the trunk x axis, +- this, m
-HIP_X_BODY = HIP_X
-
 
 # --- the robot state a control tick sees, from MuJoCo's qpos / qvel ------------------------------------
 
@@ -437,7 +434,7 @@ def impulse_wrench(
     )
     hip_body = np.empty(3)
     for i in range(3):
-        hip_body[i] = (-1.0 if rear else 1.0) * HIP_X_BODY * rotation[i, 0]
+        hip_body[i] = (-1.0 if rear else 1.0) * HIP_X * rotation[i, 0]
     hip = position + hip_body
     hip_vel = velocity + _cross(omega, hip_body)
     acc = np.zeros(3)
@@ -802,7 +799,7 @@ def tick_gait(
     else:
         pitch_ref, pitch_rate_ref = pitch_given, 0.0
     tick_references(
-        x, speed, dt, pitch_ref, pitch_rate_ref, window_x, window_y, HIP_X_BODY, start, hip_targets,
+        x, speed, dt, pitch_ref, pitch_rate_ref, window_x, window_y, HIP_X, start, hip_targets,
         refs[0], refs[2, 0], refs[1], refs[2, 1],
     )  # fmt: skip
     d[D_STRIDE_PHASE] = stride_phase

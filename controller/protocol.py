@@ -24,8 +24,6 @@ import math
 from collections import deque
 from dataclasses import dataclass
 
-import numpy as np
-
 PHASES = ("stand", "ramp", "hold", "switch", "settle", "record", "done")
 
 
@@ -113,30 +111,6 @@ class FailureMonitor:
 
     def check(
         self,
-        position: np.ndarray,
-        rotation: np.ndarray,
-        velocity: np.ndarray,
-        finite: bool,
-        body_contact: str,
-        qp_failures_in_a_row: int,
-        commanded_speed: float,
-        speed_is_held: bool,
-    ) -> str | None:
-        """The first failure of this tick, or None (trunk ``position`` and ``velocity`` world frame,
-        ``rotation`` trunk to world)."""
-        return self.check_values(
-            float(position[2]),
-            float(rotation[2, 2]),
-            float(velocity[0]),
-            finite,
-            body_contact,
-            qp_failures_in_a_row,
-            commanded_speed,
-            speed_is_held,
-        )
-
-    def check_values(
-        self,
         height: float,
         uprightness: float,
         forward_speed: float,
@@ -146,8 +120,8 @@ class FailureMonitor:
         commanded_speed: float,
         speed_is_held: bool,
     ) -> str | None:
-        """``check`` on the numbers it reads: trunk height (m), the z component of the trunk's z axis
-        (cosine of the tilt), forward speed (m/s)."""
+        """The first failure of this tick, or None, from the trunk's height (m), the z component of its
+        z axis (the cosine of the tilt) and its forward speed (m/s, world x)."""
         c = self.c
         if not finite:
             return "non-finite state"

@@ -273,7 +273,7 @@ def simulate(spec: RunSpec, progress=None, time_steps: bool = False) -> RunResul
             info.vector if info is not None else _NO_DECISION,
         )
         x = st.vector
-        why = monitor.check_values(
+        why = monitor.check(
             x[2],  # trunk height
             x[S_ROTATION.start + 8],  # R[2, 2]
             x[S_VELOCITY.start],

@@ -78,11 +78,10 @@ def test_protocol_phases_and_speed():
 
 
 def test_failure_reasons():
-    level = np.eye(3)
     ok = dict(
-        position=np.array([0, 0, 0.3]),
-        rotation=level,
-        velocity=np.array([0.5, 0, 0]),
+        height=0.3,
+        uprightness=1.0,
+        forward_speed=0.5,
         finite=True,
         body_contact="",
         qp_failures_in_a_row=0,
@@ -91,13 +90,11 @@ def test_failure_reasons():
     )
     mon = FailureMonitor(FailureCriteria(speed_window=0.004), 0.002)
     assert mon.check(**ok) is None
-    a = math.radians(70)
-    tilted = np.array([[1, 0, 0], [0, math.cos(a), -math.sin(a)], [0, math.sin(a), math.cos(a)]])
-    assert "tilt beyond 60" in mon.check(**{**ok, "rotation": tilted})
-    assert "trunk below" in mon.check(**{**ok, "position": np.array([0, 0, 0.1])})
+    assert "tilt beyond 60" in mon.check(**{**ok, "uprightness": math.cos(math.radians(70))})
+    assert "trunk below" in mon.check(**{**ok, "height": 0.1})
     assert "FR_thigh_box touched" in mon.check(**{**ok, "body_contact": "FR_thigh_box"})
     assert "QP failed 10 ticks" in mon.check(**{**ok, "qp_failures_in_a_row": 10})
     assert "non-finite" in mon.check(**{**ok, "finite": False})
     slow = FailureMonitor(FailureCriteria(speed_window=0.004), 0.002)
-    slow.check(**{**ok, "velocity": np.array([0.1, 0, 0])})
-    assert "speed not held" in slow.check(**{**ok, "velocity": np.array([0.1, 0, 0])})
+    slow.check(**{**ok, "forward_speed": 0.1})
+    assert "speed not held" in slow.check(**{**ok, "forward_speed": 0.1})
