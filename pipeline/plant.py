@@ -2,24 +2,34 @@
 measurement.
 
 ``Plant.read_state()`` gives the controller's ``RobotState`` (ground truth, world frame) through the one
-MuJoCo -> Pinocchio conversion.  ``Plant.apply(command)`` sets the feed-forward torques, joint targets and
-per-joint PD gains; ``Plant.advance(control_dt)`` runs the physics sub-steps of one control tick (and
-averages the foot
-contact forces over them: ``foot_force``), during
-which MuJoCo evaluates the joint PD at every physics step and clamps each joint's total torque to
-+-33.5 N m.  It accumulates, per joint, the exact physics-rate absolute work  sum |tau qd| dt  of the
-tick, the reference against which the 500 Hz energy estimate is checked.
+MuJoCo -> Pinocchio conversion.  ``Plant.apply(command)`` sets the joint command (feed-forward torques,
+joint targets, per-joint PD gains) of the next tick; ``Plant.advance(control_dt)`` runs the physics of
+one control tick, during which MuJoCo evaluates the joint PD at every physics step and clamps each
+joint's total torque to +-33.5 N m.  It accumulates, per joint, the exact physics-rate absolute work
+sum |tau qd| dt of the tick (the reference against which the 500 Hz energy estimate is checked),
+averages the foot sensors' normal force over the steps and reads MuJoCo's contact sensors after the last
+(ground reaction force per foot, another body on the ground, the deepest penetration).
+
+The tick is one compiled call (``_physics_tick``) that calls MuJoCo's ``mj_step`` from compiled code:
+the C function of the shared library the ``mujoco`` package ships, the one its bindings call, given
+the ``mjModel`` and ``mjData`` structs' addresses (``tests/test_compiled.py`` checks it against the
+bindings' ``mj_step`` bit for bit).  A Python loop over the physics steps cost more than the
+controller's kinematics and QP together.
 """
 
 from __future__ import annotations
 
+import ctypes
 import math
 import time
 from dataclasses import dataclass
+from pathlib import Path
 
 import mujoco
 import numpy as np
-from numba import njit
+from llvmlite import ir
+from numba import njit, types
+from numba.extending import intrinsic
 
 from controller.bounding import JointCommand, RobotState
 from controller.kinematics import ChainKinematics
@@ -29,34 +39,149 @@ from robot.model import MujocoIndex, build_pinocchio_model
 _jit = njit(cache=True, nogil=True)
 
 
+def _mujoco_library() -> ctypes.CDLL:
+    """The MuJoCo shared library that the ``mujoco`` bindings ship and load (the same copy: loading it
+    again returns the bindings' handle), for the compiled physics loop to call ``mj_step`` directly."""
+    folder = Path(mujoco.__file__).parent
+    names = (
+        sorted(folder.glob("libmujoco.so*"))
+        + sorted(folder.glob("libmujoco*.dylib"))
+        + sorted(folder.glob("mujoco.dll"))
+    )
+    if not names:
+        raise RuntimeError(f"the MuJoCo shared library is not in {folder} (the mujoco package's own copy)")
+    lib = ctypes.CDLL(str(names[0]))
+    if lib.mj_version() != mujoco.mj_version():
+        raise RuntimeError(f"{names[0]} is MuJoCo {lib.mj_version()}, the bindings are {mujoco.mj_version()}")
+    return lib
+
+
+_MUJOCO = _mujoco_library()
+_LIBC = ctypes.CDLL(None)
+#: addresses of ``void mj_step(const mjModel*, mjData*)`` and of the bench's timer ``int
+#: clock_gettime(clockid_t, struct timespec*)``, called from compiled code through ``_call_step`` and
+#: ``_call_clock`` (an address is a plain argument: the compiled functions stay cacheable)
+MJ_STEP = ctypes.cast(_MUJOCO.mj_step, ctypes.c_void_p).value
+CLOCK = ctypes.cast(_LIBC.clock_gettime, ctypes.c_void_p).value
+CLOCK_ID = time.CLOCK_MONOTONIC
+
+
+@intrinsic
+def _call_step(typingctx, fn, m, d):
+    """``fn(m, d)`` for C functions ``void fn(void*, void*)`` given by address (all int64)."""
+
+    def codegen(context, builder, signature, args):
+        byte_ptr = ir.IntType(8).as_pointer()
+        fnty = ir.FunctionType(ir.VoidType(), [byte_ptr, byte_ptr])
+        f = builder.inttoptr(args[0], fnty.as_pointer())
+        builder.call(f, [builder.inttoptr(args[1], byte_ptr), builder.inttoptr(args[2], byte_ptr)])
+        return context.get_dummy_value()
+
+    return types.void(types.int64, types.int64, types.int64), codegen
+
+
+@intrinsic
+def _call_clock(typingctx, fn, clock_id, timespec):
+    """``fn(clock_id, timespec)`` for ``int clock_gettime(clockid_t, struct timespec*)`` by address."""
+
+    def codegen(context, builder, signature, args):
+        int_t = ir.IntType(32)
+        byte_ptr = ir.IntType(8).as_pointer()
+        fnty = ir.FunctionType(int_t, [int_t, byte_ptr])
+        f = builder.inttoptr(args[0], fnty.as_pointer())
+        return builder.sext(
+            builder.call(f, [builder.trunc(args[1], int_t), builder.inttoptr(args[2], byte_ptr)]), ir.IntType(64)
+        )
+
+    return types.int64(types.int64, types.int64, types.int64), codegen
+
+
 @_jit
-def _apply_command(ctrl, gainprm, biasprm, act_tau, act_kp, act_kd, command):
+def _apply_command(ctrl, gainprm, biasprm, act, command):
     """Feed-forward torques, PD targets and per-joint PD gains (``command``: ``JointCommand.vector``)
     into MuJoCo's actuators (the layout of ``robot.model.set_joint_gains``: gain kp, bias -kp q on the
-    position actuator; kd, -kd qd on the velocity actuator)."""
-    tau_ff, q_des, qd_des, kp, kd = command[0:12], command[12:24], command[24:36], command[36:48], command[48:60]
+    position actuator; kd, -kd qd on the velocity actuator; ``act``: (3, 12) actuator ids: torque,
+    position, velocity)."""
     for j in range(12):
-        ctrl[act_tau[j]] = tau_ff[j]
-        ctrl[act_kp[j]] = q_des[j]
-        ctrl[act_kd[j]] = qd_des[j]
-        gainprm[act_kp[j], 0] = kp[j]
-        biasprm[act_kp[j], 1] = -kp[j]
-        gainprm[act_kd[j], 0] = kd[j]
-        biasprm[act_kd[j], 2] = -kd[j]
+        a_tau, a_kp, a_kd = act[0, j], act[1, j], act[2, j]
+        kp, kd = command[36 + j], command[48 + j]
+        ctrl[a_tau] = command[j]
+        ctrl[a_kp] = command[12 + j]
+        ctrl[a_kd] = command[24 + j]
+        gainprm[a_kp, 0] = kp
+        biasprm[a_kp, 1] = -kp
+        gainprm[a_kd, 0] = kd
+        biasprm[a_kd, 2] = -kd
 
 
 @_jit
-def _after_substep(qfrc_actuator, qvel, v_pre, acc, sensordata, touch, first):
-    """Accumulate one physics step into ``acc``: |tau qd| per joint (0:12) with qd from before the step
-    (``v_pre``), the foot sensors' normal force (12:16); the applied torque of the tick's ``first`` step
-    (16:28).  Then keep this step's joint rates in ``v_pre`` for the next one."""
+def _now_ns(clock, clock_id, timespec):
+    _call_clock(clock, clock_id, timespec.ctypes.data)
+    return timespec[0] * 1_000_000_000 + timespec[1]
+
+
+#: layout of the physics tick's output vector (``_physics_tick``)
+A_ABS_WORK, A_NORMAL_FORCE, A_APPLIED, A_GRF = slice(0, 12), slice(12, 16), slice(16, 28), slice(28, 40)
+A_BODY_CONTACTS, A_DEEPEST, A_FINITE, A_SIZE = 40, 41, 42, 43
+
+
+@_jit
+def _physics_tick(
+    mj_step, clock, clock_id, timed, m, d, n, timestep, command, ctrl, gainprm, biasprm, act,
+    qfrc_actuator, qpos, qvel, sensordata, sensors, out, timespec,
+):  # fmt: skip
+    """One control tick of physics: the joint command (``command``, none if empty) into the actuators,
+    then ``n`` MuJoCo steps (``mj_step(m, d)``, ``m`` and ``d`` the structs' addresses), then the
+    read-outs, into ``out`` (the ``A_*`` layout):
+
+    - the absolute work sum |tau qd| dt per joint, tau MuJoCo's clamped actuator torque and qd the
+      joint rate the step started from; the torque applied at the tick's first step;
+    - the foot sensors' mean normal force over the steps (``sensors[0:4]``: the touch sensors'
+      sensordata addresses);
+    - from the contact sensors of the last step (``sensors[4:8]``: per foot, found and force on the
+      ground; ``sensors[8]``: robot-ground contacts; ``sensors[9]``: smallest distance): the
+      ground-on-foot force per foot (world), the number of robot-ground contacts that are not a foot's,
+      the deepest penetration (m, 0 without contacts); and whether qpos and qvel are finite (1 or 0).
+
+    Returns the nanoseconds spent inside ``mj_step`` when ``timed`` (benchmarks), else 0."""
+    if command.shape[0]:
+        _apply_command(ctrl, gainprm, biasprm, act, command)
+    v_pre = qvel[6:18].copy()
+    out[:] = 0.0
+    spent = 0
+    for k in range(n):
+        if timed:
+            t0 = _now_ns(clock, clock_id, timespec)
+            _call_step(mj_step, m, d)
+            spent += _now_ns(clock, clock_id, timespec) - t0
+        else:
+            _call_step(mj_step, m, d)
+        # qfrc_actuator was computed from the pre-step state (after MuJoCo's torque clamp)
+        for i in range(12):
+            out[i] += abs(qfrc_actuator[6 + i] * v_pre[i])
+            v_pre[i] = qvel[6 + i]
+            if k == 0:
+                out[16 + i] = qfrc_actuator[6 + i]
+        for leg in range(4):
+            out[12 + leg] += sensordata[sensors[leg]]
     for i in range(12):
-        acc[i] += abs(qfrc_actuator[6 + i] * v_pre[i])
-        v_pre[i] = qvel[6 + i]
-        if first:
-            acc[16 + i] = qfrc_actuator[6 + i]
+        out[i] *= timestep
+    feet = 0.0
     for leg in range(4):
-        acc[12 + leg] += sensordata[touch[leg]]
+        out[12 + leg] /= n
+        adr = sensors[4 + leg]
+        feet += sensordata[adr]
+        for a in range(3):
+            out[28 + 3 * leg + a] = -sensordata[adr + 1 + a]  # the sensor's force is the foot's on the ground
+    out[A_BODY_CONTACTS] = sensordata[sensors[8]] - feet
+    out[A_DEEPEST] = max(0.0, -sensordata[sensors[9]])
+    finite = True
+    for i in range(qpos.shape[0]):
+        finite = finite and math.isfinite(qpos[i])
+    for i in range(qvel.shape[0]):
+        finite = finite and math.isfinite(qvel[i])
+    out[A_FINITE] = 1.0 if finite else 0.0
+    return spent
 
 
 @_jit
@@ -126,8 +251,8 @@ class Plant:
         actuator: ActuatorSettings | None = None,
         belt_speed: float = 0.0,
     ) -> None:
-        self.model = model
-        self.data = data if data is not None else mujoco.MjData(model)
+        self._model = model
+        self._data = data if data is not None else mujoco.MjData(model)
         self.index = MujocoIndex.from_model(model)
         self.actuator = actuator or ActuatorSettings()
         self.belt_speed = float(belt_speed)
@@ -149,12 +274,16 @@ class Plant:
         self._foot_leg = np.full(model.ngeom, -1, dtype=np.int64)
         self._foot_leg[np.asarray(ix.foot_geom)] = np.arange(4)
         self._ground = int(ix.ground_geom)
-        self._touch = np.asarray(ix.foot_touch, dtype=np.int64)
-        self._act = tuple(np.asarray(a, dtype=np.int64) for a in (ix.act_tau, ix.act_kp, ix.act_kd))
-        self._v_pre = np.zeros(12)
-        # MuJoCo's arrays of the plant's data, as views kept for the physics loop
-        self._views = (self.data.qfrc_actuator, self.data.qvel, self.data.sensordata, self._v_pre, self._touch)
-        self._actuator_views = (self.data.ctrl, model.actuator_gainprm, model.actuator_biasprm)
+        self._act = np.array([ix.act_tau, ix.act_kp, ix.act_kd], dtype=np.int64)
+        # what the compiled physics tick reads and writes: the structs' addresses (``model`` and ``data``
+        # are read-only attributes, so the addresses stay those of live structs), MuJoCo's arrays
+        self._physics_args = (model._address, self.data._address)
+        self._actuator_views = (self.data.ctrl, model.actuator_gainprm, model.actuator_biasprm, self._act)
+        self._sensors = np.array([*ix.foot_touch, *ix.foot_grf, ix.robot_ground, ix.deepest], dtype=np.int64)
+        d = self.data
+        self._step_views = (d.qfrc_actuator, d.qpos, d.qvel, d.sensordata, self._sensors)
+        self._timespec = np.zeros(2, dtype=np.int64)
+        self._command = np.zeros(0)  # the joint command the next tick applies (none yet)
         self._timestep = float(model.opt.timestep)
         self._substeps: dict[float, int] = {}
         # benchmarks: time the MuJoCo steps alone (wall s in ``step_time``)
@@ -168,6 +297,14 @@ class Plant:
         self.foot_normal_force = np.zeros(4)  # foot sensors: mean normal force over the last tick, N
         self.body_contact = ""  # a non-foot geom touching the ground at the last physics step
         assert list(self._vj) == list(range(6, 18)), "joints must follow the free joint in order"
+
+    @property
+    def model(self) -> mujoco.MjModel:
+        return self._model
+
+    @property
+    def data(self) -> mujoco.MjData:
+        return self._data
 
     def start_belt(self) -> None:
         """Set the treadmill belt running at ``belt_speed`` (the robot's forward direction is +x; the
@@ -192,13 +329,15 @@ class Plant:
         return RobotState(float(d.time), x, foot_contact)
 
     def apply(self, cmd: JointCommand) -> None:
-        d = self.data
-        _apply_command(*self._actuator_views, *self._act, cmd.vector)
+        """The joint command of the next tick(s): ``advance`` writes it into the actuators before its
+        physics steps (the plant keeps a reference to ``cmd.vector``; commands are not changed once
+        made)."""
+        self._command = cmd.vector
         a = self.actuator
         if a.knee_speed is not None:
             # torque-speed line: the torque that speeds a joint up falls from 33.5 N m at knee_speed to 0
             # at max_speed; braking torque stays available
-            w = d.qvel[6:18]
+            w = self.data.qvel[6:18]
             avail = TORQUE_LIMIT * np.clip((a.max_speed - np.abs(w)) / (a.max_speed - a.knee_speed), 0.0, 1.0)
             hi = np.where(w > 0, avail, TORQUE_LIMIT)
             lo = np.where(w < 0, -avail, -TORQUE_LIMIT)
@@ -206,34 +345,33 @@ class Plant:
             self.model.jnt_actfrcrange[self._jnt, 1] = hi
 
     def advance(self, control_dt: float) -> None:
-        m, d = self.model, self.data
+        """The physics of one control tick: the applied command, then MuJoCo's steps (one compiled call,
+        ``_physics_tick``), then the contact read-out."""
         n = self._substeps.get(control_dt)
         if n is None:
             n = self._substeps[control_dt] = round(control_dt / self._timestep)
-        acc = np.zeros(28)
-        qfrc, qvel, sensordata, v_pre, touch = self._views
-        step, after = mujoco.mj_step, _after_substep
-        v_pre[:] = qvel[6:18]
-        if self.time_steps:
-            perf = time.perf_counter
-            for k in range(n):
-                t0 = perf()
-                step(m, d)
-                self.step_time += perf() - t0
-                after(qfrc, qvel, v_pre, acc, sensordata, touch, k == 0)
-        else:
-            for k in range(n):
-                step(m, d)
-                # qfrc_actuator was computed from the pre-step state (after MuJoCo's torque clamp)
-                after(qfrc, qvel, v_pre, acc, sensordata, touch, k == 0)
-        acc[0:12] *= self._timestep
+        out = np.empty(A_SIZE)
+        start = self._data.time
+        spent = _physics_tick(
+            MJ_STEP, CLOCK, CLOCK_ID, self.time_steps, *self._physics_args, n, self._timestep, self._command,
+            *self._actuator_views, *self._step_views, out, self._timespec,
+        )  # fmt: skip
+        if spent:
+            self.step_time += spent * 1e-9
         # the foot sensors, with the bandwidth of the control loop: the stiff contact chatters at the
         # physics rate, so a single physics step can read zero force on a planted foot
-        acc[12:16] /= n
-        self.tick_abs_work, self.foot_normal_force, self.applied_torque = acc[0:12], acc[12:16], acc[16:28]
-        self.foot_force, self.body_contact, deepest, self.finite = self.contact_forces()
-        if deepest > self.max_penetration:
-            self.max_penetration = deepest
+        self.tick_abs_work, self.foot_normal_force, self.applied_torque = (
+            out[A_ABS_WORK],
+            out[A_NORMAL_FORCE],
+            out[A_APPLIED],
+        )
+        self.foot_force = out[A_GRF].reshape(4, 3)
+        # MuJoCo resets the simulation (time to 0) when it meets a non-finite or huge qpos, qvel or qacc
+        self.finite = out[A_FINITE] == 1.0 and self._data.time > start
+        if out[A_DEEPEST] > self.max_penetration:
+            self.max_penetration = float(out[A_DEEPEST])
+        # another body on the ground (a failure): its name from MuJoCo's contact list
+        self.body_contact = self.contact_forces()[1] if out[A_BODY_CONTACTS] > 0 else ""
         noise = self.actuator.torque_noise
         applied = self.applied_torque
         self.torque_estimate = applied + self._rng.normal(0.0, noise, 12) if noise else applied

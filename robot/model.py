@@ -83,6 +83,9 @@ class MujocoIndex:
     foot_geom: np.ndarray  # (4,) foot spheres
     foot_body: np.ndarray  # (4,)
     foot_touch: np.ndarray  # (4,) sensordata addresses of the foot touch sensors
+    foot_grf: np.ndarray  # (4,) sensordata addresses of the foot-ground contact sensors (found, force xyz)
+    robot_ground: int  # sensordata address: how many robot-ground contacts there are
+    deepest: int  # sensordata address: the smallest contact distance (the deepest penetration, < 0)
     trunk_body: int
     ground_geom: int
     belt_qpos: int  # -1 without a treadmill
@@ -97,6 +100,9 @@ class MujocoIndex:
 
         def aid(n: str) -> int:
             return mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_ACTUATOR, n)
+
+        def sensor(n: str) -> int:
+            return int(model.sensor_adr[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SENSOR, n)])
 
         joints = [jid(n) for n in JOINT_NAMES]
         trunk = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, TRUNK_NAME)
@@ -119,6 +125,9 @@ class MujocoIndex:
                     for n in FOOT_NAMES
                 ]
             ),
+            foot_grf=np.array([sensor(f"{n}_grf") for n in FOOT_GEOM_NAMES]),
+            robot_ground=sensor("robot_ground"),
+            deepest=sensor("deepest_contact"),
             trunk_body=trunk,
             ground_geom=ground,
             belt_qpos=int(model.jnt_qposadr[belt_joint]) if belt_joint >= 0 else -1,
@@ -195,6 +204,7 @@ def build_mujoco_spec(
     else:
         spec.worldbody.add_geom(type=mujoco.mjtGeom.mjGEOM_PLANE, size=[0.0, 0.0, 1.0], **ground)
     spec.worldbody.add_light(pos=[0, 0, 3], dir=[0, 0, -1])
+    _add_contact_sensors(spec)
 
     for i, name in enumerate(JOINT_NAMES):
         tau = spec.add_actuator(name=f"{name}_tau", target=name, trntype=mujoco.mjtTrn.mjTRN_JOINT)
@@ -214,6 +224,28 @@ def build_mujoco_spec(
         belt.biastype = mujoco.mjtBias.mjBIAS_AFFINE
         belt.biasprm[2] = -1.0e6
     return spec
+
+
+def _add_contact_sensors(spec: mujoco.MjSpec) -> None:
+    """MuJoCo contact sensors (computed inside ``mj_step`` from the step's contacts, the read-out of
+    ``mjData.contact`` and ``efc_force`` in fixed-size form): per foot the number of foot-ground contacts
+    and their net force, world frame, on the ground (the normal points from the foot to the ground);
+    how many contacts the robot's bodies have with the ground (more than the feet's: another body
+    touches it); the smallest distance of any contact (negative: the deepest penetration)."""
+    sensor, obj = mujoco.mjtSensor, mujoco.mjtObj
+    field = mujoco.mjtConDataField
+    found, force, dist = (1 << int(f) for f in (field.mjCONDATA_FOUND, field.mjCONDATA_FORCE, field.mjCONDATA_DIST))
+    none, mindist, netforce = 0, 1, 3  # reductions, in the order of the XML reference's sensor/contact/reduce
+    for name in FOOT_GEOM_NAMES:
+        spec.add_sensor(
+            name=f"{name}_grf", type=sensor.mjSENS_CONTACT, objtype=obj.mjOBJ_GEOM, objname=name,
+            reftype=obj.mjOBJ_GEOM, refname="ground", intprm=[found | force, netforce, 1],
+        )  # fmt: skip
+    spec.add_sensor(
+        name="robot_ground", type=sensor.mjSENS_CONTACT, objtype=obj.mjOBJ_XBODY, objname=TRUNK_NAME,
+        reftype=obj.mjOBJ_GEOM, refname="ground", intprm=[found, none, 1],
+    )  # fmt: skip
+    spec.add_sensor(name="deepest_contact", type=sensor.mjSENS_CONTACT, intprm=[dist, mindist, 1])
 
 
 def build_mujoco_model(

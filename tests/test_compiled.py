@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from controller import compiled
-from controller.bounding import NOMINAL_FEET_XY, BoundingController, ControllerParams, RobotState
+from controller.bounding import NOMINAL_FEET_XY, BoundingController, ControllerParams, JointCommand, RobotState
 from controller.compiled import (
     S_COM,
     S_FOOT_POSITION,
@@ -31,8 +31,8 @@ from controller.reference import ImpulsePlan
 from controller.swing import cycloid, raibert_foothold
 from pipeline.plant import Plant
 from pipeline.simulate import stand_command
-from robot.constants import FOOT_RADIUS, HIP_OFFSETS, LEG_SIDE, STAND_POSE
-from robot.model import build_mujoco_model, build_pinocchio_model, reset_to_stand
+from robot.constants import FOOT_GEOM_NAMES, FOOT_RADIUS, HIP_OFFSETS, LEG_SIDE, STAND_POSE
+from robot.model import build_mujoco_model, build_pinocchio_model, reset_to_stand, set_joint_gains
 
 
 def random_state(rng):
@@ -91,7 +91,7 @@ def test_contact_forces_equal_mj_contact_force():
     model = build_mujoco_model()
     plant = Plant(model)
     reset_to_stand(model, plant.data, plant.index, height=0.4)
-    seen = 0
+    seen, deepest_seen = 0, 0.0
     for _ in range(400):  # a drop onto the feet: impacts, sliding, settling
         plant.apply(stand_command())
         plant.advance(0.002)
@@ -109,12 +109,26 @@ def test_contact_forces_equal_mj_contact_force():
             expected[leg] += sign * (c.frame.reshape(3, 3).T @ f6[:3])
         forces, body, deepest, finite = plant.contact_forces()
         np.testing.assert_allclose(forces, expected, atol=1e-9)
+        # the physics tick's read-out (MuJoCo's contact sensors) is the same
+        np.testing.assert_allclose(plant.foot_force, expected, atol=1e-9)
         assert body == "" and finite
+        assert plant.body_contact == "" and plant.finite
         if d.ncon:
             assert deepest == pytest.approx(max(0.0, -d.contact.dist[: d.ncon].min()))
+            deepest_seen = max(deepest_seen, deepest)
+            assert plant.max_penetration == pytest.approx(deepest_seen)
             seen += 1
     assert seen > 300
     assert plant.foot_force[:, 2].sum() == pytest.approx(9.81 * 12.777, rel=0.05)  # standing: the weight
+    # limp joints: the robot folds until something other than a foot is on the ground
+    limp = JointCommand(np.zeros(12), STAND_POSE, np.zeros(12), np.zeros(12), np.zeros(12))
+    for _ in range(1000):
+        plant.apply(limp)
+        plant.advance(0.002)
+        if plant.body_contact:
+            break
+    assert plant.body_contact and plant.body_contact == plant.contact_forces()[1]
+    assert plant.body_contact not in FOOT_GEOM_NAMES
 
 
 def test_legs_kernel_equals_the_numpy_laws(chain):
@@ -376,3 +390,52 @@ def test_fused_stance_kernel_is_its_parts(chain, rear):
         np.testing.assert_allclose(d[compiled.D_WRENCH : compiled.D_WRENCH + 6], wrench, rtol=1e-12, atol=1e-9)
         checked += 1
     assert checked > 50
+
+
+def test_physics_tick_equals_mujoco_steps_from_python():
+    """The compiled physics tick (mj_step called from compiled code) against the bindings' mj_step in a
+    Python loop with the accounting written out: the same states, bit for bit, and the same sums."""
+    rng = np.random.default_rng(11)
+    plant = Plant(build_mujoco_model())
+    model = build_mujoco_model()
+    data = mujoco.MjData(model)
+    index = plant.index
+    reset_to_stand(plant.model, plant.data, index, height=0.35)
+    reset_to_stand(model, data, index, height=0.35)
+    for tick in range(300):
+        cmd = JointCommand(
+            rng.normal(0.0, 5.0, 12), STAND_POSE + rng.normal(0.0, 0.1, 12), rng.normal(0.0, 1.0, 12),
+            rng.uniform(20.0, 60.0, 12), rng.uniform(0.5, 2.0, 12),
+        )  # fmt: skip
+        plant.apply(cmd)
+        plant.advance(0.002)
+        data.ctrl[index.act_tau], data.ctrl[index.act_kp], data.ctrl[index.act_kd] = cmd.tau_ff, cmd.q_des, cmd.qd_des
+        set_joint_gains(model, index, cmd.kp, cmd.kd)
+        work, normal, applied = np.zeros(12), np.zeros(4), None
+        for _ in range(4):
+            v = data.qvel[6:18].copy()
+            mujoco.mj_step(model, data)
+            work += np.abs(data.qfrc_actuator[6:18] * v) * model.opt.timestep
+            normal += data.sensordata[index.foot_touch] / 4
+            applied = data.qfrc_actuator[6:18].copy() if applied is None else applied
+        assert np.array_equal(plant.data.qpos, data.qpos) and np.array_equal(plant.data.qvel, data.qvel), tick
+        np.testing.assert_allclose(plant.tick_abs_work, work, rtol=1e-12, atol=1e-15)
+        np.testing.assert_allclose(plant.foot_normal_force, normal, rtol=1e-12, atol=1e-12)
+        np.testing.assert_array_equal(plant.applied_torque, applied)
+    assert plant.data.time == pytest.approx(0.6)
+    assert np.abs(applied).max() > 1.0 and normal.sum() > 0.0  # the check saw torques and contacts
+
+
+def test_a_state_mujoco_resets_is_not_finite(tmp_path, monkeypatch):
+    """MuJoCo answers a huge joint rate by resetting the simulation (with a warning, logged to
+    MUJOCO_LOG.TXT in the working directory): the plant reports the state as not finite."""
+    monkeypatch.chdir(tmp_path)
+    plant = Plant(build_mujoco_model())
+    reset_to_stand(plant.model, plant.data, plant.index)
+    plant.apply(stand_command())
+    for _ in range(100):
+        plant.advance(0.002)
+    assert plant.finite
+    plant.data.qvel[7] = 1e30
+    plant.advance(0.002)
+    assert not plant.finite and plant.data.time < 0.2
