@@ -280,6 +280,7 @@ class BoundingController:
         # this tick's heading frame, commanded velocity, desired orientation and angular velocity
         # (3, 3, 3): heading frame, desired orientation; row 2: commanded velocity, desired angular velocity
         self._refs = np.zeros((3, 3, 3))
+        self._heading, self._velocity_ref = self._refs[0], self._refs[2, 0]  # views, for the legs kernel
         self._swing_start = np.zeros((4, 3))
         self._was_stance = np.ones(4, dtype=bool)
         self._stance_ticks = np.zeros(4, dtype=int)
@@ -409,13 +410,15 @@ class BoundingController:
         contact = np.empty(4, dtype=bool)
         phase = np.empty(4)
         pitch_given = math.nan if p.pitch.law == "impulse" else p.pitch(speed, gait.stride_phase(tg))
-        _, mask, pitch_ref, pitch_rate_ref = compiled.tick_gait(
+        impulse = p.stance_law == "impulse"
+        mask, _, _ = compiled.controller_tick(
             s.vector,
             tg,
             gait.stride_duration,
             offsets,
             duty,
             speed,
+            self._speed_rate,
             self.dt,
             *plan.samples,
             p.pitch.scale,
@@ -427,29 +430,23 @@ class BoundingController:
             contact,
             phase,
             self._refs,
+            self._stride_base,
+            impulse,
+            self._gain_table,
+            self._limits,
+            self._impulse_prm(plan),
             d,
         )
         self._hip_targets_set = True
-        pair_code = 1 if mask & 3 else (2 if mask & 12 else 0)
         #: strides started since bounding began, across gait switches
-        self.stride_count = self._stride_base + gait.stride_index(tg)
-        d[D.D_STRIDE] = self.stride_count
-        d[D.D_PAIR] = pair_code
+        self.stride_count = int(d[D.D_STRIDE])
+        pair_code = int(d[D.D_PAIR])
 
-        # 3. stance wrench and force QP
+        # 3. stance wrench (the impulse law's: in ``controller_tick``) and force QP
         forces = _NO_FORCES
         if pair_code:
-            rear = pair_code == 2
-            if p.stance_law == "impulse":
-                w = self._impulse_prm(plan)
-                w[D.WP_SPEED], w[D.WP_SPEED_RATE] = speed, self._speed_rate
-                w[D.WP_PITCH_REF], w[D.WP_PITCH_RATE_REF] = pitch_ref, pitch_rate_ref
-                compiled.impulse_stance(
-                    s.vector, contact, phase, rear, tg, offsets, duty, self._refs, self._hip_targets,
-                    self._gain_table, self._limits, w, d,
-                )  # fmt: skip
-            else:
-                self._authors_stance(s, contact, phase, rear, tg, speed, d)
+            if not impulse:
+                self._authors_stance(s, contact, phase, pair_code == 2, tg, speed, d)
             res = self.qp.solve_wrench(
                 STANCE_SETS[mask],
                 s.foot_position,
@@ -544,8 +541,8 @@ class BoundingController:
             contact,
             phase,
             forces,
-            self._refs[0],
-            self._refs[2, 0],
+            self._heading,
+            self._velocity_ref,
             s.vector,
             sensor if sensor is not None else self._no_sensor,
             sensor is not None,

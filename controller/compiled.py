@@ -859,3 +859,50 @@ def impulse_stance(
     d[D_HIP_HEIGHT] = z
     d[D_HIP : D_HIP + 3] = hip_des
     d[D_WRENCH : D_WRENCH + 6] = wrench
+
+
+@_jit
+def controller_tick(
+    x: np.ndarray,
+    t: float,
+    stride_duration: float,
+    offsets: np.ndarray,
+    duty: np.ndarray,
+    speed: float,
+    speed_rate: float,
+    dt: float,
+    plan_angle: np.ndarray,
+    plan_rate: np.ndarray,
+    pitch_scale: float,
+    pitch_given: float,
+    window_x: float,
+    window_y: float,
+    start: bool,
+    hip_targets: np.ndarray,
+    contact: np.ndarray,
+    phase: np.ndarray,
+    refs: np.ndarray,
+    stride_base: int,
+    impulse: bool,
+    gains: np.ndarray,
+    limits: np.ndarray,
+    prm: np.ndarray,
+    d: np.ndarray,
+) -> tuple[int, float, float]:
+    """Steps 1-3 of ``BoundingController.step`` up to the QP in one call: ``tick_gait``; the running
+    stride count (``stride_base`` plus ``PeriodicGait.stride_index``) and the stance pair (0 none,
+    1 front, 2 rear) into the decision vector; and, under the impulse law (``impulse``) with a pair on
+    the ground, the tick's entries of ``prm`` (``WP_*``: speed, its rate, the pitch reference) and
+    ``impulse_stance``.  Returns (contact bit mask, pitch reference, its rate)."""
+    _, mask, pitch_ref, pitch_rate_ref = tick_gait(
+        x, t, stride_duration, offsets, duty, speed, dt, plan_angle, plan_rate, pitch_scale, pitch_given,
+        window_x, window_y, start, hip_targets, contact, phase, refs, d,
+    )  # fmt: skip
+    pair = 1 if mask & 3 else (2 if mask & 12 else 0)
+    d[D_STRIDE] = stride_base + math.floor((t / stride_duration - offsets[0]) + 1e-9)
+    d[D_PAIR] = pair
+    if impulse and pair:
+        prm[WP_SPEED], prm[WP_SPEED_RATE] = speed, speed_rate
+        prm[WP_PITCH_REF], prm[WP_PITCH_RATE_REF] = pitch_ref, pitch_rate_ref
+        impulse_stance(x, contact, phase, pair == 2, t, offsets, duty, refs, hip_targets, gains, limits, prm, d)
+    return mask, pitch_ref, pitch_rate_ref

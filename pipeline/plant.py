@@ -122,7 +122,7 @@ def _now_ns(clock, clock_id, timespec):
 
 #: layout of the physics tick's output vector (``_physics_tick``)
 A_ABS_WORK, A_NORMAL_FORCE, A_APPLIED, A_GRF = slice(0, 12), slice(12, 16), slice(16, 28), slice(28, 40)
-A_BODY_CONTACTS, A_DEEPEST, A_FINITE, A_SIZE = 40, 41, 42, 43
+A_BODY_CONTACTS, A_DEEPEST, A_FINITE, A_TAU_EST, A_SIZE = 40, 41, 42, slice(43, 55), 55
 
 
 @_jit
@@ -141,7 +141,8 @@ def _physics_tick(
     - from the contact sensors of the last step (``sensors[4:8]``: per foot, found and force on the
       ground; ``sensors[8]``: robot-ground contacts; ``sensors[9]``: smallest distance): the
       ground-on-foot force per foot (world), the number of robot-ground contacts that are not a foot's,
-      the deepest penetration (m, 0 without contacts); and whether qpos and qvel are finite (1 or 0).
+      the deepest penetration (m, 0 without contacts); and whether qpos and qvel are finite (1 or 0);
+    - the torque estimate (tauEst) without its noise: the applied torque.
 
     Returns the nanoseconds spent inside ``mj_step`` when ``timed`` (benchmarks), else 0."""
     if command.shape[0]:
@@ -181,6 +182,8 @@ def _physics_tick(
     for i in range(qvel.shape[0]):
         finite = finite and math.isfinite(qvel[i])
     out[A_FINITE] = 1.0 if finite else 0.0
+    for i in range(12):
+        out[43 + i] = out[16 + i]
     return spent
 
 
@@ -265,7 +268,6 @@ class Plant:
         model.dof_armature[dofs] = a.rotor_inertia
         self._jnt = np.array([mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, n) for n in JOINT_NAMES])
         self._rng = np.random.default_rng(a.seed)
-        self.torque_estimate = np.zeros(12)  # what the robot reports (tauEst): applied torque + noise, N m
         if model.opt.cone != mujoco.mjtCone.mjCONE_ELLIPTIC:
             raise ValueError("the plant reads contact forces of elliptic friction cones (robot.model's setting)")
         self.kin = ChainKinematics(build_pinocchio_model())
@@ -290,12 +292,10 @@ class Plant:
         self.time_steps = False
         self.step_time = 0.0
         self.finite = True  # qpos and qvel finite after the last tick
-        self.applied_torque = np.zeros(12)  # applied at the first physics step of the last tick, N m
-        self.tick_abs_work = np.zeros(12)  # physics-rate sum |tau qd| dt of the last tick, J
         self.max_penetration = 0.0
-        self.foot_force = np.zeros((4, 3))  # ground-on-foot force at the last physics step, N
-        self.foot_normal_force = np.zeros(4)  # foot sensors: mean normal force over the last tick, N
         self.body_contact = ""  # a non-foot geom touching the ground at the last physics step
+        #: the last tick's read-outs (``_physics_tick``'s ``A_*`` layout); the attributes below are views
+        self.out = np.zeros(A_SIZE)
         assert list(self._vj) == list(range(6, 18)), "joints must follow the free joint in order"
 
     @property
@@ -358,14 +358,7 @@ class Plant:
         )  # fmt: skip
         if spent:
             self.step_time += spent * 1e-9
-        # the foot sensors, with the bandwidth of the control loop: the stiff contact chatters at the
-        # physics rate, so a single physics step can read zero force on a planted foot
-        self.tick_abs_work, self.foot_normal_force, self.applied_torque = (
-            out[A_ABS_WORK],
-            out[A_NORMAL_FORCE],
-            out[A_APPLIED],
-        )
-        self.foot_force = out[A_GRF].reshape(4, 3)
+        self.out = out
         # MuJoCo resets the simulation (time to 0) when it meets a non-finite or huge qpos, qvel or qacc
         self.finite = out[A_FINITE] == 1.0 and self._data.time > start
         if out[A_DEEPEST] > self.max_penetration:
@@ -373,8 +366,35 @@ class Plant:
         # another body on the ground (a failure): its name from MuJoCo's contact list
         self.body_contact = self.contact_forces()[1] if out[A_BODY_CONTACTS] > 0 else ""
         noise = self.actuator.torque_noise
-        applied = self.applied_torque
-        self.torque_estimate = applied + self._rng.normal(0.0, noise, 12) if noise else applied
+        if noise:
+            out[A_TAU_EST] += self._rng.normal(0.0, noise, 12)
+
+    @property
+    def tick_abs_work(self) -> np.ndarray:
+        """Physics-rate sum |tau qd| dt per joint over the last tick, J."""
+        return self.out[A_ABS_WORK]
+
+    @property
+    def applied_torque(self) -> np.ndarray:
+        """Joint torque applied at the first physics step of the last tick (after the limits), N m."""
+        return self.out[A_APPLIED]
+
+    @property
+    def torque_estimate(self) -> np.ndarray:
+        """What the robot reports (tauEst): the applied torque plus the actuator's noise, N m."""
+        return self.out[A_TAU_EST]
+
+    @property
+    def foot_normal_force(self) -> np.ndarray:
+        """Foot sensors: the mean normal force over the last tick's physics steps, N (4,).  With the
+        bandwidth of the control loop: the stiff contact chatters at the physics rate, so a single
+        physics step can read zero force on a planted foot."""
+        return self.out[A_NORMAL_FORCE]
+
+    @property
+    def foot_force(self) -> np.ndarray:
+        """Ground-on-foot force per foot at the last physics step, world frame, N (4, 3)."""
+        return self.out[A_GRF].reshape(4, 3)
 
     def contact_forces(self) -> tuple[np.ndarray, str, float, bool]:
         """(ground-on-foot force per foot (4, 3), world frame, N; the name of a non-foot geom touching

@@ -46,7 +46,7 @@ from controller.compiled import (
 from controller.gait import BoundingGait
 from controller.protocol import PHASES, FailureCriteria, FailureMonitor, Protocol, ProtocolSettings
 from pipeline.gait_analysis import measure_bound
-from pipeline.plant import ActuatorSettings, Plant
+from pipeline.plant import A_ABS_WORK, A_APPLIED, A_GRF, A_NORMAL_FORCE, A_TAU_EST, ActuatorSettings, Plant
 from robot.constants import (
     FOOT_RADIUS,
     JOINT_NAMES,
@@ -131,9 +131,12 @@ LOG_AT = np.array(
 
 
 @njit(cache=True, nogil=True)
-def _log_tick(row, at, t, phase, v_cmd, x, tau, tau_ff, abs_work, tau_est, belt_x, contact, grf, decided, d):
-    """One tick into a log row: the state (``x``: the controller's state vector) and the plant's
-    read-outs; when ``decided``, what the controller decided (``d``: its decision vector, the
+def _log_tick(row, at, t, phase, v_cmd, x, before, after, command, belt_x, contact, decided, d):
+    """One tick into a log row: the state (``x``: the controller's state vector), the contact the
+    controller saw (``contact``) and the ground reaction forces measured with it (``before``: the
+    plant's read-outs of the previous tick, ``pipeline.plant.A_*``), the command (``command``:
+    ``JointCommand.vector``) and what the physics of this tick applied (``after``: its read-outs);
+    when ``decided``, what the controller decided (``d``: its decision vector, the
     ``controller.compiled.D_*`` layout)."""
     row[at[0]], row[at[1]], row[at[2]] = t, phase, v_cmd
     row[at[3] : at[3] + 3] = x[S_POSITION]
@@ -146,14 +149,14 @@ def _log_tick(row, at, t, phase, v_cmd, x, tau, tau_ff, abs_work, tau_est, belt_
     row[at[7] : at[7] + 3] = x[S_OMEGA]
     row[at[8] : at[8] + 12] = x[S_JOINT_POSITION]
     row[at[9] : at[9] + 12] = x[S_JOINT_VELOCITY]
-    row[at[10] : at[10] + 12] = tau
-    row[at[11] : at[11] + 12] = tau_ff
-    row[at[12] : at[12] + 12] = abs_work
-    row[at[13] : at[13] + 12] = tau_est
+    row[at[10] : at[10] + 12] = after[A_APPLIED]
+    row[at[11] : at[11] + 12] = command[0:12]  # tau_ff
+    row[at[12] : at[12] + 12] = after[A_ABS_WORK]
+    row[at[13] : at[13] + 12] = after[A_TAU_EST]
     row[at[14]] = belt_x
     for leg in range(4):
         row[at[15] + leg] = 1.0 if contact[leg] else 0.0
-    row[at[16] : at[16] + 12] = grf.ravel()
+    row[at[16] : at[16] + 12] = before[A_GRF]
     row[at[17] : at[17] + 12] = x[S_FOOT_POSITION]
     if decided:
         row[at[18]], row[at[19]], row[at[20]], row[at[21]] = d[D_STRIDE], d[D_STRIDE_PHASE], d[D_PAIR], d[D_QP_OK]
@@ -214,8 +217,8 @@ def simulate(spec: RunSpec, progress=None, time_steps: bool = False) -> RunResul
     t_physics = t_state = t_qp = t_controller = 0.0  # s, wall time per part of the loop
     for n in range(n_max):
         # the foot sensors: mean normal force over the physics steps of the last tick
-        grf, body_contact = plant.foot_force, plant.body_contact
-        foot_contact = plant.foot_normal_force > threshold
+        before, body_contact = plant.out, plant.body_contact
+        foot_contact = before[A_NORMAL_FORCE] > threshold
         c0 = perf()
         st = plant.read_state(foot_contact)
         c1 = perf()
@@ -262,13 +265,11 @@ def simulate(spec: RunSpec, progress=None, time_steps: bool = False) -> RunResul
             PHASES.index(phase),
             v_cmd,
             st.vector,
-            plant.applied_torque,
-            cmd.tau_ff,
-            plant.tick_abs_work,
-            plant.torque_estimate,
+            before,
+            plant.out,
+            cmd.vector,
             plant.belt_x,
             foot_contact,
-            grf,
             info is not None,
             info.vector if info is not None else _NO_DECISION,
         )

@@ -392,6 +392,51 @@ def test_fused_stance_kernel_is_its_parts(chain, rear):
     assert checked > 50
 
 
+@pytest.mark.parametrize("impulse", [True, False])
+def test_fused_controller_kernel_is_its_parts(chain, impulse):
+    """``controller_tick`` = ``tick_gait``, the stride count of ``PeriodicGait.stride_index``, the stance
+    pair, and under the impulse law on a stance pair ``impulse_stance`` with the tick's entries."""
+    rng = np.random.default_rng(21 + impulse)
+    p = ControllerParams()
+    gait = BoundingGait(0.26, 0.5, 0.24).periodic(0.002)
+    ctrl = BoundingController(p, gait, 0.002, foot_plane_height=FOOT_RADIUS)
+    offsets, duty = np.asarray(gait.offsets), np.asarray(gait.duty_factors)
+    plan = ImpulsePlan(0.26, 0.26, 0.5, 0.24, p.mass, p.inertia[1], 0.0, 0.1805, profile_exponent=0.5)
+    pairs = set()
+    for t in rng.uniform(0, 3, 200):
+        x, _ = chain.state(*random_state(rng))
+        speed, rate, base = rng.uniform(0.3, 2.5), rng.normal(), int(rng.integers(0, 50))
+        targets = rng.normal(size=(2, 2))
+        w = ctrl._impulse_prm(plan).copy()
+        fused = [np.empty(4, dtype=bool), np.empty(4), np.zeros((3, 3, 3)), np.zeros(compiled.D_SIZE)]
+        fused_targets, fused_w = targets.copy(), w.copy()
+        args = (x, t, 0.24, offsets, duty, speed)
+        common = (*plan.samples, 0.8, math.nan, 0.06, 0.05, False)
+        mask, pitch, pitch_rate = compiled.controller_tick(
+            *args, rate, 0.002, *common, fused_targets, *fused[:3], base, impulse, ctrl._gain_table,
+            ctrl._limits, fused_w, fused[3],
+        )  # fmt: skip
+        parts = [np.empty(4, dtype=bool), np.empty(4), np.zeros((3, 3, 3)), np.zeros(compiled.D_SIZE)]
+        _, mask2, pitch2, rate2 = compiled.tick_gait(*args, 0.002, *common, targets, *parts)
+        assert (mask, pitch, pitch_rate) == (mask2, pitch2, rate2)
+        pair = 1 if mask & 3 else (2 if mask & 12 else 0)
+        d = parts[3]
+        d[compiled.D_STRIDE], d[compiled.D_PAIR] = base + gait.stride_index(t), pair
+        if impulse and pair:
+            w[compiled.WP_SPEED], w[compiled.WP_SPEED_RATE] = speed, rate
+            w[compiled.WP_PITCH_REF], w[compiled.WP_PITCH_RATE_REF] = pitch, pitch_rate
+            compiled.impulse_stance(
+                x, parts[0], parts[1], pair == 2, t, offsets, duty, parts[2], targets, ctrl._gain_table,
+                ctrl._limits, w, d,
+            )  # fmt: skip
+        for got, want in zip(fused, parts, strict=True):
+            np.testing.assert_array_equal(got, want)
+        np.testing.assert_array_equal(fused_targets, targets)
+        np.testing.assert_array_equal(fused_w, w)
+        pairs.add(pair)
+    assert pairs == {0, 1, 2}
+
+
 def test_physics_tick_equals_mujoco_steps_from_python():
     """The compiled physics tick (mj_step called from compiled code) against the bindings' mj_step in a
     Python loop with the accounting written out: the same states, bit for bit, and the same sums."""
