@@ -327,6 +327,8 @@ class BoundingController:
         k_forward = [params.swing.k_forward_front] * 2 + [params.swing.k_forward_rear] * 2
         self._legs_const = np.column_stack([neutral, HIP_OFFSETS, LEG_SIDE, k_forward])
         self._arrays_for: PeriodicGait | None = None
+        self._context_for: PeriodicGait | None = None
+        self._context: tuple = ()
         self._gait_offsets = self._duty = np.zeros(4)
         # the stance gains (kp, kd of the hip position; kp, kd of the orientation: rows) per (pair, late)
         table = {
@@ -405,8 +407,12 @@ class BoundingController:
         tg = self._gait_time(s.time)
         self._last_tg = tg
         gait = self.gait
-        offsets, duty = self._gait_arrays(gait)
-        plan = self._plan(gait, s)
+        if gait is not self._context_for:  # the gait's arrays, impulse plan and its parameter vector
+            offsets, duty = self._gait_arrays(gait)
+            plan = self._plan(gait, s)
+            self._context = offsets, duty, plan, self._impulse_prm(plan)
+            self._context_for = gait
+        offsets, duty, plan, w = self._context
         contact = np.empty(4, dtype=bool)
         phase = np.empty(4)
         pitch_given = math.nan if p.pitch.law == "impulse" else p.pitch(speed, gait.stride_phase(tg))
@@ -434,7 +440,7 @@ class BoundingController:
             impulse,
             self._gain_table,
             self._limits,
-            self._impulse_prm(plan),
+            w,
             d,
         )
         self._hip_targets_set = True

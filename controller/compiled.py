@@ -693,15 +693,16 @@ def tick_references(
 
 
 @_jit
-def qp_unpack(x: np.ndarray, legs: np.ndarray, forces: np.ndarray) -> bool:
-    """Scatter the QP solution ``x`` (3 per stance foot) into ``forces`` (4, 3); False (and ``forces``
-    untouched) when it is not finite."""
+def qp_unpack(x: np.ndarray, legs: np.ndarray, forces: np.ndarray, previous: np.ndarray) -> bool:
+    """Scatter the QP solution ``x`` (3 per stance foot) into ``forces`` (4, 3) and copy it into
+    ``previous`` (the next solve's lam_prev); False (and neither touched) when it is not finite."""
     for i in range(x.shape[0]):
         if not math.isfinite(x[i]):
             return False
     for j in range(legs.shape[0]):
         for a in range(3):
             forces[legs[j], a] = x[3 * j + a]
+    previous[:, :] = forces
     return True
 
 

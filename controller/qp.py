@@ -69,6 +69,7 @@ class ForceQP:
         self.w1 = np.asarray(weights.wrench, dtype=float)
         self.w2 = np.asarray(weights.force, dtype=float)
         self.previous = np.zeros((4, 3))
+        self._previous_set = False  # previous holds a solve's forces (reset() has something to clear)
         # per (stance set, torque rows): stance legs, their index array, regularisation, PIQP solver (its
         # dimensions are fixed by the set)
         self._entries: dict[tuple, tuple] = {}
@@ -80,7 +81,10 @@ class ForceQP:
         self.solve_time = 0.0  # s spent in solve_wrench, for benchmarks
 
     def reset(self) -> None:
-        self.previous[:] = 0.0
+        """No stance feet: the next solve starts from lam_prev = 0."""
+        if self._previous_set:
+            self.previous[:] = 0.0
+            self._previous_set = False
 
     def _constraints(
         self, legs: list[int], leg_jacobians: np.ndarray | None
@@ -172,7 +176,7 @@ class ForceQP:
         if entry is None:
             legs = [i for i in range(4) if stance[i]]
             if not legs:
-                self.previous[:] = 0.0
+                self.reset()
                 return QPResult(forces, True, "no stance feet")
             entry = self._entries[key] = (legs, np.array(legs, dtype=np.int64), self._regularisation[len(legs)], None)
         legs, leg_index, regularisation, solver = entry
@@ -191,9 +195,10 @@ class ForceQP:
             solver.update(P=hessian, c=gradient)
         status = solver.solve()
         self.solves += 1
-        if status != piqp.PIQP_SOLVED or not qp_unpack(solver.result.x, leg_index, forces):
+        if status != piqp.PIQP_SOLVED or not qp_unpack(solver.result.x, leg_index, forces, self.previous):
             self.failures += 1
             self.previous[:] = 0.0
+            self._previous_set = False
             return QPResult(np.zeros((4, 3)), False, str(status))
-        self.previous[:] = forces
+        self._previous_set = True
         return QPResult(forces, True, "solved")

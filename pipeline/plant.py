@@ -326,7 +326,7 @@ class Plant:
         if self.index.belt_dof >= 0:
             bx, bv = float(d.qpos[self.index.belt_qpos]), float(d.qvel[self.index.belt_dof])
         x, _ = self.kin.state(d.qpos, d.qvel, bx, bv)
-        return RobotState(float(d.time), x, foot_contact)
+        return RobotState(d.time, x, foot_contact)
 
     def apply(self, cmd: JointCommand) -> None:
         """The joint command of the next tick(s): ``advance`` writes it into the actuators before its
