@@ -35,7 +35,7 @@ from robot.constants import HIP_X
 #: ``leg_ik_core`` status codes
 IK_OK, IK_INSIDE_ABDUCTION, IK_OUT_OF_REACH = 0, 1, 2
 
-_jit = njit(cache=True, nogil=True)
+_jit = njit(cache=True)  # one thread runs the loop: no GIL release per call (it costs 0.05 us)
 
 
 # --- the robot state a control tick sees, from MuJoCo's qpos / qvel ------------------------------------

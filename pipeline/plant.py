@@ -36,7 +36,7 @@ from controller.kinematics import ChainKinematics
 from robot.constants import JOINT_NAMES, TORQUE_LIMIT, VELOCITY_LIMIT
 from robot.model import MujocoIndex, build_pinocchio_model
 
-_jit = njit(cache=True, nogil=True)
+_jit = njit(cache=True)  # one thread runs the loop: no GIL release per call (it costs 0.05 us)
 
 
 def _mujoco_library() -> ctypes.CDLL:
@@ -287,6 +287,8 @@ class Plant:
         self._timespec = np.zeros(2, dtype=np.int64)
         self._command = np.zeros(0)  # the joint command the next tick applies (none yet)
         self._timestep = float(model.opt.timestep)
+        self._belt_qpos = int(ix.belt_qpos)
+        self._noise = float(self.actuator.torque_noise)
         self._substeps: dict[float, int] = {}
         # benchmarks: time the MuJoCo steps alone (wall s in ``step_time``)
         self.time_steps = False
@@ -316,15 +318,15 @@ class Plant:
     @property
     def belt_x(self) -> float:
         """Belt displacement along x, m (0 on flat ground)."""
-        return float(self.data.qpos[self.index.belt_qpos]) if self.index.belt_qpos >= 0 else 0.0
+        return float(self._data.qpos[self._belt_qpos]) if self._belt_qpos >= 0 else 0.0
 
     def read_state(self, foot_contact: np.ndarray | None = None) -> RobotState:
         """The state the controller sees.  On a treadmill it is expressed in the belt's frame (positions
         minus the belt's displacement, velocities minus its velocity): the ground the feet push on."""
-        d = self.data
+        d = self._data
         bx = bv = 0.0
-        if self.index.belt_dof >= 0:
-            bx, bv = float(d.qpos[self.index.belt_qpos]), float(d.qvel[self.index.belt_dof])
+        if self._belt_qpos >= 0:
+            bx, bv = float(d.qpos[self._belt_qpos]), float(d.qvel[self.index.belt_dof])
         x, _ = self.kin.state(d.qpos, d.qvel, bx, bv)
         return RobotState(d.time, x, foot_contact)
 
@@ -365,9 +367,8 @@ class Plant:
             self.max_penetration = float(out[A_DEEPEST])
         # another body on the ground (a failure): its name from MuJoCo's contact list
         self.body_contact = self.contact_forces()[1] if out[A_BODY_CONTACTS] > 0 else ""
-        noise = self.actuator.torque_noise
-        if noise:
-            out[A_TAU_EST] += self._rng.normal(0.0, noise, 12)
+        if self._noise:
+            out[A_TAU_EST] += self._rng.normal(0.0, self._noise, 12)
 
     @property
     def tick_abs_work(self) -> np.ndarray:

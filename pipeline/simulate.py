@@ -130,7 +130,7 @@ LOG_AT = np.array(
 )
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True)
 def _log_tick(row, at, t, phase, v_cmd, x, before, after, command, belt_x, contact, decided, d):
     """One tick into a log row: the state (``x``: the controller's state vector), the contact the
     controller saw (``contact``) and the ground reaction forces measured with it (``before``: the
@@ -170,6 +170,7 @@ def _log_tick(row, at, t, phase, v_cmd, x, before, after, command, belt_x, conta
 
 _NO_DECISION = np.zeros(D_SIZE)  # a stand tick's: nothing of it is logged (``_log_tick``)
 HELD = ("settle", "record")  # protocol phases in which the speed must be held
+PHASE_INDEX = {p: i for i, p in enumerate(PHASES)}  # the log's phase code
 
 
 def stand_command() -> JointCommand:
@@ -215,6 +216,8 @@ def simulate(spec: RunSpec, progress=None, time_steps: bool = False) -> RunResul
     threshold = spec.sim.contact_threshold
     perf = wallclock.perf_counter
     t_physics = t_state = t_qp = t_controller = 0.0  # s, wall time per part of the loop
+    latency = spec.sim.latency_ticks
+    i_height, i_up, i_forward = S_POSITION.start + 2, S_ROTATION.start + 8, S_VELOCITY.start  # in the state
     for n in range(n_max):
         # the foot sensors: mean normal force over the physics steps of the last tick
         before, body_contact = plant.out, plant.body_contact
@@ -249,7 +252,7 @@ def simulate(spec: RunSpec, progress=None, time_steps: bool = False) -> RunResul
             dq = controller.qp.solve_time - q0
             t_qp += dq
             t_controller += perf() - c2 - dq
-        if spec.sim.latency_ticks:
+        if latency:
             pending.append(cmd)
             plant.apply(pending.pop(0))
         else:
@@ -262,7 +265,7 @@ def simulate(spec: RunSpec, progress=None, time_steps: bool = False) -> RunResul
             log[n],
             LOG_AT,
             t,
-            PHASES.index(phase),
+            PHASE_INDEX[phase],
             v_cmd,
             st.vector,
             before,
@@ -275,9 +278,9 @@ def simulate(spec: RunSpec, progress=None, time_steps: bool = False) -> RunResul
         )
         x = st.vector
         why = monitor.check(
-            x[2],  # trunk height
-            x[S_ROTATION.start + 8],  # R[2, 2]
-            x[S_VELOCITY.start],
+            x[i_height],  # trunk height
+            x[i_up],  # R[2, 2]
+            x[i_forward],
             plant.finite,
             body_contact,
             controller.qp_failures_in_a_row if controller else 0,
