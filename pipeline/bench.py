@@ -42,6 +42,7 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--calls", type=int, default=4000, help="calls per timed batch")
     parser.add_argument("--runs", type=int, default=3, help="closed-loop runs (the ratios' median is printed)")
     parser.add_argument("--sweep-runs", type=int, default=16, help="runs of the 1-vs-2-worker sweep (0: skip)")
+    parser.add_argument("--sweep-rounds", type=int, default=3, help="pairs of 1- and 2-worker sweeps")
     args = parser.parse_args(argv)
 
     model = build_mujoco_model()
@@ -90,7 +91,7 @@ def main(argv: list[str] | None = None) -> None:
         value = statistics.median(r[key] for r in ratios)
         print(f"  {text:74s} = {value:5.2f}" + (f"   (target: {target})" if target else ""))
     if args.sweep_runs:
-        sweep_scaling(args.sweep_runs)
+        sweep_scaling(args.sweep_runs, args.sweep_rounds)
 
 
 def closed_loop(spec: RunSpec, run: int, standing_step: float) -> dict[str, float]:
@@ -128,9 +129,11 @@ def closed_loop(spec: RunSpec, run: int, standing_step: float) -> dict[str, floa
     }
 
 
-def sweep_scaling(n: int) -> None:
+def sweep_scaling(n: int, rounds: int = 3) -> None:
     """The same runs with 1 and with 2 worker processes: sweep throughput ratio.  Each run simulates
-    about 9 s (20 recorded strides), so that the pool's fixed costs weigh as little as in a real sweep."""
+    about 9 s (20 recorded strides), so that the pool's fixed costs weigh as little as in a real sweep.
+    ``rounds`` pairs of sweeps, in alternating order (1-2, 2-1, ...) so that a slow spell of the shared
+    machine falls on both; the median of the pairs' ratios is printed."""
     import tempfile
 
     from controller.gait import BoundingGait
@@ -138,15 +141,24 @@ def sweep_scaling(n: int) -> None:
 
     protocol = ProtocolSettings(hold_time=0.5, transition_strides=2, settle_strides=2, record_strides=20)
     specs = [RunSpec(speed=0.5, gait=BoundingGait(0.20 + 0.01 * i, 0.5, 0.22), protocol=protocol) for i in range(n)]
-    times = {}
-    for workers in (1, 2):
+
+    def sweep(workers: int) -> float:
         with tempfile.TemporaryDirectory() as tmp:
             t0 = time.perf_counter()
             run_many(specs, tmp, workers=workers, log="none", quiet=True)
-            times[workers] = time.perf_counter() - t0
-    print(f"sweep of {n} runs: 1 worker {times[1]:.1f} s, 2 workers {times[2]:.1f} s")
+            return time.perf_counter() - t0
+
+    ratios = []
+    for r in range(rounds):
+        order = (1, 2) if r % 2 == 0 else (2, 1)
+        times = {workers: sweep(workers) for workers in order}
+        ratios.append(times[1] / times[2])
+        print(
+            f"sweep of {n} runs, pair {r + 1}: 1 worker {times[1]:.1f} s, 2 workers {times[2]:.1f} s: {ratios[-1]:.2f}"
+        )
     print(
-        f"  throughput 2 workers / 1 worker                             = {times[1] / times[2]:.2f}   (target: >= 1.8)"
+        f"  throughput 2 workers / 1 worker, median of {rounds} pairs          = {statistics.median(ratios):.2f}"
+        "   (target: >= 1.8)"
     )
 
 
