@@ -328,6 +328,7 @@ class BoundingController:
         self._legs_const = np.column_stack([neutral, HIP_OFFSETS, LEG_SIDE, k_forward])
         self._arrays_for: PeriodicGait | None = None
         self._context_for: PeriodicGait | None = None
+        self._contact, self._phase = np.empty(4, dtype=bool), np.empty(4)  # scheduled contact, leg phase
         self._context: tuple = ()
         self._gait_offsets = self._duty = np.zeros(4)
         # the stance gains (kp, kd of the hip position; kp, kd of the orientation: rows) per (pair, late)
@@ -413,8 +414,7 @@ class BoundingController:
             self._context = offsets, duty, plan, self._impulse_prm(plan)
             self._context_for = gait
         offsets, duty, plan, w = self._context
-        contact = np.empty(4, dtype=bool)
-        phase = np.empty(4)
+        contact, phase = self._contact, self._phase  # scratch of this tick (the decision vector keeps them)
         pitch_given = math.nan if p.pitch.law == "impulse" else p.pitch(speed, gait.stride_phase(tg))
         impulse = p.stance_law == "impulse"
         mask, _, _ = compiled.controller_tick(

@@ -105,6 +105,7 @@ class FailureMonitor:
     def __init__(self, criteria: FailureCriteria, control_dt: float) -> None:
         self.c = criteria
         self.window = deque(maxlen=max(1, round(criteria.speed_window / control_dt)))
+        self._full = self.window.maxlen
         self._cos_tilt = math.cos(math.radians(criteria.max_tilt_deg))
         self._window_sum = 0.0  # of the speeds in the window
         self._ticks = 0
@@ -129,20 +130,22 @@ class FailureMonitor:
             return f"tilt beyond {c.max_tilt_deg:.0f} deg"
         if height < c.min_height:
             return f"trunk below {c.min_height} m"
-        if c.body_contact and body_contact:
+        if body_contact and c.body_contact:
             return f"{body_contact} touched the ground"
         if qp_failures_in_a_row >= c.max_qp_failures:
             return f"QP failed {qp_failures_in_a_row} ticks in a row"
-        if len(self.window) == self.window.maxlen:
-            self._window_sum -= self.window[0]
-        self.window.append(forward_speed)
-        self._window_sum += self.window[-1]
-        if speed_is_held and len(self.window) == self.window.maxlen:
+        window, full = self.window, self._full
+        forward_speed = float(forward_speed)
+        if len(window) == full:
+            self._window_sum -= window[0]
+        window.append(forward_speed)
+        self._window_sum += forward_speed
+        if speed_is_held and len(window) == full:
             # the running sum, re-added exactly every window so that rounding cannot accumulate
             self._ticks += 1
-            if self._ticks % self.window.maxlen == 0:
-                self._window_sum = math.fsum(self.window)
-            mean = self._window_sum / len(self.window)
+            if self._ticks % full == 0:
+                self._window_sum = math.fsum(window)
+            mean = self._window_sum / full
             tol = max(c.speed_tolerance * commanded_speed, c.speed_tolerance_abs)
             if abs(mean - commanded_speed) > tol:
                 return f"speed not held ({mean:.2f} m/s over {c.speed_window} s, commanded {commanded_speed})"

@@ -98,3 +98,19 @@ def test_failure_reasons():
     slow = FailureMonitor(FailureCriteria(speed_window=0.004), 0.002)
     slow.check(**{**ok, "forward_speed": 0.1})
     assert "speed not held" in slow.check(**{**ok, "forward_speed": 0.1})
+
+
+def test_speed_window_is_the_mean_of_the_last_second():
+    """The running window of the speed check against the plain mean of the last N speeds: the first
+    failing tick is the first tick whose window mean misses the command by more than the tolerance."""
+    rng = np.random.default_rng(3)
+    n = 50  # 0.1 s of 2 ms ticks
+    speeds = 1.5 + 0.05 * rng.normal(size=3000) + np.concatenate([np.zeros(2000), np.linspace(0, -1.0, 1000)])
+    tol = max(0.3 * 1.5, 0.2)
+    means = np.array([speeds[k - n + 1 : k + 1].mean() if k >= n - 1 else np.nan for k in range(len(speeds))])
+    expected = int(np.argmax(np.abs(means - 1.5) > tol))
+    assert expected > 2000
+    mon = FailureMonitor(FailureCriteria(speed_window=0.1), 0.002)
+    reasons = (mon.check(0.3, 1.0, v, True, "", 0, 1.5, True) for v in speeds)
+    first, why = next((k, why) for k, why in enumerate(reasons) if why is not None)
+    assert first == expected and "speed not held" in why
