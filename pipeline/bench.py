@@ -5,9 +5,9 @@ ratios measured within one run.
 
 Prints per-call costs (median of repeated batches: MuJoCo's step of the standing A1, the Pinocchio
 kinematics the compiled per-tick kinematics replaced, the leg FK/IK), then a few closed-loop runs (a
-short bound at 0.5 m/s) with MuJoCo's steps timed inside the loop, so that "physics alone" is the
-physics of the same bounding motion, and the ratios' median over the runs.  Machines are shared and
-noisy: compare ratios from one run, not absolute times across runs.
+short bound at 0.5 m/s, after one uncounted warm-up run) with MuJoCo's steps timed inside the loop, so
+that "physics alone" is the physics of the same bounding motion, and the ratios' median over the runs.
+Machines are shared and noisy: compare ratios from one run, not absolute times across runs.
 """
 
 from __future__ import annotations
@@ -76,6 +76,9 @@ def main(argv: list[str] | None = None) -> None:
     # closed loop: the bounding controller driving the plant (a short bound at 0.5 m/s), a few times: the
     # ratios are taken within each run (the machines are shared), their median printed last
     spec = RunSpec(speed=0.5, protocol=ProtocolSettings(hold_time=1.0, settle_strides=5, record_strides=10))
+    # a first, uncounted run: the one-off costs (compiled code loaded from its cache, first touch of
+    # memory) are not the loop's per-tick cost
+    simulate(spec)
     ratios = []
     for run in range(args.runs):
         ratios.append(closed_loop(spec, run, standing_step=t_step))

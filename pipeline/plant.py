@@ -32,6 +32,7 @@ from numba import njit, types
 from numba.extending import intrinsic
 
 from controller.bounding import JointCommand, RobotState
+from controller.compiled import S_SIZE, robot_state
 from controller.kinematics import ChainKinematics
 from robot.constants import JOINT_NAMES, TORQUE_LIMIT, VELOCITY_LIMIT
 from robot.model import MujocoIndex, build_pinocchio_model
@@ -115,9 +116,10 @@ def _apply_command(ctrl, gainprm, biasprm, act, command):
 
 
 @_jit
-def _now_ns(clock, clock_id, timespec):
-    _call_clock(clock, clock_id, timespec.ctypes.data)
-    return timespec[0] * 1_000_000_000 + timespec[1]
+def _now_ns(clock, clock_id, timing):
+    """The clock's time, ns (``timing[0:2]``: its ``struct timespec``)."""
+    _call_clock(clock, clock_id, timing.ctypes.data)
+    return timing[0] * 1_000_000_000 + timing[1]
 
 
 #: layout of the physics tick's output vector (``_physics_tick``)
@@ -128,7 +130,9 @@ A_BODY_CONTACTS, A_DEEPEST, A_FINITE, A_TAU_EST, A_SIZE = 40, 41, 42, slice(43, 
 @_jit
 def _physics_tick(
     mj_step, clock, clock_id, timed, m, d, n, timestep, command, ctrl, gainprm, biasprm, act,
-    qfrc_actuator, qpos, qvel, sensordata, sensors, out, timespec,
+    qfrc_actuator, qpos, qvel, sensordata, sensors, out, timing,
+    belt_qpos, belt_dof, kin_base_mass, kin_base_lever, kin_translation, kin_rotation, kin_axis, kin_link_mass,
+    kin_link_lever, kin_foot_offset, state,
 ):  # fmt: skip
     """One control tick of physics: the joint command (``command``, none if empty) into the actuators,
     then ``n`` MuJoCo steps (``mj_step(m, d)``, ``m`` and ``d`` the structs' addresses), then the
@@ -144,17 +148,19 @@ def _physics_tick(
       the deepest penetration (m, 0 without contacts); and whether qpos and qvel are finite (1 or 0);
     - the torque estimate (tauEst) without its noise: the applied torque.
 
-    Returns the nanoseconds spent inside ``mj_step`` when ``timed`` (benchmarks), else 0."""
+    Then the controller's view of the new state into ``state`` (``controller.compiled.robot_state``
+    with the ``kin_*`` arrays of ``ChainKinematics``; in the belt's frame when ``belt_qpos`` >= 0).
+    Adds to ``timing[3]`` the nanoseconds spent on the state and, with ``timed`` (benchmarks), to
+    ``timing[2]`` those spent inside ``mj_step`` (``timing[0:2]``: the clock's scratch)."""
     if command.shape[0]:
         _apply_command(ctrl, gainprm, biasprm, act, command)
     v_pre = qvel[6:18].copy()
     out[:] = 0.0
-    spent = 0
     for k in range(n):
         if timed:
-            t0 = _now_ns(clock, clock_id, timespec)
+            t0 = _now_ns(clock, clock_id, timing)
             _call_step(mj_step, m, d)
-            spent += _now_ns(clock, clock_id, timespec) - t0
+            timing[2] += _now_ns(clock, clock_id, timing) - t0
         else:
             _call_step(mj_step, m, d)
         # qfrc_actuator was computed from the pre-step state (after MuJoCo's torque clamp)
@@ -184,7 +190,14 @@ def _physics_tick(
     out[A_FINITE] = 1.0 if finite else 0.0
     for i in range(12):
         out[43 + i] = out[16 + i]
-    return spent
+    t0 = _now_ns(clock, clock_id, timing)
+    belt_x = qpos[belt_qpos] if belt_qpos >= 0 else 0.0
+    belt_v = qvel[belt_dof] if belt_dof >= 0 else 0.0
+    robot_state(
+        qpos, qvel, belt_x, belt_v, kin_base_mass, kin_base_lever, kin_translation, kin_rotation, kin_axis,
+        kin_link_mass, kin_link_lever, kin_foot_offset, state,
+    )  # fmt: skip
+    timing[3] += _now_ns(clock, clock_id, timing) - t0
 
 
 @_jit
@@ -284,15 +297,20 @@ class Plant:
         self._sensors = np.array([*ix.foot_touch, *ix.foot_grf, ix.robot_ground, ix.deepest], dtype=np.int64)
         d = self.data
         self._step_views = (d.qfrc_actuator, d.qpos, d.qvel, d.sensordata, self._sensors)
-        self._timespec = np.zeros(2, dtype=np.int64)
+        self._timing = np.zeros(4, dtype=np.int64)  # clock scratch, ns in mj_step, ns in the state
+        k = self.kin
+        belt = (int(ix.belt_qpos), int(ix.belt_dof))
+        self._state_args = (*belt, k.base_mass, k.base_lever, k.placement_translation, k.placement_rotation,
+                            k.axis, k.link_mass, k.link_lever, k.foot_offset)  # fmt: skip
+        #: the controller's state vector after the last tick (``controller.compiled.S_*``), None before
+        self.state_vector: np.ndarray | None = None
         self._command = np.zeros(0)  # the joint command the next tick applies (none yet)
         self._timestep = float(model.opt.timestep)
         self._belt_qpos = int(ix.belt_qpos)
         self._noise = float(self.actuator.torque_noise)
         self._substeps: dict[float, int] = {}
-        # benchmarks: time the MuJoCo steps alone (wall s in ``step_time``)
+        # benchmarks: time the MuJoCo steps and the state alone (``step_time``, ``state_time``)
         self.time_steps = False
-        self.step_time = 0.0
         self.finite = True  # qpos and qvel finite after the last tick
         self.max_penetration = 0.0
         self.body_contact = ""  # a non-foot geom touching the ground at the last physics step
@@ -352,15 +370,13 @@ class Plant:
         n = self._substeps.get(control_dt)
         if n is None:
             n = self._substeps[control_dt] = round(control_dt / self._timestep)
-        out = np.empty(A_SIZE)
+        out, state = np.empty(A_SIZE), np.empty(S_SIZE)
         start = self._data.time
-        spent = _physics_tick(
+        _physics_tick(
             MJ_STEP, CLOCK, CLOCK_ID, self.time_steps, *self._physics_args, n, self._timestep, self._command,
-            *self._actuator_views, *self._step_views, out, self._timespec,
+            *self._actuator_views, *self._step_views, out, self._timing, *self._state_args, state,
         )  # fmt: skip
-        if spent:
-            self.step_time += spent * 1e-9
-        self.out = out
+        self.out, self.state_vector = out, state
         # MuJoCo resets the simulation (time to 0) when it meets a non-finite or huge qpos, qvel or qacc
         self.finite = out[A_FINITE] == 1.0 and self._data.time > start
         if out[A_DEEPEST] > self.max_penetration:
@@ -369,6 +385,16 @@ class Plant:
         self.body_contact = self.contact_forces()[1] if out[A_BODY_CONTACTS] > 0 else ""
         if self._noise:
             out[A_TAU_EST] += self._rng.normal(0.0, self._noise, 12)
+
+    @property
+    def step_time(self) -> float:
+        """Wall time spent inside MuJoCo's steps while ``time_steps`` was set, s."""
+        return float(self._timing[2]) * 1e-9
+
+    @property
+    def state_time(self) -> float:
+        """Wall time spent computing ``state_vector``, s."""
+        return float(self._timing[3]) * 1e-9
 
     @property
     def tick_abs_work(self) -> np.ndarray:

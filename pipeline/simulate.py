@@ -20,7 +20,7 @@ import numpy as np
 import pandas as pd
 from numba import njit
 
-from controller.bounding import BoundingController, ControllerParams, JointCommand
+from controller.bounding import BoundingController, ControllerParams, JointCommand, RobotState
 from controller.compiled import (
     D_CONTACT,
     D_HIP,
@@ -223,7 +223,9 @@ def simulate(spec: RunSpec, progress=None, time_steps: bool = False) -> RunResul
         before, body_contact = plant.out, plant.body_contact
         foot_contact = before[A_NORMAL_FORCE] > threshold
         c0 = perf()
-        st = plant.read_state(foot_contact)
+        # the physics tick computed the state it ended in (the first tick reads it from MuJoCo)
+        x = plant.state_vector
+        st = RobotState(plant.data.time, x, foot_contact) if x is not None else plant.read_state(foot_contact)
         c1 = perf()
         t_state += c1 - c0
         t = st.time
@@ -321,8 +323,9 @@ def simulate(spec: RunSpec, progress=None, time_steps: bool = False) -> RunResul
         "qp_solves": controller.qp.solves if controller else 0,
         "qp_failures": controller.qp.failures if controller else 0,
         "timing_s": {
-            "physics": t_physics,
-            "state and kinematics": t_state,
+            # the state after a tick is computed at the end of the plant's tick: timed there
+            "physics": t_physics - plant.state_time,
+            "state and kinematics": t_state + plant.state_time,
             "force QP": t_qp,
             "controller, rest": t_controller,
             **({"MuJoCo steps": plant.step_time} if time_steps else {}),

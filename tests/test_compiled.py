@@ -464,6 +464,8 @@ def test_physics_tick_equals_mujoco_steps_from_python():
             normal += data.sensordata[index.foot_touch] / 4
             applied = data.qfrc_actuator[6:18].copy() if applied is None else applied
         assert np.array_equal(plant.data.qpos, data.qpos) and np.array_equal(plant.data.qvel, data.qvel), tick
+        # the state the tick ended in: the controller's view of MuJoCo's data, computed in the tick
+        np.testing.assert_array_equal(plant.state_vector, plant.read_state().vector)
         np.testing.assert_allclose(plant.tick_abs_work, work, rtol=1e-12, atol=1e-15)
         np.testing.assert_allclose(plant.foot_normal_force, normal, rtol=1e-12, atol=1e-12)
         np.testing.assert_array_equal(plant.applied_torque, applied)
@@ -484,3 +486,17 @@ def test_a_state_mujoco_resets_is_not_finite(tmp_path, monkeypatch):
     plant.data.qvel[7] = 1e30
     plant.advance(0.002)
     assert not plant.finite and plant.data.time < 0.2
+
+
+def test_physics_tick_state_on_the_treadmill_is_in_the_belt_frame():
+    plant = Plant(build_mujoco_model("treadmill"), belt_speed=1.0)
+    reset_to_stand(plant.model, plant.data, plant.index)
+    plant.start_belt()
+    plant.apply(stand_command())
+    for _ in range(200):
+        plant.advance(0.002)
+    np.testing.assert_array_equal(plant.state_vector, plant.read_state().vector)
+    belt_x = plant.belt_x
+    assert belt_x < -0.3  # the belt ran towards -x, the robot stood on it
+    base = plant.kin.state(plant.data.qpos, plant.data.qvel)[0]  # world frame
+    assert plant.state_vector[0] == pytest.approx(base[0] - belt_x, abs=1e-12)
