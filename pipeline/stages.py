@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import shutil
 import sys
 import time
 from pathlib import Path
@@ -80,12 +81,26 @@ def stage_sweep(args) -> None:
     )
     runs, strides = aggregate(out / "runs", names)
     write_tables(runs, strides, out)
+    stale = prune_runs(out / "runs", names)
+    if stale:
+        print(f"sweep: removed {stale} run folders of an earlier code or configuration from {out / 'runs'}")
     size = sum(p.stat().st_size for n in names for p in (out / "runs" / n).rglob("*") if p.is_file())
     print(
         f"sweep: {len(runs)} runs, {int((runs['status'] == 'ok').sum())} steady, "
         f"{int((runs['status'] != 'ok').sum())} failed; {time.perf_counter() - t0:.0f} s; "
         f"{size / 1e6:.1f} MB in {out / 'runs'} ({size / max(len(runs), 1) / 1e3:.0f} kB per run)"
     )
+
+
+def prune_runs(root: Path, keep: list[str]) -> int:
+    """Remove the complete run folders under ``root`` (the sweep stage's own output) that are not the
+    runs ``keep`` of the sweep just finished: runs of an earlier code or configuration (a run's name
+    carries its digest), which no table reads.  Returns how many were removed."""
+    wanted = set(keep)
+    stale = [p for p in root.iterdir() if p.name not in wanted and is_complete(p)]
+    for p in stale:
+        shutil.rmtree(p)
+    return len(stale)
 
 
 def stage_aggregate(args) -> None:

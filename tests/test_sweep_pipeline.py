@@ -79,6 +79,22 @@ def test_same_configuration_same_numbers(tiny):
     pd.testing.assert_frame_equal(a, b)
 
 
+def test_sweep_stage_removes_runs_of_an_earlier_code(tiny):
+    """A run folder whose name (digest) the finished sweep does not produce is stale: removed, and
+    said; the sweep's own runs stay untouched."""
+    root, params = tiny
+    out = root / "prune"
+    stages(["sweep", "--params", str(params), "--out", str(out)])
+    current = sorted(p.name for p in (out / "runs").iterdir())
+    stale = out / "runs" / (current[0][:-10] + "0123456789")
+    shutil.copytree(out / "runs" / current[0], stale)
+    mtimes = {n: (out / "runs" / n / "meta.json").stat().st_mtime for n in current}
+    stages(["sweep", "--params", str(params), "--out", str(out)])
+    assert not stale.exists()
+    assert sorted(p.name for p in (out / "runs").iterdir()) == current
+    assert all((out / "runs" / n / "meta.json").stat().st_mtime == t for n, t in mtimes.items())
+
+
 def test_resume_recomputes_only_unfinished_runs(tiny):
     root, params = tiny
     out = root / "resume"
