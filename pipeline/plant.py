@@ -59,7 +59,7 @@ def _mujoco_library() -> ctypes.CDLL:
 
 _MUJOCO = _mujoco_library()
 _LIBC = ctypes.CDLL(None)
-#: addresses of ``void mj_step(const mjModel*, mjData*)`` and of the bench's timer ``int
+#: addresses of ``void mj_step(const mjModel*, mjData*)`` and of the timer of the tick's parts ``int
 #: clock_gettime(clockid_t, struct timespec*)``, called from compiled code through ``_call_step`` and
 #: ``_call_clock`` (an address is a plain argument: the compiled functions stay cacheable)
 MJ_STEP = ctypes.cast(_MUJOCO.mj_step, ctypes.c_void_p).value
