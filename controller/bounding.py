@@ -285,8 +285,6 @@ class BoundingController:
         self._was_stance = np.ones(4, dtype=bool)
         self._stance_ticks = np.zeros(4, dtype=int)
         self._plans: dict[PeriodicGait, ImpulsePlan] = {}
-        self._plan_for: PeriodicGait | None = None
-        self._last_plan: ImpulsePlan | None = None
         self._last_speed: float | None = None
         self._speed_rate = 0.0
         self._lin_limit = np.asarray(params.linear_acceleration_limit, dtype=float)
@@ -319,18 +317,15 @@ class BoundingController:
         wp[compiled.WP_FOOT_PLANE] = foot_plane_height
         wp[compiled.WP_LATE_PHASE] = params.late_stance_phase
         wp[compiled.WP_FEEDFORWARD] = 1.0 if params.hip_height_feedforward else 0.0
-        self._wrench_plan: ImpulsePlan | None = None
         self._limits = np.array([params.linear_acceleration_limit, params.angular_acceleration_limit, params.inertia])
         self._wrench_prm = wp
         offsets = np.array([params.swing.foothold_offset_front] * 2 + [params.swing.foothold_offset_rear] * 2)
         neutral = np.column_stack([NOMINAL_FEET_XY[:, 0] + offsets, NOMINAL_FEET_XY[:, 1], np.zeros(4)])
         k_forward = [params.swing.k_forward_front] * 2 + [params.swing.k_forward_rear] * 2
         self._legs_const = np.column_stack([neutral, HIP_OFFSETS, LEG_SIDE, k_forward])
-        self._arrays_for: PeriodicGait | None = None
         self._context_for: PeriodicGait | None = None
         self._contact, self._phase = np.empty(4, dtype=bool), np.empty(4)  # scheduled contact, leg phase
         self._context: tuple = ()
-        self._gait_offsets = self._duty = np.zeros(4)
         # the stance gains (kp, kd of the hip position; kp, kd of the orientation: rows) per (pair, late)
         table = {
             k: np.array([g.kp_position, g.kd_position, g.kp_orientation, g.kd_orientation], dtype=float)
@@ -371,8 +366,7 @@ class BoundingController:
         return tg
 
     def _plan(self, gait: PeriodicGait, s: RobotState) -> ImpulsePlan:
-        if gait is self._plan_for:
-            return self._last_plan
+        """The impulse plan of ``gait``, made once per gait (from the COM offset of its first tick)."""
         plan = self._plans.get(gait)
         if plan is None:
             com_x = float((s.rotation.T @ (s.com - s.position))[0])
@@ -391,7 +385,6 @@ class BoundingController:
                 self.p.max_pitch_amplitude,
             )
             self._plans[gait] = plan
-        self._plan_for, self._last_plan = gait, plan
         return plan
 
     # --- one tick ------------------------------------------------------------------------------
@@ -409,8 +402,8 @@ class BoundingController:
         self._last_tg = tg
         gait = self.gait
         if gait is not self._context_for:  # the gait's arrays, impulse plan and its parameter vector
-            offsets, duty = self._gait_arrays(gait)
             plan = self._plan(gait, s)
+            offsets, duty = np.asarray(gait.offsets, dtype=float), np.asarray(gait.duty_factors, dtype=float)
             self._context = offsets, duty, plan, self._impulse_prm(plan)
             self._context_for = gait
         offsets, duty, plan, w = self._context
@@ -473,12 +466,10 @@ class BoundingController:
     def _impulse_prm(self, plan: ImpulsePlan) -> np.ndarray:
         """The impulse law's parameter vector (``compiled.WP_*``) with ``plan``'s entries."""
         w = self._wrench_prm
-        if plan is not self._wrench_plan:
-            w[compiled.WP_SHARE_FRONT], w[compiled.WP_SHARE_REAR] = plan.share_front, plan.share_rear
-            w[compiled.WP_DUTY_FRONT], w[compiled.WP_DUTY_REAR] = plan.duty
-            w[compiled.WP_STRIDE], w[compiled.WP_PROFILE_MEAN] = plan.T, plan.profile_mean
-            w[compiled.WP_EXPONENT], w[compiled.WP_BALANCE] = plan.exponent, 1.0 - plan.pitch_freedom
-            self._wrench_plan = plan
+        w[compiled.WP_SHARE_FRONT], w[compiled.WP_SHARE_REAR] = plan.share_front, plan.share_rear
+        w[compiled.WP_DUTY_FRONT], w[compiled.WP_DUTY_REAR] = plan.duty
+        w[compiled.WP_STRIDE], w[compiled.WP_PROFILE_MEAN] = plan.T, plan.profile_mean
+        w[compiled.WP_EXPONENT], w[compiled.WP_BALANCE] = plan.exponent, 1.0 - plan.pitch_freedom
         return w
 
     def _authors_stance(
@@ -562,11 +553,3 @@ class BoundingController:
             self._legs_prm,
             d,
         )
-
-    def _gait_arrays(self, gait: PeriodicGait) -> tuple[np.ndarray, np.ndarray]:
-        """(phase offsets, duty factors) of ``gait`` as arrays, kept while the gait lasts."""
-        if self._arrays_for is not gait:
-            self._gait_offsets = np.asarray(gait.offsets, dtype=float)
-            self._duty = np.asarray(gait.duty_factors, dtype=float)
-            self._arrays_for = gait
-        return self._gait_offsets, self._duty

@@ -334,16 +334,23 @@ def test_fused_gait_kernel_is_its_parts(chain):
         assert math.isnan(d[compiled.D_HIP_HEIGHT]) and not d[compiled.D_WRENCH : compiled.D_WRENCH + 6].any()
 
 
+def impulse_setup(duty_factor: float):
+    """(params, gait, controller, phase offsets, duty factors, impulse plan) of a bound at ``duty_factor``,
+    phase shift 0.5, T = 0.24 s, under the default parameters."""
+    p = ControllerParams()
+    gait = BoundingGait(duty_factor, 0.5, 0.24).periodic(0.002)
+    ctrl = BoundingController(p, gait, 0.002, foot_plane_height=FOOT_RADIUS)
+    offsets, duty = np.asarray(gait.offsets), np.asarray(gait.duty_factors)
+    plan = ImpulsePlan(duty_factor, duty_factor, 0.5, 0.24, p.mass, p.inertia[1], 0.0, 0.1805, profile_exponent=0.5)
+    return p, gait, ctrl, offsets, duty, plan
+
+
 @pytest.mark.parametrize("rear", [False, True])
 def test_fused_stance_kernel_is_its_parts(chain, rear):
     """``impulse_stance`` = paper eq. 2 over the pair's hip target (written out here), the gain case of
     the pair's trailing leg, and ``impulse_wrench``."""
     rng = np.random.default_rng(12 + rear)
-    p = ControllerParams()
-    gait = BoundingGait(0.3, 0.5, 0.24).periodic(0.002)
-    ctrl = BoundingController(p, gait, 0.002, foot_plane_height=FOOT_RADIUS)
-    offsets, duty = np.asarray(gait.offsets), np.asarray(gait.duty_factors)
-    plan = ImpulsePlan(0.3, 0.3, 0.5, 0.24, p.mass, p.inertia[1], 0.0, 0.1805, profile_exponent=0.5)
+    p, gait, ctrl, offsets, duty, plan = impulse_setup(0.3)
     a = 2 if rear else 0
     checked = 0
     for t in rng.uniform(0, 3, 400):
@@ -397,11 +404,7 @@ def test_fused_controller_kernel_is_its_parts(chain, impulse):
     """``controller_tick`` = ``tick_gait``, the stride count of ``PeriodicGait.stride_index``, the stance
     pair, and under the impulse law on a stance pair ``impulse_stance`` with the tick's entries."""
     rng = np.random.default_rng(21 + impulse)
-    p = ControllerParams()
-    gait = BoundingGait(0.26, 0.5, 0.24).periodic(0.002)
-    ctrl = BoundingController(p, gait, 0.002, foot_plane_height=FOOT_RADIUS)
-    offsets, duty = np.asarray(gait.offsets), np.asarray(gait.duty_factors)
-    plan = ImpulsePlan(0.26, 0.26, 0.5, 0.24, p.mass, p.inertia[1], 0.0, 0.1805, profile_exponent=0.5)
+    _, gait, ctrl, offsets, duty, plan = impulse_setup(0.26)
     pairs = set()
     for t in rng.uniform(0, 3, 200):
         x, _ = chain.state(*random_state(rng))
