@@ -285,7 +285,6 @@ class Plant:
             raise ValueError("the plant reads contact forces of elliptic friction cones (robot.model's setting)")
         self.kin = ChainKinematics(build_pinocchio_model())
         ix = self.index
-        self._qj, self._vj = ix.qpos_joint, ix.qvel_joint
         self._foot_leg = np.full(model.ngeom, -1, dtype=np.int64)
         self._foot_leg[np.asarray(ix.foot_geom)] = np.arange(4)
         self._ground = int(ix.ground_geom)
@@ -316,7 +315,7 @@ class Plant:
         self.body_contact = ""  # a non-foot geom touching the ground at the last physics step
         #: the last tick's read-outs (``_physics_tick``'s ``A_*`` layout); the attributes below are views
         self.out = np.zeros(A_SIZE)
-        assert list(self._vj) == list(range(6, 18)), "joints must follow the free joint in order"
+        assert list(ix.qvel_joint) == list(range(6, 18)), "joints must follow the free joint in order"
 
     @property
     def model(self) -> mujoco.MjModel:
