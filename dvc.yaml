@@ -1,12 +1,14 @@
 # The study: dvc repro regenerates every figure and table of the simulation part from params.yaml
-# (conf/ composed by python -m pipeline.params).  Per-run folders are kept (persist) so an interrupted
-# sweep resumes, but not cached: the sweep's aggregated tables are the cached outputs.
+# (conf/ composed by ./run params).  Per-run folders are kept (persist) so an interrupted sweep resumes,
+# but not cached: the sweep's aggregated tables are the cached outputs.  Each stage's code dependencies
+# are what its entry point imports (tests/test_dvc_dependencies.py checks them).
 stages:
   smoke:
-    cmd: python -m pipeline.smoke --params params.yaml --out reports/smoke.json
+    cmd: .venv/bin/python -m pipeline.stages.smoke --params params.yaml --out reports/smoke.json
     deps:
       - robot
-      - pipeline/smoke.py
+      - controller
+      - pipeline
     params:
       - sim.timestep
     metrics:
@@ -14,25 +16,23 @@ stages:
           cache: false
 
   sweep:
-    cmd: python -m pipeline.stages sweep --params params.yaml --out data/sim/paper
+    cmd: .venv/bin/python -m pipeline.stages.sweep --params params.yaml --out data/sim/paper
     deps:
       - robot
       - controller
-      - pipeline/simulate.py
-      - pipeline/plant.py
-      - pipeline/gait_analysis.py
-      - pipeline/energetics.py
-      - pipeline/sweep.py
-      - pipeline/runs.py
-      - pipeline/config.py
-      - pipeline/stages.py
-      - conf
+      - pipeline/__init__.py
+      - pipeline/sim
+      - pipeline/study
+      - pipeline/analysis
+      - pipeline/stages/__init__.py
+      - pipeline/stages/sweep.py
     params:
       - speed
       - gait
       - controller
       - sim
       - scene
+      - actuator
       - protocol
       - sweep
       - energetics
@@ -44,12 +44,25 @@ stages:
       - data/sim/paper/strides.csv
 
   figures:
-    cmd: python -m pipeline.stages figures --params params.yaml --sweep data/sim/paper --out reports/figures
+    cmd: >-
+      .venv/bin/python -m pipeline.stages.figures --params params.yaml --sweep data/sim/paper --out reports/figures
     deps:
       - data/sim/paper/runs.csv
       - data/sim/paper/strides.csv
-      - pipeline/figures.py
-      - pipeline/stages.py
+      - robot
+      - controller/__init__.py
+      - controller/gait.py
+      - controller/protocol.py
+      - pipeline/__init__.py
+      - pipeline/analysis
+      - pipeline/report/__init__.py
+      - pipeline/report/figures.py
+      - pipeline/stages/__init__.py
+      - pipeline/stages/figures.py
+      - pipeline/study/__init__.py
+      - pipeline/study/design.py
+      - pipeline/study/runs.py
+      - pipeline/study/tables.py
     params:
       - gait
       - sweep.power_speed
@@ -63,21 +76,24 @@ stages:
           cache: false
 
   treadmill:
-    cmd: python -m pipeline.stages treadmill --params params.yaml --out data/sim/treadmill
+    cmd: .venv/bin/python -m pipeline.stages.treadmill --params params.yaml --out data/sim/treadmill
     deps:
       - robot
       - controller
-      - pipeline/simulate.py
-      - pipeline/plant.py
-      - pipeline/hardware.py
-      - pipeline/treadmill.py
-      - pipeline/runs.py
-      - pipeline/stages.py
-      - conf
+      - pipeline/__init__.py
+      - pipeline/sim
+      - pipeline/study
+      - pipeline/analysis
+      - pipeline/hardware/__init__.py
+      - pipeline/hardware/formats.py
+      - pipeline/hardware/treadmill.py
+      - pipeline/stages/__init__.py
+      - pipeline/stages/treadmill.py
     params:
       - gait
       - controller
       - sim
+      - scene.contact
       - protocol
       - treadmill
     outs:
@@ -85,28 +101,46 @@ stages:
 
   ingest:
     cmd: >-
-      python -m pipeline.stages ingest --logs data/raw/hardware data/sim/treadmill
+      .venv/bin/python -m pipeline.stages.ingest --logs data/raw/hardware data/sim/treadmill
       --out data/processed/hardware
     deps:
       - data/raw/hardware
       - data/sim/treadmill
-      - pipeline/hardware.py
-      - pipeline/treadmill.py
-      - pipeline/energetics.py
-      - pipeline/stages.py
+      - robot
+      - pipeline/__init__.py
+      - pipeline/analysis
+      - pipeline/hardware/__init__.py
+      - pipeline/hardware/formats.py
+      - pipeline/hardware/ingest.py
+      - pipeline/stages/__init__.py
+      - pipeline/stages/ingest.py
+      - pipeline/study/__init__.py
+      - pipeline/study/tables.py
     outs:
       - data/processed/hardware/runs.csv
       - data/processed/hardware/strides.csv
 
   fig5:
     cmd: >-
-      python -m pipeline.stages fig5 --params params.yaml --hardware data/processed/hardware
+      .venv/bin/python -m pipeline.stages.fig5 --params params.yaml --hardware data/processed/hardware
       --out reports/figures/fig5_treadmill.png
     deps:
       - data/processed/hardware/runs.csv
       - data/processed/hardware/strides.csv
-      - pipeline/figures.py
-      - pipeline/stages.py
+      - robot
+      - controller/__init__.py
+      - controller/gait.py
+      - controller/protocol.py
+      - pipeline/__init__.py
+      - pipeline/analysis
+      - pipeline/report/__init__.py
+      - pipeline/report/figures.py
+      - pipeline/stages/__init__.py
+      - pipeline/stages/fig5.py
+      - pipeline/study/__init__.py
+      - pipeline/study/design.py
+      - pipeline/study/runs.py
+      - pipeline/study/tables.py
     params:
       - gait
     plots:
@@ -115,17 +149,27 @@ stages:
 
   claims:
     cmd: >-
-      python -m pipeline.stages claims --params params.yaml --sweep data/sim/paper
-      --out reports/claims.md --metrics reports/metrics.json --feasibility reports/feasibility.md
-      --hardware data/processed/hardware
+      .venv/bin/python -m pipeline.stages.claims --params params.yaml --sweep data/sim/paper
+      --hardware data/processed/hardware --out reports/claims.md --metrics reports/metrics.json
+      --feasibility reports/feasibility.md
     deps:
       - data/processed/hardware/runs.csv
       - data/processed/hardware/strides.csv
       - data/sim/paper/runs.csv
       - data/sim/paper/strides.csv
-      - pipeline/claims.py
-      - pipeline/feasibility.py
-      - pipeline/stages.py
+      - robot
+      - controller/__init__.py
+      - controller/gait.py
+      - pipeline/__init__.py
+      - pipeline/analysis
+      - pipeline/report/__init__.py
+      - pipeline/report/claims.py
+      - pipeline/report/feasibility.py
+      - pipeline/stages/__init__.py
+      - pipeline/stages/claims.py
+      - pipeline/study/__init__.py
+      - pipeline/study/design.py
+      - pipeline/study/tables.py
     params:
       - gait
     outs:
@@ -139,13 +183,23 @@ stages:
 
   recordings:
     cmd: >-
-      python -m pipeline.stages recordings --params params.yaml --sweep data/sim/paper
+      .venv/bin/python -m pipeline.stages.recordings --params params.yaml --sweep data/sim/paper
       --out reports/recordings
     deps:
       - data/sim/paper/runs.csv
-      - pipeline/recording.py
-      - pipeline/record.py
-      - pipeline/stages.py
+      - robot
+      - controller/__init__.py
+      - controller/gait.py
+      - controller/protocol.py
+      - pipeline/__init__.py
+      - pipeline/analysis
+      - pipeline/report/__init__.py
+      - pipeline/report/recording.py
+      - pipeline/stages/__init__.py
+      - pipeline/stages/recordings.py
+      - pipeline/study/__init__.py
+      - pipeline/study/design.py
+      - pipeline/study/runs.py
     params:
       - gait
       - sweep.power_speed

@@ -1,4 +1,5 @@
-# Composed from conf/ by python -m pipeline.params; do not edit by hand.
+# Composed from conf/ by python -m pipeline.study.params; do not edit by hand.
+speed: 0.5
 robot:
   name: a1_xacro_gazebo
 gait:
@@ -45,58 +46,69 @@ controller:
     touchdown_height: 0.003
     foothold_offset_front: 0.0
     foothold_offset_rear: -0.04
+    kp_cartesian: 400.0
+    kd_cartesian: 10.0
+    joint_kp:
+    - 70.0
+    - 100.0
+    - 90.0
+    joint_kd:
+    - 5.0
+    - 5.0
+    - 5.0
+    early_contact_phase: 0.75
   stance_law: impulse
   early_stance:
     kp_position:
-    - 70
-    - 70
-    - 70
+    - 70.0
+    - 70.0
+    - 70.0
     kd_position:
-    - 20
-    - 20
-    - 20
+    - 20.0
+    - 20.0
+    - 20.0
     kp_orientation:
-    - 400
-    - 100
-    - 400
+    - 400.0
+    - 100.0
+    - 400.0
     kd_orientation:
-    - 50
-    - 10
-    - 50
+    - 50.0
+    - 10.0
+    - 50.0
   front_late_stance:
     kp_position:
-    - 150
-    - 70
-    - 200
+    - 150.0
+    - 70.0
+    - 200.0
     kd_position:
-    - 20
-    - 20
-    - 30
+    - 20.0
+    - 20.0
+    - 30.0
     kp_orientation:
-    - 400
-    - 800
-    - 400
+    - 400.0
+    - 800.0
+    - 400.0
     kd_orientation:
-    - 50
-    - 50
-    - 50
+    - 50.0
+    - 50.0
+    - 50.0
   rear_late_stance:
     kp_position:
-    - 70
-    - 70
-    - 70
+    - 70.0
+    - 70.0
+    - 70.0
     kd_position:
-    - 20
-    - 20
-    - 20
+    - 20.0
+    - 20.0
+    - 20.0
     kp_orientation:
-    - 400
-    - 800
-    - 400
+    - 400.0
+    - 800.0
+    - 400.0
     kd_orientation:
-    - 50
-    - 50
-    - 50
+    - 50.0
+    - 50.0
+    - 50.0
   late_stance_phase: 0.39
   linear_acceleration_limit:
   - 70.0
@@ -114,20 +126,9 @@ controller:
   - 1.9
   - 0.2
   force_ramp: 5.0
-  swing_kp_cartesian: 400.0
-  swing_kd_cartesian: 10.0
-  swing_joint_kp:
-  - 70.0
-  - 100.0
-  - 90.0
-  swing_joint_kd:
-  - 5.0
-  - 5.0
-  - 5.0
   stance_joint_kp: 0.8
   stance_joint_kd: 0.8
   hip_height_feedforward: true
-  early_contact_phase: 0.75
   impulse_profile_exponent: 0.5
   pitch_freedom: 1.0
   max_pitch_amplitude: 0.45
@@ -142,6 +143,7 @@ sim:
   contact_threshold: 1.0
 scene:
   name: flat
+  belt_speed: 0.0
   contact:
     foot_friction: 0.6
     body_friction: 0.2
@@ -233,7 +235,6 @@ treadmill:
 energetics:
   motor_constant: 1.2
   belt_speed: 0.0
-speed: 0.5
 run:
   out_dir: data/sim/runs
   save_log: true

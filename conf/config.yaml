@@ -1,29 +1,15 @@
-# Hydra primary config.  params.yaml is this configuration composed (kept in step by a test):
-#   python -m pipeline.params   rewrites it after a change here.
+# Hydra primary config.  Every parameter and its default comes from conf/schema.yaml (generated from the
+# code's dataclasses); the groups below choose; params.yaml is this configuration composed
+# (./run params rewrites both; ./run repro and a test check them).
 defaults:
-  - robot: a1
-  - gait: bound
-  - controller: paper
-  - sim: default
+  - schema
+  - controller: impulse
   - scene: flat
   - actuator: ideal
-  - protocol: paper
+  - actuator@treadmill.actuator: motor
   - sweep: paper
-  - treadmill: paper
-  - energetics: default
   - override hydra/launcher: local_joblib
   - _self_
-
-# target forward speed, m/s
-speed: 0.5
-
-run:
-  # where a run writes its log, strides and metadata (one folder per configuration)
-  out_dir: data/sim/runs
-  # keep the per-tick log (parquet); the summary and strides are always written
-  save_log: true
-  # also write a Rerun recording of the run (recording.rrd in its folder)
-  record: false
 
 hydra:
   run:

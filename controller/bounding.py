@@ -3,24 +3,20 @@ force QP -> swing legs -> joint commands.  Pure code: the plant and its loop liv
 
 One control tick (``BoundingController.step``), in named phases:
 
-1. gait phase: scheduled contact and phase of each leg on the simulation clock (``PeriodicGait``);
-2. references: the stance pair's hip centre follows paper eq. 2 in height and the commanded speed
-   forward (hip targets integrate the command); the pitch reference;
-3. desired wrench of the stance pair and the force QP (paper eq. 4) over the scheduled stance feet;
-4. swing legs: cycloid to a Raibert foothold, Cartesian PD force plus joint targets by IK;
+1. gait phase: scheduled contact and phase of each leg on the simulation clock (``controller.gait``);
+2. references: heading, desired orientation (the pitch reference), the pair hip targets, which integrate
+   the commanded speed (``controller.stance.references``);
+3. the stance pair's hip reference (paper eq. 2) and desired wrench under the chosen law, then the force
+   QP (paper eq. 4) over the scheduled stance feet (``controller.stance``, ``controller.qp``);
+4. swing legs: cycloid to a Raibert foothold, Cartesian PD force plus joint targets by IK
+   (``controller.swing``);
 5. joint commands: stance tau = -J^T lam (lam = ground-on-foot force) with the authors' tanh force ramp,
    swing tau = J^T f_swing, joint PD targets and per-joint gains (evaluated by the plant at the physics
    rate).
 
-Two laws give the desired wrench of step 3 (``ControllerParams.stance_law``):
-
-* ``"impulse"`` (default): built at force level.  Vertical: a planned impulse profile per stance that
-  carries the stride's weight (``ImpulsePlan``), plus the stance hip's PD on paper eq. 2.  Forward: the
-  speed PD, and the pitch PD through the horizontal force.  Moment: the one the pair's feet produce with
-  that force (so the QP is asked for a wrench two feet can give), plus roll and yaw PD.
-* ``"authors"``: the authors' PD laws on the trunk accelerations, b_d = [m (a - g); R I R^T alpha].  At
-  the paper's default gait (gamma = 0.22) it cannot carry the weight in MuJoCo: the trunk drops below
-  0.15 m within 0.3 s of bounding (see docs/deviations.md).
+Steps 1-3 up to the QP are one compiled call (``plan_tick``), steps 4-5 another (``legs``): they compose
+the laws of the modules named above.  Everything a tick decides is written into its ``TICK`` record,
+which is also the joint command the plant applies.
 
 Frames: world (x forward, y left, z up) unless a name says body.  Forces and moments of the single rigid
 body are about the whole-body centre of mass (the authors used the trunk origin).  Heights of the SLIP law
@@ -31,52 +27,90 @@ ground).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import field
+from typing import Literal
 
 import numpy as np
+from numba import njit
 
-from controller import compiled
-from controller.compiled import rotation_log
-from controller.gait import PeriodicGait
+from controller.gait import PeriodicGait, gait_phase, stride_index
 from controller.qp import ForceQP, QPWeights
-from controller.reference import (
+from controller.stance import (
+    PITCH_LAWS,
+    REFERENCE,
+    STANCE,
+    STANCE_LAWS,
     ImpulsePlan,
     PitchReference,
     SlipCoefficients,
-    com_reference_from_hip,
-    hip_height_reference,
+    authors_pitch,
+    authors_stance,
+    impulse_stance,
+    plan_pitch,
+    references,
+    stance_torque,
 )
-from controller.swing import SwingParameters
-from robot.constants import (
-    ABDUCTION_OFFSET,
-    CALF_LENGTH,
-    FOOT_RADIUS,
-    HIP_OFFSETS,
-    HIP_X,
-    LEG_SIDE,
-    THIGH_LENGTH,
-    TOTAL_MASS,
+from controller.swing import SwingParameters, swing_leg
+from robot.constants import FOOT_RADIUS, HIP_X, TOTAL_MASS
+from robot.schema import Gain, Positive, number, section
+
+#: what a control tick decided: the joint command (``tau_ff`` .. ``kd``, per joint, project order; the
+#: plant applies tau = tau_ff + kp (q_des - q) + kd (qd_des - qd)), and the rest for the log
+TICK = np.dtype(
+    [
+        ("tau_ff", "f8", 12),  # feed-forward torque, N m
+        ("q_des", "f8", 12),  # joint position targets, rad
+        ("qd_des", "f8", 12),  # joint velocity targets, rad/s
+        ("kp", "f8", 12),  # N m/rad
+        ("kd", "f8", 12),  # N m s/rad
+        ("foot_target", "f8", (4, 3)),  # swing targets (stance: the foot), world, m
+        ("qp_force", "f8", (4, 3)),  # ground forces asked of the QP, N (before the ramp)
+        ("wrench", "f8", 6),  # desired wrench about the COM, N and N m (0 in flight)
+        ("hip_ref", "f8", 3),  # desired stance hip centre, m (NaN in flight)
+        ("leg_phase", "f8", 4),  # phase in stance or swing
+        ("time", "f8"),  # gait time, s
+        ("speed_cmd", "f8"),  # commanded forward speed, m/s
+        ("speed_rate", "f8"),  # its rate, m/s^2
+        ("stride_phase", "f8"),
+        ("hip_height_ref", "f8"),  # m above the foot-centre plane (NaN in flight)
+        ("pitch_ref", "f8"),  # rad
+        ("pitch_rate_ref", "f8"),  # rad/s
+        ("stride", "i8"),  # strides since bounding began
+        ("stride_base", "i8"),  # strides of the gaits before this one
+        ("stance_pair", "i8"),  # 0 flight, 1 front, 2 rear
+        ("contact", "u1", 4),  # scheduled contact
+        ("qp_ok", "u1"),
+    ]
 )
 
-#: Nominal foot positions in the trunk frame, x-y (controller.md section 4: (+-0.1805, +-0.1308)).
-NOMINAL_FEET_XY = HIP_OFFSETS[:, :2] + np.array([[0.0, 0.0838 * s] for s in LEG_SIDE])
-#: Hip centres (midpoint of a pair's hip joints) in the trunk frame, m.
-HIP_CENTRE_BODY = {"front": np.array([HIP_X, 0.0, 0.0]), "rear": np.array([-HIP_X, 0.0, 0.0])}
-PAIRS = {"front": (0, 1), "rear": (2, 3)}
-STANCE_LAWS = ("impulse", "authors")
-#: the stance set (FR, FL, RR, RL) of each contact bit mask (bit ``leg`` set: in stance)
-STANCE_SETS = tuple(tuple(bool(m >> leg & 1) for leg in range(4)) for m in range(16))
-_NO_FORCES = np.zeros((4, 3))  # the QP's forces in flight (read only)
+#: a controller's memory across ticks: per leg the ticks since touchdown (the force ramp), whether it was
+#: in stance, and where its swing started (world, m)
+LEG_MEMORY = np.dtype([("stance_ticks", "i8", 4), ("was_stance", "u1", 4), ("swing_start", "f8", (4, 3))])
+
+#: tick records a controller writes in turn: a tick's record stays valid for this many ticks (more than
+#: the largest command latency, ``SimSettings.latency_ticks``)
+TICK_RING = 16
 
 
-@dataclass(frozen=True)
+def joint_command(tau_ff, q_des, qd_des, kp, kd) -> np.ndarray:
+    """A ``TICK`` record holding only a joint command (each (12,) or broadcast to it)."""
+    tick = np.zeros(1, TICK)
+    t = tick[0]
+    t["tau_ff"], t["q_des"], t["qd_des"], t["kp"], t["kd"] = tau_ff, q_des, qd_des, kp, kd
+    return tick
+
+
+Vector3 = tuple[float, float, float]
+
+
+@section
 class StanceGains:
     """Task-space PD gains of one stance case (x, y, z): COM position/velocity, orientation/rate."""
 
-    kp_position: tuple[float, float, float]
-    kd_position: tuple[float, float, float]
-    kp_orientation: tuple[float, float, float]
-    kd_orientation: tuple[float, float, float]
+    kp_position: tuple[Gain, Gain, Gain]
+    kd_position: tuple[Gain, Gain, Gain]
+    kp_orientation: tuple[Gain, Gain, Gain]
+    kd_orientation: tuple[Gain, Gain, Gain]
 
 
 #: The authors' simulation gain schedule (controller.md section 2.5, counter > 2000 rows).
@@ -85,168 +119,166 @@ FRONT_LATE_STANCE = StanceGains((150, 70, 200), (20, 20, 30), (400, 800, 400), (
 REAR_LATE_STANCE = StanceGains((70, 70, 70), (20, 20, 20), (400, 800, 400), (50, 50, 50))
 
 
-@dataclass(frozen=True)
+@section
 class ControllerParams:
     """Every number of the controller.  Defaults: the authors' values (controller.md) except where a
     comment says otherwise; each exception is in docs/deviations.md."""
 
-    mass: float = TOTAL_MASS  # SRB mass, kg: the simulated model's (authors: 13.4)
-    inertia: tuple[float, float, float] = (0.132, 0.3475, 0.3775)  # SRB inertia, body frame, kg m^2
+    mass: number(gt=1.0, le=100.0, unit="kg") = TOTAL_MASS  # SRB mass: the simulated model's (authors: 13.4)
+    inertia: tuple[Positive, Positive, Positive] = (0.132, 0.3475, 0.3775)  # SRB inertia, body frame, kg m^2
     qp: QPWeights = field(default_factory=QPWeights)
     slip: SlipCoefficients = field(default_factory=SlipCoefficients)
     pitch: PitchReference = field(default_factory=PitchReference)
     swing: SwingParameters = field(default_factory=SwingParameters)
-    stance_law: str = "impulse"
+    stance_law: Literal["impulse", "authors"] = "impulse"
     early_stance: StanceGains = EARLY_STANCE
     front_late_stance: StanceGains = FRONT_LATE_STANCE
     rear_late_stance: StanceGains = REAR_LATE_STANCE
-    late_stance_phase: float = 0.39  # stance phase after which the "late" gains apply
-    linear_acceleration_limit: tuple[float, float, float] = (70.0, 50.0, 90.0)  # m/s^2
-    angular_acceleration_limit: tuple[float, float, float] = (160.0, 660.0, 160.0)  # rad/s^2
-    hip_x_window: tuple[float, float] = (0.05, 0.01)  # hip target within +-(c0 + c1 v) m of measured
-    hip_y_window: float = 0.05  # m
-    velocity_window: tuple[float, float] = (1.9, 0.2)  # authors' law: v_des within +-(x, y) m/s of v
-    force_ramp: float = 5.0  # stance forces times tanh(c * stance fraction); 0 disables
-    swing_kp_cartesian: float = 400.0  # N/m
-    swing_kd_cartesian: float = 10.0  # N s/m
-    swing_joint_kp: tuple[float, float, float] = (70.0, 100.0, 90.0)  # N m/rad (hip, thigh, calf)
-    swing_joint_kd: tuple[float, float, float] = (5.0, 5.0, 5.0)  # N m s/rad
-    stance_joint_kp: float = 0.8  # N m/rad
-    stance_joint_kd: float = 0.8  # N m s/rad
+    late_stance_phase: number(ge=0.0, le=1.0) = 0.39  # stance phase after which the "late" gains apply
+    linear_acceleration_limit: tuple[Positive, Positive, Positive] = (70.0, 50.0, 90.0)  # m/s^2
+    angular_acceleration_limit: tuple[Positive, Positive, Positive] = (160.0, 660.0, 160.0)  # rad/s^2
+    # hip target within +-(c0 + c1 v) m of the measured hip
+    hip_x_window: tuple[number(ge=0.0, unit="m"), number(ge=0.0, unit="s")] = (0.05, 0.01)
+    hip_y_window: number(ge=0.0, unit="m") = 0.05
+    velocity_window: tuple[Positive, Positive] = (1.9, 0.2)  # authors' law: v_des within +-(x, y) m/s of v
+    force_ramp: number(ge=0.0, le=100.0) = 5.0  # stance forces times tanh(c * stance fraction); 0 disables
+    stance_joint_kp: Gain = 0.8  # N m/rad
+    stance_joint_kd: Gain = 0.8  # N m s/rad
     hip_height_feedforward: bool = True  # feed eq. 2's dz/dt into the hip's desired velocity
-    # Early touchdown (not in the authors' code): a swing foot that its sensor finds on the ground after
-    # this swing phase stops swinging and waits for its scheduled stance with the stance joint gains,
-    # instead of being pulled back up by the swing PD (which made it bounce).  None disables.
-    early_contact_phase: float | None = 0.75
     # Impulse law.  Shape of the stance force profile, sin^p: p = 0.5 peaks at 1.31 times the mean (a
     # half sine: 1.57), which keeps the A1's knees under 33.5 N m at the paper's short stances.
-    impulse_profile_exponent: float = 0.5
+    impulse_profile_exponent: number(gt=0.0, le=2.0) = 0.5
     # Fraction c of the planned vertical forces' pitching moment the trunk follows (ImpulsePlan); the
     # rest is cancelled with horizontal force.  1 lets the torso rotate freely, as the paper says.
-    pitch_freedom: float = 1.0
+    pitch_freedom: number(ge=0.0, le=1.0) = 1.0
     # ... but the planned peak-to-peak pitch stays within this (rad): the free oscillation grows as T^2,
     # and at T = 0.3 s it already swung the legs into the ground.  None: no limit.
-    max_pitch_amplitude: float | None = 0.45
+    max_pitch_amplitude: number(gt=0.0, le=2.0, unit="rad") | None = 0.45
     # A pitch error (pitch_ref - pitch) moves share_gain per rad of the stride's weight impulse from
     # the front pair to the rear pair (nose-up error loads the rear), at most share_max.
-    share_gain: float = 1.5
-    share_max: float = 0.3
+    share_gain: Gain = 1.5
+    share_max: number(ge=0.0, le=1.0) = 0.3
     # Pitch PD through the horizontal force, rad/s^2 per rad and per rad/s (force = (I / h) alpha).
-    pitch_force_kp: float = 100.0
-    pitch_force_kd: float = 10.0
+    pitch_force_kp: Gain = 100.0
+    pitch_force_kd: Gain = 10.0
 
-    def __post_init__(self) -> None:
-        if self.stance_law not in STANCE_LAWS:
-            raise ValueError(f"stance_law must be one of {STANCE_LAWS}, got {self.stance_law!r}")
-        if not self.mass > 0.0:
-            raise ValueError(f"mass must be > 0 kg, got {self.mass}")
-        if not 0.0 <= self.pitch_freedom <= 1.0:
-            raise ValueError(f"pitch_freedom must be in [0, 1], got {self.pitch_freedom}")
-        if not 0.0 < self.impulse_profile_exponent <= 2.0:
-            raise ValueError(f"impulse_profile_exponent must be in (0, 2], got {self.impulse_profile_exponent}")
-        if self.early_contact_phase is not None and not 0.0 <= self.early_contact_phase <= 1.0:
-            raise ValueError(f"early_contact_phase must be in [0, 1] or None, got {self.early_contact_phase}")
-
-
-def _view(part: slice, shape: tuple[int, ...], doc: str) -> property:
-    if len(shape) == 1:
-        return property(lambda self: self.vector[part], doc=doc)
-    return property(lambda self: self.vector[part].reshape(shape), doc=doc)
-
-
-class RobotState:
-    """What the controller sees each tick (ground truth by default).  World frame unless noted.
-
-    The quantities are views of one vector, ``vector``, in the ``controller.compiled.S_*`` layout (what
-    ``ChainKinematics.state`` fills), which the compiled kernels read directly."""
-
-    __slots__ = ("time", "vector", "foot_contact")
-
-    def __init__(self, time: float, vector: np.ndarray, foot_contact: np.ndarray | None = None) -> None:
-        self.time = time  # s
-        self.vector = vector
-        self.foot_contact = foot_contact  # (4,) bool, the foot sensors (None: not available)
-
-    position = _view(compiled.S_POSITION, (3,), "trunk origin, m")
-    rotation = _view(compiled.S_ROTATION, (3, 3), "trunk to world")
-    quaternion = _view(compiled.S_QUATERNION, (4,), "the same rotation, (w, x, y, z)")
-    velocity = _view(compiled.S_VELOCITY, (3,), "trunk origin, m/s")
-    angular_velocity = _view(compiled.S_OMEGA, (3,), "rad/s, world frame")
-    joint_position = _view(compiled.S_JOINT_POSITION, (12,), "rad")
-    joint_velocity = _view(compiled.S_JOINT_VELOCITY, (12,), "rad/s")
-    foot_position = _view(compiled.S_FOOT_POSITION, (4, 3), "foot-sphere centres, m")
-    foot_velocity = _view(compiled.S_FOOT_VELOCITY, (4, 3), "m/s")
-    leg_jacobian = _view(compiled.S_LEG_JACOBIAN, (4, 3, 3), "d foot / d leg joints, world-aligned")
-    com = _view(compiled.S_COM, (3,), "whole-body centre of mass, m")
+    def stance_record(self, control_dt: float, foot_plane_height: float) -> np.ndarray:
+        """The ``STANCE`` record of these parameters."""
+        rec = np.zeros(1, STANCE)
+        r = rec[0]
+        r["law"], r["pitch_law"] = STANCE_LAWS.index(self.stance_law), PITCH_LAWS.index(self.pitch.law)
+        r["pitch_scale"], r["dt"] = self.pitch.scale, control_dt
+        r["mass"], r["inertia"] = self.mass, self.inertia
+        r["pitch_force_kp"], r["pitch_force_kd"] = self.pitch_force_kp, self.pitch_force_kd
+        r["share_gain"], r["share_max"] = self.share_gain, self.share_max
+        r["slip"] = (self.slip.a1, self.slip.a2, self.slip.a3, self.slip.a4)
+        r["foot_plane"], r["late_phase"] = foot_plane_height, self.late_stance_phase
+        r["feedforward"] = self.hip_height_feedforward
+        # (pair: front, rear) x (late: no, yes) x (kp, kd of the hip; kp, kd of the orientation) x xyz
+        rows = {
+            k: np.array([g.kp_position, g.kd_position, g.kp_orientation, g.kd_orientation], dtype=float)
+            for k, g in (("early", self.early_stance), ("front", self.front_late_stance),
+                         ("rear", self.rear_late_stance))
+        }  # fmt: skip
+        r["gains"] = np.array([[rows["early"], rows[pair]] for pair in ("front", "rear")])
+        r["linear_limit"], r["angular_limit"] = self.linear_acceleration_limit, self.angular_acceleration_limit
+        r["velocity_window"], r["hip_x"] = self.velocity_window, HIP_X
+        r["force_ramp"], r["stance_kp"], r["stance_kd"] = self.force_ramp, self.stance_joint_kp, self.stance_joint_kd
+        return rec
 
 
-class JointCommand:
-    """Per-joint command for the plant's joint controller:
-    tau = tau_ff + kp (q_des - q) + kd (qd_des - qd), all (12,), project joint order.
-
-    Stored as one vector (``vector``: tau_ff, q_des, qd_des, kp, kd, 12 each); the fields are views."""
-
-    __slots__ = ("vector",)
-
-    def __init__(self, tau_ff, q_des, qd_des, kp, kd) -> None:  # each (12,), or broadcast to it
-        self.vector = np.empty(60)
-        for k, v in enumerate((tau_ff, q_des, qd_des, kp, kd)):
-            self.vector[12 * k : 12 * k + 12] = v
-
-    @classmethod
-    def from_vector(cls, vector: np.ndarray) -> JointCommand:
-        """The command stored in ``vector`` (at least 60 entries, the layout above), not copied."""
-        cmd = cls.__new__(cls)
-        cmd.vector = vector
-        return cmd
-
-    tau_ff = _view(slice(0, 12), (12,), "feed-forward torque, N m")
-    q_des = _view(slice(12, 24), (12,), "joint position targets, rad")
-    qd_des = _view(slice(24, 36), (12,), "joint velocity targets, rad/s")
-    kp = _view(slice(36, 48), (12,), "N m/rad")
-    kd = _view(slice(48, 60), (12,), "N m s/rad")
+# --- the tick, compiled -----------------------------------------------------------------------------------
 
 
-class TickInfo:
-    """What the controller decided this tick, for the log: views of the tick's decision vector
-    (``vector``, the ``controller.compiled.D_*`` layout, which also holds the joint command)."""
+@njit(cache=True)
+def plan_tick(state: np.ndarray, tick: np.ndarray, refs: np.ndarray, gait: np.ndarray, law: np.ndarray,
+              plan: np.ndarray, t: float, speed: float, speed_rate: float,
+              stride_base: int) -> tuple[int, int, int]:  # fmt: skip
+    """Steps 1-3 up to the QP at gait time ``t`` (s), commanded ``speed`` (m/s) and its rate (m/s^2), with
+    ``stride_base`` strides in the gaits before this one: the gait phase, the pitch reference, the
+    references, the stride count and stance pair, and the stance pair's hip reference and wrench
+    (``law.law``: impulse or authors), into ``tick``.  Returns (the scheduled contacts as bits, 1 << leg:
+    in stance; the stride count; the stance pair)."""
+    out, g, c = tick[0], gait[0], law[0]
+    out.time, out.speed_cmd, out.speed_rate, out.stride_base = t, speed, speed_rate, stride_base
+    mask = gait_phase(gait, t, tick)
+    if c.pitch_law == 0:
+        pitch_ref, pitch_rate_ref = plan_pitch(plan[0].angle, plan[0].rate, out.stride_phase)
+        pitch_ref *= c.pitch_scale
+        pitch_rate_ref *= c.pitch_scale
+    elif c.pitch_law == 1:
+        pitch_ref, pitch_rate_ref = authors_pitch(out.speed_cmd, out.stride_phase, c.pitch_scale), 0.0
+    else:
+        pitch_ref, pitch_rate_ref = 0.0, 0.0
+    references(state, refs, out.speed_cmd, c.dt, pitch_ref, pitch_rate_ref)
+    pair = 1 if mask & 3 else (2 if mask & 12 else 0)
+    out.stride = out.stride_base + stride_index(t, g.stride_duration, g.offsets[0])
+    out.stance_pair = pair
+    out.pitch_ref, out.pitch_rate_ref = pitch_ref, pitch_rate_ref
+    # in flight: no hip reference, no wrench, no forces (the stance step and the QP overwrite these)
+    out.hip_height_ref = math.nan
+    for i in range(3):
+        out.hip_ref[i] = math.nan
+    for i in range(6):
+        out.wrench[i] = 0.0
+    for leg in range(4):
+        for i in range(3):
+            out.qp_force[leg, i] = 0.0
+    out.qp_ok = 1
+    if pair:
+        if c.law == 0:
+            impulse_stance(state, tick, refs, gait, law, plan, pair == 2, t, out.speed_cmd, out.speed_rate,
+                           pitch_ref, pitch_rate_ref)  # fmt: skip
+        else:
+            authors_stance(state, tick, refs, gait, law, pair == 2, t, out.speed_cmd)
+    return mask, out.stride, pair
 
-    __slots__ = ("vector",)
 
-    def __init__(self, vector: np.ndarray) -> None:
-        self.vector = vector
+@njit(cache=True)
+def legs(state: np.ndarray, tick: np.ndarray, refs: np.ndarray, memory: np.ndarray, swing: np.ndarray,
+         law: np.ndarray, gait: np.ndarray) -> None:  # fmt: skip
+    """Steps 4-5: the joint commands of the four legs into ``tick``.  Stance legs (scheduled): -J^T of the
+    QP's forces (the tick's ``qp_force``) with the force ramp, joint targets where the leg is, the stance
+    joint gains.
+    Swing legs (``controller.swing.swing_leg``) from their lift-off point; a swing foot that its sensor
+    finds on the ground late in the swing waits there with the stance gains.  Updates ``memory``."""
+    s, out, mem, sw, c, g = state[0], tick[0], memory[0], swing[0], law[0], gait[0]
+    early = sw.early_contact
+    forces = out.qp_force
+    for leg in range(4):
+        contact = out.contact[leg] != 0
+        j0 = 3 * leg
+        # stance bookkeeping: ticks since touchdown (the force ramp), swing start at lift-off
+        if contact:
+            mem.stance_ticks[leg] = mem.stance_ticks[leg] + 1 if mem.was_stance[leg] else 1
+        else:
+            mem.stance_ticks[leg] = 0
+            if mem.was_stance[leg]:
+                for i in range(3):
+                    mem.swing_start[leg, i] = s.foot_position[leg, i]
+        mem.was_stance[leg] = 1 if contact else 0
+        swinging = not contact
+        if swinging and s.has_sensor and not math.isnan(early):
+            # landed early: hold with the stance gains, no swing force, until the stance
+            swinging = not (s.foot_contact[leg] and out.leg_phase[leg] >= early)
+        stance_time = g.duty[leg] * g.stride_duration
+        swing_time = (1.0 - g.duty[leg]) * g.stride_duration
+        for i in range(3):
+            out.foot_target[leg, i] = s.foot_position[leg, i]
+            out.q_des[j0 + i] = s.joint_position[j0 + i]
+            out.qd_des[j0 + i] = 0.0
+            out.kp[j0 + i] = c.stance_kp
+            out.kd[j0 + i] = c.stance_kd
+            out.tau_ff[j0 + i] = 0.0
+        if contact:
+            stance_torque(s.leg_jacobian[leg], forces[leg], c.force_ramp, mem.stance_ticks[leg], c.dt, stance_time,
+                          out.tau_ff[j0 : j0 + 3])  # fmt: skip
+        if swinging:
+            swing_leg(state, leg, mem.swing_start[leg], out.leg_phase[leg], stance_time, swing_time,
+                      refs[0].heading, refs[0].v_cmd, swing, tick)  # fmt: skip
 
-    @property
-    def scheduled_contact(self) -> np.ndarray:
-        """(4,) bool"""
-        return self.vector[compiled.D_CONTACT : compiled.D_CONTACT + 4] > 0.5
 
-    leg_phase = _view(slice(compiled.D_LEG_PHASE, compiled.D_LEG_PHASE + 4), (4,), "(4,) phase in stance or swing")
-    stance_pair = property(lambda self: int(self.vector[compiled.D_PAIR]), doc="0 flight, 1 front, 2 rear")
-    stride_index = property(lambda self: int(self.vector[compiled.D_STRIDE]), doc="strides since bounding began")
-    stride_phase = property(lambda self: float(self.vector[compiled.D_STRIDE_PHASE]))
-    qp_forces = _view(
-        slice(compiled.D_QP_FORCES, compiled.D_QP_FORCES + 12),
-        (4, 3),
-        "ground forces asked of the QP, N (before the ramp)",
-    )
-    qp_ok = property(lambda self: bool(self.vector[compiled.D_QP_OK]))
-    hip_reference = _view(
-        slice(compiled.D_HIP, compiled.D_HIP + 3), (3,), "desired stance hip centre, m (nan in flight)"
-    )
-    hip_height_reference = property(
-        lambda self: float(self.vector[compiled.D_HIP_HEIGHT]), doc="m above the foot-centre plane (nan in flight)"
-    )
-    pitch_reference = property(lambda self: float(self.vector[compiled.D_PITCH]), doc="rad")
-    foot_targets = _view(slice(compiled.D_TARGETS, compiled.D_TARGETS + 12), (4, 3), "swing targets (stance: foot), m")
-    wrench_des = _view(
-        slice(compiled.D_WRENCH, compiled.D_WRENCH + 6), (6,), "desired wrench about the COM (0 in flight)"
-    )
-
-
-def pitch_of(r: np.ndarray) -> float:
-    """Pitch of a rotation matrix, ZYX convention, positive nose down (rad)."""
-    return math.asin(max(-1.0, min(1.0, -r[2, 0])))
+# --- the controller ---------------------------------------------------------------------------------------
 
 
 class BoundingController:
@@ -265,78 +297,30 @@ class BoundingController:
         self.dt = control_dt
         self.gait = gait
         self.gait_start = start_time
-        self.foot_plane = foot_plane_height
         self.qp = ForceQP(params.qp, params.mass, np.diag(params.inertia))
         self.qp_failures_in_a_row = 0
         self.gait_switched = False
         self._pending: list[PeriodicGait] = []
         self._switch_from = 0
         self._stride_base = 0
-        self._last_tg = 0.0
         self.stride_count = gait.stride_index(0.0)  # strides started since bounding began (``step``)
-        # each pair's hip target (front, rear; x, y): integrates the command (``compiled.tick_references``)
-        self._hip_targets = np.zeros((2, 2))
-        self._hip_targets_set = False
-        # this tick's heading frame, commanded velocity, desired orientation and angular velocity
-        # (3, 3, 3): heading frame, desired orientation; row 2: commanded velocity, desired angular velocity
-        self._refs = np.zeros((3, 3, 3))
-        self._heading, self._velocity_ref = self._refs[0], self._refs[2, 0]  # views, for the legs kernel
-        self._swing_start = np.zeros((4, 3))
-        self._was_stance = np.ones(4, dtype=bool)
-        self._stance_ticks = np.zeros(4, dtype=int)
-        self._plans: dict[PeriodicGait, ImpulsePlan] = {}
         self._last_speed: float | None = None
         self._speed_rate = 0.0
-        self._lin_limit = np.asarray(params.linear_acceleration_limit, dtype=float)
-        self._ang_limit = np.asarray(params.angular_acceleration_limit, dtype=float)
-        self._no_sensor = np.zeros(4, dtype=bool)
-        prm = np.zeros(compiled.LP_SIZE)
-        prm[compiled.LP_FORCE_RAMP] = params.force_ramp
-        prm[compiled.LP_STANCE_KP] = params.stance_joint_kp
-        prm[compiled.LP_STANCE_KD] = params.stance_joint_kd
-        prm[compiled.LP_SWING_KP_CART] = params.swing_kp_cartesian
-        prm[compiled.LP_SWING_KD_CART] = params.swing_kd_cartesian
-        prm[compiled.LP_STEP_HEIGHT] = params.swing.step_height
-        prm[compiled.LP_K_LATERAL] = params.swing.k_lateral
-        prm[compiled.LP_TOUCHDOWN_Z] = foot_plane_height + params.swing.touchdown_height
-        early = params.early_contact_phase
-        prm[compiled.LP_EARLY_CONTACT] = math.nan if early is None else early
-        prm[compiled.LP_L1], prm[compiled.LP_L2], prm[compiled.LP_L3] = ABDUCTION_OFFSET, THIGH_LENGTH, CALF_LENGTH
-        prm[compiled.LP_SWING_JOINT_KP : compiled.LP_SWING_JOINT_KP + 3] = params.swing_joint_kp
-        prm[compiled.LP_SWING_JOINT_KD : compiled.LP_SWING_JOINT_KD + 3] = params.swing_joint_kd
-        self._legs_prm = prm
-        wp = np.zeros(compiled.WP_SIZE)
-        wp[compiled.WP_MASS] = params.mass
-        wp[compiled.WP_PITCH_INERTIA] = params.inertia[1]
-        wp[compiled.WP_PITCH_FORCE_KP] = params.pitch_force_kp
-        wp[compiled.WP_PITCH_FORCE_KD] = params.pitch_force_kd
-        wp[compiled.WP_SHARE_GAIN] = params.share_gain
-        wp[compiled.WP_SHARE_MAX] = params.share_max
-        wp[compiled.WP_A1], wp[compiled.WP_A2] = params.slip.a1, params.slip.a2
-        wp[compiled.WP_A3], wp[compiled.WP_A4] = params.slip.a3, params.slip.a4
-        wp[compiled.WP_FOOT_PLANE] = foot_plane_height
-        wp[compiled.WP_LATE_PHASE] = params.late_stance_phase
-        wp[compiled.WP_FEEDFORWARD] = 1.0 if params.hip_height_feedforward else 0.0
-        self._limits = np.array([params.linear_acceleration_limit, params.angular_acceleration_limit, params.inertia])
-        self._wrench_prm = wp
-        offsets = np.array([params.swing.foothold_offset_front] * 2 + [params.swing.foothold_offset_rear] * 2)
-        neutral = np.column_stack([NOMINAL_FEET_XY[:, 0] + offsets, NOMINAL_FEET_XY[:, 1], np.zeros(4)])
-        k_forward = [params.swing.k_forward_front] * 2 + [params.swing.k_forward_rear] * 2
-        self._legs_const = np.column_stack([neutral, HIP_OFFSETS, LEG_SIDE, k_forward])
-        self._context_for: PeriodicGait | None = None
-        self._contact, self._phase = np.empty(4, dtype=bool), np.empty(4)  # scheduled contact, leg phase
-        self._context: tuple = ()
-        # the stance gains (kp, kd of the hip position; kp, kd of the orientation: rows) per (pair, late)
-        table = {
-            k: np.array([g.kp_position, g.kd_position, g.kp_orientation, g.kd_orientation], dtype=float)
-            for k, g in (
-                ("early", params.early_stance),
-                ("front", params.front_late_stance),
-                ("rear", params.rear_late_stance),
-            )
-        }
-        # (pair: front, rear; late: no, yes; 4, 3)
-        self._gain_table = np.array([[table["early"], table[pair]] for pair in ("front", "rear")])
+        self.law = params.stance_record(control_dt, foot_plane_height)
+        self.swing = params.swing.record(foot_plane_height)
+        self.refs = np.zeros(1, REFERENCE)
+        r = self.refs[0]
+        r["window_x0"], r["window_x1"] = params.hip_x_window
+        r["window_y"], r["hip_x"] = params.hip_y_window, HIP_X
+        self.memory = np.zeros(1, LEG_MEMORY)
+        self.memory[0]["was_stance"] = 1
+        self._plans: dict[PeriodicGait, ImpulsePlan] = {}
+        self._plan_for: PeriodicGait | None = None
+        self._plan: np.ndarray | None = None
+        self._torque_rows = params.qp.torque_limit is not None
+        self._ring = np.zeros(TICK_RING, TICK)
+        self._ticks = [self._ring[k : k + 1] for k in range(TICK_RING)]
+        self._next = 0
 
     # --- gait -----------------------------------------------------------------------------------
     def request_gait(self, gait: PeriodicGait | list[PeriodicGait], now: float) -> None:
@@ -365,191 +349,62 @@ class BoundingController:
                 tg = t - self.gait_start
         return tg
 
-    def _plan(self, gait: PeriodicGait, s: RobotState) -> ImpulsePlan:
-        """The impulse plan of ``gait``, made once per gait (from the COM offset of its first tick)."""
+    def _plan_of(self, gait: PeriodicGait, state: np.ndarray) -> np.ndarray:
+        """The ``PLAN`` record of ``gait``'s impulse plan, made once per gait (from the COM offset of its
+        first tick)."""
         plan = self._plans.get(gait)
         if plan is None:
-            com_x = float((s.rotation.T @ (s.com - s.position))[0])
+            s = state[0]
+            com_x = float((s["rotation"].T @ (s["com"] - s["position"]))[0])
+            p = self.p
             plan = ImpulsePlan(
                 gait.duty_factors[0],
                 gait.duty_factors[2],
                 (gait.offsets[2] - gait.offsets[0]) % 1.0,
                 gait.stride_duration,
-                self.p.mass,
-                self.p.inertia[1],
+                p.mass,
+                p.inertia[1],
                 com_x,
                 HIP_X,
-                self.p.pitch.mean_pitch,
-                self.p.impulse_profile_exponent,
-                self.p.pitch_freedom,
-                self.p.max_pitch_amplitude,
+                p.pitch.mean_pitch,
+                p.impulse_profile_exponent,
+                p.pitch_freedom,
+                p.max_pitch_amplitude,
             )
             self._plans[gait] = plan
-        return plan
+        return plan.record
 
     # --- one tick ------------------------------------------------------------------------------
-    def step(self, s: RobotState, speed: float) -> tuple[JointCommand, TickInfo]:
-        """Joint command for state ``s`` at commanded forward ``speed`` (m/s, along the heading)."""
-        p = self.p
+    def step(self, state: np.ndarray, time: float, speed: float) -> np.ndarray:
+        """The ``TICK`` record (joint command and what was decided) for the robot-state record ``state``
+        (``controller.kinematics.STATE``) at simulation ``time`` (s, the state's) and commanded forward
+        ``speed`` (m/s, along the heading).  The record stays valid for ``TICK_RING`` ticks."""
         if self._last_speed is not None:
             self._speed_rate = (speed - self._last_speed) / self.dt
         self._last_speed = speed
-        D = compiled  # noqa: N806  (the decision vector's layout)
-        d = np.empty(D.D_SIZE)
-
-        # 1-2. gait phase, pitch reference, references (heading, orientation, hip targets)
-        tg = self._gait_time(s.time)
-        self._last_tg = tg
+        tick = self._ticks[self._next]
+        self._next = (self._next + 1) % TICK_RING
+        tg = self._gait_time(time)
         gait = self.gait
-        if gait is not self._context_for:  # the gait's arrays, impulse plan and its parameter vector
-            plan = self._plan(gait, s)
-            offsets, duty = np.asarray(gait.offsets, dtype=float), np.asarray(gait.duty_factors, dtype=float)
-            self._context = offsets, duty, plan, self._impulse_prm(plan)
-            self._context_for = gait
-        offsets, duty, plan, w = self._context
-        contact, phase = self._contact, self._phase  # scratch of this tick (the decision vector keeps them)
-        pitch_given = math.nan if p.pitch.law == "impulse" else p.pitch(speed, gait.stride_phase(tg))
-        impulse = p.stance_law == "impulse"
-        mask, _, _ = compiled.controller_tick(
-            s.vector,
-            tg,
-            gait.stride_duration,
-            offsets,
-            duty,
-            speed,
-            self._speed_rate,
-            self.dt,
-            *plan.samples,
-            p.pitch.scale,
-            pitch_given,
-            p.hip_x_window[0] + p.hip_x_window[1] * abs(speed),
-            p.hip_y_window,
-            not self._hip_targets_set,
-            self._hip_targets,
-            contact,
-            phase,
-            self._refs,
-            self._stride_base,
-            impulse,
-            self._gain_table,
-            self._limits,
-            w,
-            d,
-        )
-        self._hip_targets_set = True
-        #: strides started since bounding began, across gait switches
-        self.stride_count = int(d[D.D_STRIDE])
-        pair_code = int(d[D.D_PAIR])
+        if gait is not self._plan_for:
+            self._plan, self._plan_for = self._plan_of(gait, state), gait
 
-        # 3. stance wrench (the impulse law's: in ``controller_tick``) and force QP
-        forces = _NO_FORCES
-        if pair_code:
-            if not impulse:
-                self._authors_stance(s, contact, phase, pair_code == 2, tg, speed, d)
-            res = self.qp.solve_wrench(
-                STANCE_SETS[mask],
-                s.foot_position,
-                d[D.D_WRENCH : D.D_WRENCH + 6],
-                s.leg_jacobian if p.qp.torque_limit is not None else None,
-                com=s.com,
-            )
-            forces = res.forces
-            d[D.D_QP_OK] = res.ok
-            self.qp_failures_in_a_row = 0 if res.ok else self.qp_failures_in_a_row + 1
+        # 1-3. gait phase, references, the stance pair's hip reference and wrench
+        mask, self.stride_count, pair = plan_tick(
+            state, tick, self.refs, gait.record, self.law, self._plan, tg, speed, self._speed_rate, self._stride_base
+        )
+
+        # 3. force QP over the scheduled stance feet
+        if pair:
+            jacobians = state[0]["leg_jacobian"] if self._torque_rows else None
+            if self.qp.solve_tick(mask, state, tick, jacobians):
+                self.qp_failures_in_a_row = 0
+            else:
+                tick[0]["qp_ok"] = 0
+                self.qp_failures_in_a_row += 1
         else:
             self.qp.reset()
 
-        # 4-5. legs (the joint command and the foot targets into the decision vector)
-        self._legs(s, contact, phase, forces, duty, d)
-        return JointCommand.from_vector(d), TickInfo(d)
-
-    def _impulse_prm(self, plan: ImpulsePlan) -> np.ndarray:
-        """The impulse law's parameter vector (``compiled.WP_*``) with ``plan``'s entries."""
-        w = self._wrench_prm
-        w[compiled.WP_SHARE_FRONT], w[compiled.WP_SHARE_REAR] = plan.share_front, plan.share_rear
-        w[compiled.WP_DUTY_FRONT], w[compiled.WP_DUTY_REAR] = plan.duty
-        w[compiled.WP_STRIDE], w[compiled.WP_PROFILE_MEAN] = plan.T, plan.profile_mean
-        w[compiled.WP_EXPONENT], w[compiled.WP_BALANCE] = plan.exponent, 1.0 - plan.pitch_freedom
-        return w
-
-    def _authors_stance(
-        self, s: RobotState, contact: np.ndarray, phase: np.ndarray, rear: bool, tg: float, speed: float, d: np.ndarray
-    ) -> None:
-        """Step 3 under the authors' law (not compiled: not the default): the hip reference of eq. 2 and
-        the desired wrench, into the decision vector."""
-        p, gait = self.p, self.gait
-        pair = "rear" if rear else "front"
-        legs = PAIRS[pair]
-        lead = legs[0] if contact[legs[0]] else legs[1]
-        stance_duration = gait.duty_factors[lead] * gait.stride_duration
-        z, zd = hip_height_reference(gait.time_in_stance(lead, tg), stance_duration, speed, p.slip)
-        target = self._hip_targets[1 if rear else 0]
-        v_cmd = self._refs[2, 0]
-        hip_des = np.array([target[0], target[1], z + self.foot_plane])
-        hip_vel_des = np.array([v_cmd[0], v_cmd[1], zd if p.hip_height_feedforward else 0.0])
-        late = bool(phase[legs[0] if rear else legs[1]] > p.late_stance_phase)
-        wrench = self._authors_wrench(
-            s,
-            pair,
-            self._gain_table[1 if rear else 0, int(late)],
-            hip_des,
-            hip_vel_des,
-            self._refs[1],
-            self._refs[2, 1],
-        )
-        d[compiled.D_HIP_HEIGHT] = z
-        d[compiled.D_HIP : compiled.D_HIP + 3] = hip_des
-        d[compiled.D_WRENCH : compiled.D_WRENCH + 6] = wrench
-
-    def _authors_wrench(
-        self,
-        s: RobotState,
-        pair: str,
-        gains: np.ndarray,
-        hip_des: np.ndarray,
-        hip_vel_des: np.ndarray,
-        rot_des: np.ndarray,
-        omega_des: np.ndarray,
-    ) -> np.ndarray:
-        """b_d of the authors' law: PD accelerations of the trunk origin towards the reference that the
-        hip reference implies (paper section II.C), b_d = [m (a - g); R I R^T alpha]."""
-        p = self.p
-        rot, omega = s.rotation, s.angular_velocity
-        kp, kd, kpw, kdw = gains
-        com_ref, vel_des = com_reference_from_hip(hip_des, hip_vel_des, HIP_CENTRE_BODY[pair], rot, omega)
-        vel_des[2] = 0.0 if not p.hip_height_feedforward else vel_des[2]
-        for i in (0, 1):
-            w = p.velocity_window[i]
-            vel_des[i] = min(max(vel_des[i], s.velocity[i] - w), s.velocity[i] + w)
-        acc = kp * (com_ref - s.position) + kd * (vel_des - s.velocity)
-        acc = np.minimum(np.maximum(acc, -self._lin_limit), self._lin_limit)
-        ang = kpw * rotation_log(rot_des @ rot.T) + kdw * (omega_des - omega)
-        ang = np.minimum(np.maximum(ang, -self._ang_limit), self._ang_limit)
-        return self.qp.desired_wrench(rot, acc, ang)
-
-    def _legs(
-        self, s: RobotState, contact: np.ndarray, phase: np.ndarray, forces: np.ndarray, duty: np.ndarray, d: np.ndarray
-    ) -> None:
-        """Stance torques from the QP forces; swing legs on the cycloid to their footholds; joint
-        targets and gains (``compiled.legs_command``), into the decision vector ``d``."""
-        gait = self.gait
-        sensor = s.foot_contact
-        compiled.legs_command(
-            contact,
-            phase,
-            forces,
-            self._heading,
-            self._velocity_ref,
-            s.vector,
-            sensor if sensor is not None else self._no_sensor,
-            sensor is not None,
-            duty,
-            gait.stride_duration,
-            self.dt,
-            self._stance_ticks,
-            self._was_stance,
-            self._swing_start,
-            self._legs_const,
-            self._legs_prm,
-            d,
-        )
+        # 4-5. legs
+        legs(state, tick, self.refs, self.memory, self.swing, self.law, gait.record)
+        return tick

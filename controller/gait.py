@@ -9,50 +9,116 @@ two flight phases exist only when gamma < min(phi, 1 - phi).
 
 Time is the simulation clock, s.  A leg with offset o touches down at t = t0 + (o + k) T and lifts off
 gamma T later.  Stride k starts at the reference leg's k-th touchdown.
+
+The schedule is one compiled law (``leg_phase``, ``stride_index``, ``stride_phase``), evaluated per
+tick by ``gait_phase`` into the controller's tick record and by the methods of ``PeriodicGait``.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from functools import cached_property
+
+import numpy as np
+from numba import njit
 
 from robot.constants import LEGS
+from robot.schema import Fraction, number, section
+
+_jit = njit(cache=True)
+
+#: the per-tick form of a gait: stride duration (s), per-leg phase offsets and duty factors (fractions)
+GAIT = np.dtype([("stride_duration", "f8"), ("offsets", "f8", 4), ("duty", "f8", 4)])
+
+Offset = number(ge=0.0, lt=1.0)
+StrideDuration = number(ge=0.05, le=2.0, unit="s")
 
 
 class GaitParameterError(ValueError):
     """A gait parameter outside its allowed range."""
 
 
-@dataclass(frozen=True)
+# --- the law ---------------------------------------------------------------------------------------------
+
+
+@_jit
+def leg_phase(t: float, stride_duration: float, offset: float, duty: float) -> tuple[bool, float]:
+    """(scheduled contact, phase in [0, 1) within the current stance or swing) of a leg with phase
+    ``offset`` and duty factor ``duty`` at gait time ``t`` (s)."""
+    u = (t / stride_duration - offset) % 1.0
+    if u < duty:
+        return True, u / duty
+    return False, (u - duty) / (1.0 - duty)
+
+
+@_jit
+def time_in_stance(t: float, stride_duration: float, offset: float) -> float:
+    """Time since the leg's last scheduled touchdown, s (meaningful while in stance)."""
+    return ((t / stride_duration - offset) % 1.0) * stride_duration
+
+
+@_jit
+def stride_index(t: float, stride_duration: float, offset0: float) -> int:
+    """Index of the stride containing gait time ``t`` (stride k starts at the k-th touchdown of the
+    reference leg, offset ``offset0``)."""
+    return math.floor((t / stride_duration - offset0) + 1e-9)
+
+
+@_jit
+def stride_phase(t: float, stride_duration: float, offset0: float) -> float:
+    """Fraction of the current stride elapsed since the reference leg's touchdown, in [0, 1)."""
+    return (t / stride_duration - offset0 + 1e-9) % 1.0
+
+
+@_jit
+def gait_phase(gait: np.ndarray, t: float, tick: np.ndarray) -> int:
+    """Step 1 of a control tick: the scheduled contact and phase of every leg at gait time ``t`` into
+    ``tick`` (its ``contact``, ``leg_phase`` and ``stride_phase``).  ``gait``: a ``GAIT`` record.
+    Returns the contacts as bits (1 << leg set: in stance)."""
+    g, out = gait[0], tick[0]
+    mask = 0
+    for leg in range(4):
+        c, ph = leg_phase(t, g.stride_duration, g.offsets[leg], g.duty[leg])
+        out.contact[leg] = 1 if c else 0
+        out.leg_phase[leg] = ph
+        if c:
+            mask |= 1 << leg
+    out.stride_phase = stride_phase(t, g.stride_duration, g.offsets[0])
+    return mask
+
+
+# --- the gaits -------------------------------------------------------------------------------------------
+
+
+@section
 class PeriodicGait:
     """A periodic gait.  ``duty_factors`` and ``offsets`` per leg (FR, FL, RR, RL), fractions of T;
     ``stride_duration`` T, s.  ``control_dt`` (s), when given, requires T to be a whole number of
     control ticks, so that every stride has the same number of ticks."""
 
-    duty_factors: tuple[float, float, float, float]
-    offsets: tuple[float, float, float, float]
-    stride_duration: float
-    control_dt: float | None = None
+    duty_factors: tuple[Fraction, Fraction, Fraction, Fraction]
+    offsets: tuple[Offset, Offset, Offset, Offset]
+    stride_duration: StrideDuration
+    control_dt: number(gt=0.0, unit="s") | None = None
 
     def __post_init__(self) -> None:
-        if len(self.duty_factors) != 4 or len(self.offsets) != 4:
-            raise GaitParameterError("duty_factors and offsets need one value per leg (FR, FL, RR, RL)")
-        for leg, d in zip(LEGS, self.duty_factors, strict=True):
-            if not (math.isfinite(d) and 0.0 < d < 1.0):
-                raise GaitParameterError(f"duty factor of {leg} must be in (0, 1), got {d}")
-        for leg, o in zip(LEGS, self.offsets, strict=True):
-            if not (math.isfinite(o) and 0.0 <= o < 1.0):
-                raise GaitParameterError(f"phase offset of {leg} must be in [0, 1), got {o}")
-        T = self.stride_duration
-        if not (math.isfinite(T) and T > 0.0):
-            raise GaitParameterError(f"stride_duration must be > 0 s, got {T}")
         if self.control_dt is not None:
+            T = self.stride_duration
             ticks = T / self.control_dt
             if abs(ticks - round(ticks)) > 1e-6:
                 raise GaitParameterError(
                     f"stride_duration {T} s is not a whole number of control ticks of "
                     f"{self.control_dt} s (nearest: {round(ticks) * self.control_dt:.4g} s)"
                 )
+
+    @cached_property
+    def record(self) -> np.ndarray:
+        """The ``GAIT`` record the compiled tick reads."""
+        rec = np.zeros(1, GAIT)
+        rec[0]["stride_duration"] = self.stride_duration
+        rec[0]["offsets"] = self.offsets
+        rec[0]["duty"] = self.duty_factors
+        return rec
 
     @property
     def stance_durations(self) -> tuple[float, ...]:
@@ -67,25 +133,20 @@ class PeriodicGait:
     def leg_state(self, leg: int, t: float) -> tuple[bool, float]:
         """(scheduled contact, phase in [0, 1) within the current stance or swing) of ``leg`` at gait
         time ``t`` (s since the gait started)."""
-        u = (t / self.stride_duration - self.offsets[leg]) % 1.0
-        d = self.duty_factors[leg]
-        if u < d:
-            return True, u / d
-        return False, (u - d) / (1.0 - d)
+        c, ph = leg_phase(t, self.stride_duration, self.offsets[leg], self.duty_factors[leg])
+        return bool(c), float(ph)
 
     def time_in_stance(self, leg: int, t: float) -> float:
         """Time since ``leg``'s last scheduled touchdown, s (meaningful while in stance)."""
-        u = (t / self.stride_duration - self.offsets[leg]) % 1.0
-        return u * self.stride_duration
+        return time_in_stance(t, self.stride_duration, self.offsets[leg])
 
     def stride_index(self, t: float) -> int:
-        """Index of the stride containing gait time ``t`` (stride k starts at the k-th touchdown of the
-        reference leg, leg 0)."""
-        return math.floor((t / self.stride_duration - self.offsets[0]) + 1e-9)
+        """Index of the stride containing gait time ``t``."""
+        return stride_index(t, self.stride_duration, self.offsets[0])
 
     def stride_phase(self, t: float) -> float:
         """Fraction of the current stride elapsed since the reference leg's touchdown, in [0, 1)."""
-        return (t / self.stride_duration - self.offsets[0] + 1e-9) % 1.0
+        return stride_phase(t, self.stride_duration, self.offsets[0])
 
     def flight_phases(self) -> list[tuple[float, float]]:
         """Intervals of one stride (fractions of T from the reference touchdown) with all feet off the
@@ -109,23 +170,21 @@ class PeriodicGait:
             flights.append((cursor, 1.0))
         return flights
 
+    def describe(self) -> str:
+        legs = ", ".join(
+            f"{leg} {d:.2f}@{o:.2f}" for leg, d, o in zip(LEGS, self.duty_factors, self.offsets, strict=True)
+        )
+        return f"T {self.stride_duration:g} s; duty@offset {legs}"
 
-@dataclass(frozen=True)
+
+@section
 class BoundingGait:
     """The paper's bound: duty factor gamma, phase shift phi (rear touchdown to next front touchdown,
-    fraction of T) and stride duration T (s)."""
+    fraction of T) and stride duration T (s).  The defaults are the paper's (section IV)."""
 
-    duty_factor: float
-    phase_shift: float
-    stride_duration: float
-
-    def __post_init__(self) -> None:
-        if not (math.isfinite(self.duty_factor) and 0.0 < self.duty_factor < 1.0):
-            raise GaitParameterError(f"duty_factor must be in (0, 1), got {self.duty_factor}")
-        if not (math.isfinite(self.phase_shift) and 0.0 < self.phase_shift < 1.0):
-            raise GaitParameterError(f"phase_shift must be in (0, 1), got {self.phase_shift}")
-        if not (math.isfinite(self.stride_duration) and self.stride_duration > 0.0):
-            raise GaitParameterError(f"stride_duration must be > 0 s, got {self.stride_duration}")
+    duty_factor: Fraction = 0.22
+    phase_shift: Fraction = 0.50
+    stride_duration: StrideDuration = 0.22
 
     def periodic(self, control_dt: float | None = None) -> PeriodicGait:
         rear = 1.0 - self.phase_shift

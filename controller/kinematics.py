@@ -1,5 +1,7 @@
-"""Kinematics of the A1: foot positions, velocities and Jacobians through Pinocchio, the one conversion of
-the base state between MuJoCo and Pinocchio, and the closed-form leg FK/IK of the authors' controller.
+"""Kinematics of the A1 as the controller sees it: the robot-state record of a tick (``STATE``), filled from
+MuJoCo's qpos / qvel by compiled code built from the Pinocchio model (``ChainKinematics``); Pinocchio's own
+foot kinematics (``FootKinematics``, the reference the compiled code is tested against); and the one
+conversion of the base state between MuJoCo and Pinocchio (``StateMap``).
 
 Conventions.  World frame: x forward, y left, z up.  "World-aligned" quantities are expressed in world
 axes at the foot (Pinocchio's LOCAL_WORLD_ALIGNED).  Legs are in the project order FR, FL, RR, RL and
@@ -20,29 +22,202 @@ from dataclasses import dataclass
 
 import numpy as np
 import pinocchio as pin
+from numba import njit
 
-from controller.compiled import IK_INSIDE_ABDUCTION, IK_OK, S_SIZE, leg_ik_core, robot_state
-from robot.constants import (
-    ABDUCTION_OFFSET,
-    CALF_LENGTH,
-    FOOT_NAMES,
-    JOINT_NAMES,
-    THIGH_LENGTH,
-)
+from controller.linalg import quat_to_matrix, quaternion_matrix
+from robot.constants import FOOT_NAMES, JOINT_NAMES
 
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
+#: the robot state a control tick sees (world frame, or the treadmill belt's; SI units)
+STATE = np.dtype(
+    [
+        ("time", "f8"),  # s
+        ("position", "f8", 3),  # trunk origin, m
+        ("quaternion", "f8", 4),  # trunk to world, (w, x, y, z)
+        ("rotation", "f8", (3, 3)),  # the same rotation
+        ("velocity", "f8", 3),  # trunk origin, m/s
+        ("omega", "f8", 3),  # trunk angular velocity, world frame, rad/s
+        ("joint_position", "f8", 12),  # rad, project joint order
+        ("joint_velocity", "f8", 12),  # rad/s
+        ("foot_position", "f8", (4, 3)),  # foot-sphere centres, m
+        ("foot_velocity", "f8", (4, 3)),  # m/s
+        ("leg_jacobian", "f8", (4, 3, 3)),  # d foot / d leg joints, world-aligned, m/rad
+        ("com", "f8", 3),  # whole-body centre of mass, m
+        ("foot_contact", "u1", 4),  # the foot sensors (1: in contact)
+        ("has_sensor", "u1"),  # foot_contact is measured (0: unknown)
+    ]
+)
 
-def quat_wxyz_to_matrix(quat: np.ndarray) -> np.ndarray:
-    """Rotation matrix (body to world) of a unit quaternion in (w, x, y, z) order."""
-    w, x, y, z = quat
-    return np.array(
-        [
-            [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
-            [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
-            [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
-        ]
-    )
+#: the kinematic tree of the legs, as ``robot_state`` reads it (``ChainKinematics.record``)
+TREE = np.dtype(
+    [
+        ("base_mass", "f8"),
+        ("base_lever", "f8", 3),  # trunk COM in the trunk frame, m
+        ("translation", "f8", (4, 3, 3)),  # each joint's placement in its parent: translation, m
+        ("rotation", "f8", (4, 3, 3, 3)),  # ... and rotation
+        ("axis", "i8", (4, 3)),  # joint axis: 0 x, 1 y, 2 z
+        ("link_mass", "f8", (4, 3)),  # kg
+        ("link_lever", "f8", (4, 3, 3)),  # link COM in the joint frame, m
+        ("foot_offset", "f8", (4, 3)),  # foot centre in the calf joint's frame, m
+    ]
+)
+
+
+def new_state() -> np.ndarray:
+    """An empty ``STATE`` record (a 1-element structured array)."""
+    return np.zeros(1, STATE)
+
+
+@njit(cache=True)
+def robot_state(qpos: np.ndarray, qvel: np.ndarray, belt_x: float, belt_v: float, tree: np.ndarray,
+                state: np.ndarray, time: float) -> bool:  # fmt: skip
+    """Fill ``state`` (a ``STATE`` record; not its foot contacts) with the controller's view of the robot at
+    ``time`` (s) from MuJoCo's ``qpos`` / ``qvel``: base pose and velocity (angular velocity rotated from MuJoCo's
+    body frame to the world), joints, foot-sphere centres, their velocities and world-aligned leg
+    Jacobians, whole-body COM.  On a treadmill (``belt_x``, ``belt_v``: the belt's displacement and
+    velocity along x) positions and velocities are the belt's frame.  Returns whether the state is finite.
+
+    The legs are serial chains of three revolute joints on the trunk (``ChainKinematics`` checks this of
+    the Pinocchio model ``tree`` is taken from)."""
+    finite = True
+    for i in range(19):
+        if not math.isfinite(qpos[i]):
+            finite = False
+    for i in range(18):
+        if not math.isfinite(qvel[i]):
+            finite = False
+    s, k = state[0], tree[0]
+    s.time = time
+    rot = s.rotation
+    quat_to_matrix(qpos[3], qpos[4], qpos[5], qpos[6], rot)
+    omega, com = s.omega, s.com
+    for i in range(3):
+        s.position[i] = qpos[i]
+        s.velocity[i] = qvel[i]
+        omega[i] = rot[i, 0] * qvel[3] + rot[i, 1] * qvel[4] + rot[i, 2] * qvel[5]
+    total = k.base_mass
+    lever = k.base_lever
+    for i in range(3):
+        com[i] = k.base_mass * (qpos[i] + rot[i, 0] * lever[0] + rot[i, 1] * lever[1] + rot[i, 2] * lever[2])
+    r = np.empty((3, 3))
+    tmp = np.empty((3, 3))
+    o = np.empty(3)
+    origins = np.empty((3, 3))
+    axes = np.empty((3, 3))
+    d = np.empty(3)
+    for leg in range(4):
+        r[:, :] = rot
+        o[:] = qpos[0:3]
+        for j in range(3):
+            pt = k.translation[leg, j]
+            for i in range(3):
+                o[i] += r[i, 0] * pt[0] + r[i, 1] * pt[1] + r[i, 2] * pt[2]
+            # r <- r * placement rotation * rotation about the joint axis
+            pr = k.rotation[leg, j]
+            for i in range(3):
+                for jj in range(3):
+                    tmp[i, jj] = r[i, 0] * pr[0, jj] + r[i, 1] * pr[1, jj] + r[i, 2] * pr[2, jj]
+            ax = k.axis[leg, j]
+            c, sn = math.cos(qpos[7 + 3 * leg + j]), math.sin(qpos[7 + 3 * leg + j])
+            # the two columns other than the axis rotate: (e_a, e_b) -> (c e_a + s e_b, -s e_a + c e_b)
+            ia, ib = (ax + 1) % 3, (ax + 2) % 3
+            for i in range(3):
+                r[i, ax] = tmp[i, ax]
+                r[i, ia] = c * tmp[i, ia] + sn * tmp[i, ib]
+                r[i, ib] = -sn * tmp[i, ia] + c * tmp[i, ib]
+            lv = k.link_lever[leg, j]
+            m = k.link_mass[leg, j]
+            total += m
+            for i in range(3):
+                origins[j, i] = o[i]
+                axes[j, i] = r[i, ax]
+                com[i] += m * (o[i] + r[i, 0] * lv[0] + r[i, 1] * lv[1] + r[i, 2] * lv[2])
+        fo = k.foot_offset[leg]
+        foot, vel, jac = s.foot_position[leg], s.foot_velocity[leg], s.leg_jacobian[leg]
+        for i in range(3):
+            foot[i] = o[i] + r[i, 0] * fo[0] + r[i, 1] * fo[1] + r[i, 2] * fo[2]
+            d[i] = foot[i] - qpos[i]
+        vel[0] = qvel[0] + omega[1] * d[2] - omega[2] * d[1]
+        vel[1] = qvel[1] + omega[2] * d[0] - omega[0] * d[2]
+        vel[2] = qvel[2] + omega[0] * d[1] - omega[1] * d[0]
+        for j in range(3):
+            for i in range(3):
+                d[i] = foot[i] - origins[j, i]
+            qd = qvel[6 + 3 * leg + j]
+            cx = axes[j, 1] * d[2] - axes[j, 2] * d[1]
+            cy = axes[j, 2] * d[0] - axes[j, 0] * d[2]
+            cz = axes[j, 0] * d[1] - axes[j, 1] * d[0]
+            jac[0, j], jac[1, j], jac[2, j] = cx, cy, cz
+            vel[0] += cx * qd
+            vel[1] += cy * qd
+            vel[2] += cz * qd
+    for i in range(3):
+        com[i] /= total
+    for i in range(4):
+        s.quaternion[i] = qpos[3 + i]
+    for i in range(12):
+        s.joint_position[i] = qpos[7 + i]
+        s.joint_velocity[i] = qvel[6 + i]
+    if belt_x != 0.0 or belt_v != 0.0:
+        s.position[0] -= belt_x
+        com[0] -= belt_x
+        s.velocity[0] -= belt_v
+        for leg in range(4):
+            s.foot_position[leg, 0] -= belt_x
+            s.foot_velocity[leg, 0] -= belt_v
+    return finite
+
+
+class ChainKinematics:
+    """The controller's per-tick kinematics, compiled: ``robot_state`` evaluates the A1's kinematic tree
+    taken from a Pinocchio model (joint placements and axes, link masses and COMs, foot frames), straight
+    from MuJoCo's qpos / qvel.
+
+    Pinocchio called from Python costs 15-50 us a tick, so the loop uses this instead; ``FootKinematics``
+    stays the reference it is tested against (positions, velocities, Jacobians and COM to 1e-12 at
+    random states).  Takes only models whose legs are serial chains of three revolute joints on the
+    free-flyer root, named as ``JOINT_NAMES``.
+    """
+
+    def __init__(self, model: pin.Model) -> None:
+        rec = np.zeros(1, TREE)
+        t = rec[0]
+        axes = {"JointModelRX": 0, "JointModelRY": 1, "JointModelRZ": 2}
+        for leg, foot in enumerate(FOOT_NAMES):
+            frame = model.frames[model.getFrameId(foot)]
+            chain = [frame.parentJoint]
+            while model.parents[chain[0]] > 1:
+                chain.insert(0, model.parents[chain[0]])
+            names = [model.names[j] for j in chain]
+            if names != list(JOINT_NAMES[3 * leg : 3 * leg + 3]) or model.parents[chain[0]] != 1:
+                raise ValueError(
+                    f"{foot}: expected the chain {JOINT_NAMES[3 * leg : 3 * leg + 3]} on the root, got {names}"
+                )
+            for k, j in enumerate(chain):
+                kind = model.joints[j].shortname()
+                if kind not in axes:
+                    raise ValueError(f"{model.names[j]}: a revolute joint about x, y or z is expected, got {kind}")
+                t["axis"][leg, k] = axes[kind]
+                t["translation"][leg, k] = model.jointPlacements[j].translation
+                t["rotation"][leg, k] = model.jointPlacements[j].rotation
+                t["link_mass"][leg, k] = model.inertias[j].mass
+                t["link_lever"][leg, k] = model.inertias[j].lever
+            t["foot_offset"][leg] = frame.placement.translation
+        t["base_mass"] = float(model.inertias[1].mass)
+        t["base_lever"] = np.array(model.inertias[1].lever)
+        #: the ``TREE`` record ``robot_state`` reads
+        self.record = rec
+        self.mass = float(t["base_mass"] + t["link_mass"].sum())
+
+    def state(
+        self, qpos: np.ndarray, qvel: np.ndarray, belt_x: float = 0.0, belt_v: float = 0.0, time: float = 0.0
+    ) -> tuple[np.ndarray, bool]:
+        """(a new ``STATE`` record, finite) from MuJoCo's qpos (19) and qvel (18) at ``time`` (s); on a
+        treadmill in the belt's frame (``robot_state``)."""
+        out = new_state()
+        finite = robot_state(qpos, qvel, float(belt_x), float(belt_v), self.record, out, float(time))
+        return out, finite
 
 
 @dataclass(frozen=True)
@@ -72,7 +247,7 @@ class StateMap:
         q[0:3] = qpos[0:3]
         q[3:6] = qpos[4:7]
         q[6] = qpos[3]
-        rot = quat_wxyz_to_matrix(qpos[3:7])
+        rot = quaternion_matrix(qpos[3:7])
         v[0:3] = rot.T @ qvel[0:3]
         v[3:6] = qvel[3:6]
         q[self.pin_joint_q] = qpos[7:19]
@@ -86,7 +261,7 @@ class StateMap:
         qpos[0:3] = q[0:3]
         qpos[3] = q[6]
         qpos[4:7] = q[3:6]
-        rot = quat_wxyz_to_matrix(qpos[3:7])
+        rot = quaternion_matrix(qpos[3:7])
         qvel[0:3] = rot @ v[0:3]
         qvel[3:6] = v[3:6]
         qpos[7:19] = q[self.pin_joint_q]
@@ -97,10 +272,10 @@ class StateMap:
 class FootKinematics:
     """Foot-sphere-centre kinematics of the A1 through Pinocchio, in world-aligned axes.
 
-    Call ``update(q, v)`` once per control tick (Pinocchio layout), then read the arrays:
-    ``positions`` (4, 3) m, world frame; ``velocities`` (4, 3) m/s; ``jacobians`` (4, 3, 18) with
-    respect to Pinocchio's v; ``leg_jacobians`` (4, 3, 3) with respect to each leg's own joint rates
-    (project joint order).  Also ``com`` (3,) whole-body centre of mass, world frame, m.
+    Call ``update(q, v)`` (Pinocchio layout), then read the arrays: ``positions`` (4, 3) m, world frame;
+    ``velocities`` (4, 3) m/s; ``jacobians`` (4, 3, 18) with respect to Pinocchio's v; ``leg_jacobians``
+    (4, 3, 3) with respect to each leg's own joint rates (project joint order).  Also ``com`` (3,)
+    whole-body centre of mass, world frame, m.
     """
 
     def __init__(self, model: pin.Model) -> None:
@@ -128,139 +303,3 @@ class FootKinematics:
         self.velocities[:] = self.jacobians @ v
         # (leg, column, row) -> (leg, row, column)
         self.leg_jacobians[:] = self.jacobians[self._legs, :, self.leg_v_idx].transpose(0, 2, 1)
-
-
-# --- closed-form leg kinematics (controller.md section 4; knee-backward branch) -------------------
-
-
-class UnreachableError(ValueError):
-    """A foot position outside a leg's reachable workspace."""
-
-
-def _abduction(side: int) -> float:
-    return ABDUCTION_OFFSET * side
-
-
-def leg_fk(q: np.ndarray, side: int) -> np.ndarray:
-    """Foot-sphere centre relative to the leg's hip (abduction) joint, trunk frame, m.
-
-    ``q`` = (hip, thigh, calf) rad; ``side`` = +1 for left legs, -1 for right legs.
-    """
-    q1, q2, q3 = q
-    l1, l2, l3 = _abduction(side), THIGH_LENGTH, CALF_LENGTH
-    s1, c1 = math.sin(q1), math.cos(q1)
-    x = -l2 * math.sin(q2) - l3 * math.sin(q2 + q3)
-    zp = -l2 * math.cos(q2) - l3 * math.cos(q2 + q3)
-    return np.array([x, l1 * c1 - zp * s1, l1 * s1 + zp * c1])
-
-
-def leg_jacobian(q: np.ndarray, side: int) -> np.ndarray:
-    """d leg_fk / d q (3x3), trunk frame."""
-    q1, q2, q3 = q
-    l1, l2, l3 = _abduction(side), THIGH_LENGTH, CALF_LENGTH
-    s1, c1 = math.sin(q1), math.cos(q1)
-    s2, c2 = math.sin(q2), math.cos(q2)
-    s23, c23 = math.sin(q2 + q3), math.cos(q2 + q3)
-    zp = -l2 * c2 - l3 * c23
-    dx = (-l2 * c2 - l3 * c23, -l3 * c23)
-    dzp = (l2 * s2 + l3 * s23, l3 * s23)
-    return np.array(
-        [
-            [0.0, dx[0], dx[1]],
-            [-l1 * s1 - zp * c1, -dzp[0] * s1, -dzp[1] * s1],
-            [l1 * c1 - zp * s1, dzp[0] * c1, dzp[1] * c1],
-        ]
-    )
-
-
-def leg_ik(p: np.ndarray, side: int, *, clamp: bool = False) -> np.ndarray:
-    """Joint angles (hip, thigh, calf) placing the foot at ``p`` (relative to the hip joint, trunk
-    frame, m), knee-backward branch (calf angle in [-pi, 0]).
-
-    An unreachable ``p`` raises ``UnreachableError`` unless ``clamp`` is true; then the documented clamp
-    applies: the point is pulled radially (about the thigh joint's sagittal circle) onto the workspace
-    boundary, i.e. the leg is fully stretched (or fully folded) towards ``p``, and a point closer to
-    the abduction axis than the abduction offset is treated as lying on that cylinder.  Never NaN.
-    """
-    px, py, pz = float(p[0]), float(p[1]), float(p[2])
-    l1, l2, l3 = _abduction(side), THIGH_LENGTH, CALF_LENGTH
-    if not (math.isfinite(px) and math.isfinite(py) and math.isfinite(pz)):
-        raise UnreachableError(f"foot position must be finite, got {p!r}")
-    q1, q2, q3, status = leg_ik_core(px, py, pz, l1, l2, l3)
-    if status != IK_OK and not clamp:
-        if status == IK_INSIDE_ABDUCTION:
-            raise UnreachableError(f"foot position {p!r} lies within {abs(l1)} m of the abduction axis")
-        reach = math.sqrt(px * px + py * py + pz * pz - l1 * l1)
-        raise UnreachableError(
-            f"foot position {p!r} is {reach:.4f} m from the thigh joint; reachable is "
-            f"[{abs(l2 - l3):.3f}, {l2 + l3:.3f}] m"
-        )
-    return np.array([q1, q2, q3])
-
-
-class ChainKinematics:
-    """The controller's per-tick kinematics, compiled: ``controller.compiled.robot_state`` evaluates the
-    A1's kinematic tree taken from a Pinocchio model (joint placements and axes, link masses and COMs,
-    foot frames), straight from MuJoCo's qpos / qvel.
-
-    Pinocchio called from Python cost 15-50 us a tick (the physics of a tick is about 70 us), so the
-    loop uses this instead; ``FootKinematics`` stays the reference it is tested against (positions,
-    velocities, Jacobians and COM to 1e-12 at random states).  Takes only models whose legs are serial
-    chains of three revolute joints on the free-flyer root, named as ``JOINT_NAMES``.
-    """
-
-    def __init__(self, model: pin.Model) -> None:
-        shape = (4, 3)
-        self.placement_translation = np.zeros((*shape, 3))
-        self.placement_rotation = np.zeros((*shape, 3, 3))
-        self.axis = np.zeros(shape, dtype=np.int64)
-        self.link_mass = np.zeros(shape)
-        self.link_lever = np.zeros((*shape, 3))
-        self.foot_offset = np.zeros((4, 3))
-        axes = {"JointModelRX": 0, "JointModelRY": 1, "JointModelRZ": 2}
-        for leg, foot in enumerate(FOOT_NAMES):
-            frame = model.frames[model.getFrameId(foot)]
-            chain = [frame.parentJoint]
-            while model.parents[chain[0]] > 1:
-                chain.insert(0, model.parents[chain[0]])
-            names = [model.names[j] for j in chain]
-            if names != list(JOINT_NAMES[3 * leg : 3 * leg + 3]) or model.parents[chain[0]] != 1:
-                raise ValueError(
-                    f"{foot}: expected the chain {JOINT_NAMES[3 * leg : 3 * leg + 3]} on the root, got {names}"
-                )
-            for k, j in enumerate(chain):
-                kind = model.joints[j].shortname()
-                if kind not in axes:
-                    raise ValueError(f"{model.names[j]}: a revolute joint about x, y or z is expected, got {kind}")
-                self.axis[leg, k] = axes[kind]
-                self.placement_translation[leg, k] = model.jointPlacements[j].translation
-                self.placement_rotation[leg, k] = model.jointPlacements[j].rotation
-                self.link_mass[leg, k] = model.inertias[j].mass
-                self.link_lever[leg, k] = model.inertias[j].lever
-            self.foot_offset[leg] = frame.placement.translation
-        self.base_mass = float(model.inertias[1].mass)
-        self.base_lever = np.array(model.inertias[1].lever)
-        self.mass = self.base_mass + float(self.link_mass.sum())
-
-    def state(
-        self, qpos: np.ndarray, qvel: np.ndarray, belt_x: float = 0.0, belt_v: float = 0.0
-    ) -> tuple[np.ndarray, bool]:
-        """(state vector in the ``controller.compiled.S_*`` layout, finite) from MuJoCo's qpos (19) and
-        qvel (18); on a treadmill in the belt's frame (``robot_state``)."""
-        out = np.empty(S_SIZE)
-        finite = robot_state(
-            qpos,
-            qvel,
-            belt_x,
-            belt_v,
-            self.base_mass,
-            self.base_lever,
-            self.placement_translation,
-            self.placement_rotation,
-            self.axis,
-            self.link_mass,
-            self.link_lever,
-            self.foot_offset,
-            out,
-        )
-        return out, finite

@@ -22,34 +22,40 @@ from __future__ import annotations
 
 import math
 from collections import deque
-from dataclasses import dataclass
+from dataclasses import field
+
+from controller.gait import BoundingGait
+from robot.schema import integer, number, section
 
 PHASES = ("stand", "ramp", "hold", "switch", "settle", "record", "done")
 
 
-@dataclass(frozen=True)
+@section
+class FailureCriteria:
+    max_tilt_deg: number(gt=0.0, le=180.0, unit="deg") = 60.0  # trunk z axis from vertical
+    min_height: number(ge=0.0, lt=1.0, unit="m") = 0.15  # trunk origin above ground
+    speed_window: number(gt=0.0, le=60.0, unit="s") = 1.0
+    speed_tolerance: number(gt=0.0, le=10.0) = 0.3  # relative to the commanded speed
+    speed_tolerance_abs: number(ge=0.0, le=10.0, unit="m/s") = 0.2
+    max_qp_failures: integer(ge=1, le=100000) = 10  # consecutive failed solves
+    body_contact: bool = True  # a non-foot body touching the ground is a failure
+
+
+@section
 class ProtocolSettings:
-    stand_time: float = 0.5  # s
+    stand_time: number(ge=0.0, le=60.0, unit="s") = 0.5
     # Stride phase of the default gait at which bounding starts: 0.61 is the rear pair's mid-stance,
     # where the planned pitch rate is zero, as it is when the robot stands.
-    start_phase: float = 0.61
-    start_speed: float = 0.1  # m/s
-    ramp_acceleration: float = 0.5  # m/s^2
-    hold_time: float = 2.0  # s
-    transition_strides: int = 5  # the gait under test is reached gradually over this many strides
-    settle_strides: int = 10
-    record_strides: int = 30
-
-
-@dataclass(frozen=True)
-class FailureCriteria:
-    max_tilt_deg: float = 60.0  # trunk z axis from vertical, degrees
-    min_height: float = 0.15  # m, trunk origin above ground
-    speed_window: float = 1.0  # s
-    speed_tolerance: float = 0.3  # relative to the commanded speed
-    speed_tolerance_abs: float = 0.2  # m/s
-    max_qp_failures: int = 10  # consecutive failed solves
-    body_contact: bool = True  # a non-foot body touching the ground is a failure
+    start_phase: number(ge=0.0, lt=1.0) = 0.61
+    start_speed: number(ge=0.0, le=4.0, unit="m/s") = 0.1
+    ramp_acceleration: number(gt=0.0, le=20.0, unit="m/s^2") = 0.5
+    hold_time: number(ge=0.0, le=600.0, unit="s") = 2.0
+    # the gait under test is reached gradually over this many strides
+    transition_strides: integer(ge=1, le=1000) = 5
+    settle_strides: integer(ge=0, le=10000) = 10
+    record_strides: integer(ge=1, le=10000) = 30
+    ramp_gait: BoundingGait = field(default_factory=BoundingGait)  # the gait of the ramp to speed
+    failure: FailureCriteria = field(default_factory=FailureCriteria)
 
 
 class Protocol:

@@ -19,33 +19,35 @@ failed (``QPResult.ok`` false) and yields zero forces; the caller counts failure
 
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import dataclass
 
 import numpy as np
 import piqp
+from numba import njit
 
-from controller.compiled import qp_cost, qp_unpack
+from robot.schema import Gain, number, section
 
-GRAVITY_VECTOR = np.array([0.0, 0.0, -9.81])
 _ORIGIN = np.zeros(3)
+Weight = number(ge=0.0)
 
 
-@dataclass(frozen=True)
+@section
 class QPWeights:
     """Weights of the force QP (paper eq. 4 names in brackets)."""
 
     # W1, (Fx, Fy, Fz, Mx, My, Mz): the authors' with Fx, Fy 500 instead of 20 (docs/deviations.md)
-    wrench: tuple[float, ...] = (500.0, 500.0, 50.0, 450.0, 450.0, 450.0)
-    force: tuple[float, float, float] = (10.0, 10.0, 4.0)  # W2, per foot (x, y, z)
-    smoothness: float = 3.0  # W3 = smoothness * I
+    wrench: tuple[Weight, Weight, Weight, Weight, Weight, Weight] = (500.0, 500.0, 50.0, 450.0, 450.0, 450.0)
+    force: tuple[Weight, Weight, Weight] = (10.0, 10.0, 4.0)  # W2, per foot (x, y, z)
+    smoothness: Weight = 3.0  # W3 = smoothness * I
     # authors' 0.001 left the internal (squeezing) force between the two feet of a pair nearly free
-    alpha: float = 0.05
-    beta: float = 0.1
-    friction: float = 0.6  # mu of the friction pyramid, every foot
+    alpha: number(gt=0.0) = 0.05
+    beta: Gain = 0.1
+    friction: number(gt=0.0, le=2.0) = 0.6  # mu of the friction pyramid, every foot
     # Optional joint-torque bound of the stance legs inside the QP, N m (|J^T lam| <= limit per joint).
     # None (the default, as the authors' QP) drops the rows; with them the bound at 0.5 m/s failed.
-    torque_limit: float | None = None
+    torque_limit: number(gt=0.0, unit="N m") | None = None
 
 
 @dataclass
@@ -55,8 +57,71 @@ class QPResult:
     status: str
 
 
-def skew(v: np.ndarray) -> np.ndarray:
-    return np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
+@njit(cache=True)
+def qp_cost(feet: np.ndarray, com: np.ndarray, legs: np.ndarray, w1: np.ndarray, regularisation: np.ndarray,
+            b_d: np.ndarray, previous: np.ndarray, smooth: float) -> tuple[np.ndarray, np.ndarray]:  # fmt: skip
+    """(Hessian, gradient) of the force QP (module docstring) over the stance feet ``legs``, with foot
+    positions ``feet`` (4, 3) taken relative to ``com``: A^T W1 A + diag(regularisation) and
+    -A^T W1 b_d - smooth lam_prev.  The Hessian is symmetric, so it is returned as a Fortran-ordered
+    array (what PIQP takes without a copy)."""
+    k = legs.shape[0]
+    n = 3 * k
+    a = np.zeros((6, n))
+    for j in range(k):
+        c = 3 * j
+        rx, ry, rz = feet[legs[j], 0] - com[0], feet[legs[j], 1] - com[1], feet[legs[j], 2] - com[2]
+        a[0, c] = 1.0
+        a[1, c + 1] = 1.0
+        a[2, c + 2] = 1.0
+        a[3, c + 1] = -rz
+        a[3, c + 2] = ry
+        a[4, c] = rz
+        a[4, c + 2] = -rx
+        a[5, c] = -ry
+        a[5, c + 1] = rx
+    hessian = np.empty((n, n))
+    gradient = np.empty(n)
+    for r in range(n):
+        g = 0.0
+        for i in range(6):
+            g += a[i, r] * w1[i] * b_d[i]
+        gradient[r] = -g - smooth * previous[legs[r // 3], r % 3]
+        for c in range(n):
+            h = 0.0
+            for i in range(6):
+                h += a[i, r] * w1[i] * a[i, c]
+            hessian[c, r] = h
+        hessian[r, r] += regularisation[r]
+    return hessian.T, gradient
+
+
+@njit(cache=True)
+def qp_unpack(x: np.ndarray, legs: np.ndarray, forces: np.ndarray, previous: np.ndarray) -> bool:
+    """Scatter the QP solution ``x`` (3 per stance foot) into ``forces`` (4, 3) and copy it into
+    ``previous`` (the next solve's lam_prev); False (and neither touched) when it is not finite."""
+    for i in range(x.shape[0]):
+        if not math.isfinite(x[i]):
+            return False
+    for j in range(legs.shape[0]):
+        for a in range(3):
+            forces[legs[j], a] = x[3 * j + a]
+    previous[:, :] = forces
+    return True
+
+
+@njit(cache=True)
+def tick_cost(state: np.ndarray, tick: np.ndarray, legs: np.ndarray, w1: np.ndarray, regularisation: np.ndarray,
+              previous: np.ndarray, smooth: float) -> tuple[np.ndarray, np.ndarray]:  # fmt: skip
+    """``qp_cost`` for a control tick: the feet and COM of the robot-state record ``state``, the desired
+    wrench of the tick record ``tick``."""
+    s = state[0]
+    return qp_cost(s.foot_position, s.com, legs, w1, regularisation, tick[0].wrench, previous, smooth)
+
+
+@njit(cache=True)
+def tick_unpack(x: np.ndarray, legs: np.ndarray, tick: np.ndarray, previous: np.ndarray) -> bool:
+    """``qp_unpack`` into the tick record's ``qp_force`` (its other feet stay as they are: zero)."""
+    return qp_unpack(x, legs, tick[0].qp_force, previous)
 
 
 class ForceQP:
@@ -70,15 +135,16 @@ class ForceQP:
         self.w2 = np.asarray(weights.force, dtype=float)
         self.previous = np.zeros((4, 3))
         self._previous_set = False  # previous holds a solve's forces (reset() has something to clear)
-        # per (stance set, torque rows): stance legs, their index array, regularisation, PIQP solver (its
-        # dimensions are fixed by the set)
-        self._entries: dict[tuple, tuple] = {}
+        # per (stance set, torque rows): the stance legs' index array, regularisation, PIQP solver (its
+        # dimensions are fixed by the set), torque rows
+        self._entries: dict[tuple, list] = {}
+        self.status = None  # of the last solve
         self._regularisation = {
             k: weights.alpha * np.tile(self.w2, k) + weights.beta * weights.smoothness for k in range(1, 5)
         }
         self.failures = 0
         self.solves = 0
-        self.solve_time = 0.0  # s spent in solve_wrench, for benchmarks
+        self.solve_time = 0.0  # s spent solving, for benchmarks
 
     def reset(self) -> None:
         """No stance feet: the next solve starts from lam_prev = 0."""
@@ -113,36 +179,37 @@ class ForceQP:
         x_u = np.full(3 * k, np.inf)
         return np.asfortranarray(g), h_l, h_u, x_l, x_u
 
-    def desired_wrench(
-        self,
-        rotation: np.ndarray,
-        linear_acceleration: np.ndarray,
-        angular_acceleration: np.ndarray,
-    ) -> np.ndarray:
-        """b_d of paper eq. 4: [m (a - g); R I R^T alpha], world frame (N, N m)."""
-        inertia_world = rotation @ self.inertia_body @ rotation.T
-        return np.concatenate(
-            [self.mass * (linear_acceleration - GRAVITY_VECTOR), inertia_world @ angular_acceleration]
-        )
+    def _solver(self, mask: int, leg_jacobians: np.ndarray | None):
+        """(stance legs as an index array, regularisation, PIQP solver or None before its first solve) of
+        the stance set ``mask`` (bit ``leg`` set: in stance); the torque rows need ``leg_jacobians``."""
+        torque_rows = leg_jacobians is not None and self.weights.torque_limit is not None
+        entry = self._entries.get((mask, torque_rows))
+        if entry is None:
+            legs = np.array([i for i in range(4) if mask >> i & 1], dtype=np.int64)
+            entry = self._entries[(mask, torque_rows)] = [legs, self._regularisation[len(legs)], None, torque_rows]
+        return entry
 
-    def solve(
-        self,
-        stance: tuple[bool, ...],
-        foot_from_com: np.ndarray,
-        rotation: np.ndarray,
-        linear_acceleration: np.ndarray,
-        angular_acceleration: np.ndarray,
-        wrench_feedforward: np.ndarray | None = None,
-        leg_jacobians: np.ndarray | None = None,
-    ) -> QPResult:
-        """Forces for the desired COM ``linear_acceleration`` (m/s^2) and body ``angular_acceleration``
-        (rad/s^2), both world frame.  ``foot_from_com`` (4, 3) world, m; ``rotation`` body to world.
-        ``wrench_feedforward`` (6,), N and N m, world frame, is added to the desired wrench b_d.
-        ``leg_jacobians`` (4, 3, 3), world-aligned d foot / d leg joints, enable the torque rows."""
-        b_d = self.desired_wrench(rotation, linear_acceleration, angular_acceleration)
-        if wrench_feedforward is not None:
-            b_d = b_d + wrench_feedforward
-        return self.solve_wrench(stance, foot_from_com, b_d, leg_jacobians)
+    def _run(self, entry, hessian: np.ndarray, gradient: np.ndarray, leg_jacobians: np.ndarray | None):
+        """Set up (first time) or update the stance set's solver and solve; returns the solution or None."""
+        legs, _, solver, torque_rows = entry
+        if solver is None:
+            solver = entry[2] = piqp.DenseSolver()
+            solver.settings.verbose = False
+            g, h_l, h_u, x_l, x_u = self._constraints(list(legs), leg_jacobians if torque_rows else None)
+            solver.setup(hessian, gradient, None, None, g, h_l, h_u, x_l, x_u)
+        elif torque_rows:
+            solver.update(P=hessian, c=gradient, G=self._constraints(list(legs), leg_jacobians)[0])
+        else:
+            solver.update(P=hessian, c=gradient)
+        status = solver.solve()
+        self.solves += 1
+        self.status = status
+        return solver.result.x if status == piqp.PIQP_SOLVED else None
+
+    def _failed(self) -> None:
+        self.failures += 1
+        self.previous[:] = 0.0
+        self._previous_set = False
 
     def solve_wrench(
         self,
@@ -156,49 +223,39 @@ class ForceQP:
         ``com`` (3,) given, ``foot_from_com`` holds world foot positions and the COM is subtracted here."""
         t0 = time.perf_counter()
         try:
-            return self._solve_wrench(stance, foot_from_com, b_d, leg_jacobians, _ORIGIN if com is None else com)
+            forces = np.zeros((4, 3))
+            mask = sum(1 << i for i in range(4) if stance[i])
+            if not mask:
+                self.reset()
+                return QPResult(forces, True, "no stance feet")
+            entry = self._solver(mask, leg_jacobians)
+            w = self.weights
+            com = _ORIGIN if com is None else com
+            hessian, gradient = qp_cost(
+                foot_from_com, com, entry[0], self.w1, entry[1], b_d, self.previous, w.beta * w.smoothness
+            )
+            x = self._run(entry, hessian, gradient, leg_jacobians)
+            if x is None or not qp_unpack(x, entry[0], forces, self.previous):
+                self._failed()
+                return QPResult(np.zeros((4, 3)), False, str(self.status))
+            self._previous_set = True
+            return QPResult(forces, True, "solved")
         finally:
             self.solve_time += time.perf_counter() - t0
 
-    def _solve_wrench(
-        self,
-        stance: tuple[bool, ...],
-        feet: np.ndarray,
-        b_d: np.ndarray,
-        leg_jacobians: np.ndarray | None,
-        com: np.ndarray,
-    ) -> QPResult:
-        forces = np.zeros((4, 3))
+    def solve_tick(self, mask: int, state: np.ndarray, tick: np.ndarray, leg_jacobians: np.ndarray | None) -> bool:
+        """The control tick's forces: for the stance set ``mask`` (nonzero) and the desired wrench in the
+        tick record ``tick``, into its ``qp_force`` (zero on the other feet, as the tick starts); the feet
+        and COM from the robot-state record ``state``.  Returns whether the solve succeeded."""
+        t0 = time.perf_counter()
+        entry = self._solver(mask, leg_jacobians)
         w = self.weights
-        torque_rows = leg_jacobians is not None and w.torque_limit is not None
-        key = (stance, torque_rows)
-        entry = self._entries.get(key)
-        if entry is None:
-            legs = [i for i in range(4) if stance[i]]
-            if not legs:
-                self.reset()
-                return QPResult(forces, True, "no stance feet")
-            entry = self._entries[key] = (legs, np.array(legs, dtype=np.int64), self._regularisation[len(legs)], None)
-        legs, leg_index, regularisation, solver = entry
-        hessian, gradient = qp_cost(
-            feet, com, leg_index, self.w1, regularisation, b_d, self.previous, w.beta * w.smoothness
-        )
-        if solver is None:
-            solver = piqp.DenseSolver()
-            solver.settings.verbose = False
-            g, h_l, h_u, x_l, x_u = self._constraints(legs, leg_jacobians if torque_rows else None)
-            solver.setup(hessian, gradient, None, None, g, h_l, h_u, x_l, x_u)
-            self._entries[key] = (legs, leg_index, regularisation, solver)
-        elif torque_rows:
-            solver.update(P=hessian, c=gradient, G=self._constraints(legs, leg_jacobians)[0])
+        hessian, gradient = tick_cost(state, tick, entry[0], self.w1, entry[1], self.previous, w.beta * w.smoothness)
+        x = self._run(entry, hessian, gradient, leg_jacobians)
+        ok = x is not None and tick_unpack(x, entry[0], tick, self.previous)
+        if ok:
+            self._previous_set = True
         else:
-            solver.update(P=hessian, c=gradient)
-        status = solver.solve()
-        self.solves += 1
-        if status != piqp.PIQP_SOLVED or not qp_unpack(solver.result.x, leg_index, forces, self.previous):
-            self.failures += 1
-            self.previous[:] = 0.0
-            self._previous_set = False
-            return QPResult(np.zeros((4, 3)), False, str(status))
-        self._previous_set = True
-        return QPResult(forces, True, "solved")
+            self._failed()
+        self.solve_time += time.perf_counter() - t0
+        return ok

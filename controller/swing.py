@@ -1,80 +1,254 @@
-"""Swing legs: cycloid foot trajectory from lift-off to a Raibert foot placement.
+"""Swing legs: a cycloid foot trajectory from lift-off to a Raibert foot placement, followed by a Cartesian
+PD force through J^T and joint targets from the leg's inverse kinematics.
 
 Positions in the world frame (m), velocities m/s, times s.  The authors' law (controller.md section 4):
 x and y follow a cycloid start + (end - start)(s - sin s)/(2 pi), z rises by the step height h with
-(1 - cos s)/2, with s = 2 pi * swing phase; the end point is recomputed every tick.
+(1 - cos s)/2, with s = 2 pi * swing phase; the end point is recomputed every tick (neutral-point
+stepping plus a small feedback on the speed error).
 
-The controller evaluates these laws inside its compiled legs kernel (``controller.compiled.legs_command``);
-the numpy functions here are their readable statement, which the tests hold the kernel to.
+The laws are compiled (``cycloid_point``, ``raibert_foothold``, ``swing_leg``) and called per tick by
+the controller (``controller.bounding``); ``cycloid`` and ``foothold`` are their Python entry points.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
+
+from controller.linalg import solve3
+from robot.legs import ik
+from robot.schema import Gain, number, section
+
+_jit = njit(cache=True)
+
+#: the swing parameters as the compiled legs read them (``SwingParameters.record``): per leg the
+#: foothold's neutral point (heading frame, from the trunk origin), the hip joint (trunk frame), the
+#: side (+1 left), the forward Raibert gain; and the scalars
+SWING = np.dtype(
+    [
+        ("neutral", "f8", (4, 3)),
+        ("hip_offset", "f8", (4, 3)),
+        ("side", "f8", 4),
+        ("k_forward", "f8", 4),
+        ("k_lateral", "f8"),
+        ("step_height", "f8"),
+        ("touchdown_z", "f8"),  # world height of the swing's end point, m
+        ("kp_cartesian", "f8"),
+        ("kd_cartesian", "f8"),
+        ("joint_kp", "f8", 3),
+        ("joint_kd", "f8", 3),
+        ("early_contact", "f8"),  # NaN: off
+        ("abduction", "f8"),
+        ("thigh", "f8"),
+        ("calf", "f8"),
+    ]
+)
 
 
-@dataclass(frozen=True)
+@section
 class SwingParameters:
-    step_height: float = 0.08  # h, m
+    """The swing legs' law and gains (authors' values, controller.md section 4, except where noted)."""
+
+    step_height: number(ge=0.0, le=0.2, unit="m") = 0.08  # h
     # Raibert feedback gains on the speed error (authors': 0.005 front, 0.001 rear, 0.005 lateral), s
-    k_forward_front: float = 0.005
-    k_forward_rear: float = 0.001
-    k_lateral: float = 0.005
+    k_forward_front: number(ge=0.0, le=0.5, unit="s") = 0.005
+    k_forward_rear: number(ge=0.0, le=0.5, unit="s") = 0.001
+    k_lateral: number(ge=0.0, le=0.5, unit="s") = 0.005
     # The swing ends this high above the ground (m) and the stance force brings the foot down: a swing
     # aimed at the ground landed about 4 ticks early (the swing PD lags its target).
-    touchdown_height: float = 0.003
+    touchdown_height: number(ge=-0.05, le=0.05, unit="m") = 0.003
     # Foothold offsets along the heading from the hip's neutral point, front and rear pairs, m.  The A1's
     # knees point backward, so a foot carried behind its hip needs less knee torque for the same force:
     # with the rear feet 4 cm back the rear knees stay under 33.5 N m at 2.5 m/s (under the hip they
     # needed about 40 N m at the 95th percentile and the bound failed above about 1.6 m/s).
-    foothold_offset_front: float = 0.0
-    foothold_offset_rear: float = -0.04
+    foothold_offset_front: number(ge=-0.15, le=0.15, unit="m") = 0.0
+    foothold_offset_rear: number(ge=-0.15, le=0.15, unit="m") = -0.04
+    kp_cartesian: Gain = 400.0  # N/m
+    kd_cartesian: Gain = 10.0  # N s/m
+    joint_kp: tuple[Gain, Gain, Gain] = (70.0, 100.0, 90.0)  # N m/rad (hip, thigh, calf)
+    joint_kd: tuple[Gain, Gain, Gain] = (5.0, 5.0, 5.0)  # N m s/rad
+    # Early touchdown (not in the authors' code): a swing foot that its sensor finds on the ground after
+    # this swing phase stops swinging and waits for its scheduled stance with the stance joint gains,
+    # instead of being pulled back up by the swing PD (which made it bounce).  None disables.
+    early_contact_phase: number(ge=0.0, le=1.0) | None = 0.75
+
+    def record(self, foot_plane_height: float) -> np.ndarray:
+        """The ``SWING`` record of these parameters (``foot_plane_height``: the foot-centre plane, m)."""
+        from robot.constants import ABDUCTION_OFFSET, CALF_LENGTH, HIP_OFFSETS, LEG_SIDE, THIGH_LENGTH
+
+        rec = np.zeros(1, SWING)
+        r = rec[0]
+        offsets = np.array([self.foothold_offset_front] * 2 + [self.foothold_offset_rear] * 2)
+        nominal_xy = nominal_feet_xy()
+        r["neutral"] = np.column_stack([nominal_xy[:, 0] + offsets, nominal_xy[:, 1], np.zeros(4)])
+        r["hip_offset"] = HIP_OFFSETS
+        r["side"] = LEG_SIDE
+        r["k_forward"] = [self.k_forward_front] * 2 + [self.k_forward_rear] * 2
+        r["k_lateral"] = self.k_lateral
+        r["step_height"] = self.step_height
+        r["touchdown_z"] = foot_plane_height + self.touchdown_height
+        r["kp_cartesian"], r["kd_cartesian"] = self.kp_cartesian, self.kd_cartesian
+        r["joint_kp"], r["joint_kd"] = self.joint_kp, self.joint_kd
+        r["early_contact"] = math.nan if self.early_contact_phase is None else self.early_contact_phase
+        r["abduction"], r["thigh"], r["calf"] = ABDUCTION_OFFSET, THIGH_LENGTH, CALF_LENGTH
+        return rec
+
+
+def nominal_feet_xy() -> np.ndarray:
+    """Nominal foot positions in the trunk frame, x-y (controller.md section 4: (+-0.1805, +-0.1308)), m."""
+    from robot.constants import ABDUCTION_OFFSET, HIP_OFFSETS, LEG_SIDE
+
+    return HIP_OFFSETS[:, :2] + np.array([[0.0, ABDUCTION_OFFSET * s] for s in LEG_SIDE])
+
+
+# --- the laws ---------------------------------------------------------------------------------------------
+
+
+@_jit
+def cycloid_point(
+    start: np.ndarray,
+    end: np.ndarray,
+    phase: float,
+    swing_duration: float,
+    step_height: float,
+    goal: np.ndarray,
+    goal_velocity: np.ndarray,
+) -> None:
+    """Foot position and velocity on the cycloid at ``phase`` in [0, 1] of a swing lasting
+    ``swing_duration`` s into ``goal`` and ``goal_velocity``: x, y and the base height go from ``start``
+    to ``end`` with the cycloid's weight, z adds a bump of ``step_height`` m."""
+    ph = min(max(phase, 0.0), 1.0)
+    s = 2.0 * math.pi * ph
+    w = (s - math.sin(s)) / (2.0 * math.pi)
+    dw = (1.0 - math.cos(s)) / swing_duration
+    for i in range(3):
+        delta = end[i] - start[i]
+        goal[i] = start[i] + delta * w
+        goal_velocity[i] = delta * dw
+    goal[2] += step_height * (1.0 - math.cos(s)) / 2.0
+    goal_velocity[2] += step_height * math.pi * math.sin(s) / swing_duration
+
+
+@_jit
+def raibert_foothold(
+    position: np.ndarray,
+    velocity: np.ndarray,
+    velocity_goal: np.ndarray,
+    heading: np.ndarray,
+    neutral: np.ndarray,
+    k_forward: float,
+    k_lateral: float,
+    lead: float,
+    ground_z: float,
+    end: np.ndarray,
+) -> None:
+    """Touchdown point (world, m) into ``end``: the neutral point (``neutral``, heading frame, from the
+    trunk origin ``position``) moved by the trunk's ``velocity`` over ``lead`` s (the rest of the swing
+    plus half a stance), plus feedback on the error to ``velocity_goal``; at height ``ground_z``."""
+    for i in range(3):
+        end[i] = position[i] + (heading[i, 0] * neutral[0] + heading[i, 1] * neutral[1] + heading[i, 2] * neutral[2])
+    end[0] += velocity[0] * lead + k_forward * (velocity[0] - velocity_goal[0])
+    end[1] += velocity[1] * lead + k_lateral * (velocity[1] - velocity_goal[1])
+    end[2] = ground_z
+
+
+@_jit
+def swing_leg(state: np.ndarray, leg: int, start: np.ndarray, phase: float, stance_time: float,
+              swing_time: float, heading: np.ndarray, v_cmd: np.ndarray, swing: np.ndarray,
+              tick: np.ndarray) -> None:  # fmt: skip
+    """One swing leg's command into ``tick`` (a tick record: ``tau_ff``, ``q_des``, ``qd_des``, ``kp``,
+    ``kd``, ``foot_target``): the cycloid from the lift-off point ``start`` to the Raibert foothold at
+    swing ``phase``, a Cartesian PD force towards it through J^T, joint rates by damped least squares of
+    the foot's velocity relative to the trunk, joint targets by IK.  ``state``: the robot-state record
+    (``controller.kinematics.STATE``); ``swing``: the ``SWING`` record."""
+    s, p, out = state[0], swing[0], tick[0]
+    position, velocity, omega, rotation = s.position, s.velocity, s.omega, s.rotation
+    foot, foot_vel, jac = s.foot_position[leg], s.foot_velocity[leg], s.leg_jacobian[leg]
+    j0 = 3 * leg
+    lead = (1.0 - phase) * swing_time + 0.5 * stance_time
+    end = np.empty(3)
+    raibert_foothold(position, velocity, v_cmd, heading, p.neutral[leg], p.k_forward[leg], p.k_lateral, lead,
+                     p.touchdown_z, end)  # fmt: skip
+    goal = np.empty(3)
+    goal_vel = np.empty(3)
+    cycloid_point(start, end, phase, swing_time, p.step_height, goal, goal_vel)
+    f = np.empty(3)
+    rel = np.empty(3)
+    for i in range(3):
+        f[i] = p.kp_cartesian * (goal[i] - foot[i]) + p.kd_cartesian * (goal_vel[i] - foot_vel[i])
+        out.foot_target[leg, i] = goal[i]
+        rel[i] = foot[i] - position[i]
+    for j in range(3):
+        acc = 0.0
+        for i in range(3):
+            acc += jac[i, j] * f[i]
+        out.tau_ff[j0 + j] = acc
+    # joint rates: damped least squares of the foot's velocity relative to the trunk
+    relative = np.empty(3)
+    relative[0] = goal_vel[0] - velocity[0] - (omega[1] * rel[2] - omega[2] * rel[1])
+    relative[1] = goal_vel[1] - velocity[1] - (omega[2] * rel[0] - omega[0] * rel[2])
+    relative[2] = goal_vel[2] - velocity[2] - (omega[0] * rel[1] - omega[1] * rel[0])
+    normal = np.empty((3, 3))
+    rhs = np.empty(3)
+    for a in range(3):
+        acc = 0.0
+        for i in range(3):
+            acc += jac[i, a] * relative[i]
+        rhs[a] = acc
+        for b in range(3):
+            acc = 0.0
+            for i in range(3):
+                acc += jac[i, a] * jac[i, b]
+            normal[a, b] = acc + (1e-6 if a == b else 0.0)
+    rates = solve3(normal, rhs)
+    # joint targets: IK of the goal relative to the hip, trunk frame
+    gb = np.empty(3)
+    for i in range(3):
+        gb[i] = (
+            rotation[0, i] * (goal[0] - position[0])
+            + rotation[1, i] * (goal[1] - position[1])
+            + rotation[2, i] * (goal[2] - position[2])
+            - p.hip_offset[leg, i]
+        )
+    q1, q2, q3, _ = ik(gb[0], gb[1], gb[2], p.abduction * p.side[leg], p.thigh, p.calf)
+    out.q_des[j0], out.q_des[j0 + 1], out.q_des[j0 + 2] = q1, q2, q3
+    for i in range(3):
+        out.qd_des[j0 + i] = rates[i]
+        out.kp[j0 + i] = p.joint_kp[i]
+        out.kd[j0 + i] = p.joint_kd[i]
+
+
+# --- Python entry points ----------------------------------------------------------------------------------
 
 
 def cycloid(
-    start: np.ndarray,
-    end: np.ndarray,
-    phase: np.ndarray | float,
-    swing_duration: np.ndarray | float,
-    step_height: float,
+    start: np.ndarray, end: np.ndarray, phase: float, swing_duration: float, step_height: float
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Foot position and velocity on the cycloid at ``phase`` in [0, 1] of a swing lasting
-    ``swing_duration``: x, y and the base height go from ``start`` to ``end`` with the cycloid's
-    weight, z adds a bump of ``step_height``.  ``start``, ``end``: (3,) or (n, 3) with ``phase`` and
-    ``swing_duration`` scalars or (n,)."""
-    phase = np.clip(np.asarray(phase, dtype=float), 0.0, 1.0)
-    duration = np.asarray(swing_duration, dtype=float)
-    s = 2.0 * math.pi * phase
-    w = (s - np.sin(s)) / (2.0 * math.pi)
-    dw = (1.0 - np.cos(s)) / duration
-    delta = end - start
-    pos = start + delta * w[..., None]
-    vel = delta * dw[..., None]
-    pos[..., 2] += step_height * (1.0 - np.cos(s)) / 2.0
-    vel[..., 2] += step_height * math.pi * np.sin(s) / duration
-    return pos, vel
+    """Foot position and velocity (world, m and m/s) on the cycloid (``cycloid_point``) from ``start`` to
+    ``end`` (3,) at ``phase`` of a swing lasting ``swing_duration`` s."""
+    if not swing_duration > 0.0:
+        raise ValueError(f"swing_duration must be > 0 s, got {swing_duration}")
+    goal, vel = np.empty(3), np.empty(3)
+    cycloid_point(np.asarray(start, float), np.asarray(end, float), float(phase), float(swing_duration),
+                  float(step_height), goal, vel)  # fmt: skip
+    return goal, vel
 
 
-def raibert_foothold(
-    hip_world: np.ndarray,
+def foothold(
+    position: np.ndarray,
     velocity: np.ndarray,
     velocity_goal: np.ndarray,
-    remaining_swing: np.ndarray | float,
-    stance_duration: np.ndarray | float,
-    k_forward: np.ndarray | float,
+    heading: np.ndarray,
+    neutral: np.ndarray,
+    k_forward: float,
     k_lateral: float,
-    ground_height: float,
+    lead: float,
+    ground_z: float,
 ) -> np.ndarray:
-    """Touchdown point (world, m) under the hip's neutral point: the hip travels ``remaining_swing`` s
-    more before touchdown, then half a stance; plus feedback on the speed error.  ``hip_world`` (3,) or
-    (n, 3) with ``remaining_swing``, ``stance_duration`` and ``k_forward`` scalars or (n,);
-    ``velocity`` and ``velocity_goal`` (3,), world frame."""
-    lead = np.asarray(remaining_swing, dtype=float) + 0.5 * np.asarray(stance_duration, dtype=float)
-    p = np.array(hip_world, dtype=float)
-    p[..., 0] += velocity[0] * lead + np.asarray(k_forward) * (velocity[0] - velocity_goal[0])
-    p[..., 1] += velocity[1] * lead + k_lateral * (velocity[1] - velocity_goal[1])
-    p[..., 2] = ground_height
-    return p
+    """The Raibert touchdown point (``raibert_foothold``), world frame, m."""
+    end = np.empty(3)
+    raibert_foothold(*(np.asarray(a, float) for a in (position, velocity, velocity_goal, heading, neutral)),
+                     float(k_forward), float(k_lateral), float(lead), float(ground_z), end)  # fmt: skip
+    return end

@@ -17,23 +17,19 @@ import sys
 import hydra
 from omegaconf import DictConfig
 
-from pipeline.config import ConfigError, energy_settings_from_config, spec_from_config
-from pipeline.runs import LOG_CHOICES, energy_of, run_name, summary, write_run
-from pipeline.simulate import simulate
+from pipeline.sim.simulate import simulate
+from pipeline.study.config import ConfigError, study_from_config
+from pipeline.study.runs import energy_of, run_name, summary, write_run
 
 
 def run_config(cfg: DictConfig) -> dict:
     """Simulate and write one configuration; returns its metadata."""
-    spec = spec_from_config(cfg)
-    save = cfg.run.get("save_log", True)
-    log = "all" if save is True else ("none" if save is False else str(save))
-    if log not in LOG_CHOICES:
-        raise ConfigError(f"run.save_log must be true, false or one of {LOG_CHOICES}, got {save!r}")
-    energy_settings = energy_settings_from_config(cfg)
+    study = study_from_config(cfg)
+    spec = study.run_spec()
     result = simulate(spec)
-    energy = energy_of(result, energy_settings)
+    energy = energy_of(result, study.energetics)
     name = run_name(spec)
-    path = write_run(result, cfg.run.out_dir, name, log=log, energy=energy)
+    path = write_run(result, study.run.out_dir, name, log=study.run.log, energy=energy)
     print(summary(result, spec))
     if len(energy) and energy["valid"].any():
         cot = energy.loc[energy["valid"], "cot"]
@@ -42,8 +38,8 @@ def run_config(cfg: DictConfig) -> dict:
             f"{cot.quantile(0.75):.3f} over {len(cot)} strides"
         )
     print(f"written: {path}")
-    if cfg.run.get("record", False):
-        from pipeline.recording import record
+    if study.run.record:
+        from pipeline.report.recording import record
 
         target = path / "recording.rrd"
         cost = record(result.log, result.meta, result.strides, energy, target, name=name)

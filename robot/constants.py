@@ -12,10 +12,10 @@ from pathlib import Path
 import numpy as np
 
 LEGS: tuple[str, ...] = ("FR", "FL", "RR", "RL")
-FRONT_LEGS: tuple[int, int] = (0, 1)
-REAR_LEGS: tuple[int, int] = (2, 3)
 LEG_JOINTS: tuple[str, ...] = ("hip", "thigh", "calf")
+#: joint names of the model (``FR_hip_joint`` ...) and the short names the logs use (``FR_hip`` ...)
 JOINT_NAMES: tuple[str, ...] = tuple(f"{leg}_{j}_joint" for leg in LEGS for j in LEG_JOINTS)
+JOINTS: tuple[str, ...] = tuple(f"{leg}_{j}" for leg in LEGS for j in LEG_JOINTS)
 FOOT_NAMES: tuple[str, ...] = tuple(f"{leg}_foot" for leg in LEGS)
 FOOT_GEOM_NAMES: tuple[str, ...] = tuple(f"{leg}_foot_sphere" for leg in LEGS)
 TRUNK_NAME = "trunk"
@@ -38,7 +38,6 @@ FOOT_RADIUS = 0.02
 #: Model total mass, kg (the xacro model the paper's Gazebo runs spawned).
 TOTAL_MASS = 12.777
 MODEL_NAME = "a1_xacro_gazebo"
-GRAVITY = 9.81
 
 #: Joint limits, identical for every leg: (lower, upper) per joint of a leg, rad.
 JOINT_LOWER_LEG = np.array([-0.802851455917, -1.0471975512, -2.69653369433])

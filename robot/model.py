@@ -34,6 +34,7 @@ sustained tangential force (the feet of a bounding robot push and brake hard).
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Literal
 
 import mujoco
 import numpy as np
@@ -43,28 +44,63 @@ from robot.constants import (
     DESCRIPTION_PATH,
     FOOT_GEOM_NAMES,
     FOOT_NAMES,
+    FOOT_RADIUS,
     JOINT_LOWER,
     JOINT_NAMES,
     JOINT_UPPER,
+    STAND_KD_LEG,
+    STAND_KP_LEG,
+    STAND_POSE,
+    STAND_POSE_LEG,
     TORQUE_LIMIT,
     TRUNK_NAME,
     VELOCITY_LIMIT,
 )
+from robot.legs import leg_fk
+from robot.schema import number, section
 
 SCENES = ("flat", "treadmill")
 BELT_JOINT = "belt_x"
 
 
-@dataclass(frozen=True)
+@section
 class ContactSettings:
     """Foot-ground contact and solver settings of the MuJoCo plant (see module docstring)."""
 
-    foot_friction: float = 0.6
-    body_friction: float = 0.2
-    foot_solref: tuple[float, float] = (-2.0e5, -1000.0)
-    foot_solimp: tuple[float, float, float] = (0.95, 0.99, 0.001)  # + MuJoCo's default midpoint 0.5, power 2
-    cone: str = "elliptic"
-    impratio: float = 10.0
+    foot_friction: number(gt=0.0, le=5.0) = 0.6
+    body_friction: number(gt=0.0, le=5.0) = 0.2
+    # MuJoCo's solref: (-stiffness N/m, -damping N s/m) in the direct form, or (time constant s, damping
+    # ratio) when both are positive
+    foot_solref: tuple[number(ge=-1e9, le=1e9), number(ge=-1e9, le=1e9)] = (-2.0e5, -1000.0)
+    # solimp (d0, dwidth, width m) + MuJoCo's default midpoint 0.5, power 2
+    foot_solimp: tuple[number(gt=0.0, lt=1.0), number(gt=0.0, lt=1.0), number(gt=0.0, le=1.0, unit="m")] = (
+        0.95,
+        0.99,
+        0.001,
+    )
+    cone: Literal["elliptic", "pyramidal"] = "elliptic"
+    impratio: number(ge=1.0, le=1000.0) = 10.0
+
+    def __post_init__(self) -> None:
+        a, b = self.foot_solref
+        if not ((a < 0 and b < 0) or (a > 0 and b > 0)):
+            raise ValueError(
+                f"foot_solref must be two negative numbers (-stiffness, -damping) or two positive ones "
+                f"(time constant, damping ratio), got {self.foot_solref}"
+            )
+
+
+@section
+class SceneSettings:
+    """The ground the robot runs on: flat, or a treadmill whose belt moves at ``belt_speed`` (m/s)."""
+
+    name: Literal["flat", "treadmill"] = "flat"
+    belt_speed: number(ge=0.0, le=4.0, unit="m/s") = 0.0
+    contact: ContactSettings = field(default_factory=ContactSettings)
+
+    def __post_init__(self) -> None:
+        if self.belt_speed and self.name != "treadmill":
+            raise ValueError(f"belt_speed {self.belt_speed} m/s needs name: treadmill")
 
 
 @dataclass(frozen=True)
@@ -272,16 +308,12 @@ def build_pinocchio_model() -> pin.Model:
 
 def stand_trunk_height() -> float:
     """Trunk-origin height, m, at which the nominal stand pose puts the foot spheres on flat ground."""
-    from controller.kinematics import leg_fk  # closed-form leg FK; no Pinocchio needed
-    from robot.constants import FOOT_RADIUS, STAND_POSE_LEG
-
     return float(-leg_fk(STAND_POSE_LEG, 1)[2] + FOOT_RADIUS)
 
 
 def reset_to_stand(model: mujoco.MjModel, data: mujoco.MjData, index: MujocoIndex, height: float | None = None) -> None:
     """Put the A1 in the nominal stand pose, level, at rest, trunk origin at ``height`` m (default: feet
     just touching the ground), and hold the pose with the FixedStand joint PD."""
-    from robot.constants import STAND_KD_LEG, STAND_KP_LEG, STAND_POSE
 
     mujoco.mj_resetData(model, data)
     data.qpos[0:3] = [0.0, 0.0, stand_trunk_height() if height is None else height]

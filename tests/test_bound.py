@@ -3,13 +3,12 @@ commanded one.  The default run is short; the full-length checks at the three sp
 
 from __future__ import annotations
 
-import dataclasses
-
 import numpy as np
 import pytest
 
+from controller.gait import BoundingGait
 from controller.protocol import PHASES, ProtocolSettings
-from pipeline.simulate import DEFAULT_GAIT, RunSpec, simulate
+from pipeline.sim.simulate import RunSpec, simulate
 
 
 def check_bound(result, spec, min_strides):
@@ -44,7 +43,7 @@ def test_failing_simulation_is_a_result():
     # gamma = 0.14 at 0.5 m/s is outside the feasible range (the thighs hit the ground while settling)
     spec = RunSpec(
         speed=0.5,
-        gait=dataclasses.replace(DEFAULT_GAIT, duty_factor=0.14),
+        gait=BoundingGait(duty_factor=0.14),
         protocol=ProtocolSettings(hold_time=0.5, settle_strides=10, record_strides=2),
     )
     result = simulate(spec)
@@ -55,5 +54,5 @@ def test_failing_simulation_is_a_result():
 @pytest.mark.slow
 @pytest.mark.parametrize("speed", [0.5, 1.5, 2.5])
 def test_thirty_strides_at_the_paper_speeds(speed):
-    spec = RunSpec(speed=speed, gait=DEFAULT_GAIT)
+    spec = RunSpec(speed=speed)
     check_bound(simulate(spec), spec, 30)

@@ -1,5 +1,6 @@
-"""Configuration: params.yaml in step with conf/, defaults equal to the code's, bad input rejected with a
-message that names the parameter, before anything is simulated."""
+"""Configuration: the generated files in step with the code and conf/, the composed defaults equal to the
+code's, bad input rejected with a message that names the parameter and its range, before anything is
+simulated."""
 
 from __future__ import annotations
 
@@ -7,28 +8,23 @@ import subprocess
 import sys
 
 import pytest
-from omegaconf import OmegaConf
 
-from controller.bounding import ControllerParams
-from controller.protocol import FailureCriteria, ProtocolSettings
-from pipeline.config import ConfigError, spec_from_config
-from pipeline.params import ROOT, composed
-from pipeline.simulate import DEFAULT_GAIT, RunSpec
-from robot.model import ContactSettings
+from pipeline.sim.simulate import RunSpec
+from pipeline.study.config import ConfigError, StudyConfig, spec_from_config, study_from_config
+from pipeline.study.params import ROOT, composed, stale
 
 
-def test_params_yaml_in_step_with_conf():
-    assert OmegaConf.to_container(OmegaConf.load(ROOT / "params.yaml")) == composed()
+def test_generated_files_in_step_with_the_code_and_conf():
+    assert stale() == [], "run ./run params"
 
 
 def test_defaults_equal_the_code():
-    spec = spec_from_config(composed())
-    assert spec.controller == ControllerParams()
-    assert spec.protocol == ProtocolSettings()
-    assert spec.failure == FailureCriteria()
-    assert spec.contact == ContactSettings()
-    assert spec.gait == DEFAULT_GAIT and spec.default_gait == DEFAULT_GAIT
-    assert spec == RunSpec(speed=0.5)
+    """conf/ chooses only what differs from the code: the composed configuration is the code's defaults
+    but for the treadmill's actuator model (conf/actuator/motor.yaml)."""
+    study = study_from_config(composed())
+    assert study.run_spec() == RunSpec()
+    assert study.sweep == StudyConfig().sweep
+    assert study.treadmill.actuator.knee_speed == 10.0 and study.actuator == StudyConfig().actuator
 
 
 @pytest.mark.parametrize(
@@ -36,13 +32,23 @@ def test_defaults_equal_the_code():
     [
         (["gait.duty_factor=1.2"], "gait.duty_factor must be in \\(0, 1\\), got 1.2"),
         (["speed=-0.5"], "speed must be in \\(0, 4\\) m/s, got -0.5"),
-        (["+controller.foo=1"], "unknown parameter controller.foo"),
+        (["+controller.foo=1"], "unknown parameter controller.foo; controller has: mass, inertia"),
         (["+bogus=1"], "unknown parameter bogus"),
         (["gait.stride_duration=0.221"], "not a whole number of control ticks"),
         (["controller.qp.alpha=abc"], "controller.qp.alpha must be a number"),
-        (["controller.stance_law=magic"], "stance_law must be one of"),
-        (["sim.timestep=0.002"], "sim.timestep must be in \\(0, 0.0005\\]"),
+        (["controller.stance_law=magic"], "controller.stance_law must be one of 'impulse' or 'authors'"),
+        (["sim.timestep=0.002"], "sim.timestep must be in \\(0, 0.0005\\] s"),
         (["gait.phase_shift=0"], "gait.phase_shift must be in \\(0, 1\\)"),
+        (["protocol.transition_strides=0"], "protocol.transition_strides must be in \\[1, 1000\\]"),
+        (["protocol.ramp_acceleration=0"], "protocol.ramp_acceleration must be in \\(0, 20\\] m/s\\^2"),
+        (["scene.contact.cone=foo"], "scene.contact.cone must be one of 'elliptic' or 'pyramidal'"),
+        (["scene.contact.foot_friction=0"], "scene.contact.foot_friction must be in \\(0, 5\\]"),
+        (["controller.qp.friction=-0.1"], "controller.qp.friction must be in \\(0, 2\\]"),
+        (["sim.contact_threshold=-1"], "sim.contact_threshold must be in \\(0, 1000\\] N"),
+        (["protocol.stand_time=-1"], "protocol.stand_time must be in \\[0, 60\\] s"),
+        (["scene.contact.impratio=0"], "scene.contact.impratio must be in \\[1, 1000\\]"),
+        (["protocol.record_strides=2.5"], "protocol.record_strides must be an integer"),
+        (["speed=true"], "speed must be a number"),
     ],
 )
 def test_bad_input_is_named(overrides, message):

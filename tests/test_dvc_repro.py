@@ -12,7 +12,7 @@ from pathlib import Path
 import pytest
 from omegaconf import OmegaConf
 
-from pipeline.params import ROOT, composed
+from pipeline.study.params import ROOT, composed
 
 TINY = [
     "sweep=tiny",
@@ -39,6 +39,7 @@ def test_dvc_repro_tiny(tmp_path):
             (copy / name).parent.mkdir(parents=True, exist_ok=True)
             shutil.copy2(src, copy / name)
     OmegaConf.save(OmegaConf.create(composed(TINY)), copy / "params.yaml")
+    (copy / ".venv").symlink_to(ROOT / ".venv")  # the stages run the project's environment
     env = {**os.environ, "PATH": f"{Path(sys.executable).parent}{os.pathsep}{os.environ['PATH']}"}
     for cmd in (
         ["git", "init", "-q"],

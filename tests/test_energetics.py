@@ -7,8 +7,9 @@ import pandas as pd
 import pytest
 
 from controller.protocol import ProtocolSettings
-from pipeline.energetics import EnergySettings, G, joint_power, stride_energetics
-from pipeline.simulate import JOINTS, RunSpec, simulate
+from pipeline.analysis.energetics import EnergySettings, G, joint_power, stride_energetics
+from pipeline.sim.simulate import RunSpec, simulate
+from robot.constants import JOINTS
 
 
 def synthetic(n=1000, dt=0.002, v=0.5, tau=None, qd=None):
@@ -104,4 +105,4 @@ def test_simulation_log_against_independent_recomputation():
         assert row["cot_sampled"] == pytest.approx(row["cot"], rel=0.3)
     assert 0.3 < e["cot"].mean() < 10.0
     power = joint_power(log)
-    assert list(power.columns[:12]) == JOINTS and (power[JOINTS].to_numpy() >= 0).all()
+    assert list(power.columns[:12]) == list(JOINTS) and (power[list(JOINTS)].to_numpy() >= 0).all()

@@ -5,7 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from controller.gait import BoundingGait, GaitParameterError, PeriodicGait
+from controller.gait import BoundingGait, PeriodicGait
+from robot.schema import ConfigError, validate
 
 
 def sampled(gait: PeriodicGait, n: int = 20000) -> tuple[np.ndarray, np.ndarray]:
@@ -65,21 +66,23 @@ def test_general_form_trot_and_pronk():
         (dict(duty_factor=1.2, phase_shift=0.5, stride_duration=0.22), "duty_factor must be in \\(0, 1\\)"),
         (dict(duty_factor=0.0, phase_shift=0.5, stride_duration=0.22), "duty_factor"),
         (dict(duty_factor=0.2, phase_shift=1.0, stride_duration=0.22), "phase_shift must be in \\(0, 1\\)"),
-        (dict(duty_factor=0.2, phase_shift=0.5, stride_duration=0.0), "stride_duration must be > 0"),
+        (dict(duty_factor=0.2, phase_shift=0.5, stride_duration=0.0), "stride_duration must be in \\[0.05, 2\\] s"),
         (dict(duty_factor=0.2, phase_shift=0.5, stride_duration=float("nan")), "stride_duration"),
     ],
 )
 def test_bound_rejects_bad_parameters(kwargs, match):
-    with pytest.raises(GaitParameterError, match=match):
+    with pytest.raises(ConfigError, match=match):
+        validate(BoundingGait, kwargs)
+    with pytest.raises(ValueError):
         BoundingGait(**kwargs)
 
 
 def test_periodic_rejects_bad_parameters():
-    with pytest.raises(GaitParameterError, match="phase offset of RR must be in \\[0, 1\\)"):
-        PeriodicGait((0.2,) * 4, (0.0, 0.0, 1.0, 1.0), 0.22)
-    with pytest.raises(GaitParameterError, match="duty factor of FL"):
-        PeriodicGait((0.2, -0.1, 0.2, 0.2), (0.0,) * 4, 0.22)
-    with pytest.raises(GaitParameterError, match="not a whole number of control ticks.*nearest: 0.22"):
+    with pytest.raises(ConfigError, match="offsets\\[2\\] must be in \\[0, 1\\)"):
+        validate(PeriodicGait, dict(duty_factors=(0.2,) * 4, offsets=(0.0, 0.0, 1.0, 1.0), stride_duration=0.22))
+    with pytest.raises(ConfigError, match="duty_factors\\[1\\] must be in \\(0, 1\\)"):
+        validate(PeriodicGait, dict(duty_factors=(0.2, -0.1, 0.2, 0.2), offsets=(0.0,) * 4, stride_duration=0.22))
+    with pytest.raises(ValueError, match="not a whole number of control ticks.*nearest: 0.22"):
         BoundingGait(0.22, 0.5, 0.2209).periodic(0.002)
-    with pytest.raises(GaitParameterError, match="one value per leg"):
-        PeriodicGait((0.2,) * 3, (0.0,) * 3, 0.22)
+    with pytest.raises(ConfigError, match="duty_factors\\[3\\] is missing"):
+        validate(PeriodicGait, dict(duty_factors=(0.2,) * 3, offsets=(0.0,) * 4, stride_duration=0.22))

@@ -11,9 +11,9 @@ import pandas as pd
 import pytest
 
 from controller.protocol import PHASES, ProtocolSettings
-from pipeline.energetics import EnergySettings, stride_energetics
-from pipeline.gait_analysis import measure_bound
-from pipeline.hardware import (
+from pipeline.analysis.energetics import EnergySettings, stride_energetics
+from pipeline.analysis.gait import measure_bound
+from pipeline.hardware.formats import (
     FOOT_FORCE_FILES,
     LogError,
     Sidecar,
@@ -24,9 +24,10 @@ from pipeline.hardware import (
     write_recorder,
     write_sidecar,
 )
-from pipeline.plant import ActuatorSettings
-from pipeline.simulate import JOINTS, RunSpec, SimSettings, simulate
-from robot.constants import LEGS
+from pipeline.sim.plant import ActuatorSettings
+from pipeline.sim.simulate import RunSpec, simulate
+from robot.constants import JOINTS, LEGS
+from robot.model import SceneSettings
 
 SIDE = Sidecar(source="simulated", robot="a1", mass_kg=12.777, belt_speed=0.5, duty_factor=0.22, phase_shift=0.5,
                stride_duration=0.22, date="2026-12-13", contact_threshold=1.0)  # fmt: skip
@@ -36,7 +37,7 @@ SIDE = Sidecar(source="simulated", robot="a1", mass_kg=12.777, belt_speed=0.5, d
 def treadmill_run(tmp_path_factory):
     spec = RunSpec(
         speed=0.5,
-        sim=SimSettings(scene="treadmill", belt_speed=0.5),
+        scene=SceneSettings(name="treadmill", belt_speed=0.5),
         actuator=ActuatorSettings(coulomb_friction=0.2, viscous_damping=0.01, rotor_inertia=0.01, knee_speed=10.0,
                                   torque_noise=0.2),
         protocol=ProtocolSettings(hold_time=0.4, transition_strides=1, settle_strides=2, record_strides=6),

@@ -8,8 +8,9 @@ import math
 import numpy as np
 import pytest
 
-from controller.kinematics import UnreachableError, leg_fk, leg_ik, leg_jacobian, quat_wxyz_to_matrix
+from controller.linalg import quaternion_matrix
 from robot.constants import HIP_OFFSETS, JOINT_LOWER_LEG, JOINT_UPPER_LEG, LEG_SIDE, STAND_POSE_LEG
+from robot.legs import UnreachableError, leg_fk, leg_ik, leg_jacobian
 
 
 def sample_branch(rng, n):
@@ -83,7 +84,7 @@ def test_closed_form_matches_pinocchio(kin):
         qpos[7:] = rng.uniform(np.tile(JOINT_LOWER_LEG, 4), np.tile(JOINT_UPPER_LEG, 4))
         q, v = kin.state_map.mujoco_to_pinocchio(qpos, np.zeros(18))
         kin.update(q, v)
-        rot = quat_wxyz_to_matrix(qpos[3:7])
+        rot = quaternion_matrix(qpos[3:7])
         for leg in range(4):
             qleg = qpos[7 + 3 * leg : 10 + 3 * leg]
             p_body = rot.T @ (kin.positions[leg] - qpos[0:3]) - HIP_OFFSETS[leg]

@@ -4,12 +4,13 @@ from __future__ import annotations
 
 import math
 
+import mujoco
 import numpy as np
 import pytest
 
-from controller.bounding import JointCommand
+from controller.bounding import joint_command
 from controller.protocol import FailureCriteria, FailureMonitor, Protocol, ProtocolSettings
-from pipeline.plant import Plant
+from pipeline.sim.plant import Plant
 from robot.constants import STAND_POSE, TORQUE_LIMIT
 from robot.model import build_mujoco_model, reset_to_stand
 
@@ -23,38 +24,43 @@ def test_torque_and_velocity_limits_hold():
         (0.0, 500.0, STAND_POSE + 2.0),
         (20.0, 300.0, STAND_POSE - 2.0),
     ):
-        cmd = JointCommand(
-            tau_ff=np.full(12, tau_ff),
-            q_des=target,
-            qd_des=np.full(12, 50.0),
-            kp=np.full(12, kp),
-            kd=np.full(12, 5.0),
-        )
-        plant.apply(cmd)
+        plant.apply(joint_command(np.full(12, tau_ff), target, np.full(12, 50.0), np.full(12, kp), np.full(12, 5.0)))
         plant.advance(0.002)
-        assert np.all(np.abs(plant.applied_torque) <= TORQUE_LIMIT + 1e-9)
+        assert np.all(np.abs(applied(plant)) <= TORQUE_LIMIT + 1e-9)
     # a large feed-forward torque is applied at (not beyond) the limit
-    plant.apply(JointCommand(np.full(12, 100.0), STAND_POSE, np.zeros(12), np.zeros(12), np.zeros(12)))
+    plant.apply(joint_command(np.full(12, 100.0), STAND_POSE, np.zeros(12), np.zeros(12), np.zeros(12)))
     plant.advance(0.002)
-    np.testing.assert_allclose(plant.applied_torque, TORQUE_LIMIT)
+    np.testing.assert_allclose(applied(plant), TORQUE_LIMIT)
     # the joint-velocity target is clamped to +-21 rad/s: from rest, kd = 1 gives 21 N m, not 50
     reset_to_stand(model, plant.data, plant.index, height=1.0)
-    plant.apply(JointCommand(np.zeros(12), STAND_POSE, np.full(12, 50.0), np.zeros(12), np.ones(12)))
+    plant.apply(joint_command(np.zeros(12), STAND_POSE, np.full(12, 50.0), np.zeros(12), np.ones(12)))
     plant.advance(0.002)
-    np.testing.assert_allclose(plant.applied_torque, 21.0, rtol=1e-6)
+    np.testing.assert_allclose(applied(plant), 21.0, rtol=1e-6)
+
+
+def applied(plant):
+    return plant.physics[0]["applied_torque"]
 
 
 def test_tick_work_is_the_physics_rate_integral():
+    """The tick's work against the same physics stepped by hand: sum over the physics steps of
+    |tau qd| dt with tau MuJoCo's clamped actuator torque and qd the rate each step starts from."""
     model = build_mujoco_model()
     plant = Plant(model)
     reset_to_stand(model, plant.data, plant.index, height=1.0)
-    plant.apply(JointCommand(np.full(12, 2.0), STAND_POSE, np.zeros(12), np.zeros(12), np.zeros(12)))
-    v0 = plant.data.qvel[6:18].copy()
+    twin = mujoco.MjData(model)
+    mujoco.mj_copyData(twin, model, plant.data)
+    plant.apply(joint_command(np.full(12, 2.0), STAND_POSE + 0.3, np.zeros(12), np.full(12, 20.0), np.ones(12)))
     plant.advance(0.002)
-    # constant torque 2 N m from rest: work of the tick is positive and close to 2 * |delta q|
-    assert np.all(plant.tick_abs_work > 0)
-    assert np.all(plant.tick_abs_work < 2.0 * 21.0 * 0.002)
-    assert not np.allclose(plant.data.qvel[6:18], v0)
+    twin.ctrl[:] = plant.data.ctrl
+    work = np.zeros(12)
+    for _ in range(4):
+        rate = twin.qvel[6:18].copy()
+        mujoco.mj_step(model, twin)
+        work += np.abs(twin.qfrc_actuator[6:18] * rate) * model.opt.timestep
+    np.testing.assert_array_equal(twin.qpos, plant.data.qpos)
+    np.testing.assert_allclose(plant.physics[0]["abs_work"], work, rtol=1e-12, atol=1e-15)
+    assert np.all(plant.physics[0]["abs_work"] > 0)
 
 
 def test_protocol_phases_and_speed():

@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from controller.qp import ForceQP, QPWeights, skew
+from controller.qp import ForceQP, QPWeights
 
 MU = 0.6
 
@@ -85,8 +85,3 @@ def test_failed_solve_is_detected_and_counted():
     assert not res.ok and res.status != "solved"
     assert np.all(res.forces == 0.0)
     assert qp.failures == 1 and qp.solves == 1
-
-
-def test_skew_is_the_cross_product():
-    a, b = np.array([0.1, -0.4, 2.0]), np.array([3.0, 0.5, -1.0])
-    np.testing.assert_allclose(skew(a) @ b, np.cross(a, b))

@@ -10,9 +10,9 @@ import numpy as np
 import pytest
 
 from controller.protocol import ProtocolSettings
-from pipeline.energetics import stride_energetics
-from pipeline.recording import read_back, record
-from pipeline.simulate import RunSpec, simulate
+from pipeline.analysis.energetics import stride_energetics
+from pipeline.report.recording import read_back, record
+from pipeline.sim.simulate import RunSpec, simulate
 
 RERUN = Path(__file__).resolve().parents[1] / ".venv" / "bin" / "rerun"
 

@@ -3,6 +3,7 @@ interruption; the Hydra multirun path."""
 
 from __future__ import annotations
 
+import importlib
 import json
 import os
 import shutil
@@ -15,8 +16,13 @@ import pandas as pd
 import pytest
 from omegaconf import OmegaConf
 
-from pipeline.params import ROOT, composed
-from pipeline.stages import main as stages
+from pipeline.study.params import ROOT, composed
+
+
+def stages(argv: list[str]) -> None:
+    """Run the stage ``argv[0]`` (``pipeline.stages.<name>``) with the rest as its arguments."""
+    importlib.import_module(f"pipeline.stages.{argv[0]}").main(argv[1:])
+
 
 SHORT = [
     "sweep=tiny",
@@ -98,7 +104,7 @@ def test_sweep_stage_removes_runs_of_an_earlier_code(tiny):
 def test_resume_recomputes_only_unfinished_runs(tiny):
     root, params = tiny
     out = root / "resume"
-    cmd = [sys.executable, "-m", "pipeline.stages", "sweep", "--params", str(params), "--out", str(out)]
+    cmd = [sys.executable, "-m", "pipeline.stages.sweep", "--params", str(params), "--out", str(out)]
     proc = subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, start_new_session=True)
     deadline = time.time() + 120
     runs_dir = out / "runs"

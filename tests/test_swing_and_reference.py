@@ -7,8 +7,8 @@ import math
 import numpy as np
 import pytest
 
-from controller.reference import ImpulsePlan, SlipCoefficients, hip_height_reference
-from controller.swing import cycloid, raibert_foothold
+from controller.stance import ImpulsePlan, SlipCoefficients, hip_height_reference
+from controller.swing import cycloid, foothold
 
 
 def test_cycloid_endpoints_and_velocities():
@@ -29,24 +29,19 @@ def test_cycloid_endpoints_and_velocities():
         np.testing.assert_allclose(cycloid(start, end, ph, 0.17, 0.08)[1], dp, rtol=1e-5, atol=1e-7)
 
 
-def test_cycloid_vectorised_equals_scalar():
-    rng = np.random.default_rng(2)
-    start, end = rng.normal(size=(4, 3)), rng.normal(size=(4, 3))
-    phase, dur = rng.uniform(0, 1, 4), rng.uniform(0.1, 0.3, 4)
-    pos, vel = cycloid(start, end, phase, dur, 0.08)
-    for i in range(4):
-        p, v = cycloid(start[i], end[i], phase[i], dur[i], 0.08)
-        np.testing.assert_allclose(pos[i], p)
-        np.testing.assert_allclose(vel[i], v)
-
-
 def test_raibert_neutral_point():
-    hip = np.array([1.0, 0.13, 0.3])
+    """At the commanded speed the foot lands where the neutral point (trunk origin plus its offset in the
+    heading frame) will be after the rest of the swing plus half a stance."""
+    trunk = np.array([1.0, 0.0, 0.3])
     v = np.array([0.5, 0.0, 0.0])
-    p = raibert_foothold(hip, v, v, 0.05, 0.048, 0.005, 0.005, 0.02)
-    np.testing.assert_allclose(p, [1.0 + 0.5 * (0.05 + 0.024), 0.13, 0.02])
-    faster = raibert_foothold(hip, np.array([0.7, 0, 0]), v, 0.05, 0.048, 0.1, 0.005, 0.02)
-    assert faster[0] > 1.0 + 0.7 * 0.074  # too fast: the foot goes further ahead
+    yaw = 0.2
+    heading = np.array([[np.cos(yaw), -np.sin(yaw), 0], [np.sin(yaw), np.cos(yaw), 0], [0, 0, 1.0]])
+    neutral = np.array([0.18, 0.13, 0.0])
+    lead = 0.05 + 0.024
+    p = foothold(trunk, v, v, heading, neutral, 0.005, 0.005, lead, 0.02)
+    np.testing.assert_allclose(p, [*(trunk[:2] + (heading @ neutral)[:2] + v[:2] * lead), 0.02], atol=1e-12)
+    faster = foothold(trunk, np.array([0.7, 0, 0]), v, heading, neutral, 0.1, 0.005, lead, 0.02)
+    assert faster[0] > p[0] + 0.2 * lead  # too fast: the foot goes further ahead
 
 
 def test_slip_law_matches_eq2():

@@ -1,0 +1,335 @@
+"""Treadmill and hardware logs: the authors' recorder format (shared/reference/hardware_logs.md), a sidecar
+with what the format does not carry, and a one-row-per-tick CSV of the robot's LowState.
+
+Recorder format: a run is a directory of plain-text files, one per scalar signal, one value per line, one
+line per control tick (500 Hz nominal), no header or time column.  Files read here:
+
+=================  ==========================================  =====================
+file               content                                     unit
+=================  ==========================================  =====================
+q0 .. q11          measured joint angle (joint order FR, FL,   rad
+                   RR, RL x hip, thigh, calf)
+dq0 .. dq11        measured joint velocity                     rad/s
+tauM0 .. tauM11    the motor's torque estimate (tauEst)        N m
+posTorso0          estimated forward position (leg odometry:   m
+                   on a treadmill it includes the belt travel)
+posTorso1, 2       pitch, height                               rad, m
+posTorso7          estimated forward speed                     m/s
+desPosTorso7       commanded forward speed                     m/s
+simforceFeetGlobal2, 5, 8, 11   foot-force counts FR, FL, RR,  counts (uint16 casts;
+                   RL                                          wrapped values zeroed)
+=================  ==========================================  =====================
+
+q*, dq* and tauM* are required; the others are optional (``desPosTorso8`` is opened but never written by
+the recorder: an empty file there is expected, anywhere else it is an error).
+
+Sidecar ``run.yaml`` (required): ``format: recorder-1``, ``source`` (hardware | simulated), ``robot``,
+``mass_kg``, ``belt_speed`` (m/s), ``gait`` {duty_factor, phase_shift, stride_duration}, ``date`` (ISO),
+``dt`` (s per line, 0.002), optional ``contact_threshold`` (foot-force counts; default 20), ``notes``.
+
+LowState CSV (one file ``lowstate.csv`` beside ``run.yaml``): a header line and one row per tick with
+``tick`` (microseconds), ``q_<joint>``, ``dq_<joint>``, ``tauEst_<joint>`` for the 12 joints
+(``FR_hip`` ... ``RL_calf``), ``footForce_<leg>`` (counts), and optionally ``x``, ``vx``, ``speed_cmd``,
+``pitch``, ``z`` (the recorder's posTorso0/7, desPosTorso7, posTorso1/2).
+
+Ingestion never modifies the raw files; every problem raises ``LogError`` naming the file, the line and
+what is wrong.  The output table has the column names of the simulation log (``t``, ``x``, ``q_<joint>``,
+``qd_<joint>``, ``tau_<joint>``, ``contact_<leg>``, ...) so the same energetics code applies; units are in
+``table.attrs["units"]``.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import yaml
+
+from robot.constants import JOINTS, LEGS
+
+SIDECAR = "run.yaml"
+LOWSTATE = "lowstate.csv"
+FORMAT = "recorder-1"
+SOURCES = ("hardware", "simulated")
+WRAP_LIMIT = 10000  # counts above this are wrapped negatives (the recorder zeroes them)
+FOOT_FORCE_FILES = {"FR": "simforceFeetGlobal2", "FL": "simforceFeetGlobal5", "RR": "simforceFeetGlobal8",
+                    "RL": "simforceFeetGlobal11"}  # fmt: skip
+OPTIONAL = {"x": "posTorso0", "pitch": "posTorso1", "z": "posTorso2", "vx": "posTorso7", "speed_cmd": "desPosTorso7"}
+EXPECTED_EMPTY = {"desPosTorso8"}
+UNITS = {"t": "s", "x": "m", "pitch": "rad", "z": "m", "vx": "m/s", "speed_cmd": "m/s"}
+UNITS.update(
+    {f"q_{j}": "rad" for j in JOINTS} | {f"qd_{j}": "rad/s" for j in JOINTS} | {f"tau_{j}": "N m" for j in JOINTS}
+)
+UNITS.update({f"foot_force_{leg}": "counts" for leg in LEGS} | {f"contact_{leg}": "bool" for leg in LEGS})
+
+
+class LogError(ValueError):
+    """A broken log: the message names the file (and line) and the problem."""
+
+
+@dataclass(frozen=True)
+class Sidecar:
+    source: str
+    robot: str
+    mass_kg: float
+    belt_speed: float
+    duty_factor: float
+    phase_shift: float
+    stride_duration: float
+    date: str
+    dt: float = 0.002
+    contact_threshold: float = 20.0
+    notes: str = ""
+    status: str = "ok"  # a simulated run that failed says so ("failed: <reason>"); real runs: "ok"
+
+
+def read_sidecar(run: Path) -> Sidecar:
+    path = Path(run) / SIDECAR
+    if not path.is_file():
+        raise LogError(f"{path}: missing sidecar (the recorder format carries no metadata; see pipeline/hardware.py)")
+    try:
+        data = yaml.safe_load(path.read_text()) or {}
+    except yaml.YAMLError as err:
+        raise LogError(f"{path}: not valid YAML: {err}") from None
+    if not isinstance(data, dict):
+        raise LogError(f"{path}: must be a mapping of fields")
+    if data.get("format") != FORMAT:
+        raise LogError(f"{path}: format must be {FORMAT!r}, got {data.get('format')!r}")
+    required = ("source", "robot", "mass_kg", "belt_speed", "gait", "date")
+    for key in required:
+        if key not in data:
+            raise LogError(f"{path}: field {key!r} is missing")
+    gait = data["gait"]
+    if not isinstance(gait, dict) or any(k not in gait for k in ("duty_factor", "phase_shift", "stride_duration")):
+        raise LogError(f"{path}: gait must have duty_factor, phase_shift and stride_duration")
+    known = set(required) | {"format", "dt", "contact_threshold", "notes", "status"}
+    unknown = sorted(set(data) - known)
+    if unknown:
+        raise LogError(f"{path}: unknown field {unknown[0]!r}")
+
+    def number(key, value, low, high, unit=""):
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+            raise LogError(f"{path}: {key} must be a number, got {value!r}")
+        if not low < value < high:
+            raise LogError(f"{path}: {key} must be in ({low:g}, {high:g}){unit}, got {value!r}")
+        return float(value)
+
+    if data["source"] not in SOURCES:
+        raise LogError(f"{path}: source must be one of {SOURCES}, got {data['source']!r}")
+    side = Sidecar(
+        source=data["source"],
+        robot=str(data["robot"]),
+        mass_kg=number("mass_kg", data["mass_kg"], 0.0, 1000.0, " kg"),
+        belt_speed=number("belt_speed", data["belt_speed"], -1e-12, 10.0, " m/s"),
+        duty_factor=number("gait.duty_factor", gait["duty_factor"], 0.0, 1.0),
+        phase_shift=number("gait.phase_shift", gait["phase_shift"], 0.0, 1.0),
+        stride_duration=number("gait.stride_duration", gait["stride_duration"], 0.0, 10.0, " s"),
+        date=str(data["date"]),
+        dt=number("dt", data.get("dt", 0.002), 0.0, 1.0, " s"),
+        contact_threshold=number("contact_threshold", data.get("contact_threshold", 20.0), 0.0, 65536.0, " counts"),
+        notes=str(data.get("notes", "")),
+        status=str(data.get("status", "ok")),
+    )
+    return side
+
+
+def write_sidecar(run: Path, side: Sidecar) -> None:
+    data = {
+        "format": FORMAT, "source": side.source, "robot": side.robot, "mass_kg": side.mass_kg,
+        "belt_speed": side.belt_speed,
+        "gait": {"duty_factor": side.duty_factor, "phase_shift": side.phase_shift,
+                 "stride_duration": side.stride_duration},
+        "date": side.date, "dt": side.dt, "contact_threshold": side.contact_threshold, "notes": side.notes,
+        "status": side.status,
+    }  # fmt: skip
+    (Path(run) / SIDECAR).write_text(yaml.safe_dump(data, sort_keys=False))
+
+
+def _number(cell: str, where: str) -> float:
+    """One finite number from a log cell; otherwise a LogError that says where (file:line[: column])."""
+    try:
+        v = float(cell)
+    except ValueError:
+        raise LogError(f"{where}: not a number: {cell!r}") from None
+    if not math.isfinite(v):
+        raise LogError(f"{where}: non-finite value {cell!r}")
+    return v
+
+
+def read_signal(path: Path) -> np.ndarray:
+    """Values of one signal file, one per line; errors name the file and line."""
+    if not path.is_file():
+        raise LogError(f"{path}: missing signal file")
+    text = path.read_text()
+    lines = text.splitlines()
+    if not lines or not text.strip():
+        raise LogError(f"{path}: empty file")
+    out = np.empty(len(lines))
+    for i, line in enumerate(lines):
+        out[i] = _number(line.strip(), f"{path}:{i + 1}")
+    return out
+
+
+def _check_counts(name: str, values: np.ndarray) -> None:
+    bad = np.flatnonzero((values > WRAP_LIMIT) | (values < 0))
+    if len(bad):
+        i = int(bad[0])
+        raise LogError(
+            f"{name}:{i + 1}: foot-force count {values[i]:g} outside [0, {WRAP_LIMIT}]: a wrapped negative "
+            f"int16 (the recorder zeroes values above {WRAP_LIMIT}); the file is not as the recorder writes it"
+        )
+
+
+def _table(columns: dict[str, np.ndarray], side: Sidecar, origin: str) -> pd.DataFrame:
+    n = len(next(iter(columns.values())))
+    table = pd.DataFrame({"t": np.arange(n) * side.dt, **columns})
+    if "x" not in table:
+        # no odometry: the belt's travel is the distance (the body assumed to hold its place on the belt)
+        table["x"] = table["t"] * side.belt_speed
+        table.attrs["x_source"] = "belt travel (no posTorso0)"
+    else:
+        table.attrs["x_source"] = "odometry (relative to the belt)"
+    for leg in LEGS:
+        table[f"contact_{leg}"] = table[f"foot_force_{leg}"] > side.contact_threshold
+    table.attrs.update(
+        {
+            "units": {k: v for k, v in UNITS.items() if k in table},
+            "source": side.source,
+            "origin": origin,
+            "sidecar": side.__dict__,
+        }
+    )
+    return table
+
+
+def read_recorder(run: str | Path) -> tuple[pd.DataFrame, Sidecar]:
+    """Validated, aligned table of a recorder-format run directory, and its sidecar."""
+    run = Path(run)
+    if not run.is_dir():
+        raise LogError(f"{run}: not a directory")
+    side = read_sidecar(run)
+    columns: dict[str, np.ndarray] = {}
+    lengths: dict[str, int] = {}
+    for k, j in enumerate(JOINTS):
+        for prefix, column in (("q", "q"), ("dq", "qd"), ("tauM", "tau")):
+            values = read_signal(run / f"{prefix}{k}")
+            columns[f"{column}_{j}"] = values
+            lengths[f"{prefix}{k}"] = len(values)
+    for leg, name in FOOT_FORCE_FILES.items():
+        if not (run / name).exists():
+            raise LogError(f"{run / name}: missing signal file (foot-force counts of {leg}, needed for the strides)")
+        values = read_signal(run / name)
+        _check_counts(str(run / name), values)
+        columns[f"foot_force_{leg}"] = values
+        lengths[name] = len(values)
+    for column, name in OPTIONAL.items():
+        if (run / name).exists():
+            columns[column] = read_signal(run / name)
+            lengths[name] = len(columns[column])
+    for name in EXPECTED_EMPTY:
+        if (run / name).exists() and (run / name).read_text().strip():
+            raise LogError(f"{run / name}: expected empty (the recorder never writes it), has data")
+    reference = lengths["q0"]
+    for name, n in lengths.items():
+        if n != reference:
+            raise LogError(f"{run / name}: {n} lines, but q0 has {reference}: every signal must have one line per tick")
+    return _table(columns, side, f"recorder:{run}"), side
+
+
+def write_recorder(run: str | Path, table: pd.DataFrame, side: Sidecar) -> None:
+    """Write a table (the simulation log's column names) in the recorder format, with its sidecar.
+    Values as the recorder writes them: ``std::ofstream`` default formatting, 6 significant digits."""
+    run = Path(run)
+    run.mkdir(parents=True, exist_ok=True)
+
+    def put(name: str, values) -> None:
+        (run / name).write_text("".join(f"{v:.6g}\n" for v in np.asarray(values, dtype=float)))
+
+    for k, j in enumerate(JOINTS):
+        put(f"q{k}", table[f"q_{j}"])
+        put(f"dq{k}", table[f"qd_{j}"])
+        put(f"tauM{k}", table[f"tau_{j}"])
+    for leg, name in FOOT_FORCE_FILES.items():
+        counts = np.clip(np.round(table[f"foot_force_{leg}"].to_numpy()), 0, WRAP_LIMIT)
+        (run / name).write_text("".join(f"{int(c)}\n" for c in counts))
+    for column, name in OPTIONAL.items():
+        if column in table:
+            put(name, table[column])
+    (run / "desPosTorso8").write_text("")
+    write_sidecar(run, side)
+
+
+def read_lowstate(run: str | Path) -> tuple[pd.DataFrame, Sidecar]:
+    """Validated table of a LowState CSV run (``lowstate.csv`` + ``run.yaml``)."""
+    run = Path(run)
+    side = read_sidecar(run)
+    path = run / LOWSTATE
+    if not path.is_file():
+        raise LogError(f"{path}: missing LowState CSV")
+    required = (
+        ["tick"] + [f"{p}_{j}" for p in ("q", "dq", "tauEst") for j in JOINTS] + [f"footForce_{leg}" for leg in LEGS]
+    )
+    optional = ["x", "vx", "speed_cmd", "pitch", "z"]
+    with path.open(newline="") as f:
+        reader = csv.reader(f)
+        try:
+            header = next(reader)
+        except StopIteration:
+            raise LogError(f"{path}: empty file") from None
+        missing = [c for c in required if c not in header]
+        if missing:
+            raise LogError(f"{path}:1: column {missing[0]!r} is missing")
+        keep = [c for c in header if c in required or c in optional]
+        where = {c: header.index(c) for c in keep}
+        rows = []
+        for line, row in enumerate(reader, start=2):
+            if len(row) != len(header):
+                raise LogError(f"{path}:{line}: {len(row)} fields, the header has {len(header)}")
+            values = []
+            for c in keep:
+                values.append(_number(row[where[c]].strip(), f"{path}:{line}: column {c}"))
+            rows.append(values)
+    if not rows:
+        raise LogError(f"{path}: no data rows")
+    data = np.array(rows)
+    col = {c: data[:, i] for i, c in enumerate(keep)}
+    ticks = col["tick"]
+    steps = np.diff(ticks)
+    if len(steps) and np.any(steps <= 0):
+        i = int(np.flatnonzero(steps <= 0)[0])
+        raise LogError(f"{path}:{i + 3}: tick {ticks[i + 1]:g} does not increase (previous {ticks[i]:g})")
+    columns = {}
+    for j in JOINTS:
+        columns[f"q_{j}"], columns[f"qd_{j}"], columns[f"tau_{j}"] = col[f"q_{j}"], col[f"dq_{j}"], col[f"tauEst_{j}"]
+    for leg in LEGS:
+        _check_counts(f"{path} column footForce_{leg}", col[f"footForce_{leg}"])
+        columns[f"foot_force_{leg}"] = col[f"footForce_{leg}"]
+    for c in optional:
+        if c in col:
+            columns[c] = col[c]
+    return _table(columns, side, f"lowstate:{path}"), side
+
+
+def read_run(run: str | Path) -> tuple[pd.DataFrame, Sidecar]:
+    """Either layout: LowState CSV if ``lowstate.csv`` is there, else the recorder's files."""
+    run = Path(run)
+    return read_lowstate(run) if (run / LOWSTATE).exists() else read_recorder(run)
+
+
+def recorder_table_from_simulation(log: pd.DataFrame) -> pd.DataFrame:
+    """The columns the recorder would hold, from a simulation log: tauM = the torque estimate (tauEst),
+    foot-force counts = the foot sensors' normal force in N (1 count = 1 N in simulated logs), x = the
+    position in the belt's frame (what leg odometry measures on a treadmill)."""
+    table = pd.DataFrame({"x": log["x"], "pitch": log["pitch"], "z": log["z"], "vx": log["vx"],
+                          "speed_cmd": log["speed_cmd"]})  # fmt: skip
+    for j in JOINTS:
+        table[f"q_{j}"] = log[f"q_{j}"]
+        table[f"qd_{j}"] = log[f"qd_{j}"]
+        table[f"tau_{j}"] = log[f"tau_est_{j}"] if f"tau_est_{j}" in log else log[f"tau_{j}"]
+    for leg in LEGS:
+        table[f"foot_force_{leg}"] = log[f"grf_{leg}_z"].clip(lower=0.0)
+    return table.reset_index(drop=True)

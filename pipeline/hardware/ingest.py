@@ -1,0 +1,49 @@
+"""Ingestion: every recorder run (real or simulated) under the given folders into the tables the figures and
+claims read, through the same gait measurement and energetics as simulation.  Never imports the simulator.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from pipeline.analysis.energetics import EnergySettings, stride_energetics
+from pipeline.analysis.gait import measure_bound
+from pipeline.hardware.formats import LogError, read_run
+from robot.constants import LEGS
+
+
+def ingest(roots: list[Path]) -> tuple[pd.DataFrame, pd.DataFrame]:
+    """Every run directory (one with a run.yaml) under ``roots`` -> (runs, strides) tables.  A log that
+    does not validate is a row with status "invalid" and the error as its reason (never dropped)."""
+    runs, strides = [], []
+    for root in roots:
+        if not root.exists():
+            continue
+        for path in sorted(p for p in root.iterdir() if p.is_dir() and not p.name.startswith(".")):
+            row = {"run": f"{root.name}/{path.name}", "path": str(path)}
+            try:
+                table, side = read_run(path)
+            except LogError as err:
+                runs.append({**row, "status": "invalid", "reason": str(err), "source": "unknown"})
+                print(f"invalid log: {err}")
+                continue
+            row.update(speed=side.belt_speed, duty_factor=side.duty_factor, phase_shift=side.phase_shift,
+                       stride_duration=side.stride_duration, source=side.source, mass_kg=side.mass_kg,
+                       x_source=table.attrs.get("x_source", ""))  # fmt: skip
+            ok = side.status == "ok"
+            row.update(status="ok" if ok else "failed", reason="" if ok else side.status)
+            if ok:
+                contact = np.column_stack([table[f"contact_{leg}"].to_numpy() for leg in LEGS])
+                s = measure_bound(table["t"].to_numpy(), contact)
+                e = stride_energetics(table, s, side.mass_kg, EnergySettings())
+                s = pd.concat([s, e.drop(columns=["t_start", "t_end"])], axis=1)
+                s = s.assign(run=row["run"], speed=side.belt_speed, source=side.source,
+                             cmd_duty_factor=side.duty_factor, cmd_phase_shift=side.phase_shift,
+                             cmd_stride_duration=side.stride_duration)  # fmt: skip
+                strides.append(s)
+                row["recorded_strides"] = len(s)
+            runs.append(row)
+    return pd.DataFrame(runs), (pd.concat(strides, ignore_index=True) if strides else pd.DataFrame())

@@ -1,0 +1,190 @@
+"""The paper's simulation figures from an aggregated sweep (pipeline/sweep.py: runs and strides tables).
+
+* Fig. 3: COT (eq. 3) against duty factor, phase shift and stride duration (rows) at each speed
+  (columns), one box per value over its recorded strides (median, quartiles, whiskers to the farthest
+  point within 1.5 IQR, outliers beyond: the paper's caption); failed values marked on the axis with x.
+* Fig. 4: absolute power of every joint over one stride at the chosen stride durations and speed.
+* Fig. 1: footfall pattern of the default bound, from the measured contacts.
+"""
+
+from __future__ import annotations
+
+import matplotlib
+
+matplotlib.use("Agg")
+
+from pathlib import Path  # noqa: E402
+
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import pandas as pd  # noqa: E402
+import seaborn as sns  # noqa: E402
+
+from pipeline.analysis.energetics import joint_power  # noqa: E402
+from pipeline.analysis.sweeps import find_run, varied  # noqa: E402
+from pipeline.study.runs import read_log, run_folder  # noqa: E402
+from robot.constants import LEGS  # noqa: E402
+
+PARAMS = {
+    "duty_factor": ("duty factor $\\gamma$", "tab:red"),
+    "phase_shift": ("phase shift $\\phi$", "tab:blue"),
+    "stride_duration": ("stride duration $T$ (s)", "tab:green"),
+}
+
+
+def figure3(
+    runs: pd.DataFrame,
+    strides: pd.DataFrame,
+    out: Path,
+    defaults: dict[str, float],
+    title: str = "Cost of transport against gait parameters (boxes over the recorded strides; x: failed)",
+) -> None:
+    runs = runs.assign(param=varied(runs, defaults))
+    speeds = sorted(runs["speed"].unique())
+    fig, axes = plt.subplots(3, len(speeds), figsize=(4.2 * len(speeds), 9.5), squeeze=False)
+    for c, speed in enumerate(speeds):
+        for r, (param, (label, color)) in enumerate(PARAMS.items()):
+            ax = axes[r][c]
+            at = runs[(runs["speed"] == speed) & runs["param"].isin([param, "default"])]
+            ok = at[at["status"] == "ok"]["run"]
+            data = strides[strides["run"].isin(ok) & strides["valid"].astype(bool)] if len(strides) else strides
+            if len(data):
+                data = data.assign(value=data[f"cmd_{param}"].round(3))
+                sns.boxplot(
+                    data=data,
+                    x="value",
+                    y="cot",
+                    ax=ax,
+                    color=color,
+                    whis=1.5,
+                    native_scale=True,
+                    width=0.012 if param != "stride_duration" else 0.012,
+                    fliersize=2,
+                    linewidth=0.8,
+                )
+            failed = at[at["status"] != "ok"]
+            if len(failed):
+                ax.plot(failed[param], np.zeros(len(failed)), "kx", ms=5, clip_on=False, label="failed")
+                ax.legend(loc="upper right", fontsize=7)
+            ax.set_xlabel(label)
+            ax.set_ylabel("COT" if c == 0 else "")
+            ax.set_ylim(bottom=0)
+            if r == 0:
+                ax.set_title(f"{speed:g} m/s")
+    fig.suptitle(title)
+    fig.tight_layout()
+    fig.savefig(out, dpi=110)
+    plt.close(fig)
+
+
+def one_stride(log: pd.DataFrame, strides: pd.DataFrame, which: int | None = None) -> pd.DataFrame:
+    """The log rows of one recorded stride (the middle one by default)."""
+    k = len(strides) // 2 if which is None else which
+    s = strides.iloc[k]
+    return log[(log["t"] >= s["t_start"]) & (log["t"] < s["t_end"])]
+
+
+def figure4(cases: list[tuple[float, pd.DataFrame | None, pd.DataFrame | None, str]], speed: float, out: Path) -> None:
+    """``cases``: (stride duration, log, strides, status text) per panel."""
+    fig, axes = plt.subplots(1, len(cases), figsize=(4.5 * len(cases), 3.6), squeeze=False)
+    for ax, (T, log, strides, status) in zip(axes[0], cases, strict=True):
+        ax.set_title(f"T = {T:.2f} s")
+        if log is None or strides is None or not len(strides):
+            ax.text(
+                0.5,
+                0.5,
+                f"no steady bound:\n{status}",
+                ha="center",
+                va="center",
+                transform=ax.transAxes,
+                fontsize=8,
+                wrap=True,
+            )
+            ax.set_xticks([])
+            ax.set_yticks([])
+            continue
+        seg = one_stride(log, strides)
+        power = joint_power(seg)
+        t = power["t"] - power["t"].iloc[0]
+        for leg, style in zip(LEGS, ("-", "--", "-", "--"), strict=True):
+            for j, color in zip(("hip", "thigh", "calf"), ("tab:orange", "tab:blue", "tab:green"), strict=True):
+                ax.plot(
+                    t,
+                    power[f"{leg}_{j}"],
+                    style,
+                    color=color,
+                    lw=0.9,
+                    alpha=1.0 if leg.startswith("F") else 0.55,
+                    label=f"{leg} {j}",
+                )
+        ax.set_xlabel("time in stride (s)")
+        ax.set_ylabel("|power| (W)")
+    axes[0][0].legend(fontsize=6, ncol=2)
+    fig.suptitle(f"Absolute power of every joint over one stride at {speed:g} m/s (front: opaque, rear: faded)")
+    fig.tight_layout()
+    fig.savefig(out, dpi=110)
+    plt.close(fig)
+
+
+def figure1(
+    log: pd.DataFrame | None, strides: pd.DataFrame | None, out: Path, n_strides: int = 3, status: str = ""
+) -> None:
+    """Footfall pattern: stance bars per leg over a few strides, from the measured contacts.  Without a
+    steady run (``log`` None) the figure says why."""
+    if log is None or strides is None or not len(strides):
+        fig, ax = plt.subplots(figsize=(8, 2.6))
+        ax.text(0.5, 0.5, f"no steady default bound: {status}", ha="center", va="center", transform=ax.transAxes)
+        ax.set_axis_off()
+        fig.savefig(out, dpi=110)
+        plt.close(fig)
+        return
+    k = min(len(strides) - n_strides, len(strides) // 2) if len(strides) > n_strides else 0
+    t0, t1 = strides["t_start"].iloc[k], strides["t_end"].iloc[min(k + n_strides, len(strides)) - 1]
+    seg = log[(log["t"] >= t0) & (log["t"] < t1)]
+    fig, ax = plt.subplots(figsize=(8, 2.6))
+    dt = float(np.median(np.diff(seg["t"])))
+    for i, leg in enumerate(LEGS):
+        on = seg[f"contact_{leg}"].to_numpy() > 0.5
+        edges = np.flatnonzero(np.diff(np.r_[0, on.astype(int), 0]))
+        for a, b in zip(edges[::2], edges[1::2], strict=True):
+            start = seg["t"].iloc[a] - t0
+            ax.broken_barh([(start, (b - a) * dt)], (3 - i - 0.35, 0.7), color="gold", edgecolor="k", lw=0.5)
+    for s in strides["t_start"].iloc[k : k + n_strides + 1]:
+        ax.axvline(s - t0, color="0.5", lw=0.6, ls=":")
+    ax.set_yticks([3, 2, 1, 0], LEGS)
+    ax.set_xlabel("time (s); dotted: front touchdowns")
+    ax.set_title("Footfall pattern of the default bound, measured from MuJoCo's contact forces")
+    fig.tight_layout()
+    fig.savefig(out, dpi=110)
+    plt.close(fig)
+
+
+def study_figures(
+    runs: pd.DataFrame,
+    strides: pd.DataFrame,
+    sweep_dir: Path,
+    defaults: dict[str, float],
+    power_speed: float,
+    power_stride_durations,
+    out: Path,
+) -> None:
+    """Figs. 3, 4 and 1 of a sweep into ``out`` (the run logs Figs. 1 and 4 read from the sweep's folders)."""
+    out.mkdir(parents=True, exist_ok=True)
+    figure3(runs, strides, out / "fig3_cot.png", defaults)
+
+    def case(gait: dict[str, float]) -> tuple[pd.DataFrame | None, pd.DataFrame | None, str]:
+        row = find_run(runs, power_speed, gait)
+        if row is None:
+            return None, None, "not in the sweep"
+        path = run_folder(sweep_dir, row)
+        if row["status"] != "ok" or not (path / "log.parquet").exists():
+            return None, None, f"{row['status']}: {str(row['reason'])[:70]}"
+        return read_log(path), strides[strides["run"] == row["run"]].reset_index(drop=True), "ok"
+
+    figure4(
+        [(float(T), *case({**defaults, "stride_duration": float(T)})) for T in power_stride_durations],
+        power_speed,
+        out / "fig4_power.png",
+    )
+    log, default_strides, status = case(defaults)
+    figure1(log, default_strides, out / "fig1_footfall.png", status=status)

@@ -1,0 +1,149 @@
+"""The per-tick log of a run: one row per control tick, SI units, world frame (on a treadmill the belt's).
+
+The row is a record (``LOG``) written by one compiled kernel (``log_tick``); the table's columns are the
+record's fields spelled out (``COLUMNS``: ``q_FR_hip``, ``grf_RL_z``, ...), so the layout is defined once.
+
+Columns: t (s), phase (``controller.protocol.PHASES`` index), speed_cmd; stride, stride_phase,
+stance_pair (0 flight, 1 front, 2 rear), qp_ok; trunk pose x y z, quaternion qw..qz, roll pitch yaw (rad,
+ZYX, pitch positive nose down), velocity vx vy vz, angular velocity wx wy wz (world); per joint q, qd,
+tau (applied at the tick's first physics step), tau_ff (commanded feed-forward), tau_est (the reported
+torque), abs_work (physics-rate |tau qd| dt of the tick, J); per leg contact_sched (scheduled), contact
+(the foot sensor the controller saw), grf (measured ground-on-foot force), qp_force (asked of the QP),
+foot (foot-sphere centre), foot_target; hip_height_ref (above the foot-centre plane), pitch_ref, hip_ref,
+belt_x, and the desired wrench (N, N m about the COM).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pandas as pd
+from numba import njit
+
+from robot.constants import JOINTS, LEGS
+
+LOG = np.dtype(
+    [
+        ("t", "f8"),
+        ("phase", "f8"),
+        ("speed_cmd", "f8"),
+        ("stride", "f8"),
+        ("stride_phase", "f8"),
+        ("stance_pair", "f8"),
+        ("qp_ok", "f8"),
+        ("position", "f8", 3),
+        ("quaternion", "f8", 4),
+        ("euler", "f8", 3),
+        ("velocity", "f8", 3),
+        ("omega", "f8", 3),
+        ("q", "f8", 12),
+        ("qd", "f8", 12),
+        ("tau", "f8", 12),
+        ("tau_ff", "f8", 12),
+        ("tau_est", "f8", 12),
+        ("abs_work", "f8", 12),
+        ("contact_sched", "f8", 4),
+        ("contact", "f8", 4),
+        ("grf", "f8", (4, 3)),
+        ("qp_force", "f8", (4, 3)),
+        ("foot", "f8", (4, 3)),
+        ("foot_target", "f8", (4, 3)),
+        ("hip_height_ref", "f8"),
+        ("pitch_ref", "f8"),
+        ("hip_ref", "f8", 3),
+        ("belt_x", "f8"),
+        ("wrench", "f8", 6),
+    ]
+)
+
+_NAMED = {
+    "position": ("x", "y", "z"),
+    "quaternion": ("qw", "qx", "qy", "qz"),
+    "euler": ("roll", "pitch", "yaw"),
+    "velocity": ("vx", "vy", "vz"),
+    "omega": ("wx", "wy", "wz"),
+    "hip_ref": ("hip_ref_x", "hip_ref_y", "hip_ref_z"),
+    "wrench": tuple(f"wrench_{c}" for c in ("fx", "fy", "fz", "mx", "my", "mz")),
+}
+
+
+def _columns(dtype: np.dtype) -> list[str]:
+    cols = []
+    for name in dtype.names:
+        shape = dtype[name].shape
+        if not shape:
+            cols.append(name)
+        elif name in _NAMED:
+            cols += list(_NAMED[name])
+        elif shape == (12,):
+            cols += [f"{name}_{j}" for j in JOINTS]
+        elif shape == (4,):
+            cols += [f"{name}_{leg}" for leg in LEGS]
+        elif shape == (4, 3):
+            cols += [f"{name}_{leg}_{a}" for leg in LEGS for a in "xyz"]
+        else:
+            raise ValueError(f"log field {name} of shape {shape} has no column names")
+    return cols
+
+
+COLUMNS = _columns(LOG)
+
+
+def new_log(ticks: int) -> np.ndarray:
+    """A log of ``ticks`` rows, NaN everywhere (a stand tick decides nothing: its decision columns stay NaN)."""
+    log = np.empty(ticks, LOG)
+    log.view(np.float64)[:] = math.nan
+    return log
+
+
+def log_frame(log: np.ndarray) -> pd.DataFrame:
+    """The log as a table with ``COLUMNS``."""
+    flat = np.ascontiguousarray(log).view(np.float64).reshape(len(log), len(COLUMNS))
+    return pd.DataFrame(flat, columns=COLUMNS)
+
+
+@njit(cache=True)
+def log_tick(log: np.ndarray, n: int, phase: int, state: np.ndarray, before: np.ndarray, after: np.ndarray,
+             tick: np.ndarray, belt_x: float, decided: bool) -> None:  # fmt: skip
+    """Row ``n`` of ``log``: the state the controller saw (``state``, a ``STATE`` record, with the foot
+    sensors it read) and the ground forces measured with it (``before``: the previous tick's ``PHYSICS``
+    record), the commanded speed and feed-forward torque and, when ``decided``, what else the controller
+    decided (``tick``, its ``TICK`` record), and what the physics of this tick applied (``after``)."""
+    row, s, b, a, d = log[n], state[0], before[0], after[0], tick[0]
+    row.t, row.phase, row.speed_cmd = s.time, phase, d.speed_cmd
+    r = s.rotation
+    for i in range(3):
+        row.position[i] = s.position[i]
+        row.velocity[i] = s.velocity[i]
+        row.omega[i] = s.omega[i]
+    for i in range(4):
+        row.quaternion[i] = s.quaternion[i]
+    row.euler[0] = math.atan2(r[2, 1], r[2, 2])
+    row.euler[1] = math.asin(max(-1.0, min(1.0, -r[2, 0])))
+    row.euler[2] = math.atan2(r[1, 0], r[0, 0])
+    for j in range(12):
+        row.q[j] = s.joint_position[j]
+        row.qd[j] = s.joint_velocity[j]
+        row.tau[j] = a.applied_torque[j]
+        row.tau_ff[j] = d.tau_ff[j]
+        row.abs_work[j] = a.abs_work[j]
+        row.tau_est[j] = a.tau_est[j]
+    row.belt_x = belt_x
+    for leg in range(4):
+        row.contact[leg] = 1.0 if s.foot_contact[leg] else 0.0
+        for i in range(3):
+            row.grf[leg, i] = b.grf[leg, i]
+            row.foot[leg, i] = s.foot_position[leg, i]
+    if decided:
+        row.stride, row.stride_phase, row.stance_pair, row.qp_ok = d.stride, d.stride_phase, d.stance_pair, d.qp_ok
+        for leg in range(4):
+            row.contact_sched[leg] = d.contact[leg]
+            for i in range(3):
+                row.qp_force[leg, i] = d.qp_force[leg, i]
+                row.foot_target[leg, i] = d.foot_target[leg, i]
+        row.hip_height_ref, row.pitch_ref = d.hip_height_ref, d.pitch_ref
+        for i in range(3):
+            row.hip_ref[i] = d.hip_ref[i]
+        for i in range(6):
+            row.wrench[i] = d.wrench[i]

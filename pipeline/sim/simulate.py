@@ -1,0 +1,250 @@
+"""Run one configuration: the run protocol in MuJoCo with the bounding controller, a per-tick log and
+the run's metadata.
+
+    result = simulate(RunSpec(...))      # in Python
+    python -m pipeline.run speed=1.5 gait.stride_duration=0.26      # from the command line (Hydra)
+
+The loop per control tick: the state after the last tick -> protocol phase and commanded speed ->
+controller -> (one-tick command latency, as the authors' loop) -> physics sub-steps with the joint PD at
+the physics rate -> measured contact forces -> failure checks -> log row.  A failing run is a result
+(status "failed" with a reason), never an exception; so is an error MuJoCo raises.
+"""
+
+from __future__ import annotations
+
+import math
+import time as wallclock
+from dataclasses import asdict, dataclass, field
+
+import mujoco
+import numpy as np
+import pandas as pd
+from numba import njit
+
+from controller.bounding import BoundingController, ControllerParams, joint_command
+from controller.gait import BoundingGait
+from controller.protocol import PHASES, FailureMonitor, Protocol, ProtocolSettings
+from pipeline.analysis.gait import measure_bound
+from pipeline.sim.log import log_frame, log_tick, new_log
+from pipeline.sim.plant import ActuatorSettings, Plant
+from robot.constants import FOOT_RADIUS, LEGS, MODEL_NAME, STAND_KD_LEG, STAND_KP_LEG, STAND_POSE
+from robot.model import SceneSettings, build_mujoco_model, reset_to_stand
+from robot.schema import integer, number, plain, section
+
+
+@njit(cache=True)
+def sense(state: np.ndarray, physics: np.ndarray, threshold: float) -> tuple[float, float, float, float]:
+    """What the loop reads this tick: the foot sensors (the last tick's mean normal force above
+    ``threshold`` N: in contact) into the robot-state record ``state``, and (time s, trunk height m, the
+    cosine of the trunk's tilt, forward speed m/s) for the failure checks."""
+    s, p = state[0], physics[0]
+    for leg in range(4):
+        s.foot_contact[leg] = 1 if p.foot_normal_force[leg] > threshold else 0
+    s.has_sensor = 1
+    return s.time, s.position[2], s.rotation[2, 2], s.velocity[0]
+
+
+TAIL_STRIDES = 0.5  # strides simulated after the recording ends (its last touchdown)
+HELD = ("settle", "record")  # protocol phases in which the speed must be held
+PHASE_INDEX = {p: i for i, p in enumerate(PHASES)}  # the log's phase code
+
+
+@section
+class SimSettings:
+    timestep: number(gt=0.0, le=0.0005, unit="s") = 0.0005  # physics step
+    control_dt: number(gt=0.0, le=0.02, unit="s") = 0.002  # control tick, a whole number of physics steps
+    latency_ticks: integer(ge=0, le=10) = 1  # command latency in control ticks (authors' loop: 1)
+    contact_threshold: number(gt=0.0, le=1000.0, unit="N") = 1.0  # normal force above which a foot is in contact
+
+    def __post_init__(self) -> None:
+        ratio = self.control_dt / self.timestep
+        if abs(ratio - round(ratio)) > 1e-9 or round(ratio) < 1:
+            raise ValueError(f"control_dt {self.control_dt} s must be a whole number of timestep {self.timestep} s")
+
+
+@section
+class RunSpec:
+    """Everything one run needs."""
+
+    speed: number(gt=0.0, lt=4.0, unit="m/s") = 0.5  # target forward speed
+    gait: BoundingGait = field(default_factory=BoundingGait)  # the gait under test
+    controller: ControllerParams = field(default_factory=ControllerParams)
+    protocol: ProtocolSettings = field(default_factory=ProtocolSettings)
+    sim: SimSettings = field(default_factory=SimSettings)
+    scene: SceneSettings = field(default_factory=SceneSettings)
+    actuator: ActuatorSettings = field(default_factory=ActuatorSettings)
+
+    def __post_init__(self) -> None:
+        for name, g in (("gait", self.gait), ("protocol.ramp_gait", self.protocol.ramp_gait)):
+            try:
+                g.periodic(self.sim.control_dt)
+            except ValueError as err:
+                raise ValueError(f"{name}: {err}") from None
+
+
+@dataclass
+class RunResult:
+    log: pd.DataFrame  # one row per control tick
+    meta: dict
+    strides: pd.DataFrame  # measured gait per recorded stride
+
+
+def stand_command() -> np.ndarray:
+    """The FixedStand joint command (a ``TICK`` record)."""
+    return joint_command(np.zeros(12), STAND_POSE, np.zeros(12), np.tile(STAND_KP_LEG, 4), np.tile(STAND_KD_LEG, 4))
+
+
+def max_run_time(spec: RunSpec, ramp_duration: float) -> float:
+    """The simulated time a run may take before it counts as not finishing, s."""
+    p, T, T0 = spec.protocol, spec.gait.stride_duration, spec.protocol.ramp_gait.stride_duration
+    return (
+        p.stand_time
+        + ramp_duration
+        + p.hold_time
+        + (p.transition_strides + 1) * max(T, T0)
+        + (p.settle_strides + p.record_strides + 3) * T
+        + 2 * T0
+    )
+
+
+def simulate(spec: RunSpec, progress=None, time_steps: bool = False) -> RunResult:
+    """Run ``spec`` to the end of its recording or to its first failure.  ``time_steps`` (benchmarks):
+    also time MuJoCo's steps alone (``meta["timing_s"]["MuJoCo steps"]``, part of "physics")."""
+    wall0 = wallclock.perf_counter()
+    dt = spec.sim.control_dt
+    default = spec.protocol.ramp_gait.periodic(dt)
+    model = build_mujoco_model(spec.scene.name, spec.sim.timestep, spec.scene.contact)
+    plant = Plant(model, actuator=spec.actuator, belt_speed=spec.scene.belt_speed)
+    plant.time_steps = time_steps
+    reset_to_stand(model, plant.data, plant.index)
+    plant.start_belt()
+    protocol = Protocol(spec.protocol, spec.speed)
+    monitor = FailureMonitor(spec.protocol.failure, dt)
+    controller: BoundingController | None = None
+    stand = stand_command()  # the plant only reads commands: one serves every stand tick
+    pending = [stand] * spec.sim.latency_ticks
+
+    n_max = int(math.ceil(max_run_time(spec, protocol.ramp_duration) / dt)) + 1
+    log = new_log(n_max)
+    status, reason = "ok", ""
+    n = 0
+    threshold = spec.sim.contact_threshold
+    perf = wallclock.perf_counter
+    t_physics = t_qp = t_controller = 0.0  # s, wall time per part of the loop
+    latency = spec.sim.latency_ticks
+    state = plant.read_state()
+    for n in range(n_max):
+        # the foot sensors: mean normal force over the physics steps of the last tick
+        before, body_contact = plant.physics, plant.body_contact
+        t, height, uprightness, forward_speed = sense(state, before, threshold)
+        stride_count = controller.stride_count if controller else 0
+        switched = controller.gait_switched if controller else False
+        phase = protocol.update(t, stride_count, switched)
+        if phase == "done":
+            # a short tail after the recording, so the last recorded stride's closing touchdown is seen
+            if t >= protocol.phase_start + TAIL_STRIDES * spec.gait.stride_duration:
+                break
+        v_cmd = protocol.speed(t)
+        if phase == "stand":
+            tick, decided = stand, False
+        else:
+            if controller is None:
+                start = t - spec.protocol.start_phase * default.stride_duration
+                controller = BoundingController(
+                    spec.controller, default, dt, start_time=start, foot_plane_height=FOOT_RADIUS
+                )
+            if phase == "switch" and not controller.gait_switch_pending and not controller.gait_switched:
+                steps = spec.protocol.ramp_gait.transition_to(spec.gait, spec.protocol.transition_strides, dt)
+                controller.request_gait(steps, t)
+            q0 = controller.qp.solve_time
+            c2 = perf()
+            tick, decided = controller.step(state, t, v_cmd), True
+            dq = controller.qp.solve_time - q0
+            t_qp += dq
+            t_controller += perf() - c2 - dq
+        if latency:
+            pending.append(tick)
+            plant.apply(pending.pop(0))
+        else:
+            plant.apply(tick)
+        c3 = perf()
+        try:
+            plant.advance(dt)
+        except mujoco.FatalError as err:
+            status, reason = "failed", f"MuJoCo error: {err} at t = {t:.3f} s ({phase})"
+            break
+        t_physics += perf() - c3
+        log_tick(log, n, PHASE_INDEX[phase], state, before, plant.physics, tick, plant.belt_x, decided)
+        why = monitor.check(
+            height,
+            uprightness,
+            forward_speed,
+            plant.finite,
+            body_contact,
+            controller.qp_failures_in_a_row if controller else 0,
+            v_cmd,
+            phase in HELD,
+        )
+        if why is None and n == n_max - 1:
+            why = "did not finish its strides in the time allowed"
+        if why is not None:
+            status, reason = "failed", f"{why} at t = {t:.3f} s ({phase})"
+            n += 1
+            break
+        if progress is not None and n % 500 == 0:
+            progress(t, phase)
+        state = plant.state
+    else:
+        n = n_max
+    log = log_frame(log[:n])
+    strides = recorded_strides(log, spec.gait.stride_duration)
+    stats = {}
+    if len(strides):
+        first, last = strides["t_start"].iloc[0], strides["t_end"].iloc[-1]
+        window = log[(log["t"] >= first) & (log["t"] <= last)]
+        stats = {
+            "mean_speed": float((window["x"].iloc[-1] - window["x"].iloc[0]) / (last - first)),
+            "height_mean_m": float(window["z"].mean()),
+            "height_pp_m": float(window["z"].max() - window["z"].min()),
+            "pitch_mean_rad": float(window["pitch"].mean()),
+            "pitch_pp_rad": float(window["pitch"].max() - window["pitch"].min()),
+        }
+    meta = {
+        "status": status,
+        "reason": reason,
+        "model": MODEL_NAME,
+        "total_mass_kg": float(model.body_subtreemass[plant.index.trunk_body]),
+        "sim_time_s": float(plant.data.time),
+        "wall_time_s": wallclock.perf_counter() - wall0,
+        "max_penetration_m": plant.max_penetration,
+        "qp_solves": controller.qp.solves if controller else 0,
+        "qp_failures": controller.qp.failures if controller else 0,
+        "timing_s": {
+            # the state after a tick is computed at the end of the plant's tick: timed there
+            "physics": t_physics - plant.state_time,
+            "state and kinematics": plant.state_time,
+            "force QP": t_qp,
+            "controller, rest": t_controller,
+            **({"MuJoCo steps": plant.step_time} if time_steps else {}),
+        },
+        "recorded_strides": len(strides),
+        **stats,
+        "spec": plain(asdict(spec)),
+    }
+    return RunResult(log, meta, strides)
+
+
+def recorded_strides(log: pd.DataFrame, stride_duration: float) -> pd.DataFrame:
+    """The measured gait (``measure_bound``) of the strides that open inside the recording window; a
+    measured touchdown may fall up to a quarter stride either side of the scheduled boundary."""
+    in_record = log["phase"] == PHASES.index("record")
+    if not in_record.any():
+        return measure_bound(np.zeros(0), np.zeros((0, 4), dtype=bool))
+    t_start = float(log.loc[in_record, "t"].iloc[0])
+    after = log["phase"] == PHASES.index("done")
+    t_end = float(log.loc[after, "t"].iloc[0]) if after.any() else float(log["t"].iloc[-1]) + 1.0
+    margin = 0.25 * stride_duration
+    window = log[(log["t"] >= t_start - margin) & (log["phase"] >= PHASES.index("settle"))]
+    strides = measure_bound(window["t"].to_numpy(), window[[f"contact_{leg}" for leg in LEGS]].to_numpy() > 0.5)
+    keep = (strides["t_start"] >= t_start - margin) & (strides["t_start"] < t_end - margin) if len(strides) else []
+    return strides[keep].reset_index(drop=True) if len(strides) else strides

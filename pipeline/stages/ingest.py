@@ -1,0 +1,30 @@
+"""Stage ingest: every recorder run under the given folders (real or simulated) into validated tables."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from pipeline.stages import run_stage
+
+
+def _args(p) -> None:
+    p.add_argument("--logs", nargs="+", required=True, help="folders holding one recorder/LowState run per subfolder")
+    p.add_argument("--out", required=True)
+
+
+def _body(args) -> None:
+    from pipeline.hardware.ingest import ingest
+    from pipeline.study.tables import write_tables
+
+    runs, strides = ingest([Path(p) for p in args.logs])
+    write_tables(runs, strides, Path(args.out))
+    counts = runs["status"].value_counts().to_dict() if len(runs) else {}
+    print(f"ingested {len(runs)} runs from {', '.join(args.logs)}: {counts}")
+
+
+def main(argv=None) -> None:
+    run_stage(__doc__, _args, _body, argv)
+
+
+if __name__ == "__main__":
+    main()

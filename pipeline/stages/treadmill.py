@@ -1,0 +1,29 @@
+"""Stage treadmill: the paper's hardware sweeps simulated on a treadmill, written in the recorder format."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from omegaconf import OmegaConf
+
+from pipeline.stages import run_stage
+
+
+def _args(p) -> None:
+    p.add_argument("--params", default="params.yaml")
+    p.add_argument("--out", required=True)
+
+
+def _body(args) -> None:
+    from pipeline.hardware.treadmill import run_treadmill
+
+    cfg = OmegaConf.load(args.params)
+    run_treadmill(cfg, Path(args.out), int(cfg.treadmill.workers))
+
+
+def main(argv=None) -> None:
+    run_stage(__doc__, _args, _body, argv)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,144 @@
+"""The study's configuration: one schema, the code's dataclasses (``robot.schema``), from the composed
+Hydra/OmegaConf config (``conf/`` or ``params.yaml``) to validated objects.
+
+``StudyConfig`` mirrors ``params.yaml``: the run's sections (``RunSpec``: speed, gait, controller, sim,
+scene, actuator, protocol) plus the study's (robot, sweep, treadmill, energetics, run).  pydantic checks
+every value against the type and range its dataclass declares; unknown keys are errors; a missing key
+takes the dataclass default.  ``ConfigError`` names the parameter by its full path, its allowed range
+and unit, and what was given.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import field
+from typing import Any, Literal
+
+from omegaconf import DictConfig, OmegaConf
+from pydantic import TypeAdapter, ValidationError
+
+from controller.bounding import ControllerParams
+from controller.gait import BoundingGait
+from controller.protocol import ProtocolSettings
+from pipeline.analysis.energetics import EnergySettings
+from pipeline.analysis.sweeps import GAIT_PARAMETERS
+from pipeline.sim.plant import ActuatorSettings
+from pipeline.sim.simulate import RunSpec, SimSettings
+from pipeline.study.design import Grid, Speed, SweepSpec
+from robot.constants import MODEL_NAME
+from robot.model import SceneSettings
+from robot.schema import ConfigError, describe, integer, section
+
+__all__ = ["ConfigError", "StudyConfig", "spec_from_config", "study_from_config", "sweep_specs_from_config"]
+
+
+@section
+class RobotChoice:
+    name: Literal["a1_xacro_gazebo"] = MODEL_NAME  # the only model in robot/ (robot/a1.urdf)
+
+
+@section
+class RunOptions:
+    out_dir: str = "data/sim/runs"  # where a run writes its folder
+    # the per-tick log kept: true (all phases), "record" (settle and record), false / "none"
+    save_log: bool | Literal["all", "record", "none"] = True
+    record: bool = False  # also write a Rerun recording of the run (recording.rrd in its folder)
+
+    @property
+    def log(self) -> str:
+        return "all" if self.save_log is True else ("none" if self.save_log is False else self.save_log)
+
+
+@section
+class TreadmillSpec:
+    """The paper's hardware tests (section IV.C) simulated: a treadmill at ``speed``, the gait parameters
+    varied one at a time, with an actuator model (sources in conf/actuator/motor.yaml).  Steps of 0.04
+    (the ground sweep's 0.02 would double the cost)."""
+
+    speed: Speed = 0.5
+    duty_factor: Grid | None = Grid(0.14, 0.70, 0.04)
+    phase_shift: Grid | None = Grid(0.30, 0.70, 0.04)
+    stride_duration: Grid | None = Grid(0.14, 0.38, 0.04)
+    workers: integer(ge=1, le=512) = 2
+    actuator: ActuatorSettings = field(default_factory=ActuatorSettings)  # the study's: conf/actuator/motor.yaml
+
+
+@section
+class StudyConfig:
+    """Everything ``params.yaml`` holds."""
+
+    speed: Speed = 0.5  # target forward speed of a single run
+    robot: RobotChoice = field(default_factory=RobotChoice)
+    gait: BoundingGait = field(default_factory=BoundingGait)
+    controller: ControllerParams = field(default_factory=ControllerParams)
+    sim: SimSettings = field(default_factory=SimSettings)
+    scene: SceneSettings = field(default_factory=SceneSettings)
+    actuator: ActuatorSettings = field(default_factory=ActuatorSettings)
+    protocol: ProtocolSettings = field(default_factory=ProtocolSettings)
+    sweep: SweepSpec = field(default_factory=SweepSpec)
+    treadmill: TreadmillSpec = field(default_factory=TreadmillSpec)
+    energetics: EnergySettings = field(default_factory=EnergySettings)
+    run: RunOptions = field(default_factory=RunOptions)
+
+    def run_spec(self, **changes: Any) -> RunSpec:
+        """The ``RunSpec`` of a single run of this configuration (``changes``: fields replaced)."""
+        names = [f.name for f in dataclasses.fields(RunSpec)]
+        values = {n: getattr(self, n) for n in names} | changes
+        try:
+            return RunSpec(**values)
+        except ValidationError as err:
+            raise ConfigError(describe(err, RunSpec)) from None
+
+
+_ADAPTER = TypeAdapter(StudyConfig)
+
+
+# --- entry points -----------------------------------------------------------------------------------------
+
+
+def _container(cfg: Any) -> dict:
+    if isinstance(cfg, DictConfig):
+        cfg = OmegaConf.to_container(cfg, resolve=True)
+    if not isinstance(cfg, dict):
+        raise ConfigError(f"the configuration must be a mapping of sections, got {cfg!r}")
+    return cfg
+
+
+def study_from_config(cfg: Any) -> StudyConfig:
+    """The validated ``StudyConfig`` of a composed configuration (Hydra's cfg, params.yaml, a dict)."""
+    data = {k: v for k, v in _container(cfg).items() if k != "hydra"}
+    try:
+        return _ADAPTER.validate_python(data)
+    except ValidationError as err:
+        raise ConfigError(describe(err, StudyConfig)) from None
+
+
+def spec_from_config(cfg: Any) -> RunSpec:
+    """The validated ``RunSpec`` of a composed configuration."""
+    return study_from_config(cfg).run_spec()
+
+
+def grid_specs(base: RunSpec, grids: dict[str, Grid | None], speeds: list[float], where: str) -> list[RunSpec]:
+    """One-at-a-time designs: at each of ``speeds``, each gait parameter of ``grids`` through its values
+    with the others at ``base``'s gait; every value checked (``where`` names the section in messages)."""
+    specs = []
+    for v in speeds:
+        for param in GAIT_PARAMETERS:
+            grid = grids.get(param)
+            if grid is None:
+                continue
+            for x in grid.values:
+                try:
+                    gait = dataclasses.replace(base.gait, **{param: x})
+                    specs.append(dataclasses.replace(base, speed=v, gait=gait))
+                except ValidationError as err:
+                    raise ConfigError(describe(err, RunSpec, prefix=f"{where}.{param} value {x}: ")) from None
+    return specs
+
+
+def sweep_specs_from_config(cfg: Any) -> list[RunSpec]:
+    """The one-at-a-time design of ``cfg.sweep`` around the configuration's gait, every value checked."""
+    study = study_from_config(cfg)
+    sweep = study.sweep
+    grids = {p: getattr(sweep, p) for p in GAIT_PARAMETERS}
+    return grid_specs(study.run_spec(), grids, list(sweep.speeds), "sweep")

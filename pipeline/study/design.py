@@ -1,0 +1,47 @@
+"""The study's designs: value grids and the paper's one-at-a-time sweep (``SweepSpec``), the configuration
+sections the report stages read beside the gait (kept apart from the simulator's schema so that they
+import only this)."""
+
+from __future__ import annotations
+
+from typing import Literal
+
+from controller.gait import StrideDuration
+from robot.schema import integer, number, section
+
+Speed = number(gt=0.0, lt=4.0, unit="m/s")
+
+
+@section
+class Grid:
+    """Values start, start + step, ... stop (inclusive), rounded to 1e-6."""
+
+    start: number(ge=0.0, le=10.0)
+    stop: number(ge=0.0, le=10.0)
+    step: number(gt=0.0, le=10.0)
+
+    def __post_init__(self) -> None:
+        if self.stop < self.start:
+            raise ValueError(f"needs start <= stop, got start {self.start}, stop {self.stop}")
+
+    @property
+    def values(self) -> list[float]:
+        n = round((self.stop - self.start) / self.step)
+        return [round(self.start + self.step * i, 6) for i in range(n + 1)]
+
+
+@section
+class SweepSpec:
+    """The paper's simulation sweeps (section IV.A): at each speed, duty factor, phase shift and stride
+    duration varied one at a time around the configuration's gait."""
+
+    speeds: tuple[Speed, ...] = (0.5, 1.5, 2.5)
+    duty_factor: Grid | None = Grid(0.14, 0.70, 0.02)
+    phase_shift: Grid | None = Grid(0.30, 0.70, 0.02)
+    stride_duration: Grid | None = Grid(0.14, 0.40, 0.02)
+    workers: integer(ge=1, le=512) = 2  # worker processes of the sweep stage
+    # per-tick logs kept for: "figures" (the runs Figs. 1 and 4 read), "all", or "none"
+    keep_logs: Literal["figures", "all", "none"] = "figures"
+    # runs of Fig. 4 (absolute joint power over one stride): speed and stride durations
+    power_speed: Speed = 0.5
+    power_stride_durations: tuple[StrideDuration, ...] = (0.14, 0.24, 0.36)

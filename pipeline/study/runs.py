@@ -1,0 +1,165 @@
+"""One run on disk: a folder named after its configuration, written atomically.
+
+    <out_dir>/<name>/meta.json       status, reason, model and mass, timings, the full configuration
+    <out_dir>/<name>/strides.csv     the measured gait of each recorded stride
+    <out_dir>/<name>/energy.csv      energetics of each recorded stride (pipeline/energetics.py)
+    <out_dir>/<name>/log.parquet     the per-tick log (optional; all phases or the recording only)
+
+``name`` is readable (speed and gait) plus a hash of the whole configuration and of the code that computes
+a run (``RESULT_CODE``), so two configurations never share a folder, the same configuration with the same
+code always finds its folder again (sweeps resume by it), and changed code never reuses old results.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import shutil
+from dataclasses import asdict
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+import pandas as pd
+
+from controller.protocol import PHASES
+from robot.schema import plain
+
+if TYPE_CHECKING:
+    from pipeline.sim.simulate import RunResult, RunSpec
+
+LOG_CHOICES = ("all", "record", "none")
+
+
+ROOT = Path(__file__).resolve().parents[2]
+#: The code that decides a run's numbers: a change here gives every run a new name, so a resumed sweep
+#: never reuses results of older code.
+RESULT_CODE = ["robot", "controller", "pipeline/sim", "pipeline/analysis"]
+_CODE_DIGEST: str | None = None
+
+
+def code_digest() -> str:
+    global _CODE_DIGEST
+    if _CODE_DIGEST is None:
+        h = hashlib.sha256()
+        for entry in RESULT_CODE:
+            path = ROOT / entry
+            files = sorted(path.rglob("*.py")) + sorted(path.rglob("*.urdf")) if path.is_dir() else [path]
+            for f in files:
+                h.update(str(f.relative_to(ROOT)).encode())
+                h.update(f.read_bytes())
+        _CODE_DIGEST = h.hexdigest()
+    return _CODE_DIGEST
+
+
+def spec_digest(spec: RunSpec) -> str:
+    """Hash of the whole configuration of a run (canonical JSON) and of the code that computes it."""
+    text = json.dumps(plain(asdict(spec)), sort_keys=True, separators=(",", ":"))
+    return hashlib.sha256((text + code_digest()).encode()).hexdigest()[:10]
+
+
+def run_name(spec: RunSpec) -> str:
+    g = spec.gait
+    gait = f"g{g.duty_factor:.2f}_p{g.phase_shift:.2f}_T{g.stride_duration:.3f}"
+    return f"v{spec.speed:.2f}_{gait}_{spec_digest(spec)}"
+
+
+def write_run(
+    result: RunResult, out_dir: str | Path, name: str, log: str = "all", energy: pd.DataFrame | None = None
+) -> Path:
+    """Write ``result`` (and its per-stride ``energy``) to ``out_dir/name`` atomically (a temporary
+    folder renamed into place)."""
+    if log not in LOG_CHOICES:
+        raise ValueError(f"log must be one of {LOG_CHOICES}, got {log!r}")
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    final = out_dir / name
+    tmp = out_dir / f".tmp-{name}-{os.getpid()}"
+    if tmp.exists():
+        shutil.rmtree(tmp)
+    tmp.mkdir()
+    (tmp / "meta.json").write_text(json.dumps(result.meta, indent=2, sort_keys=True) + "\n")
+    result.strides.to_csv(tmp / "strides.csv", index=False)
+    if energy is not None:
+        energy.to_csv(tmp / "energy.csv", index=False)
+    if log != "none":
+        frame = result.log
+        if log == "record":
+            frame = frame[frame["phase"] >= PHASES.index("settle")]
+        frame.reset_index(drop=True).to_parquet(tmp / "log.parquet", compression="zstd", index=False)
+    if final.exists():
+        shutil.rmtree(final)
+    os.replace(tmp, final)
+    return final
+
+
+def is_complete(path: str | Path) -> bool:
+    """A run folder that was written completely (the rename happens last)."""
+    path = Path(path)
+    return (path / "meta.json").is_file() and (path / "strides.csv").is_file()
+
+
+def read_meta(path: str | Path) -> dict:
+    return json.loads((Path(path) / "meta.json").read_text())
+
+
+def read_strides(path: str | Path) -> pd.DataFrame:
+    try:
+        return pd.read_csv(Path(path) / "strides.csv")
+    except pd.errors.EmptyDataError:  # a run that failed before recording (older folders had no header)
+        return pd.DataFrame()
+
+
+def read_energy(path: str | Path) -> pd.DataFrame:
+    try:
+        return pd.read_csv(Path(path) / "energy.csv")
+    except (FileNotFoundError, pd.errors.EmptyDataError):
+        return pd.DataFrame()
+
+
+def energy_of(result: RunResult, settings) -> pd.DataFrame:
+    """Per-stride energetics of a simulated run (empty if nothing was recorded)."""
+    from pipeline.analysis.energetics import STRIDE_ENERGY_COLUMNS, stride_energetics
+
+    if result.log.empty or not len(result.strides):
+        return pd.DataFrame(columns=STRIDE_ENERGY_COLUMNS)
+    return stride_energetics(result.log, result.strides, result.meta["total_mass_kg"], settings)
+
+
+def read_log(path: str | Path) -> pd.DataFrame:
+    return pd.read_parquet(Path(path) / "log.parquet")
+
+
+def summary(result: RunResult, spec: RunSpec) -> str:
+    """A few lines a person reads at a glance."""
+    m, s = result.meta, result.strides
+    g = spec.gait
+    lines = [
+        f"run: v = {spec.speed} m/s, gamma = {g.duty_factor}, phi = {g.phase_shift}, "
+        f"T = {g.stride_duration} s  [{m['model']}, {m['total_mass_kg']:.3f} kg]",
+        f"status: {m['status']}" + (f" ({m['reason']})" if m["reason"] else ""),
+    ]
+    if len(s):
+        two = int((s["flight_phases"] >= 2).sum())
+        lines += [
+            f"strides recorded: {len(s)}, mean speed {m['mean_speed']:.3f} m/s (target {spec.speed})",
+            f"measured gait: gamma {s['duty_factor'].mean():.3f}, phi {s['phase_shift'].mean():.3f}, "
+            f"T {s['stride_duration'].mean():.4f} s; two flight phases in {two}/{len(s)} strides",
+            f"trunk: height {m['height_mean_m']:.3f} m (peak to peak {m['height_pp_m'] * 1000:.1f} mm), "
+            f"pitch {m['pitch_mean_rad']:+.3f} rad (peak to peak {m['pitch_pp_rad']:.3f} rad)",
+        ]
+    lines.append(
+        f"simulated {m['sim_time_s']:.2f} s in {m['wall_time_s']:.2f} s wall "
+        f"({m['sim_time_s'] / max(m['wall_time_s'], 1e-9):.1f}x real time); "
+        f"QP failures {m['qp_failures']}/{m['qp_solves']}"
+    )
+    return "\n".join(lines)
+
+
+def run_folder(sweep_dir: Path, row) -> Path:
+    """A run's folder: the sweep's ``runs/`` (DVC stages) or where an aggregated ad-hoc run lives (its
+    ``path`` column)."""
+    local = Path(sweep_dir) / "runs" / row["run"]
+    if local.exists() or "path" not in row or not isinstance(row["path"], str):
+        return local
+    return Path(row["path"])

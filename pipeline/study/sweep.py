@@ -1,0 +1,183 @@
+"""Sweeps: many configurations, each a run folder (pipeline/runs.py), resumable and aggregated.
+
+The core is ``run_many``: a list of (name, RunSpec) run in worker processes; a run whose folder is
+complete is skipped (an interrupted sweep resumes without recomputing); a run that raises is recorded
+as failed with the exception as its reason; progress (done, failed, left, time to go) is printed as
+runs finish.  ``aggregate`` joins the runs' summaries and strides into one table per sweep.
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+import time
+import traceback
+from collections.abc import Callable, Iterable
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import asdict
+from pathlib import Path
+
+import pandas as pd
+
+from pipeline.analysis.energetics import EnergySettings
+from pipeline.sim.simulate import RunResult, RunSpec, simulate
+from pipeline.study.runs import energy_of, is_complete, read_energy, read_meta, read_strides, run_name, write_run
+from pipeline.study.tables import write_tables
+from robot.schema import plain
+
+
+def _run_one(name: str, spec: RunSpec, out_dir: str, log: str, energy_settings) -> tuple[str, str, str]:
+    try:
+        result = simulate(spec)
+        energy = energy_of(result, energy_settings)
+    except Exception as err:  # a crash of the simulation code is a failed run, not a failed sweep
+        result = RunResult(
+            log=pd.DataFrame(),
+            meta={
+                "status": "failed",
+                "reason": f"exception: {err!r}",
+                "traceback": traceback.format_exc(),
+                "spec": plain(asdict(spec)),
+            },
+            strides=pd.DataFrame(),
+        )
+        energy = None
+    write_run(result, out_dir, name, log="none" if result.log.empty else log, energy=energy)
+    return name, result.meta["status"], result.meta.get("reason", "")
+
+
+def run_many(
+    specs: Iterable[RunSpec],
+    out_dir: str | Path,
+    workers: int = 2,
+    log: str | Callable[[RunSpec], str] = "record",
+    quiet: bool = False,
+    energy_settings: EnergySettings | None = None,
+) -> list[str]:
+    """Run every spec not already complete under ``out_dir``; returns the run names in input order.
+    ``log``: what of the per-tick log to keep (pipeline.runs.LOG_CHOICES), or a function of the spec."""
+    energy_settings = energy_settings or EnergySettings()
+    out_dir = Path(out_dir)
+    named = {}
+    for spec in specs:
+        named.setdefault(run_name(spec), spec)
+    names = list(named)
+    todo = [n for n in names if not is_complete(out_dir / n)]
+    total, skipped = len(names), len(names) - len(todo)
+    if not quiet:
+        print(
+            f"sweep: {total} runs, {skipped} already done, {len(todo)} to run on {workers} workers",
+            flush=True,
+        )
+    t0 = time.perf_counter()
+    done = failed = 0
+    if todo:
+        with ProcessPoolExecutor(max_workers=workers) as pool:
+            futures = [
+                pool.submit(
+                    _run_one, n, named[n], str(out_dir), log(named[n]) if callable(log) else log, energy_settings
+                )
+                for n in todo
+            ]
+            for fut in as_completed(futures):
+                name, status, reason = fut.result()
+                done += 1
+                failed += status != "ok"
+                elapsed = time.perf_counter() - t0
+                eta = elapsed / done * (len(todo) - done)
+                if not quiet:
+                    tail = f"  [{reason[:70]}]" if status != "ok" else ""
+                    print(
+                        f"  {done}/{len(todo)} done, {failed} failed, {len(todo) - done} left, "
+                        f"~{eta:.0f} s to go: {name} {status}{tail}",
+                        flush=True,
+                    )
+    return names
+
+
+def aggregate(out_dir: str | Path, names: Iterable[str]) -> tuple[pd.DataFrame, pd.DataFrame]:
+    """(one row per run, one row per recorded stride) for the runs ``names`` under ``out_dir``."""
+    out_dir = Path(out_dir)
+    runs, strides = [], []
+    for name in names:
+        meta = read_meta(out_dir / name)
+        spec = meta.get("spec", {})
+        gait = spec.get("gait", {})
+        row = {
+            "run": name,
+            "path": os.path.relpath(out_dir / name),  # from the working directory
+            "speed": spec.get("speed"),
+            "duty_factor": gait.get("duty_factor"),
+            "phase_shift": gait.get("phase_shift"),
+            "stride_duration": gait.get("stride_duration"),
+            "status": meta.get("status"),
+            "reason": meta.get("reason", ""),
+        }
+        for key in (
+            "recorded_strides",
+            "mean_speed",
+            "height_mean_m",
+            "height_pp_m",
+            "pitch_mean_rad",
+            "pitch_pp_rad",
+        ):
+            row[key] = meta.get(key)
+        runs.append(row)
+        s = read_strides(out_dir / name)
+        e = read_energy(out_dir / name)
+        if len(s) and len(e) == len(s):
+            s = pd.concat([s, e.drop(columns=["t_start", "t_end"])], axis=1)
+        if len(s):
+            s = s.assign(
+                run=name,
+                speed=row["speed"],
+                cmd_duty_factor=row["duty_factor"],
+                cmd_phase_shift=row["phase_shift"],
+                cmd_stride_duration=row["stride_duration"],
+            )
+            strides.append(s)
+    return pd.DataFrame(runs), (pd.concat(strides, ignore_index=True) if strides else pd.DataFrame())
+
+
+def prune_runs(root: Path, keep: list[str]) -> int:
+    """Remove the complete run folders under ``root`` (the sweep stage's own output) that are not the
+    runs ``keep`` of the sweep just finished: runs of an earlier code or configuration (a run's name
+    carries its digest), which no table reads.  Returns how many were removed."""
+    wanted = set(keep)
+    stale = [p for p in root.iterdir() if p.name not in wanted and is_complete(p)]
+    for p in stale:
+        shutil.rmtree(p)
+    return len(stale)
+
+
+def paper_sweep(study, out: Path) -> tuple[pd.DataFrame, pd.DataFrame]:
+    """The study's one-at-a-time sweep (``study.sweep``) into ``out/runs/<run>``, aggregated into
+    ``out/runs.csv`` and ``out/strides.csv``; the per-tick logs of the runs the figures read are kept
+    (``sweep.keep_logs``); run folders of an earlier code or configuration are removed."""
+    from pipeline.analysis.sweeps import is_figure_run
+    from pipeline.study.config import GAIT_PARAMETERS, grid_specs
+
+    sweep = study.sweep
+    base = study.run_spec()
+    specs = grid_specs(base, {p: getattr(sweep, p) for p in GAIT_PARAMETERS}, list(sweep.speeds), "sweep")
+
+    def keep(spec) -> str:
+        if sweep.keep_logs in ("all", "none"):
+            return "record" if sweep.keep_logs == "all" else "none"
+        gait = (spec.gait.duty_factor, spec.gait.phase_shift, spec.gait.stride_duration)
+        return "record" if is_figure_run(spec.speed, gait, base.gait, sweep) else "none"
+
+    t0 = time.perf_counter()
+    names = run_many(specs, out / "runs", workers=sweep.workers, log=keep, energy_settings=study.energetics)
+    runs, strides = aggregate(out / "runs", names)
+    write_tables(runs, strides, out)
+    stale = prune_runs(out / "runs", names)
+    if stale:
+        print(f"sweep: removed {stale} run folders of an earlier code or configuration from {out / 'runs'}")
+    size = sum(p.stat().st_size for n in names for p in (out / "runs" / n).rglob("*") if p.is_file())
+    print(
+        f"sweep: {len(runs)} runs, {int((runs['status'] == 'ok').sum())} steady, "
+        f"{int((runs['status'] != 'ok').sum())} failed; {time.perf_counter() - t0:.0f} s; "
+        f"{size / 1e6:.1f} MB in {out / 'runs'} ({size / max(len(runs), 1) / 1e3:.0f} kB per run)"
+    )
+    return runs, strides

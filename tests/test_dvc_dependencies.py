@@ -1,0 +1,94 @@
+"""dvc.yaml matches the code: every project file a stage's entry point imports (transitively, by the
+import statements in the source, also those inside functions) is a dependency of that stage, so changing
+it reruns the stage."""
+
+from __future__ import annotations
+
+import ast
+import shlex
+from pathlib import Path
+
+import pytest
+import yaml
+
+ROOT = Path(__file__).resolve().parent.parent
+PACKAGES = ("robot", "controller", "pipeline")
+
+
+def module_file(name: str) -> Path | None:
+    """The project file of module ``name`` (a package's ``__init__.py``), or None outside the project."""
+    if name.split(".")[0] not in PACKAGES:
+        return None
+    base = ROOT.joinpath(*name.split("."))
+    for candidate in (base.with_suffix(".py"), base / "__init__.py"):
+        if candidate.is_file():
+            return candidate
+    return None
+
+
+def imports_of(path: Path) -> set[str]:
+    """Modules imported anywhere in ``path`` but under ``if TYPE_CHECKING:`` (absolute imports; ``from a.b
+    import c`` gives a.b and a.b.c)."""
+    out: set[str] = set()
+
+    def visit(node: ast.AST) -> None:
+        if isinstance(node, ast.If) and isinstance(node.test, ast.Name) and node.test.id == "TYPE_CHECKING":
+            return
+        if isinstance(node, ast.Import):
+            out.update(a.name for a in node.names)
+        elif isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
+            out.add(node.module)
+            out.update(f"{node.module}.{a.name}" for a in node.names)
+        for child in ast.iter_child_nodes(node):
+            visit(child)
+
+    visit(ast.parse(path.read_text()))
+    return out
+
+
+def closure(module: str) -> set[Path]:
+    """Every project file ``module`` needs: its own, what it imports, their packages' ``__init__``s."""
+    seen: set[Path] = set()
+    todo = [module]
+    while todo:
+        name = todo.pop()
+        parts = name.split(".")
+        for k in range(1, len(parts) + 1):  # importing a.b.c runs a/__init__ and a/b/__init__ too
+            f = module_file(".".join(parts[:k]))
+            if f is not None and f not in seen:
+                seen.add(f)
+                todo.extend(imports_of(f))
+    return seen
+
+
+def stages() -> dict[str, dict]:
+    return yaml.safe_load((ROOT / "dvc.yaml").read_text())["stages"]
+
+
+def entry_module(cmd: str) -> str:
+    words = shlex.split(cmd)
+    return words[words.index("-m") + 1]
+
+
+def covered(path: Path, deps: list[str]) -> bool:
+    rel = path.relative_to(ROOT)
+    return any(rel == Path(d) or Path(d) in rel.parents for d in deps)
+
+
+@pytest.mark.parametrize("name", sorted(stages()))
+def test_stage_lists_every_file_it_imports(name):
+    stage = stages()[name]
+    module = entry_module(stage["cmd"])
+    assert module_file(module) is not None, f"{name}: {module} is not a project module"
+    deps = [d for d in stage.get("deps", [])]
+    missing = sorted(str(f.relative_to(ROOT)) for f in closure(module) if not covered(f, deps))
+    assert not missing, f"dvc.yaml stage {name!r} imports these but does not list them as deps: {missing}"
+    for d in deps:
+        assert (ROOT / d).exists() or d.startswith("data/"), f"{name}: dependency {d} does not exist"
+
+
+def test_closure_finds_nested_imports(tmp_path):
+    """The import walk sees an import inside a function (the stages import lazily)."""
+    f = ROOT / "pipeline" / "stages" / "sweep.py"
+    assert "pipeline.study.sweep" in imports_of(f)
+    assert ROOT / "pipeline" / "sim" / "plant.py" in closure("pipeline.stages.sweep")

@@ -1,0 +1,170 @@
+"""Benchmark: the closed loop against the physics alone, and the controller's cost per tick by part, as
+ratios measured within one run.
+
+    ./run bench            (python tools/bench.py [--runs N] [--calls N] [--sweep-runs N])
+
+Prints per-call costs (median of repeated batches: MuJoCo's step of the standing A1, the Pinocchio
+kinematics the compiled per-tick kinematics replaced, the leg FK/IK), then a few closed-loop runs (a
+short bound at 0.5 m/s, after one uncounted warm-up run) with MuJoCo's steps timed inside the loop, so
+that "physics alone" is the physics of the same bounding motion, and the ratios' median over the runs.
+Machines are shared and noisy: compare ratios from one run, not absolute times across runs.
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import time
+from collections.abc import Callable
+
+import mujoco
+
+from controller.kinematics import ChainKinematics, FootKinematics
+from controller.protocol import ProtocolSettings
+from pipeline.sim.simulate import RunSpec, simulate
+from robot.constants import STAND_POSE_LEG
+from robot.legs import leg_fk, leg_ik
+from robot.model import MujocoIndex, build_mujoco_model, build_pinocchio_model, reset_to_stand
+
+
+def per_call(fn: Callable[[], object], calls: int, repeats: int = 5) -> float:
+    """Median over ``repeats`` batches of the wall time per call, s."""
+    times = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        for _ in range(calls):
+            fn()
+        times.append((time.perf_counter() - t0) / calls)
+    return statistics.median(times)
+
+
+def main(argv: list[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--calls", type=int, default=4000, help="calls per timed batch")
+    parser.add_argument("--runs", type=int, default=3, help="closed-loop runs (the ratios' median is printed)")
+    parser.add_argument("--sweep-runs", type=int, default=16, help="runs of the 1-vs-2-worker sweep (0: skip)")
+    parser.add_argument("--sweep-rounds", type=int, default=3, help="pairs of 1- and 2-worker sweeps")
+    args = parser.parse_args(argv)
+
+    model = build_mujoco_model()
+    data = mujoco.MjData(model)
+    index = MujocoIndex.from_model(model)
+    reset_to_stand(model, data, index)
+    for _ in range(2000):
+        mujoco.mj_step(model, data)
+    dt = model.opt.timestep
+    substeps = round(0.002 / dt)
+
+    t_step = per_call(lambda: mujoco.mj_step(model, data), args.calls)
+    pin_model = build_pinocchio_model()
+    kin = FootKinematics(pin_model)
+    chain = ChainKinematics(pin_model)
+    chain.state(data.qpos, data.qvel)  # compiled on first use
+    t_pin = per_call(lambda: kin.update(*kin.state_map.mujoco_to_pinocchio(data.qpos, data.qvel)), args.calls)
+    t_chain = per_call(lambda: chain.state(data.qpos, data.qvel), args.calls)
+    p = leg_fk(STAND_POSE_LEG, 1)
+    t_fk = per_call(lambda: leg_fk(STAND_POSE_LEG, 1), args.calls)
+    t_ik = per_call(lambda: leg_ik(p, 1), args.calls)
+    print(f"physics step {dt * 1e3:.2f} ms, control tick 2 ms = {substeps} physics steps")
+    print(
+        f"  MuJoCo mj_step (standing A1)                  {t_step * 1e6:8.2f} us   {1 / t_step:10.0f} steps/s"
+        f"   {1 / t_step * dt:6.1f} x real time"
+    )
+    print(f"  Pinocchio: state conversion + foot kinematics {t_pin * 1e6:8.2f} us   (the reference, tests)")
+    print(f"  compiled state + kinematics (ChainKinematics) {t_chain * 1e6:8.2f} us   (the loop's)")
+    print(f"  closed-form leg FK                            {t_fk * 1e6:8.2f} us")
+    print(f"  closed-form leg IK                            {t_ik * 1e6:8.2f} us")
+    # closed loop: the bounding controller driving the plant (a short bound at 0.5 m/s), a few times: the
+    # ratios are taken within each run (the machines are shared), their median printed last
+    spec = RunSpec(speed=0.5, protocol=ProtocolSettings(hold_time=1.0, settle_strides=5, record_strides=10))
+    # a first, uncounted run: the one-off costs (compiled code loaded from its cache, first touch of
+    # memory) are not the loop's per-tick cost
+    simulate(spec)
+    ratios = []
+    for run in range(args.runs):
+        ratios.append(closed_loop(spec, run, standing_step=t_step))
+    print(f"ratios, median of {args.runs} runs (each measured within one run):")
+    names = (
+        ("controller / physics", "controller per tick (state + QP + rest) / MuJoCo steps per tick", "<= 1"),
+        ("closed / physics", "closed-loop throughput / physics-only throughput (same motion)", ">= 0.5"),
+        ("controller / plant", "controller per tick / plant per tick (steps + physics-rate accounting)", ""),
+        ("closed / plant", "closed-loop throughput / plant-only throughput", ""),
+        ("closed / standing", "closed-loop throughput / mj_step of the standing A1", ""),
+    )
+    for key, text, target in names:
+        value = statistics.median(r[key] for r in ratios)
+        print(f"  {text:74s} = {value:5.2f}" + (f"   (target: {target})" if target else ""))
+    if args.sweep_runs:
+        sweep_scaling(args.sweep_runs, args.sweep_rounds)
+
+
+def closed_loop(spec: RunSpec, run: int, standing_step: float) -> dict[str, float]:
+    """One closed-loop run with MuJoCo's steps timed: its cost per control tick by part, and ratios."""
+    result = simulate(spec, time_steps=True)
+    meta = result.meta
+    dt = spec.sim.timestep
+    ticks = meta["sim_time_s"] / spec.sim.control_dt
+    timing = {k: v / ticks for k, v in meta["timing_s"].items()}  # s per tick
+    total = meta["wall_time_s"] / ticks
+    steps = timing["MuJoCo steps"]
+    controller = timing["state and kinematics"] + timing["force QP"] + timing["controller, rest"]
+    loop = total - timing["physics"] - controller
+    print(
+        f"closed loop, run {run + 1} ({meta['status']}, {meta['sim_time_s']:.1f} s simulated at {spec.speed} m/s): "
+        f"{meta['sim_time_s'] / meta['wall_time_s']:5.1f} x real time, {total * 1e6:6.1f} us per 2 ms tick"
+    )
+    rows = (
+        ("physics: MuJoCo steps", steps),
+        ("physics: plant calls and accounting (work, sensors)", timing["physics"] - steps),
+        ("controller: state and kinematics", timing["state and kinematics"]),
+        ("controller: force QP (PIQP)", timing["force QP"]),
+        ("controller: rest", timing["controller, rest"]),
+        ("loop: log row, failure checks, protocol", loop),
+    )
+    for name, seconds in rows:
+        print(f"    {name:44s} {seconds * 1e6:7.1f} us/tick")
+    substeps = round(spec.sim.control_dt / dt)
+    return {
+        "controller / physics": controller / steps,
+        "closed / physics": steps / total,
+        "controller / plant": controller / timing["physics"],
+        "closed / plant": timing["physics"] / total,
+        "closed / standing": substeps * standing_step / total,
+    }
+
+
+def sweep_scaling(n: int, rounds: int = 3) -> None:
+    """The same runs with 1 and with 2 worker processes: sweep throughput ratio.  Each run simulates
+    about 9 s (20 recorded strides), so that the pool's fixed costs weigh as little as in a real sweep.
+    ``rounds`` pairs of sweeps, in alternating order (1-2, 2-1, ...) so that a slow spell of the shared
+    machine falls on both; the median of the pairs' ratios is printed."""
+    import tempfile
+
+    from controller.gait import BoundingGait
+    from pipeline.study.sweep import run_many
+
+    protocol = ProtocolSettings(hold_time=0.5, transition_strides=2, settle_strides=2, record_strides=20)
+    specs = [RunSpec(speed=0.5, gait=BoundingGait(0.20 + 0.01 * i, 0.5, 0.22), protocol=protocol) for i in range(n)]
+
+    def sweep(workers: int) -> float:
+        with tempfile.TemporaryDirectory() as tmp:
+            t0 = time.perf_counter()
+            run_many(specs, tmp, workers=workers, log="none", quiet=True)
+            return time.perf_counter() - t0
+
+    ratios = []
+    for r in range(rounds):
+        order = (1, 2) if r % 2 == 0 else (2, 1)
+        times = {workers: sweep(workers) for workers in order}
+        ratios.append(times[1] / times[2])
+        print(
+            f"sweep of {n} runs, pair {r + 1}: 1 worker {times[1]:.1f} s, 2 workers {times[2]:.1f} s: {ratios[-1]:.2f}"
+        )
+    print(
+        f"  throughput 2 workers / 1 worker, median of {rounds} pairs          = {statistics.median(ratios):.2f}"
+        "   (target: >= 1.8)"
+    )
+
+
+if __name__ == "__main__":
+    main()
