@@ -107,6 +107,8 @@ stages:
       - data/raw/hardware
       - data/sim/treadmill
       - robot
+      - controller/__init__.py
+      - controller/gait.py
       - pipeline/__init__.py
       - pipeline/analysis
       - pipeline/hardware/__init__.py
@@ -115,6 +117,7 @@ stages:
       - pipeline/stages/__init__.py
       - pipeline/stages/ingest.py
       - pipeline/study/__init__.py
+      - pipeline/study/design.py
       - pipeline/study/tables.py
     outs:
       - data/processed/hardware/runs.csv

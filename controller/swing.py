@@ -236,19 +236,12 @@ def cycloid(
     return goal, vel
 
 
-def foothold(
-    position: np.ndarray,
-    velocity: np.ndarray,
-    velocity_goal: np.ndarray,
-    heading: np.ndarray,
-    neutral: np.ndarray,
-    k_forward: float,
-    k_lateral: float,
-    lead: float,
-    ground_z: float,
-) -> np.ndarray:
-    """The Raibert touchdown point (``raibert_foothold``), world frame, m."""
+def foothold(*args) -> np.ndarray:
+    """The Raibert touchdown point (world frame, m) for ``raibert_foothold``'s arguments but ``end``:
+    (position, velocity, velocity_goal, heading, neutral, k_forward, k_lateral, lead, ground_z)."""
+    if len(args) != 9:
+        raise TypeError(f"foothold takes raibert_foothold's 9 inputs, got {len(args)}")
+    arrays = (np.asarray(a, dtype=float) for a in args[:5])
     end = np.empty(3)
-    raibert_foothold(*(np.asarray(a, float) for a in (position, velocity, velocity_goal, heading, neutral)),
-                     float(k_forward), float(k_lateral), float(lead), float(ground_z), end)  # fmt: skip
+    raibert_foothold(*arrays, *(float(a) for a in args[5:]), end)
     return end

@@ -180,3 +180,45 @@ def test_treadmill_ingest_fig5_and_hardware_claims(tiny, tmp_path):
     text = (tmp_path / "claims.md").read_text()
     assert "Hardware claims (section IV.C)" in text and "1 log(s) did not validate" in text
     assert "Treadmill (actuator model) against ground simulation" in text
+
+
+def test_a_worker_killed_by_a_signal_is_a_failed_run_and_the_sweep_goes_on(tmp_path, monkeypatch):
+    """One run's worker process dies (SIGKILL, as a crash of native code would): that run is a failed run
+    with the reason, the others finish."""
+    import pipeline.study.sweep as sweep_module
+    from controller.gait import BoundingGait
+    from controller.protocol import ProtocolSettings
+    from pipeline.sim.simulate import RunSpec
+    from pipeline.study.runs import read_meta
+
+    real = sweep_module.simulate
+
+    def deadly(spec):
+        if spec.gait.duty_factor == 0.24:
+            os.kill(os.getpid(), signal.SIGKILL)
+        return real(spec)
+
+    monkeypatch.setattr(sweep_module, "simulate", deadly)  # the workers are forked: they see it
+    protocol = ProtocolSettings(hold_time=0.2, transition_strides=1, settle_strides=1, record_strides=2)
+    specs = [RunSpec(gait=BoundingGait(duty_factor=g), protocol=protocol) for g in (0.22, 0.24, 0.26)]
+    names = sweep_module.run_many(specs, tmp_path, workers=2, log="none", quiet=True)
+    metas = [read_meta(tmp_path / n) for n in names]
+    assert [m["status"] for m in metas] == ["ok", "failed", "ok"]
+    assert "worker process died" in metas[1]["reason"] and "SIGKILL" in metas[1]["reason"]
+    assert not list(tmp_path.glob(".running-*"))
+
+
+def test_a_mujoco_error_is_a_failed_run(monkeypatch):
+    """MuJoCo's fatal error (here a starved arena) ends the run as failed with MuJoCo's message."""
+    import pipeline.sim.simulate as sim
+    from controller.protocol import ProtocolSettings
+    from robot.model import build_mujoco_spec
+
+    def starved(scene, timestep, contact):
+        spec = build_mujoco_spec(scene, timestep, contact)
+        spec.memory = 20000
+        return spec.compile()
+
+    monkeypatch.setattr(sim, "build_mujoco_model", starved)
+    result = sim.simulate(sim.RunSpec(protocol=ProtocolSettings(hold_time=0.2, settle_strides=1, record_strides=1)))
+    assert result.meta["status"] == "failed" and result.meta["reason"].startswith("MuJoCo error:")

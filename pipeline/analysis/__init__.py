@@ -1,0 +1,1 @@
+"""Pure functions on tables: the gait measured from contacts, energetics, one-at-a-time sweep tables."""

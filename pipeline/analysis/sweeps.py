@@ -52,18 +52,22 @@ def find_run(runs: pd.DataFrame, speed: float, gait: dict[str, float]) -> pd.Ser
     return hits.iloc[0] if len(hits) else None
 
 
-def figure_gaits(defaults: dict[str, float], power_stride_durations) -> list[dict[str, float]]:
-    """The gaits Figs. 1 and 4 read: the default gait, and the default with each of Fig. 4's stride
-    durations."""
-    return [dict(defaults)] + [{**defaults, "stride_duration": float(T)} for T in power_stride_durations]
+def figure4_runs(runs: pd.DataFrame, defaults: dict[str, float], power_speed: float, power_stride_durations):
+    """Fig. 4's runs: (stride duration, the run's row or None) for the default gait with each of the
+    stride durations at ``power_speed``."""
+    return [
+        (float(T), find_run(runs, power_speed, {**defaults, "stride_duration": float(T)}))
+        for T in power_stride_durations
+    ]
 
 
-def is_figure_run(speed: float, gait: tuple[float, float, float], base, sweep) -> bool:
+def is_figure_run(speed: float, gait: dict[str, float], defaults: dict[str, float], sweep) -> bool:
     """Whether a run of the sweep is one Fig. 1 or Fig. 4 reads (its per-tick log is kept): the default gait
-    ``base`` at any speed, and Fig. 4's stride durations at ``sweep.power_speed``."""
-    same = np.isclose(gait[0], base.duty_factor) and np.isclose(gait[1], base.phase_shift)
+    at any speed, and Fig. 4's stride durations (``sweep.power_stride_durations``) at ``sweep.power_speed``."""
+    same = all(np.isclose(gait[k], defaults[k]) for k in ("duty_factor", "phase_shift"))
     if not same:
         return False
-    if np.isclose(gait[2], base.stride_duration):
+    if np.isclose(gait["stride_duration"], defaults["stride_duration"]):
         return True
-    return bool(np.isclose(speed, sweep.power_speed) and np.any(np.isclose(gait[2], sweep.power_stride_durations)))
+    at_speed = np.isclose(speed, sweep.power_speed)
+    return bool(at_speed and np.any(np.isclose(gait["stride_duration"], sweep.power_stride_durations)))

@@ -21,7 +21,7 @@ import pandas as pd  # noqa: E402
 import seaborn as sns  # noqa: E402
 
 from pipeline.analysis.energetics import joint_power  # noqa: E402
-from pipeline.analysis.sweeps import find_run, varied  # noqa: E402
+from pipeline.analysis.sweeps import figure4_runs, find_run, varied  # noqa: E402
 from pipeline.study.runs import read_log, run_folder  # noqa: E402
 from robot.constants import LEGS  # noqa: E402
 
@@ -172,8 +172,7 @@ def study_figures(
     out.mkdir(parents=True, exist_ok=True)
     figure3(runs, strides, out / "fig3_cot.png", defaults)
 
-    def case(gait: dict[str, float]) -> tuple[pd.DataFrame | None, pd.DataFrame | None, str]:
-        row = find_run(runs, power_speed, gait)
+    def case(row: pd.Series | None) -> tuple[pd.DataFrame | None, pd.DataFrame | None, str]:
         if row is None:
             return None, None, "not in the sweep"
         path = run_folder(sweep_dir, row)
@@ -181,10 +180,7 @@ def study_figures(
             return None, None, f"{row['status']}: {str(row['reason'])[:70]}"
         return read_log(path), strides[strides["run"] == row["run"]].reset_index(drop=True), "ok"
 
-    figure4(
-        [(float(T), *case({**defaults, "stride_duration": float(T)})) for T in power_stride_durations],
-        power_speed,
-        out / "fig4_power.png",
-    )
-    log, default_strides, status = case(defaults)
+    cases = [(T, *case(row)) for T, row in figure4_runs(runs, defaults, power_speed, power_stride_durations)]
+    figure4(cases, power_speed, out / "fig4_power.png")
+    log, default_strides, status = case(find_run(runs, power_speed, defaults))
     figure1(log, default_strides, out / "fig1_footfall.png", status=status)

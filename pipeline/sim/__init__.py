@@ -1,0 +1,1 @@
+"""One run: the MuJoCo plant, the run loop, the per-tick log."""

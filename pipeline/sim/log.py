@@ -25,30 +25,13 @@ from robot.constants import JOINTS, LEGS
 
 LOG = np.dtype(
     [
-        ("t", "f8"),
-        ("phase", "f8"),
-        ("speed_cmd", "f8"),
-        ("stride", "f8"),
-        ("stride_phase", "f8"),
-        ("stance_pair", "f8"),
-        ("qp_ok", "f8"),
-        ("position", "f8", 3),
+        *((name, "f8") for name in ("t", "phase", "speed_cmd", "stride", "stride_phase", "stance_pair", "qp_ok")),
+        *((name, "f8", 3) for name in ("position",)),
         ("quaternion", "f8", 4),
-        ("euler", "f8", 3),
-        ("velocity", "f8", 3),
-        ("omega", "f8", 3),
-        ("q", "f8", 12),
-        ("qd", "f8", 12),
-        ("tau", "f8", 12),
-        ("tau_ff", "f8", 12),
-        ("tau_est", "f8", 12),
-        ("abs_work", "f8", 12),
-        ("contact_sched", "f8", 4),
-        ("contact", "f8", 4),
-        ("grf", "f8", (4, 3)),
-        ("qp_force", "f8", (4, 3)),
-        ("foot", "f8", (4, 3)),
-        ("foot_target", "f8", (4, 3)),
+        *((name, "f8", 3) for name in ("euler", "velocity", "omega")),
+        *((name, "f8", 12) for name in ("q", "qd", "tau", "tau_ff", "tau_est", "abs_work")),  # per joint
+        *((name, "f8", 4) for name in ("contact_sched", "contact")),  # per leg
+        *((name, "f8", (4, 3)) for name in ("grf", "qp_force", "foot", "foot_target")),  # per leg, x y z
         ("hip_height_ref", "f8"),
         ("pitch_ref", "f8"),
         ("hip_ref", "f8", 3),

@@ -116,7 +116,11 @@ def simulate(spec: RunSpec, progress=None, time_steps: bool = False) -> RunResul
     model = build_mujoco_model(spec.scene.name, spec.sim.timestep, spec.scene.contact)
     plant = Plant(model, actuator=spec.actuator, belt_speed=spec.scene.belt_speed)
     plant.time_steps = time_steps
-    reset_to_stand(model, plant.data, plant.index)
+    status, reason = "ok", ""
+    try:
+        reset_to_stand(model, plant.data, plant.index)
+    except mujoco.FatalError as err:
+        status, reason = "failed", f"MuJoCo error: {err} at t = 0 (setting up the stand)"
     plant.start_belt()
     protocol = Protocol(spec.protocol, spec.speed)
     monitor = FailureMonitor(spec.protocol.failure, dt)
@@ -126,14 +130,13 @@ def simulate(spec: RunSpec, progress=None, time_steps: bool = False) -> RunResul
 
     n_max = int(math.ceil(max_run_time(spec, protocol.ramp_duration) / dt)) + 1
     log = new_log(n_max)
-    status, reason = "ok", ""
     n = 0
     threshold = spec.sim.contact_threshold
     perf = wallclock.perf_counter
     t_physics = t_qp = t_controller = 0.0  # s, wall time per part of the loop
     latency = spec.sim.latency_ticks
     state = plant.read_state()
-    for n in range(n_max):
+    for n in range(n_max if status == "ok" else 0):
         # the foot sensors: mean normal force over the physics steps of the last tick
         before, body_contact = plant.physics, plant.body_contact
         t, height, uprightness, forward_speed = sense(state, before, threshold)
@@ -195,7 +198,7 @@ def simulate(spec: RunSpec, progress=None, time_steps: bool = False) -> RunResul
             progress(t, phase)
         state = plant.state
     else:
-        n = n_max
+        n = n_max if status == "ok" else 0
     log = log_frame(log[:n])
     strides = recorded_strides(log, spec.gait.stride_duration)
     stats = {}

@@ -16,19 +16,33 @@ dependencies dvc.yaml lists for it can be checked (``tests/test_dvc_dependencies
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import sys
 from collections.abc import Callable
 
 from omegaconf import OmegaConf
 
+from controller.gait import BoundingGait
+from pipeline.study.design import SweepSpec
 from robot.schema import ConfigError, validate
 
+#: the command-line options the stages share: flag -> argparse keywords
+OPTIONS = {
+    "--params": dict(default="params.yaml", help="the composed configuration (params.yaml)"),
+    "--out": dict(required=True, help="what the stage writes"),
+    "--sweep": dict(required=True, help="the sweep's table folder (runs.csv, strides.csv, runs/)"),
+    "--hardware": dict(default=None, help="the ingested treadmill tables"),
+}
 
-def run_stage(description: str, add_arguments: Callable[[argparse.ArgumentParser], None], body, argv=None) -> None:
-    """Parse the stage's arguments and run ``body(args)``; a configuration error ends the stage with its
-    message (exit status 2), not a traceback."""
+
+def run_stage(description: str, flags: list[str], body: Callable[[argparse.Namespace], None], argv=None) -> None:
+    """Parse the stage's options (``flags``: keys of ``OPTIONS``, or ``(flag, keywords)`` pairs) and run
+    ``body(args)``; a configuration error ends the stage with its message (exit status 2), not a
+    traceback."""
     parser = argparse.ArgumentParser(description=description)
-    add_arguments(parser)
+    for flag in flags:
+        name, keywords = (flag, OPTIONS[flag]) if isinstance(flag, str) else flag
+        parser.add_argument(name, **keywords)
     args = parser.parse_args(argv)
     try:
         body(args)
@@ -37,10 +51,13 @@ def run_stage(description: str, add_arguments: Callable[[argparse.ArgumentParser
         sys.exit(2)
 
 
-def load_sections(path: str, **sections: type) -> dict:
-    """Only the named sections of a params file, each validated by its dataclass (``gait=BoundingGait``):
-    the report stages read the gait and the sweep design and nothing of the simulator."""
+def report_config(path: str) -> tuple[dict[str, float], SweepSpec]:
+    """(the gait {duty_factor, phase_shift, stride_duration}, the sweep design) of a params file, each
+    validated by its dataclass: all the report stages read of the configuration (nothing of the
+    simulator)."""
     data = OmegaConf.to_container(OmegaConf.load(path), resolve=True)
     if not isinstance(data, dict):
         raise ConfigError(f"{path}: not a mapping of configuration sections")
-    return {name: validate(cls, data.get(name, {}), prefix=f"{name}.") for name, cls in sections.items()}
+    gait = validate(BoundingGait, data.get("gait", {}), prefix="gait.")
+    sweep = validate(SweepSpec, data.get("sweep", {}), prefix="sweep.")
+    return dataclasses.asdict(gait), sweep

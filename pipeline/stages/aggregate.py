@@ -7,10 +7,7 @@ from pathlib import Path
 
 from pipeline.stages import run_stage
 
-
-def _args(p) -> None:
-    p.add_argument("--runs", required=True)
-    p.add_argument("--out", required=True)
+RUNS = ("--runs", dict(required=True, help="a folder of run folders"))
 
 
 def _body(args) -> None:
@@ -28,7 +25,7 @@ def _body(args) -> None:
 
 
 def main(argv=None) -> None:
-    run_stage(__doc__, _args, _body, argv)
+    run_stage(__doc__, [RUNS, "--out"], _body, argv)
 
 
 if __name__ == "__main__":

@@ -2,30 +2,19 @@
 
 from __future__ import annotations
 
-import dataclasses
 import json
 from pathlib import Path
-from types import SimpleNamespace as _Sections
 
-from controller.gait import BoundingGait
-from pipeline.stages import load_sections, run_stage
-from pipeline.study.design import SweepSpec
+from pipeline.stages import report_config, run_stage
 
-
-def _args(p) -> None:
-    p.add_argument("--params", default="params.yaml")
-    p.add_argument("--sweep", required=True)
-    p.add_argument("--hardware", default=None, help="ingested treadmill tables: add the hardware claims")
-    p.add_argument("--out", required=True)
-    p.add_argument("--metrics", required=True)
-    p.add_argument("--feasibility", default=None, help="also write the feasible region here")
+EXTRA = [("--metrics", dict(required=True)), ("--feasibility", dict(default=None, help="the feasible region"))]
 
 
 def _body(args) -> None:
     from pipeline.report import claims, feasibility
     from pipeline.study.tables import read_tables
 
-    defaults = dataclasses.asdict(_Sections(**load_sections(args.params, gait=BoundingGait, sweep=SweepSpec)).gait)
+    defaults, _ = report_config(args.params)
     runs, strides = read_tables(Path(args.sweep), require_runs=True)
     text = claims.report(runs, strides, defaults)
     if args.hardware:
@@ -37,11 +26,12 @@ def _body(args) -> None:
     for path, content in outputs:
         Path(path).parent.mkdir(parents=True, exist_ok=True)
         Path(path).write_text(content)
-    print(f"claims written to {args.out}, metrics to {args.metrics}, feasible region to {args.feasibility}")
+    print(f"claims written to {args.out}, metrics to {args.metrics}" + (f", feasible region to {args.feasibility}"
+          if args.feasibility else ""))  # fmt: skip
 
 
 def main(argv=None) -> None:
-    run_stage(__doc__, _args, _body, argv)
+    run_stage(__doc__, ["--params", "--sweep", "--hardware", "--out", *EXTRA], _body, argv)
 
 
 if __name__ == "__main__":

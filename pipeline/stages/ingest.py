@@ -6,10 +6,7 @@ from pathlib import Path
 
 from pipeline.stages import run_stage
 
-
-def _args(p) -> None:
-    p.add_argument("--logs", nargs="+", required=True, help="folders holding one recorder/LowState run per subfolder")
-    p.add_argument("--out", required=True)
+LOGS = ("--logs", dict(nargs="+", required=True, help="folders holding one recorder/LowState run per subfolder"))
 
 
 def _body(args) -> None:
@@ -23,7 +20,7 @@ def _body(args) -> None:
 
 
 def main(argv=None) -> None:
-    run_stage(__doc__, _args, _body, argv)
+    run_stage(__doc__, [LOGS, "--out"], _body, argv)
 
 
 if __name__ == "__main__":

@@ -2,37 +2,24 @@
 
 from __future__ import annotations
 
-import dataclasses
 from pathlib import Path
-from types import SimpleNamespace as _Sections
 
 import pandas as pd
 
-from controller.gait import BoundingGait
-from pipeline.stages import load_sections, run_stage
-from pipeline.study.design import SweepSpec
-
-
-def _args(p) -> None:
-    p.add_argument("--params", default="params.yaml")
-    p.add_argument("--sweep", required=True)
-    p.add_argument("--out", required=True)
+from pipeline.stages import report_config, run_stage
 
 
 def _body(args) -> None:
-    from pipeline.analysis.sweeps import find_run
+    from pipeline.analysis.sweeps import figure4_runs
     from pipeline.report.recording import record_folder
     from pipeline.study.runs import run_folder
 
-    study = _Sections(**load_sections(args.params, gait=BoundingGait, sweep=SweepSpec))
-    defaults = dataclasses.asdict(study.gait)
-    sweep_dir = Path(args.sweep)
+    defaults, sweep = report_config(args.params)
+    sweep_dir, out = Path(args.sweep), Path(args.out)
     runs = pd.read_csv(sweep_dir / "runs.csv")
-    out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    v = study.sweep.power_speed
-    for T in study.sweep.power_stride_durations:
-        row = find_run(runs, v, {**defaults, "stride_duration": T})
+    v = sweep.power_speed
+    for T, row in figure4_runs(runs, defaults, v, sweep.power_stride_durations):
         if row is None:
             print(f"T = {T}: not in the sweep")
             continue
@@ -42,14 +29,12 @@ def _body(args) -> None:
         except FileNotFoundError as err:
             print(f"T = {T}: {err}")
             continue
-        print(
-            f"{target}: {row['status']}, {cost['bytes'] / 1e6:.1f} MB, {cost['seconds']:.1f} s for "
-            f"{cost['sim_seconds']:.1f} s simulated"
-        )
+        print(f"{target}: {row['status']}, {cost['bytes'] / 1e6:.1f} MB, {cost['seconds']:.1f} s for "
+              f"{cost['sim_seconds']:.1f} s simulated")  # fmt: skip
 
 
 def main(argv=None) -> None:
-    run_stage(__doc__, _args, _body, argv)
+    run_stage(__doc__, ["--params", "--sweep", "--out"], _body, argv)
 
 
 if __name__ == "__main__":

@@ -9,11 +9,6 @@ from omegaconf import OmegaConf
 from pipeline.stages import run_stage
 
 
-def _args(p) -> None:
-    p.add_argument("--params", default="params.yaml")
-    p.add_argument("--out", required=True)
-
-
 def _body(args) -> None:
     from pipeline.study.config import study_from_config
     from pipeline.study.sweep import paper_sweep
@@ -22,7 +17,7 @@ def _body(args) -> None:
 
 
 def main(argv=None) -> None:
-    run_stage(__doc__, _args, _body, argv)
+    run_stage(__doc__, ["--params", "--out"], _body, argv)
 
 
 if __name__ == "__main__":

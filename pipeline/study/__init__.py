@@ -1,0 +1,1 @@
+"""Many runs: the configuration schema, run folders, sweeps and their aggregated tables."""

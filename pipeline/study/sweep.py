@@ -1,19 +1,23 @@
-"""Sweeps: many configurations, each a run folder (pipeline/runs.py), resumable and aggregated.
+"""Sweeps: many configurations, each a run folder (``pipeline.study.runs``), resumable and aggregated.
 
-The core is ``run_many``: a list of (name, RunSpec) run in worker processes; a run whose folder is
-complete is skipped (an interrupted sweep resumes without recomputing); a run that raises is recorded
-as failed with the exception as its reason; progress (done, failed, left, time to go) is printed as
-runs finish.  ``aggregate`` joins the runs' summaries and strides into one table per sweep.
+The core is ``run_many``: a list of RunSpecs run in worker processes; a run whose folder is complete is
+skipped (an interrupted sweep resumes without recomputing); a run that raises, or whose worker process
+dies, is recorded as failed with the reason; progress (done, failed, left, time to go) is printed as
+runs finish.  ``aggregate`` joins the runs' summaries and strides into one table per sweep;
+``paper_sweep`` is the sweep stage.
 """
 
 from __future__ import annotations
 
+import multiprocessing
 import os
 import shutil
+import signal
 import time
 import traceback
 from collections.abc import Callable, Iterable
 from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures.process import BrokenProcessPool
 from dataclasses import asdict
 from pathlib import Path
 
@@ -26,24 +30,47 @@ from pipeline.study.tables import write_tables
 from robot.schema import plain
 
 
+def _failed_result(spec: RunSpec, reason: str, **extra) -> RunResult:
+    meta = {"status": "failed", "reason": reason, **extra, "spec": plain(asdict(spec))}
+    return RunResult(log=pd.DataFrame(), meta=meta, strides=pd.DataFrame())
+
+
 def _run_one(name: str, spec: RunSpec, out_dir: str, log: str, energy_settings) -> tuple[str, str, str]:
+    """Simulate and write one run (in a worker process).  While it runs, ``out_dir/.running-<name>``
+    holds the worker's pid: a run whose worker dies leaves it behind."""
+    marker = Path(out_dir) / f".running-{name}"
+    marker.write_text(str(os.getpid()))
     try:
         result = simulate(spec)
         energy = energy_of(result, energy_settings)
     except Exception as err:  # a crash of the simulation code is a failed run, not a failed sweep
-        result = RunResult(
-            log=pd.DataFrame(),
-            meta={
-                "status": "failed",
-                "reason": f"exception: {err!r}",
-                "traceback": traceback.format_exc(),
-                "spec": plain(asdict(spec)),
-            },
-            strides=pd.DataFrame(),
-        )
-        energy = None
+        result, energy = _failed_result(spec, f"exception: {err!r}", traceback=traceback.format_exc()), None
     write_run(result, out_dir, name, log="none" if result.log.empty else log, energy=energy)
+    marker.unlink(missing_ok=True)
     return name, result.meta["status"], result.meta.get("reason", "")
+
+
+def _alone(args: tuple) -> tuple[str, str, str] | int:
+    """Run one run in a process of its own: its result, or the process's exit code if it died (negative:
+    killed by that signal)."""
+    ctx = multiprocessing.get_context()
+    proc = ctx.Process(target=_run_one, args=args)
+    proc.start()
+    proc.join()
+    name, _, out_dir = args[0], args[1], Path(args[2])
+    if proc.exitcode == 0 and is_complete(out_dir / name):
+        meta = read_meta(out_dir / name)
+        return name, meta["status"], meta.get("reason", "")
+    return proc.exitcode if proc.exitcode is not None else -1
+
+
+def _death(code: int) -> str:
+    if code < 0:
+        try:
+            return f"killed by signal {signal.Signals(-code).name}"
+        except ValueError:
+            return f"killed by signal {-code}"
+    return f"exit code {code}"
 
 
 def run_many(
@@ -55,9 +82,15 @@ def run_many(
     energy_settings: EnergySettings | None = None,
 ) -> list[str]:
     """Run every spec not already complete under ``out_dir``; returns the run names in input order.
-    ``log``: what of the per-tick log to keep (pipeline.runs.LOG_CHOICES), or a function of the spec."""
+    ``log``: what of the per-tick log to keep (``pipeline.study.runs.LOG_CHOICES``), or a function of the
+    spec.
+
+    A worker process that dies (killed by a signal, or a crash of native code) breaks the process pool:
+    the runs that were running then are each run again alone, and one whose process dies again is
+    written as a failed run with the reason; the runs not yet started go to a new pool.  The sweep goes on."""
     energy_settings = energy_settings or EnergySettings()
     out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
     named = {}
     for spec in specs:
         named.setdefault(run_name(spec), spec)
@@ -70,28 +103,48 @@ def run_many(
             flush=True,
         )
     t0 = time.perf_counter()
-    done = failed = 0
-    if todo:
+    counts = {"done": 0, "failed": 0}
+
+    def args_of(n: str) -> tuple:
+        return n, named[n], str(out_dir), log(named[n]) if callable(log) else log, energy_settings
+
+    def finished(name: str, status: str, reason: str) -> None:
+        counts["done"] += 1
+        counts["failed"] += status != "ok"
+        done = counts["done"]
+        eta = (time.perf_counter() - t0) / done * (len(todo) - done)
+        if not quiet:
+            tail = f"  [{reason[:70]}]" if status != "ok" else ""
+            print(
+                f"  {done}/{len(todo)} done, {counts['failed']} failed, {len(todo) - done} left, "
+                f"~{eta:.0f} s to go: {name} {status}{tail}",
+                flush=True,
+            )
+
+    pending = list(todo)
+    while pending:
+        broken = False
         with ProcessPoolExecutor(max_workers=workers) as pool:
-            futures = [
-                pool.submit(
-                    _run_one, n, named[n], str(out_dir), log(named[n]) if callable(log) else log, energy_settings
-                )
-                for n in todo
-            ]
+            futures = {pool.submit(_run_one, *args_of(n)): n for n in pending}
             for fut in as_completed(futures):
-                name, status, reason = fut.result()
-                done += 1
-                failed += status != "ok"
-                elapsed = time.perf_counter() - t0
-                eta = elapsed / done * (len(todo) - done)
-                if not quiet:
-                    tail = f"  [{reason[:70]}]" if status != "ok" else ""
-                    print(
-                        f"  {done}/{len(todo)} done, {failed} failed, {len(todo) - done} left, "
-                        f"~{eta:.0f} s to go: {name} {status}{tail}",
-                        flush=True,
-                    )
+                try:
+                    finished(*fut.result())
+                except BrokenProcessPool:
+                    broken = True
+        pending = [n for n in pending if not is_complete(out_dir / n)]
+        if not broken:
+            break
+        # the runs that were running when a worker died left their marker: each alone, to find the culprit
+        for n in [n for n in pending if (out_dir / f".running-{n}").exists()]:
+            (out_dir / f".running-{n}").unlink()
+            outcome = _alone(args_of(n))
+            if isinstance(outcome, int):
+                reason = f"the worker process died while simulating this run ({_death(outcome)}), twice"
+                write_run(_failed_result(named[n], reason), out_dir, n, log="none")
+                (out_dir / f".running-{n}").unlink(missing_ok=True)
+                outcome = (n, "failed", reason)
+            finished(*outcome)
+            pending.remove(n)
     return names
 
 
@@ -161,11 +214,12 @@ def paper_sweep(study, out: Path) -> tuple[pd.DataFrame, pd.DataFrame]:
     base = study.run_spec()
     specs = grid_specs(base, {p: getattr(sweep, p) for p in GAIT_PARAMETERS}, list(sweep.speeds), "sweep")
 
+    defaults = asdict(base.gait)
+
     def keep(spec) -> str:
         if sweep.keep_logs in ("all", "none"):
             return "record" if sweep.keep_logs == "all" else "none"
-        gait = (spec.gait.duty_factor, spec.gait.phase_shift, spec.gait.stride_duration)
-        return "record" if is_figure_run(spec.speed, gait, base.gait, sweep) else "none"
+        return "record" if is_figure_run(spec.speed, asdict(spec.gait), defaults, sweep) else "none"
 
     t0 = time.perf_counter()
     names = run_many(specs, out / "runs", workers=sweep.workers, log=keep, energy_settings=study.energetics)
