@@ -15,6 +15,7 @@ controller:
     beta: 0.1
     friction: 0.6
     torque_limit: null
+    min_normal_force: 0.0
   slip: {a1: 0.01, a2: 0.0025, a3: 0.3, a4: 0.01}
   pitch: {law: impulse, scale: 1.0, mean_pitch: 0.0}
   swing:
@@ -30,6 +31,11 @@ controller:
     joint_kp: [70.0, 100.0, 90.0]
     joint_kd: [5.0, 5.0, 5.0]
     early_contact_phase: 0.75
+  mpc: {horizon_strides: 1.0, steps: 20, period_ticks: 6, hip_height_weight: 200000.0, pitch_weight: 20.0, pitch_rate_weight: 0.5,
+    roll_weight: 2000.0, yaw_weight: 2000.0, roll_rate_weight: 5.0, yaw_rate_weight: 5.0, speed_weight: 300.0, lateral_speed_weight: 300.0,
+    vertical_speed_weight: 1.0, position_weight: 300.0, lateral_position_weight: 300.0, force_weight: 2.0e-05, friction: 0.6,
+    max_normal_force: 400.0, roll_kp: 300.0, roll_kd: 20.0, replan_weight: 0.001, constraint_samples: 4, torque_limit: 33.0,
+    speed_integral_gain: 2.0, speed_integral_limit: 0.5}
   stance_law: impulse
   early_stance:
     kp_position: [70.0, 70.0, 70.0]

@@ -34,6 +34,7 @@ import numpy as np
 from numba import njit
 
 from controller.gait import PeriodicGait, gait_phase, stride_index
+from controller.mpc import MPCParameters, PredictiveStance, plan_wrench, settings_record
 from controller.qp import ForceQP, QPWeights
 from controller.stance import (
     PITCH_LAWS,
@@ -48,9 +49,10 @@ from controller.stance import (
     impulse_stance,
     plan_pitch,
     references,
+    stance_reference,
     stance_torque,
 )
-from controller.swing import SwingParameters, swing_leg
+from controller.swing import SwingParameters, nominal_feet_xy, swing_leg
 from robot.constants import FOOT_RADIUS, HIP_X, TOTAL_MASS
 from robot.schema import Gain, Positive, number, section
 
@@ -130,7 +132,8 @@ class ControllerParams:
     slip: SlipCoefficients = field(default_factory=SlipCoefficients)
     pitch: PitchReference = field(default_factory=PitchReference)
     swing: SwingParameters = field(default_factory=SwingParameters)
-    stance_law: Literal["impulse", "authors"] = "impulse"
+    mpc: MPCParameters = field(default_factory=MPCParameters)
+    stance_law: Literal["impulse", "authors", "mpc"] = "impulse"
     early_stance: StanceGains = EARLY_STANCE
     front_late_stance: StanceGains = FRONT_LATE_STANCE
     rear_late_stance: StanceGains = REAR_LATE_STANCE
@@ -229,8 +232,10 @@ def plan_tick(state: np.ndarray, tick: np.ndarray, refs: np.ndarray, gait: np.nd
         if c.law == 0:
             impulse_stance(state, tick, refs, gait, law, plan, pair == 2, t, out.speed_cmd, out.speed_rate,
                            pitch_ref, pitch_rate_ref)  # fmt: skip
-        else:
+        elif c.law == 1:
             authors_stance(state, tick, refs, gait, law, pair == 2, t, out.speed_cmd)
+        else:  # the MPC: its wrench comes from its plan (``controller.mpc.plan_wrench``); eq. 2 for the log
+            stance_reference(tick, refs, gait, pair == 2, t, out.speed_cmd, law)
     return mask, out.stride, pair
 
 
@@ -318,6 +323,17 @@ class BoundingController:
         self._plan_for: PeriodicGait | None = None
         self._plan: np.ndarray | None = None
         self._torque_rows = params.qp.torque_limit is not None
+        self.mpc: PredictiveStance | None = None
+        if params.stance_law == "mpc":
+            sw = params.swing
+            xy = nominal_feet_xy()
+            offsets = [sw.foothold_offset_front] * 2 + [sw.foothold_offset_rear] * 2
+            neutral = np.column_stack([xy[:, 0] + offsets, xy[:, 1], np.zeros(4)])
+            slip = (params.slip.a1, params.slip.a2, params.slip.a3, params.slip.a4)
+            rec = settings_record(
+                params.mpc, params.mass, params.inertia, slip, foot_plane_height, HIP_X, neutral, params.pitch.scale
+            )
+            self.mpc = PredictiveStance(params.mpc, rec)
         self._ring = np.zeros(TICK_RING, TICK)
         self._ticks = [self._ring[k : k + 1] for k in range(TICK_RING)]
         self._next = 0
@@ -389,10 +405,19 @@ class BoundingController:
         if gait is not self._plan_for:
             self._plan, self._plan_for = self._plan_of(gait, state), gait
 
-        # 1-3. gait phase, references, the stance pair's hip reference and wrench
+        # 1-3. gait phase, references, the stance pair's hip reference and wrench (the MPC: from its plan)
         mask, self.stride_count, pair = plan_tick(
             state, tick, self.refs, gait.record, self.law, self._plan, tg, speed, self._speed_rate, self._stride_base
         )
+        mpc = self.mpc
+        if mpc is not None:
+            yaw = float(self.refs[0]["yaw"])
+            speed_ref = mpc.speed_reference(speed, state, self.dt, yaw)
+            if mpc.due():
+                mpc.solve(state, gait, tg, speed_ref, self._speed_rate, self._plan, yaw)
+            mpc.tick()
+        if mpc is not None and pair:
+            plan_wrench(state, tick, mpc.groups, mpc.plan, mpc.settings, tg)
 
         # 3. force QP over the scheduled stance feet
         if pair:

@@ -48,6 +48,9 @@ class QPWeights:
     # Optional joint-torque bound of the stance legs inside the QP, N m (|J^T lam| <= limit per joint).
     # None (the default, as the authors' QP) drops the rows; with them the bound at 0.5 m/s failed.
     torque_limit: number(gt=0.0, unit="N m") | None = None
+    # the least normal force of a stance foot, N: it keeps pressing until its scheduled lift-off (0: the
+    # authors' QP)
+    min_normal_force: number(ge=0.0, le=100.0, unit="N") = 0.0
 
 
 @dataclass
@@ -175,7 +178,7 @@ class ForceQP:
                 g[4 * k + 3 * i : 4 * k + 3 * i + 3, 3 * i : 3 * i + 3] = -leg_jacobians[leg].T
             h_l[4 * k :] = -limit
             h_u[4 * k :] = limit
-        x_l = np.tile([-np.inf, -np.inf, 0.0], k)
+        x_l = np.tile([-np.inf, -np.inf, self.weights.min_normal_force], k)
         x_u = np.full(3 * k, np.inf)
         return np.asfortranarray(g), h_l, h_u, x_l, x_u
 

@@ -80,7 +80,8 @@ REFERENCE = np.dtype(
         ("v_cmd", "f8", 3),  # commanded velocity, world, m/s
         ("omega_des", "f8", 3),  # desired angular velocity, world, rad/s
         ("hip_targets", "f8", (2, 2)),  # front, rear pair hip centre targets (x, y), world, m
-        ("started", "u1"),  # hip targets set
+        ("started", "u1"),  # hip targets and the heading set
+        ("yaw", "f8"),  # the commanded heading: the trunk's yaw when the controller started, rad
         ("window_x0", "f8"),  # hip targets stay within +-(window_x0 + window_x1 |v|) m of the measured hips
         ("window_x1", "f8"),
         ("window_y", "f8"),  # ... and +-window_y m sideways
@@ -92,15 +93,18 @@ REFERENCE = np.dtype(
 @_jit
 def references(state: np.ndarray, refs: np.ndarray, speed: float, dt: float, pitch_ref: float,
                pitch_rate_ref: float) -> None:  # fmt: skip
-    """Step 2 of a tick: the heading (yaw only) frame, the commanded velocity along it, the desired
-    orientation (heading, then ``pitch_ref`` about its y) and angular velocity; and the pair hip targets,
-    which integrate the command within a window of the measured hips.  ``state``: the robot-state
-    record; ``refs``: a ``REFERENCE`` record (updated)."""
+    """Step 2 of a tick: the heading frame (the commanded yaw: the trunk's when the controller started, as
+    the authors' controller holds it), the commanded velocity along it, the desired orientation (heading,
+    then ``pitch_ref`` about its y) and angular velocity; and the pair hip targets, which integrate the
+    command within a window of the measured hips.  ``state``: the robot-state record; ``refs``: a
+    ``REFERENCE`` record (updated)."""
     s, r = state[0], refs[0]
     rotation, position = s.rotation, s.position
     heading, v_cmd, rot_des, omega_des, hip_targets = r.heading, r.v_cmd, r.rot_des, r.omega_des, r.hip_targets
     window_x = r.window_x0 + r.window_x1 * abs(speed)
-    yaw = math.atan2(rotation[1, 0], rotation[0, 0])
+    if not r.started:
+        r.yaw = math.atan2(rotation[1, 0], rotation[0, 0])
+    yaw = r.yaw
     c, sn = math.cos(yaw), math.sin(yaw)
     heading[:, :] = 0.0
     heading[0, 0], heading[0, 1], heading[1, 0], heading[1, 1], heading[2, 2] = c, -sn, sn, c, 1.0
@@ -149,7 +153,7 @@ PLAN = np.dtype(
 #: the stance laws' constants (``ControllerParams.stance_record``)
 STANCE = np.dtype(
     [
-        ("law", "i8"),  # STANCE_LAWS index: 0 impulse, 1 authors
+        ("law", "i8"),  # STANCE_LAWS index: 0 impulse, 1 authors, 2 mpc
         ("pitch_law", "i8"),  # PITCH_LAWS index: 0 impulse, 1 authors, 2 level
         ("pitch_scale", "f8"),
         ("dt", "f8"),  # control tick, s
@@ -173,7 +177,7 @@ STANCE = np.dtype(
         ("stance_kd", "f8"),  # N m s/rad
     ]
 )
-STANCE_LAWS = ("impulse", "authors")
+STANCE_LAWS = ("impulse", "authors", "mpc")
 PITCH_LAWS = ("impulse", "authors", "level")
 
 

@@ -5,9 +5,9 @@ Frames and units: the foot-sphere centre relative to the leg's hip (abduction) j
 m; joint angles (hip, thigh, calf) in rad.  ``side`` is +1 for left legs and -1 for right legs; the
 abduction offset is ``ABDUCTION_OFFSET * side``.
 
-``ik`` is the compiled law, called per tick by the swing legs (``controller.swing``); ``leg_ik`` is its
-checked wrapper for everything else.  ``leg_fk`` and ``leg_jacobian`` are not used per tick (the
-controller's kinematics come from ``controller.kinematics.ChainKinematics``); tests hold all three to
+``ik``, ``fk`` and ``jacobian`` are the compiled laws (the swing legs' joint targets, the MPC's torque
+limits); ``leg_ik``, ``leg_fk`` and ``leg_jacobian`` their checked Python entry points.  The controller's
+per-tick kinematics come from ``controller.kinematics.ChainKinematics``; tests hold all of them to
 Pinocchio's full model.
 """
 
@@ -54,34 +54,43 @@ def ik(px: float, py: float, pz: float, l1: float, l2: float, l3: float) -> tupl
     return q1, q2, q3, status
 
 
-def leg_fk(q: np.ndarray, side: int) -> np.ndarray:
-    """Foot-sphere centre relative to the leg's hip (abduction) joint, trunk frame, m, for joint angles
-    ``q`` = (hip, thigh, calf), rad."""
-    q1, q2, q3 = q
-    l1, l2, l3 = ABDUCTION_OFFSET * side, THIGH_LENGTH, CALF_LENGTH
+@njit(cache=True)
+def fk(q1: float, q2: float, q3: float, l1: float, l2: float, l3: float, out: np.ndarray) -> None:
+    """Foot-sphere centre relative to the hip (abduction) joint, trunk frame, m, into ``out`` (3,);
+    ``l1`` the signed abduction offset, ``l2``, ``l3`` thigh and calf lengths (m)."""
     s1, c1 = math.sin(q1), math.cos(q1)
-    x = -l2 * math.sin(q2) - l3 * math.sin(q2 + q3)
     zp = -l2 * math.cos(q2) - l3 * math.cos(q2 + q3)
-    return np.array([x, l1 * c1 - zp * s1, l1 * s1 + zp * c1])
+    out[0] = -l2 * math.sin(q2) - l3 * math.sin(q2 + q3)
+    out[1] = l1 * c1 - zp * s1
+    out[2] = l1 * s1 + zp * c1
 
 
-def leg_jacobian(q: np.ndarray, side: int) -> np.ndarray:
-    """d leg_fk / d q (3x3), trunk frame, m/rad."""
-    q1, q2, q3 = q
-    l1, l2, l3 = ABDUCTION_OFFSET * side, THIGH_LENGTH, CALF_LENGTH
+@njit(cache=True)
+def jacobian(q1: float, q2: float, q3: float, l1: float, l2: float, l3: float, out: np.ndarray) -> None:
+    """d fk / d q (3 x 3, trunk frame, m/rad) into ``out``."""
     s1, c1 = math.sin(q1), math.cos(q1)
     s2, c2 = math.sin(q2), math.cos(q2)
     s23, c23 = math.sin(q2 + q3), math.cos(q2 + q3)
     zp = -l2 * c2 - l3 * c23
-    dx = (-l2 * c2 - l3 * c23, -l3 * c23)
-    dzp = (l2 * s2 + l3 * s23, l3 * s23)
-    return np.array(
-        [
-            [0.0, dx[0], dx[1]],
-            [-l1 * s1 - zp * c1, -dzp[0] * s1, -dzp[1] * s1],
-            [l1 * c1 - zp * s1, dzp[0] * c1, dzp[1] * c1],
-        ]
-    )
+    dzp2, dzp3 = l2 * s2 + l3 * s23, l3 * s23
+    out[0, 0], out[0, 1], out[0, 2] = 0.0, -l2 * c2 - l3 * c23, -l3 * c23
+    out[1, 0], out[1, 1], out[1, 2] = -l1 * s1 - zp * c1, -dzp2 * s1, -dzp3 * s1
+    out[2, 0], out[2, 1], out[2, 2] = l1 * c1 - zp * s1, dzp2 * c1, dzp3 * c1
+
+
+def leg_fk(q: np.ndarray, side: int) -> np.ndarray:
+    """Foot-sphere centre relative to the leg's hip (abduction) joint, trunk frame, m, for joint angles
+    ``q`` = (hip, thigh, calf), rad (``fk``)."""
+    out = np.empty(3)
+    fk(float(q[0]), float(q[1]), float(q[2]), ABDUCTION_OFFSET * side, THIGH_LENGTH, CALF_LENGTH, out)
+    return out
+
+
+def leg_jacobian(q: np.ndarray, side: int) -> np.ndarray:
+    """d leg_fk / d q (3x3), trunk frame, m/rad (``jacobian``)."""
+    out = np.empty((3, 3))
+    jacobian(float(q[0]), float(q[1]), float(q[2]), ABDUCTION_OFFSET * side, THIGH_LENGTH, CALF_LENGTH, out)
+    return out
 
 
 def leg_ik(p: np.ndarray, side: int, *, clamp: bool = False) -> np.ndarray:

@@ -36,7 +36,7 @@ def test_defaults_equal_the_code():
         (["+bogus=1"], "unknown parameter bogus"),
         (["gait.stride_duration=0.221"], "not a whole number of control ticks"),
         (["controller.qp.alpha=abc"], "controller.qp.alpha must be a number"),
-        (["controller.stance_law=magic"], "controller.stance_law must be one of 'impulse' or 'authors'"),
+        (["controller.stance_law=magic"], "controller.stance_law must be one of 'impulse', 'authors' or 'mpc'"),
         (["sim.timestep=0.002"], "sim.timestep must be in \\(0, 0.0005\\] s"),
         (["gait.phase_shift=0"], "gait.phase_shift must be in \\(0, 1\\)"),
         (["protocol.transition_strides=0"], "protocol.transition_strides must be in \\[1, 1000\\]"),

@@ -12,7 +12,7 @@ import pytest
 
 from controller.protocol import PHASES, ProtocolSettings
 from pipeline.analysis.energetics import EnergySettings, stride_energetics
-from pipeline.analysis.gait import measure_bound
+from pipeline.analysis.gait import measure_gait
 from pipeline.hardware.formats import (
     FOOT_FORCE_FILES,
     LogError,
@@ -69,8 +69,8 @@ def test_round_trip_gives_the_same_cot(treadmill_run):
     assert side == SIDE and len(table) == len(log)
     assert table.attrs["units"]["tau_FR_calf"] == "N m"
     direct = recorder_table_from_simulation(log).assign(t=log["t"] - log["t"].iloc[0])
-    s_direct = measure_bound(direct["t"].to_numpy(), contacts(direct, 1.0))
-    s_read = measure_bound(table["t"].to_numpy(), contacts(table, side.contact_threshold))
+    s_direct = measure_gait(direct["t"].to_numpy(), contacts(direct, 1.0))
+    s_read = measure_gait(table["t"].to_numpy(), contacts(table, side.contact_threshold))
     assert len(s_read) == len(s_direct) >= 4
     e_direct = stride_energetics(direct, s_direct, 12.777, EnergySettings())
     e_read = stride_energetics(table, s_read, side.mass_kg, EnergySettings())

@@ -87,13 +87,22 @@ def test_contact_sensors_equal_mj_contact_force():
     plant = Plant(model)
     reset_to_stand(model, plant.data, plant.index, height=0.4)
     seen, deepest_seen = 0, 0.0
+    twin = mujoco.MjData(model)
     for _ in range(400):  # a drop onto the feet: impacts, sliding, settling
+        mujoco.mj_copyData(twin, model, plant.data)
         plant.apply(stand_command())
         plant.advance(0.002)
         d = plant.data
         p = plant.physics[0]
-        # MuJoCo's contact sensors (the tick's read-out) against its contact list and mj_contactForce
-        np.testing.assert_allclose(p["grf"], plant.contact_forces(), atol=1e-9)
+        # MuJoCo's contact sensors (the tick's read-out: the mean over its steps) against the same steps
+        # taken here, each step's contact list read with mj_contactForce
+        twin.ctrl[:] = d.ctrl
+        mean = np.zeros((4, 3))
+        for _ in range(4):
+            mujoco.mj_step(model, twin)
+            mean += plant.contact_forces(twin) / 4
+        np.testing.assert_array_equal(twin.qpos, d.qpos)
+        np.testing.assert_allclose(p["grf"], mean, atol=1e-9)
         assert plant.body_contact == "" and plant.finite
         if d.ncon:
             assert p["deepest"] == pytest.approx(max(0.0, -d.contact.dist[: d.ncon].min()))

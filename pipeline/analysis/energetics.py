@@ -3,9 +3,10 @@
 Input: a per-tick table with the time ``t`` (s), the base position ``x`` (m), and per joint j the applied
 torque ``tau_<j>`` (N m) and velocity ``qd_<j>`` (rad/s), joints named as ``robot.constants.JOINTS``;
 and the strides (``t_start``, ``t_end`` of each stride, from the front pair's measured touchdowns:
-``pipeline.analysis.gait.measure_bound``).
+``pipeline.analysis.gait.measure_gait``).
 
-Per stride, with the ticks k in [t_start, t_end) and the tick period dt (the log's median step):
+Per stride, with the ticks k whose start time lies in [t_start, t_end) (stride boundaries come from
+physics-step contacts, so they fall inside ticks) and the tick period dt (the log's median step):
 
 * energy  E = sum_k sum_j |tau_j qd_j| dt, J               (paper eq. 3's numerator, from the samples;
   ``cot_sampled``).  A simulation log also carries ``abs_work_<j>``, the exact integral of |tau qd| over
@@ -80,8 +81,8 @@ def stride_energetics(
     p_el = np.clip((power + (tau / settings.motor_constant) ** 2).sum(axis=1), 0.0, None)
     rows = []
     for _, s in strides.iterrows():
-        i0 = int(np.searchsorted(t, s["t_start"] - 0.25 * dt))
-        i1 = int(np.searchsorted(t, s["t_end"] - 0.25 * dt))
+        i0 = int(np.searchsorted(t, s["t_start"] - 1e-9))
+        i1 = int(np.searchsorted(t, s["t_end"] - 1e-9))
         duration = float(t[i1] - t[i0]) if i1 < len(t) else float(s["t_end"] - s["t_start"])
         x_end = x[i1] if i1 < len(x) else np.nan
         distance = float(x_end - x[i0]) + settings.belt_speed * duration

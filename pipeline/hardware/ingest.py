@@ -10,7 +10,7 @@ import numpy as np
 import pandas as pd
 
 from pipeline.analysis.energetics import EnergySettings, stride_energetics
-from pipeline.analysis.gait import measure_bound
+from pipeline.analysis.gait import measure_gait
 from pipeline.hardware.formats import LogError, read_run
 from robot.constants import LEGS
 
@@ -37,7 +37,7 @@ def ingest(roots: list[Path]) -> tuple[pd.DataFrame, pd.DataFrame]:
             row.update(status="ok" if ok else "failed", reason="" if ok else side.status)
             if ok:
                 contact = np.column_stack([table[f"contact_{leg}"].to_numpy() for leg in LEGS])
-                s = measure_bound(table["t"].to_numpy(), contact)
+                s = measure_gait(table["t"].to_numpy(), contact)
                 e = stride_energetics(table, s, side.mass_kg, EnergySettings())
                 s = pd.concat([s, e.drop(columns=["t_start", "t_end"])], axis=1)
                 s = s.assign(run=row["run"], speed=side.belt_speed, source=side.source,

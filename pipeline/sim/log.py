@@ -7,9 +7,12 @@ Columns: t (s), phase (``controller.protocol.PHASES`` index), speed_cmd; stride,
 stance_pair (0 flight, 1 front, 2 rear), qp_ok; trunk pose x y z, quaternion qw..qz, roll pitch yaw (rad,
 ZYX, pitch positive nose down), velocity vx vy vz, angular velocity wx wy wz (world); per joint q, qd,
 tau (applied at the tick's first physics step), tau_ff (commanded feed-forward), tau_est (the reported
-torque), abs_work (physics-rate |tau qd| dt of the tick, J); per leg contact_sched (scheduled), contact
-(the foot sensor the controller saw), grf (measured ground-on-foot force), qp_force (asked of the QP),
-foot (foot-sphere centre), foot_target; hip_height_ref (above the foot-centre plane), pitch_ref, hip_ref,
+torque), abs_work (physics-rate |tau qd| dt of the tick, J), tau_demand (the largest |torque| the joint's
+actuators asked for in a physics step of the tick, before the 33.5 N m clamp), qd_max (the largest |qd|
+after a physics step of the tick); per leg contact_sched (scheduled), contact (the foot sensor the
+controller saw), contact_steps (bit k: in contact in physics step k of the tick, which starts at t), grf
+(measured ground-on-foot force, mean over the tick's physics steps), qp_force (asked of the QP), foot
+(foot-sphere centre), foot_target; hip_height_ref (above the foot-centre plane), pitch_ref, hip_ref,
 belt_x, and the desired wrench (N, N m about the COM).
 """
 
@@ -30,7 +33,8 @@ LOG = np.dtype(
         ("quaternion", "f8", 4),
         *((name, "f8", 3) for name in ("euler", "velocity", "omega")),
         *((name, "f8", 12) for name in ("q", "qd", "tau", "tau_ff", "tau_est", "abs_work")),  # per joint
-        *((name, "f8", 4) for name in ("contact_sched", "contact")),  # per leg
+        *((name, "f8", 12) for name in ("tau_demand", "qd_max")),
+        *((name, "f8", 4) for name in ("contact_sched", "contact", "contact_steps")),  # per leg
         *((name, "f8", (4, 3)) for name in ("grf", "qp_force", "foot", "foot_target")),  # per leg, x y z
         ("hip_height_ref", "f8"),
         ("pitch_ref", "f8"),
@@ -87,13 +91,13 @@ def log_frame(log: np.ndarray) -> pd.DataFrame:
 
 
 @njit(cache=True)
-def log_tick(log: np.ndarray, n: int, phase: int, state: np.ndarray, before: np.ndarray, after: np.ndarray,
-             tick: np.ndarray, belt_x: float, decided: bool) -> None:  # fmt: skip
+def log_tick(log: np.ndarray, n: int, phase: int, state: np.ndarray, after: np.ndarray, tick: np.ndarray,
+             belt_x: float, decided: bool) -> None:  # fmt: skip
     """Row ``n`` of ``log``: the state the controller saw (``state``, a ``STATE`` record, with the foot
-    sensors it read) and the ground forces measured with it (``before``: the previous tick's ``PHYSICS``
-    record), the commanded speed and feed-forward torque and, when ``decided``, what else the controller
-    decided (``tick``, its ``TICK`` record), and what the physics of this tick applied (``after``)."""
-    row, s, b, a, d = log[n], state[0], before[0], after[0], tick[0]
+    sensors it read), the commanded speed and feed-forward torque and, when ``decided``, what else the
+    controller decided (``tick``, its ``TICK`` record), and what the physics of this tick did (``after``,
+    its ``PHYSICS`` record: torques, work, contacts, ground forces)."""
+    row, s, a, d = log[n], state[0], after[0], tick[0]
     row.t, row.phase, row.speed_cmd = s.time, phase, d.speed_cmd
     r = s.rotation
     for i in range(3):
@@ -112,11 +116,14 @@ def log_tick(log: np.ndarray, n: int, phase: int, state: np.ndarray, before: np.
         row.tau_ff[j] = d.tau_ff[j]
         row.abs_work[j] = a.abs_work[j]
         row.tau_est[j] = a.tau_est[j]
+        row.tau_demand[j] = a.torque_demand[j]
+        row.qd_max[j] = a.joint_speed[j]
     row.belt_x = belt_x
     for leg in range(4):
         row.contact[leg] = 1.0 if s.foot_contact[leg] else 0.0
+        row.contact_steps[leg] = a.contact_steps[leg]
         for i in range(3):
-            row.grf[leg, i] = b.grf[leg, i]
+            row.grf[leg, i] = a.grf[leg, i]
             row.foot[leg, i] = s.foot_position[leg, i]
     if decided:
         row.stride, row.stride_phase, row.stance_pair, row.qp_ok = d.stride, d.stride_phase, d.stance_pair, d.qp_ok

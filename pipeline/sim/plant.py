@@ -37,11 +37,27 @@ PHYSICS = np.dtype(
         ("abs_work", "f8", 12),  # sum over the physics steps of |tau qd| dt per joint, J
         ("applied_torque", "f8", 12),  # joint torque applied at the tick's first physics step, N m
         ("tau_est", "f8", 12),  # what the robot reports (tauEst): the applied torque plus noise, N m
+        ("torque_demand", "f8", 12),  # largest |tau| the joint's actuators asked for (before the clamp), N m
+        ("joint_speed", "f8", 12),  # largest |qd| after any physics step of the tick, rad/s
         ("foot_normal_force", "f8", 4),  # foot sensors: mean normal force over the physics steps, N
-        ("grf", "f8", (4, 3)),  # ground-on-foot force per foot at the last physics step, world, N
-        ("body_contacts", "f8"),  # robot-ground contacts that are not a foot's
+        ("grf", "f8", (4, 3)),  # ground-on-foot force per foot, mean over the physics steps, world, N
+        ("contact_steps", "i8", 4),  # bit k set: the foot's normal force was above the threshold in step k
+        ("body_contacts", "f8"),  # robot-ground contacts that are not a foot's, at the last step
         ("deepest", "f8"),  # deepest penetration at the last step, m (0 without contacts)
         ("finite", "u1"),  # qpos and qvel finite after the tick
+    ]
+)
+
+#: where the per-step kernels find what they read (``Plant``): sensordata addresses, actuator ids, the
+#: contact threshold
+SENSORS = np.dtype(
+    [
+        ("touch", "i8", 4),  # foot touch sensors (normal force)
+        ("grf", "i8", 4),  # foot-ground contact sensors: found, then the force on the ground (x, y, z)
+        ("robot_ground", "i8"),  # how many robot-ground contacts
+        ("deepest", "i8"),  # the smallest contact distance
+        ("joint_actuators", "i8", (12, 3)),  # each joint's torque, position and velocity actuators
+        ("threshold", "f8"),  # N: a foot with more normal force is in contact
     ]
 )
 
@@ -67,43 +83,56 @@ def write_command(tick: np.ndarray, ctrl: np.ndarray, gainprm: np.ndarray, biasp
 
 
 @_jit
-def after_step(physics: np.ndarray, first: bool, qfrc_actuator: np.ndarray, qvel: np.ndarray, rates: np.ndarray,
-               sensordata: np.ndarray, touch: np.ndarray) -> None:  # fmt: skip
-    """Accounting of one physics step: |tau qd| of every joint with tau the step's clamped actuator torque
-    (``qfrc_actuator``, computed from the state the step started from) and qd the rate it started from
-    (``rates``, then set to the new ``qvel``); the applied torque of the ``first`` step; the foot touch
-    sensors' normal force (``touch``: their sensordata addresses)."""
-    p = physics[0]
+def after_step(physics: np.ndarray, step: int, qfrc_actuator: np.ndarray, actuator_force: np.ndarray,
+               qvel: np.ndarray, rates: np.ndarray, sensordata: np.ndarray, sensors: np.ndarray) -> None:  # fmt: skip
+    """Accounting of physics step ``step`` of a tick: |tau qd| of every joint with tau the step's clamped
+    actuator torque (``qfrc_actuator``, computed from the state the step started from) and qd the rate it
+    started from (``rates``, then set to the new ``qvel``); the torque the joint's actuators asked for
+    before the clamp (``actuator_force`` summed); the joint speeds the step ended with; the applied torque
+    of the first step; the foot touch sensors' normal force and contact, the contact sensors' force."""
+    p, c = physics[0], sensors[0]
+    first = step == 0
     for i in range(12):
         work = abs(qfrc_actuator[6 + i] * rates[i])
         p.abs_work[i] = work if first else p.abs_work[i] + work
         rates[i] = qvel[6 + i]
+        speed = abs(qvel[6 + i])
+        a = c.joint_actuators[i]
+        demand = abs(actuator_force[a[0]] + actuator_force[a[1]] + actuator_force[a[2]])
         if first:
             p.applied_torque[i] = qfrc_actuator[6 + i]
+            p.joint_speed[i], p.torque_demand[i] = speed, demand
+        else:
+            p.joint_speed[i] = max(p.joint_speed[i], speed)
+            p.torque_demand[i] = max(p.torque_demand[i], demand)
     for leg in range(4):
-        force = sensordata[touch[leg]]
+        force = sensordata[c.touch[leg]]
         p.foot_normal_force[leg] = force if first else p.foot_normal_force[leg] + force
+        bit = (1 << step) if force > c.threshold else 0
+        p.contact_steps[leg] = bit if first else p.contact_steps[leg] | bit
+        adr = c.grf[leg]
+        for k in range(3):
+            f = -sensordata[adr + 1 + k]  # the sensor's force is the foot's on the ground
+            p.grf[leg, k] = f if first else p.grf[leg, k] + f
 
 
 @_jit
 def end_tick(physics: np.ndarray, steps: int, timestep: float, sensordata: np.ndarray, sensors: np.ndarray,
              qpos: np.ndarray, qvel: np.ndarray) -> None:  # fmt: skip
     """The tick's read-outs after its ``steps`` physics steps of ``timestep`` s: work in J, the mean foot
-    force, and from the contact sensors of the last step (``sensors[0:4]``: per foot, found and force on
-    the ground; ``sensors[4]``: robot-ground contacts; ``sensors[5]``: smallest distance) the ground-on-foot
-    force, the contacts of other bodies, the deepest penetration; whether qpos and qvel are finite."""
-    p = physics[0]
+    forces, and from the contact sensors of the last step the contacts of other bodies and the deepest
+    penetration; whether qpos and qvel are finite."""
+    p, c = physics[0], sensors[0]
     for i in range(12):
         p.abs_work[i] *= timestep
     feet = 0.0
     for leg in range(4):
         p.foot_normal_force[leg] /= steps
-        adr = sensors[leg]
-        feet += sensordata[adr]
-        for a in range(3):
-            p.grf[leg, a] = -sensordata[adr + 1 + a]  # the sensor's force is the foot's on the ground
-    p.body_contacts = sensordata[sensors[4]] - feet
-    p.deepest = max(0.0, -sensordata[sensors[5]])
+        feet += sensordata[c.grf[leg]]
+        for k in range(3):
+            p.grf[leg, k] /= steps
+    p.body_contacts = sensordata[c.robot_ground] - feet
+    p.deepest = max(0.0, -sensordata[c.deepest])
     finite = True
     for i in range(qpos.shape[0]):
         finite = finite and math.isfinite(qpos[i])
@@ -142,7 +171,10 @@ class Plant:
         data: mujoco.MjData | None = None,
         actuator: ActuatorSettings | None = None,
         belt_speed: float = 0.0,
+        contact_threshold: float = 1.0,
     ) -> None:
+        """``contact_threshold``: the normal force (N) above which a foot counts as on the ground in a
+        physics step (``PHYSICS.contact_steps``)."""
         self._model = model
         self._data = data if data is not None else mujoco.MjData(model)
         self.index = ix = MujocoIndex.from_model(model)
@@ -162,8 +194,10 @@ class Plant:
         self._rng = np.random.default_rng(a.seed)
         self.kin = ChainKinematics(build_pinocchio_model())
         self._act = np.array([ix.act_tau, ix.act_kp, ix.act_kd], dtype=np.int64)
-        self._touch = np.asarray(ix.foot_touch, dtype=np.int64)
-        self._sensors = np.array([*ix.foot_grf, ix.robot_ground, ix.deepest], dtype=np.int64)
+        self._sensors = np.zeros(1, SENSORS)
+        c = self._sensors[0]
+        c["touch"], c["grf"], c["robot_ground"], c["deepest"] = ix.foot_touch, ix.foot_grf, ix.robot_ground, ix.deepest
+        c["joint_actuators"], c["threshold"] = self._act.T, contact_threshold
         self._foot_leg = {int(g): leg for leg, g in enumerate(ix.foot_geom)}
         self._rates = np.zeros(12)
         self._joint_rates = self._data.qvel[6:18]  # a view of MuJoCo's joint velocities
@@ -246,7 +280,8 @@ class Plant:
         self._turn = 1 - self._turn
         if self._command is not None:
             write_command(self._command, d.ctrl, m.actuator_gainprm, m.actuator_biasprm, self._act)
-        rates, qfrc, qvel, sensordata, touch = self._rates, d.qfrc_actuator, d.qvel, d.sensordata, self._touch
+        rates, qfrc, force, qvel, sensordata = self._rates, d.qfrc_actuator, d.actuator_force, d.qvel, d.sensordata
+        sensors = self._sensors
         np.copyto(rates, self._joint_rates)
         start = d.time
         timed = self.time_steps
@@ -258,8 +293,8 @@ class Plant:
                 self.step_time += perf() - t0
             else:
                 mujoco.mj_step(m, d)
-            after_step(physics, k == 0, qfrc, qvel, rates, sensordata, touch)
-        end_tick(physics, n, self._timestep, sensordata, self._sensors, d.qpos, d.qvel)
+            after_step(physics, k, qfrc, force, qvel, rates, sensordata, sensors)
+        end_tick(physics, n, self._timestep, sensordata, sensors, d.qpos, d.qvel)
         if timed:
             t0 = perf()
         robot_state(d.qpos, d.qvel, *self._belt(), self.kin.record, state, d.time)
@@ -291,10 +326,11 @@ class Plant:
                     names.append(name)
         return " and ".join(names)
 
-    def contact_forces(self) -> np.ndarray:
-        """Ground-on-foot force per foot (4, 3), world frame, N, after the last physics step, from MuJoCo's
-        contact list (``mj_contactForce``): the reference the contact sensors are tested against."""
-        m, d = self._model, self._data
+    def contact_forces(self, data: mujoco.MjData | None = None) -> np.ndarray:
+        """Ground-on-foot force per foot (4, 3), world frame, N, in ``data`` (default: the plant's, after
+        its last physics step), from MuJoCo's contact list (``mj_contactForce``): the reference the
+        contact sensors are tested against."""
+        m, d = self._model, (self._data if data is None else data)
         out = np.zeros((4, 3))
         ground = int(self.index.ground_geom)
         f6 = np.zeros(6)

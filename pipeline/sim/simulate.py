@@ -24,10 +24,10 @@ from numba import njit
 from controller.bounding import BoundingController, ControllerParams, joint_command
 from controller.gait import BoundingGait
 from controller.protocol import PHASES, FailureMonitor, Protocol, ProtocolSettings
-from pipeline.analysis.gait import measure_bound
+from pipeline.analysis.gait import CHECK_COLUMNS, STRIDE_COLUMNS, measure_gait, step_contacts, stride_checks
 from pipeline.sim.log import log_frame, log_tick, new_log
 from pipeline.sim.plant import ActuatorSettings, Plant
-from robot.constants import FOOT_RADIUS, LEGS, MODEL_NAME, STAND_KD_LEG, STAND_KP_LEG, STAND_POSE
+from robot.constants import FOOT_RADIUS, MODEL_NAME, STAND_KD_LEG, STAND_KP_LEG, STAND_POSE
 from robot.model import SceneSettings, build_mujoco_model, reset_to_stand
 from robot.schema import integer, number, plain, section
 
@@ -58,8 +58,14 @@ class SimSettings:
 
     def __post_init__(self) -> None:
         ratio = self.control_dt / self.timestep
-        if abs(ratio - round(ratio)) > 1e-9 or round(ratio) < 1:
-            raise ValueError(f"control_dt {self.control_dt} s must be a whole number of timestep {self.timestep} s")
+        if abs(ratio - round(ratio)) > 1e-9 or not 1 <= round(ratio) <= 62:
+            raise ValueError(
+                f"control_dt {self.control_dt} s must be a whole number (1 to 62) of timestep {self.timestep} s"
+            )
+
+    @property
+    def steps_per_tick(self) -> int:
+        return round(self.control_dt / self.timestep)
 
 
 @section
@@ -114,7 +120,9 @@ def simulate(spec: RunSpec, progress=None, time_steps: bool = False) -> RunResul
     dt = spec.sim.control_dt
     default = spec.protocol.ramp_gait.periodic(dt)
     model = build_mujoco_model(spec.scene.name, spec.sim.timestep, spec.scene.contact)
-    plant = Plant(model, actuator=spec.actuator, belt_speed=spec.scene.belt_speed)
+    plant = Plant(
+        model, actuator=spec.actuator, belt_speed=spec.scene.belt_speed, contact_threshold=spec.sim.contact_threshold
+    )
     plant.time_steps = time_steps
     status, reason = "ok", ""
     try:
@@ -177,7 +185,7 @@ def simulate(spec: RunSpec, progress=None, time_steps: bool = False) -> RunResul
             status, reason = "failed", f"MuJoCo error: {err} at t = {t:.3f} s ({phase})"
             break
         t_physics += perf() - c3
-        log_tick(log, n, PHASE_INDEX[phase], state, before, plant.physics, tick, plant.belt_x, decided)
+        log_tick(log, n, PHASE_INDEX[phase], state, plant.physics, tick, plant.belt_x, decided)
         why = monitor.check(
             height,
             uprightness,
@@ -200,7 +208,7 @@ def simulate(spec: RunSpec, progress=None, time_steps: bool = False) -> RunResul
     else:
         n = n_max if status == "ok" else 0
     log = log_frame(log[:n])
-    strides = recorded_strides(log, spec.gait.stride_duration)
+    strides = recorded_strides(log, spec.sim, spec.gait.stride_duration)
     stats = {}
     if len(strides):
         first, last = strides["t_start"].iloc[0], strides["t_end"].iloc[-1]
@@ -237,17 +245,20 @@ def simulate(spec: RunSpec, progress=None, time_steps: bool = False) -> RunResul
     return RunResult(log, meta, strides)
 
 
-def recorded_strides(log: pd.DataFrame, stride_duration: float) -> pd.DataFrame:
-    """The measured gait (``measure_bound``) of the strides that open inside the recording window; a
-    measured touchdown may fall up to a quarter stride either side of the scheduled boundary."""
+def recorded_strides(log: pd.DataFrame, sim: SimSettings, stride_duration: float) -> pd.DataFrame:
+    """The measured gait (``pipeline.analysis.gait``: physics-step contacts) and the per-stride checks of
+    the strides that open inside the recording window; a measured touchdown may fall up to a quarter stride
+    either side of the scheduled boundary."""
     in_record = log["phase"] == PHASES.index("record")
     if not in_record.any():
-        return measure_bound(np.zeros(0), np.zeros((0, 4), dtype=bool))
+        return pd.DataFrame(columns=STRIDE_COLUMNS + CHECK_COLUMNS)
     t_start = float(log.loc[in_record, "t"].iloc[0])
     after = log["phase"] == PHASES.index("done")
     t_end = float(log.loc[after, "t"].iloc[0]) if after.any() else float(log["t"].iloc[-1]) + 1.0
     margin = 0.25 * stride_duration
     window = log[(log["t"] >= t_start - margin) & (log["phase"] >= PHASES.index("settle"))]
-    strides = measure_bound(window["t"].to_numpy(), window[[f"contact_{leg}" for leg in LEGS]].to_numpy() > 0.5)
-    keep = (strides["t_start"] >= t_start - margin) & (strides["t_start"] < t_end - margin) if len(strides) else []
-    return strides[keep].reset_index(drop=True) if len(strides) else strides
+    strides = measure_gait(*step_contacts(window, sim.steps_per_tick, sim.timestep))
+    if len(strides):
+        keep = (strides["t_start"] >= t_start - margin) & (strides["t_start"] < t_end - margin)
+        strides = strides[keep].reset_index(drop=True)
+    return pd.concat([strides, stride_checks(log, strides, FOOT_RADIUS)], axis=1)

@@ -1,0 +1,10 @@
+# The reference controller: the convex MPC stance law (controller/mpc.py) with the paper's eq. 2 and the
+# commanded speed as references; its force plan distributed over the stance feet within each leg's
+# torque limit (controller/qp.py).  No tanh force ramp (the plan shapes each stance's force).  The pitch
+# reference: half the free oscillation the gait's stance impulses drive (pitch.scale; 0: level trunk).
+stance_law: mpc
+force_ramp: 0.0
+pitch: {law: impulse, scale: 0.5}
+pitch_freedom: 1.0
+max_pitch_amplitude: null
+qp: {wrench: [100.0, 100.0, 100.0, 100.0, 100.0, 100.0], alpha: 0.001, beta: 0.0, torque_limit: 33.3, min_normal_force: 15.0}
