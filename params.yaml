@@ -58,6 +58,7 @@ controller:
     - 5.0
     - 5.0
     early_contact_phase: 0.75
+    torque_budget: null
   mpc:
     horizon_strides: 1.0
     steps: 20
@@ -262,6 +263,16 @@ treadmill:
 energetics:
   motor_constant: 1.2
   belt_speed: 0.0
+faithful:
+  duty_tolerance: 0.02
+  phase_tolerance: 0.02
+  stride_tolerance: 0.01
+  flight_share: 0.95
+  speed_tolerance: 0.03
+  hip_height_rms: 0.015
+  torque_limit: 33.5
+  speed_limit: 21.0
+  min_strides: 30
 run:
   out_dir: data/sim/runs
   save_log: true

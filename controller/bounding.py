@@ -421,8 +421,11 @@ class BoundingController:
 
         # 3. force QP over the scheduled stance feet
         if pair:
-            jacobians = state[0]["leg_jacobian"] if self._torque_rows else None
-            if self.qp.solve_tick(mask, state, tick, jacobians):
+            s = state[0]
+            jacobians = s["leg_jacobian"] if self._torque_rows else None
+            # the stance joint PD's damping (its target velocity 0) takes this much of each joint's limit
+            reserve = self.p.stance_joint_kd * np.abs(s["joint_velocity"]) if self._torque_rows else None
+            if self.qp.solve_tick(mask, state, tick, jacobians, reserve):
                 self.qp_failures_in_a_row = 0
             else:
                 tick[0]["qp_ok"] = 0

@@ -156,9 +156,10 @@ class ForceQP:
             self._previous_set = False
 
     def _constraints(
-        self, legs: list[int], leg_jacobians: np.ndarray | None
+        self, legs: list[int], leg_jacobians: np.ndarray | None, reserve: np.ndarray | None = None
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """G, h_l, h_u, x_l, x_u: 4 friction rows per stance foot, then 3 torque rows per stance leg."""
+        """G, h_l, h_u, x_l, x_u: 4 friction rows per stance foot, then 3 torque rows per stance leg (the
+        limit less ``reserve``, (12,) N m per joint, kept for the joint PD; at least a fifth of it)."""
         k = len(legs)
         mu = self.weights.friction
         limit = self.weights.torque_limit if leg_jacobians is not None else None
@@ -176,8 +177,12 @@ class ForceQP:
             for i, leg in enumerate(legs):
                 # stance torque tau = -J^T lam (lam: ground on foot)
                 g[4 * k + 3 * i : 4 * k + 3 * i + 3, 3 * i : 3 * i + 3] = -leg_jacobians[leg].T
-            h_l[4 * k :] = -limit
-            h_u[4 * k :] = limit
+            bound = np.full(3 * k, float(limit))
+            if reserve is not None:
+                for i, leg in enumerate(legs):
+                    bound[3 * i : 3 * i + 3] = np.maximum(limit - reserve[3 * leg : 3 * leg + 3], 0.2 * limit)
+            h_l[4 * k :] = -bound
+            h_u[4 * k :] = bound
         x_l = np.tile([-np.inf, -np.inf, self.weights.min_normal_force], k)
         x_u = np.full(3 * k, np.inf)
         return np.asfortranarray(g), h_l, h_u, x_l, x_u
@@ -192,16 +197,18 @@ class ForceQP:
             entry = self._entries[(mask, torque_rows)] = [legs, self._regularisation[len(legs)], None, torque_rows]
         return entry
 
-    def _run(self, entry, hessian: np.ndarray, gradient: np.ndarray, leg_jacobians: np.ndarray | None):
+    def _run(self, entry, hessian: np.ndarray, gradient: np.ndarray, leg_jacobians: np.ndarray | None,
+             reserve: np.ndarray | None = None):  # fmt: skip
         """Set up (first time) or update the stance set's solver and solve; returns the solution or None."""
         legs, _, solver, torque_rows = entry
         if solver is None:
             solver = entry[2] = piqp.DenseSolver()
             solver.settings.verbose = False
-            g, h_l, h_u, x_l, x_u = self._constraints(list(legs), leg_jacobians if torque_rows else None)
+            g, h_l, h_u, x_l, x_u = self._constraints(list(legs), leg_jacobians if torque_rows else None, reserve)
             solver.setup(hessian, gradient, None, None, g, h_l, h_u, x_l, x_u)
         elif torque_rows:
-            solver.update(P=hessian, c=gradient, G=self._constraints(list(legs), leg_jacobians)[0])
+            g, h_l, h_u, _, _ = self._constraints(list(legs), leg_jacobians, reserve)
+            solver.update(P=hessian, c=gradient, G=g, h_l=h_l, h_u=h_u)
         else:
             solver.update(P=hessian, c=gradient)
         status = solver.solve()
@@ -246,15 +253,17 @@ class ForceQP:
         finally:
             self.solve_time += time.perf_counter() - t0
 
-    def solve_tick(self, mask: int, state: np.ndarray, tick: np.ndarray, leg_jacobians: np.ndarray | None) -> bool:
+    def solve_tick(self, mask: int, state: np.ndarray, tick: np.ndarray, leg_jacobians: np.ndarray | None,
+                   reserve: np.ndarray | None = None) -> bool:  # fmt: skip
         """The control tick's forces: for the stance set ``mask`` (nonzero) and the desired wrench in the
         tick record ``tick``, into its ``qp_force`` (zero on the other feet, as the tick starts); the feet
-        and COM from the robot-state record ``state``.  Returns whether the solve succeeded."""
+        and COM from the robot-state record ``state``; ``reserve``: the torque per joint the torque rows
+        leave to the joint PD (N m).  Returns whether the solve succeeded."""
         t0 = time.perf_counter()
         entry = self._solver(mask, leg_jacobians)
         w = self.weights
         hessian, gradient = tick_cost(state, tick, entry[0], self.w1, entry[1], self.previous, w.beta * w.smoothness)
-        x = self._run(entry, hessian, gradient, leg_jacobians)
+        x = self._run(entry, hessian, gradient, leg_jacobians, reserve)
         ok = x is not None and tick_unpack(x, entry[0], tick, self.previous)
         if ok:
             self._previous_set = True

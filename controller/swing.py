@@ -43,6 +43,7 @@ SWING = np.dtype(
         ("abduction", "f8"),
         ("thigh", "f8"),
         ("calf", "f8"),
+        ("torque_budget", "f8"),  # N m: the joint PD's gains shrink to keep the torque asked within it (0: off)
     ]
 )
 
@@ -73,6 +74,10 @@ class SwingParameters:
     # this swing phase stops swinging and waits for its scheduled stance with the stance joint gains,
     # instead of being pulled back up by the swing PD (which made it bounce).  None disables.
     early_contact_phase: number(ge=0.0, le=1.0) | None = 0.75
+    # The torque a swing joint may ask for at the tick's state, N m: where feed-forward plus the joint PD
+    # would exceed it, the PD's gains shrink for that joint and tick (the controller respects the A1's
+    # 33.5 N m instead of leaning on the clamp).  None: no budget (the authors').
+    torque_budget: number(gt=0.0, le=100.0, unit="N m") | None = None
 
     def record(self, foot_plane_height: float) -> np.ndarray:
         """The ``SWING`` record of these parameters (``foot_plane_height``: the foot-centre plane, m)."""
@@ -93,6 +98,7 @@ class SwingParameters:
         r["joint_kp"], r["joint_kd"] = self.joint_kp, self.joint_kd
         r["early_contact"] = math.nan if self.early_contact_phase is None else self.early_contact_phase
         r["abduction"], r["thigh"], r["calf"] = ABDUCTION_OFFSET, THIGH_LENGTH, CALF_LENGTH
+        r["torque_budget"] = 0.0 if self.torque_budget is None else self.torque_budget
         return rec
 
 
@@ -216,8 +222,20 @@ def swing_leg(state: np.ndarray, leg: int, start: np.ndarray, phase: float, stan
     out.q_des[j0], out.q_des[j0 + 1], out.q_des[j0 + 2] = q1, q2, q3
     for i in range(3):
         out.qd_des[j0 + i] = rates[i]
-        out.kp[j0 + i] = p.joint_kp[i]
-        out.kd[j0 + i] = p.joint_kd[i]
+        kp, kd = p.joint_kp[i], p.joint_kd[i]
+        if p.torque_budget > 0.0:
+            # the torque asked at this state within the budget: shrink the PD part where it would not fit
+            pd = kp * (out.q_des[j0 + i] - s.joint_position[j0 + i]) + kd * (rates[i] - s.joint_velocity[j0 + i])
+            room = p.torque_budget - abs(out.tau_ff[j0 + i])
+            if abs(pd) > room:
+                if room <= 0.0:
+                    scale = 0.0
+                    out.tau_ff[j0 + i] = math.copysign(p.torque_budget, out.tau_ff[j0 + i])
+                else:
+                    scale = room / abs(pd)
+                kp, kd = kp * scale, kd * scale
+        out.kp[j0 + i] = kp
+        out.kd[j0 + i] = kd
 
 
 # --- Python entry points ----------------------------------------------------------------------------------

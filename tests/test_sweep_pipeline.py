@@ -52,7 +52,9 @@ def test_tiny_sweep_end_to_end(tiny):
     runs = pd.read_csv(root / "sweep" / "runs.csv")
     strides = pd.read_csv(root / "sweep" / "strides.csv")
     assert len(runs) == 3  # gamma 0.22/0.24 and T 0.22/0.24 share the default run
-    assert (runs["status"] == "ok").all(), runs["reason"].tolist()
+    assert (runs["sim_status"] == "ok").all(), runs["reason"].tolist()
+    assert runs["status"].isin(["faithful", "unfaithful"]).all()  # the verdict of each run
+    assert {"median_cot", "measured_duty_factor", "measured_hip_height_rms"} <= set(runs)
     assert {"cot", "cot_positive", "cot_electrical", "duty_factor", "run", "cmd_stride_duration"} <= set(strides)
     assert strides.groupby("run").size().min() >= 4
     assert strides["cot"].between(0.2, 20).all()
@@ -63,7 +65,10 @@ def test_tiny_sweep_end_to_end(tiny):
     text = (root / "claims.md").read_text()
     assert "| speed (m/s) | parameter | paper | this run | verdict |" in text
     metrics = json.loads((root / "metrics.json").read_text())
-    assert metrics["runs"] == 3 and metrics["v0.5"]["duty_factor"]["best_value"] in (0.22, 0.24)
+    assert metrics["runs"] == 3 == metrics["runs_faithful"] + metrics["runs_unfaithful"] + metrics["runs_failed"]
+    best = metrics["v0.5"]["duty_factor"]["best_value"]
+    # an optimum is only read from faithful runs
+    assert best in (0.22, 0.24) if metrics["runs_faithful"] else best is None
 
 
 def test_figures_without_sweep_tables_name_the_file(tiny, tmp_path):
@@ -139,7 +144,7 @@ def test_hydra_multirun_then_aggregate(tmp_path):
     assert len([p for p in out.iterdir() if (p / "meta.json").exists()]) == 2
     stages(["aggregate", "--runs", str(out), "--out", str(tmp_path / "agg")])
     runs = pd.read_csv(tmp_path / "agg" / "runs.csv")
-    assert sorted(runs["duty_factor"]) == [0.22, 0.24] and (runs["status"] == "ok").all()
+    assert sorted(runs["duty_factor"]) == [0.22, 0.24] and (runs["sim_status"] == "ok").all()
 
 
 @pytest.mark.slow
@@ -169,7 +174,7 @@ def test_treadmill_ingest_fig5_and_hardware_claims(tiny, tmp_path):
     (raw / "broken" / "q4").write_text("1.0\nnot-a-number\n")
     stages(["ingest", "--logs", str(raw), str(tmp_path / "tm"), "--out", str(tmp_path / "hw")])
     runs = pd.read_csv(tmp_path / "hw" / "runs.csv")
-    assert (runs["status"] == "ok").sum() == 2
+    assert runs["status"].isin(["faithful", "unfaithful"]).sum() == 2
     invalid = runs[runs["status"] == "invalid"]
     assert len(invalid) == 1 and "q4:2: not a number" in invalid["reason"].iloc[0]
     strides = pd.read_csv(tmp_path / "hw" / "strides.csv")

@@ -7,4 +7,6 @@ force_ramp: 0.0
 pitch: {law: impulse, scale: 0.5}
 pitch_freedom: 1.0
 max_pitch_amplitude: null
-qp: {wrench: [100.0, 100.0, 100.0, 100.0, 100.0, 100.0], alpha: 0.001, beta: 0.0, torque_limit: 33.3, min_normal_force: 15.0}
+qp: {wrench: [100.0, 100.0, 100.0, 100.0, 100.0, 100.0], alpha: 0.05, beta: 0.0, torque_limit: 33.3, min_normal_force: 15.0, friction: 0.5}
+mpc: {friction: 0.45}
+swing: {torque_budget: 30.0, foothold_offset_front: -0.03}

@@ -10,7 +10,8 @@ A run that finished its recording is **faithful** when, over its recorded stride
 * the commanded number of flight phases (all four feet off the ground) occurs in at least
   ``flight_share`` of the strides;
 * the mean speed is within ``speed_tolerance`` (relative) of the command;
-* the stance hip's height follows paper eq. 2 to ``hip_height_rms`` m RMS;
+* the stance hip's height follows paper eq. 2 to ``hip_height_rms`` m RMS (where the log has the reference:
+  simulation);
 * no joint's actuators asked for more than ``torque_limit`` N m, and no joint moved faster than
   ``speed_limit`` rad/s, at any physics step (a run that needs more is *limit-bound*: the controller must
   respect the limits, not lean on the clamp).
@@ -115,7 +116,8 @@ def judge(
         missed.append(f"{flights} flight phase(s) in {flight_share:.0%} of the strides (at least {c.flight_share:.0%})")
     if mean_speed is None or abs(mean_speed / speed - 1.0) > c.speed_tolerance:
         missed.append(f"speed {mean_speed:.3f} m/s for {speed} (tolerance {c.speed_tolerance:.0%})")
-    if not hip_rms <= c.hip_height_rms:
+    # (hardware logs carry no hip reference nor the torque asked: those checks are not made for them)
+    if np.isfinite(hip_rms) and hip_rms > c.hip_height_rms:
         missed.append(f"stance hip {hip_rms * 100:.1f} cm RMS from eq. 2 (at most {c.hip_height_rms * 100:.1f})")
     if demand > c.torque_limit + 1e-6 or joint_speed > c.speed_limit:
         missed.append(

@@ -22,14 +22,14 @@ def varied(runs: pd.DataFrame, defaults: dict[str, float]) -> pd.Series:
 
 def _steady(runs: pd.DataFrame, speed: float, param: str, defaults: dict[str, float]) -> pd.DataFrame:
     runs = runs.assign(param=varied(runs, defaults))
-    sel = np.isclose(runs["speed"], speed) & runs["param"].isin([param, "default"]) & (runs["status"] == "ok")
+    sel = np.isclose(runs["speed"], speed) & runs["param"].isin([param, "default"]) & (runs["status"] == "faithful")
     return runs[sel]
 
 
 def medians(
     runs: pd.DataFrame, strides: pd.DataFrame, speed: float, param: str, defaults: dict[str, float]
 ) -> pd.Series:
-    """Median COT per value of ``param`` over the steady runs at ``speed`` (index: value)."""
+    """Median COT per value of ``param`` over the faithful runs at ``speed`` (index: value)."""
     at = _steady(runs, speed, param, defaults)
     if not len(strides) or not len(at):
         return pd.Series(dtype=float)
@@ -38,7 +38,7 @@ def medians(
 
 
 def feasible(runs: pd.DataFrame, speed: float, param: str, defaults: dict[str, float]) -> tuple[float, float]:
-    """The smallest and largest steady value of ``param`` at ``speed`` (NaN if none)."""
+    """The smallest and largest faithful value of ``param`` at ``speed`` (NaN if none)."""
     at = _steady(runs, speed, param, defaults)
     return (float(at[param].min()), float(at[param].max())) if len(at) else (np.nan, np.nan)
 

@@ -9,15 +9,20 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from controller.gait import BoundingGait
 from pipeline.analysis.energetics import EnergySettings, stride_energetics
+from pipeline.analysis.faithful import FaithfulCriteria, judge
 from pipeline.analysis.gait import measure_gait
 from pipeline.hardware.formats import LogError, read_run
 from robot.constants import LEGS
 
 
-def ingest(roots: list[Path]) -> tuple[pd.DataFrame, pd.DataFrame]:
+def ingest(roots: list[Path], criteria: FaithfulCriteria | None = None) -> tuple[pd.DataFrame, pd.DataFrame]:
     """Every run directory (one with a run.yaml) under ``roots`` -> (runs, strides) tables.  A log that
-    does not validate is a row with status "invalid" and the error as its reason (never dropped)."""
+    does not validate is a row with status "invalid" and the error as its reason (never dropped); a valid
+    one's status is its verdict (``pipeline.analysis.faithful``: the gait measured from the foot-force
+    contacts against the sidecar's, the speed; faithful, unfaithful with the missed checks, or failed)."""
+    criteria = criteria or FaithfulCriteria()
     runs, strides = [], []
     for root in roots:
         if not root.exists():
@@ -45,5 +50,14 @@ def ingest(roots: list[Path]) -> tuple[pd.DataFrame, pd.DataFrame]:
                              cmd_stride_duration=side.stride_duration)  # fmt: skip
                 strides.append(s)
                 row["recorded_strides"] = len(s)
+                valid = e["valid"].astype(bool)
+                mean_speed = (
+                    float(e.loc[valid, "distance"].sum() / e.loc[valid, "duration"].sum()) if valid.any() else None
+                )
+                gait = BoundingGait(side.duty_factor, side.phase_shift, side.stride_duration).periodic()
+                verdict = judge("ok", s, gait, side.belt_speed, mean_speed, criteria, len(s))
+                row.update(status=verdict["status"], reason=verdict["checks"], mean_speed=mean_speed)
+                row.update({k: v for k, v in verdict.items() if k.startswith("measured_")})
+                row["median_cot"] = float(e.loc[valid, "cot"].median()) if valid.any() else np.nan
             runs.append(row)
     return pd.DataFrame(runs), (pd.concat(strides, ignore_index=True) if strides else pd.DataFrame())

@@ -115,7 +115,9 @@ def report(runs: pd.DataFrame, strides: pd.DataFrame, defaults: dict, title: str
 
 
 def metrics(runs: pd.DataFrame, strides: pd.DataFrame, defaults: dict) -> dict:
-    out: dict = {"runs": int(len(runs)), "runs_ok": int((runs["status"] == "ok").sum())}
+    counts = runs["status"].value_counts()
+    out: dict = {"runs": int(len(runs))}
+    out.update({f"runs_{k}": int(counts.get(k, 0)) for k in ("faithful", "unfaithful", "failed")})
     for speed in sorted(runs["speed"].unique()):
         key = f"v{speed:g}"
         out[key] = {}

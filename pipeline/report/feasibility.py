@@ -38,43 +38,54 @@ def contiguous(values: list[float]) -> str:
 
 
 def report(runs: pd.DataFrame, strides: pd.DataFrame, defaults: dict[str, float]) -> str:
+    """Per speed and parameter: the values the robot executed faithfully, those it ran but not as
+    commanded (and the check it missed most often), those that failed (and why), beside the paper's range."""
     runs = runs.assign(param=varied(runs, defaults))
     lines = [
         "# Feasible region of the bound, one gait parameter at a time",
         "",
-        "Each value was run with the protocol of conf/protocol (stand, ramp, hold, gradual change, settle, record);",
-        f"the others at gamma {defaults['duty_factor']:g}, phi {defaults['phase_shift']:g}, "
-        f"T {defaults['stride_duration']:g} s.  'ok' = every stride recorded without a failure",
-        "criterion firing (tilt > 60 deg, trunk below 0.15 m, a body other than a foot on the ground, speed off",
-        "by more than 30 %, repeated QP failure, non-finite state).",
+        "Each value was run with the protocol of conf/ (stand, ramp, hold, gradual change, settle, record), the",
+        f"others at gamma {defaults['duty_factor']:g}, phi {defaults['phase_shift']:g}, "
+        f"T {defaults['stride_duration']:g} s.",
+        "**faithful**: the robot executed the commanded gait (pipeline/analysis/faithful.py: duty factor,",
+        "phases, stride, flights, speed, eq. 2 posture, torque and speed limits, measured from physics-step",
+        "contacts); **unfaithful**: it ran but did not; **failed**: a failure criterion stopped it.",
         "",
-        "| speed (m/s) | parameter | bounds steadily (ours) | paper's range | paper's note | failures (ours) |",
+        "| speed (m/s) | parameter | faithful (ours) | paper's range | unfaithful: values (first missed check) "
+        "| failed: values (reason) |",
         "|---|---|---|---|---|---|",
     ]
     for speed in sorted(runs["speed"].unique()):
         at = runs[runs["speed"] == speed]
         default = at[at["param"] == "default"]
         for param in GAIT_PARAMETERS:
-            sub = pd.concat([at[at["param"] == param], default])
-            ok = sub.loc[sub["status"] == "ok", param].tolist()
-            bad = sub[sub["status"] != "ok"].sort_values(param)
-            reasons = (
-                "; ".join(f"{r[param]:.2f}: {r['reason'].split(' at t =')[0]}" for _, r in bad.iterrows()) or "none"
-            )
+            sub = pd.concat([at[at["param"] == param], default]).sort_values(param)
+            ok = sub.loc[sub["status"] == "faithful", param].tolist()
+            unf = sub[sub["status"] == "unfaithful"]
+            bad = sub[sub["status"] == "failed"]
             lo, hi, note = PAPER_RANGES.get((round(speed, 2), param), ("?", "?", ""))
-            lines.append(f"| {speed:.1f} | {SYMBOL[param]} | {contiguous(ok)} | {lo} - {hi} | {note} | {reasons} |")
-    if len(strides):
-        lines += [
-            "",
-            "## Measured gait of the steady runs (mean over the recorded strides)",
-            "",
-            "| speed | gamma cmd | gamma meas | phi cmd | phi meas | T cmd | T meas | strides with two flights |",
-            "|---|---|---|---|---|---|---|---|",
-        ]
-        g = strides.groupby(["speed", "cmd_duty_factor", "cmd_phase_shift", "cmd_stride_duration"])
-        for (v, gc, pc, tc), s in g:
             lines.append(
-                f"| {v:.1f} | {gc:.2f} | {s['duty_factor'].mean():.3f} | {pc:.2f} | {s['phase_shift'].mean():.3f} | "
-                f"{tc:.2f} | {s['stride_duration'].mean():.4f} | {(s['flight_phases'] >= 2).sum()}/{len(s)} |"
+                f"| {speed:.1f} | {SYMBOL[param]} | {contiguous(ok)} | {lo} - {hi} ({note}) | "
+                f"{_grouped(unf, param, _first_check)} | {_grouped(bad, param, _failure)} |"
             )
     return "\n".join(lines) + "\n"
+
+
+def _first_check(reason: str) -> str:
+    return str(reason).split(";")[0].split("(")[0].strip()
+
+
+def _failure(reason: str) -> str:
+    return str(reason).split(" at t =")[0]
+
+
+def _grouped(rows: pd.DataFrame, param: str, why) -> str:
+    """'0.14-0.18, 0.30 (speed 1.2 m/s for 1.5)' style: runs of values with the same reason kind."""
+    if not len(rows):
+        return "none"
+    kinds: dict[str, list[float]] = {}
+    for _, r in rows.iterrows():
+        key = why(r["reason"])
+        key = key.split(" for ")[0] if key.startswith(("speed", "duty", "stride", "phase")) else key
+        kinds.setdefault(key.split(" ")[0] if len(key) > 40 else key, []).append(r[param])
+    return "; ".join(f"{contiguous(v)} ({k})" for k, v in kinds.items())

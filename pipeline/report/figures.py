@@ -1,8 +1,8 @@
 """The paper's simulation figures from an aggregated sweep (pipeline/sweep.py: runs and strides tables).
 
 * Fig. 3: COT (eq. 3) against duty factor, phase shift and stride duration (rows) at each speed
-  (columns), one box per value over its recorded strides (median, quartiles, whiskers to the farthest
-  point within 1.5 IQR, outliers beyond: the paper's caption); failed values marked on the axis with x.
+  (columns), one box per faithful run over its recorded strides (median, quartiles, whiskers to the
+  farthest point within 1.5 IQR, outliers beyond: the paper's caption); unfaithful and failed runs apart.
 * Fig. 4: absolute power of every joint over one stride at the chosen stride durations and speed.
 * Fig. 1: footfall pattern of the default bound, from the measured contacts.
 """
@@ -19,6 +19,8 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 import seaborn as sns  # noqa: E402
+
+sns.set_theme(style="ticks", context="paper")
 
 from pipeline.analysis.energetics import joint_power  # noqa: E402
 from pipeline.analysis.sweeps import figure4_runs, find_run, varied  # noqa: E402
@@ -37,44 +39,74 @@ def figure3(
     strides: pd.DataFrame,
     out: Path,
     defaults: dict[str, float],
-    title: str = "Cost of transport against gait parameters (boxes over the recorded strides; x: failed)",
-) -> None:
+    title: str = "Cost of transport against the gait parameters",
+    measured: bool = False,
+) -> list:
+    """COT against duty factor, phase shift and stride duration (rows) at each speed (columns).  A box per
+    faithful run over its recorded strides (median line, quartiles, whiskers to the farthest stride within
+    1.5 IQR, outliers beyond), its width a fixed share of the grid step; an unfaithful run's median COT as
+    a hollow circle (the robot did not do that gait: not a result); a failed run as an x in the strip below
+    the axis.  ``measured``: place each box at the run's measured value of the parameter instead of the
+    commanded one.  Returns the boxes drawn (matplotlib artists, for tests)."""
     runs = runs.assign(param=varied(runs, defaults))
     speeds = sorted(runs["speed"].unique())
-    fig, axes = plt.subplots(3, len(speeds), figsize=(4.2 * len(speeds), 9.5), squeeze=False)
+    fig, axes = plt.subplots(3, len(speeds), figsize=(4.4 * len(speeds), 10.0), squeeze=False)
+    boxes = []
+    measured_col = {"duty_factor": "measured_duty_factor", "stride_duration": "measured_stride_duration"}
     for c, speed in enumerate(speeds):
         for r, (param, (label, color)) in enumerate(PARAMS.items()):
             ax = axes[r][c]
-            at = runs[(runs["speed"] == speed) & runs["param"].isin([param, "default"])]
-            ok = at[at["status"] == "ok"]["run"]
-            data = strides[strides["run"].isin(ok) & strides["valid"].astype(bool)] if len(strides) else strides
-            if len(data):
-                data = data.assign(value=data[f"cmd_{param}"].round(3))
-                sns.boxplot(
-                    data=data,
-                    x="value",
-                    y="cot",
-                    ax=ax,
-                    color=color,
-                    whis=1.5,
-                    native_scale=True,
-                    width=0.012 if param != "stride_duration" else 0.012,
-                    fliersize=2,
-                    linewidth=0.8,
+            at = runs[np.isclose(runs["speed"], speed) & runs["param"].isin([param, "default"])].sort_values(param)
+            values = np.sort(at[param].unique())
+            step = float(np.min(np.diff(values))) if len(values) > 1 else 0.02
+            ok = at[at["status"] == "faithful"]
+            groups, positions = [], []
+            for _, row in ok.iterrows():
+                cot = (
+                    strides.loc[(strides["run"] == row["run"]) & strides["valid"].astype(bool), "cot"]
+                    if len(strides)
+                    else []
                 )
-            failed = at[at["status"] != "ok"]
+                if len(cot):
+                    x = row[param]
+                    if measured and param in measured_col and np.isfinite(row.get(measured_col[param], np.nan)):
+                        x = row[measured_col[param]]
+                    groups.append(np.asarray(cot, dtype=float))
+                    positions.append(float(x))
+            if groups:
+                bp = ax.boxplot(groups, positions=positions, widths=0.6 * step, whis=1.5, patch_artist=True,
+                                manage_ticks=False, flierprops=dict(markersize=2, alpha=0.6),
+                                medianprops=dict(color="black", linewidth=1.2))  # fmt: skip
+                for patch in bp["boxes"]:
+                    patch.set(facecolor=color, alpha=0.75, linewidth=0.7)
+                boxes += bp["boxes"]
+            unf = at[at["status"] == "unfaithful"]
+            if len(unf) and "median_cot" in unf:
+                ax.plot(unf[param], unf["median_cot"], "o", mfc="none", mec="0.4", ms=4, label="unfaithful (median)")
+            failed = at[at["status"] == "failed"]
             if len(failed):
-                ax.plot(failed[param], np.zeros(len(failed)), "kx", ms=5, clip_on=False, label="failed")
-                ax.legend(loc="upper right", fontsize=7)
-            ax.set_xlabel(label)
+                strip = ax.get_xaxis_transform()
+                ax.plot(failed[param], np.full(len(failed), -0.06), "x", color="crimson", ms=5, clip_on=False,
+                        transform=strip, label="failed")  # fmt: skip
+            if len(values):
+                ax.set_xlim(values.min() - step, values.max() + step)
+            ax.set_xlabel(label + (" (measured)" if measured and param in measured_col else ""))
             ax.set_ylabel("COT" if c == 0 else "")
             ax.set_ylim(bottom=0)
+            ax.grid(axis="y", alpha=0.3)
             if r == 0:
                 ax.set_title(f"{speed:g} m/s")
+    handles = [
+        plt.Rectangle((0, 0), 1, 1, facecolor="0.6", alpha=0.75, label="faithful run: COT over its strides"),
+        plt.Line2D([], [], marker="o", mfc="none", mec="0.4", ls="", label="unfaithful run (median; not a result)"),
+        plt.Line2D([], [], marker="x", color="crimson", ls="", label="failed run (below the axis)"),
+    ]
+    fig.legend(handles=handles, loc="lower center", ncol=3, fontsize=8, frameon=False)
     fig.suptitle(title)
-    fig.tight_layout()
+    fig.tight_layout(rect=(0, 0.035, 1, 1))
     fig.savefig(out, dpi=110)
     plt.close(fig)
+    return boxes
 
 
 def one_stride(log: pd.DataFrame, strides: pd.DataFrame, which: int | None = None) -> pd.DataFrame:
@@ -176,9 +208,9 @@ def study_figures(
         if row is None:
             return None, None, "not in the sweep"
         path = run_folder(sweep_dir, row)
-        if row["status"] != "ok" or not (path / "log.parquet").exists():
+        if row["status"] != "faithful" or not (path / "log.parquet").exists():
             return None, None, f"{row['status']}: {str(row['reason'])[:70]}"
-        return read_log(path), strides[strides["run"] == row["run"]].reset_index(drop=True), "ok"
+        return read_log(path), strides[strides["run"] == row["run"]].reset_index(drop=True), "faithful"
 
     cases = [(T, *case(row)) for T, row in figure4_runs(runs, defaults, power_speed, power_stride_durations)]
     figure4(cases, power_speed, out / "fig4_power.png")

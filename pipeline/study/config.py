@@ -21,6 +21,7 @@ from controller.bounding import ControllerParams
 from controller.gait import BoundingGait
 from controller.protocol import ProtocolSettings
 from pipeline.analysis.energetics import EnergySettings
+from pipeline.analysis.faithful import FaithfulCriteria
 from pipeline.analysis.sweeps import GAIT_PARAMETERS
 from pipeline.sim.plant import ActuatorSettings
 from pipeline.sim.simulate import RunSpec, SimSettings
@@ -78,6 +79,7 @@ class StudyConfig:
     sweep: SweepSpec = field(default_factory=SweepSpec)
     treadmill: TreadmillSpec = field(default_factory=TreadmillSpec)
     energetics: EnergySettings = field(default_factory=EnergySettings)
+    faithful: FaithfulCriteria = field(default_factory=FaithfulCriteria)
     run: RunOptions = field(default_factory=RunOptions)
 
     def run_spec(self, **changes: Any) -> RunSpec:

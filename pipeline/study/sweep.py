@@ -21,9 +21,12 @@ from concurrent.futures.process import BrokenProcessPool
 from dataclasses import asdict
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 
+from controller.gait import BoundingGait
 from pipeline.analysis.energetics import EnergySettings
+from pipeline.analysis.faithful import FaithfulCriteria, judge
 from pipeline.sim.simulate import RunResult, RunSpec, simulate
 from pipeline.study.runs import energy_of, is_complete, read_energy, read_meta, read_strides, run_name, write_run
 from pipeline.study.tables import write_tables
@@ -148,14 +151,22 @@ def run_many(
     return names
 
 
-def aggregate(out_dir: str | Path, names: Iterable[str]) -> tuple[pd.DataFrame, pd.DataFrame]:
-    """(one row per run, one row per recorded stride) for the runs ``names`` under ``out_dir``."""
+def aggregate(
+    out_dir: str | Path, names: Iterable[str], criteria: FaithfulCriteria | None = None
+) -> tuple[pd.DataFrame, pd.DataFrame]:
+    """(one row per run, one row per recorded stride) for the runs ``names`` under ``out_dir``.  A run's
+    ``status`` is its verdict (``pipeline.analysis.faithful``: faithful, unfaithful or failed) by
+    ``criteria``, ``reason`` the failure or the missed checks; ``sim_status`` what the run itself said."""
+    criteria = criteria or FaithfulCriteria()
     out_dir = Path(out_dir)
     runs, strides = [], []
     for name in names:
         meta = read_meta(out_dir / name)
         spec = meta.get("spec", {})
         gait = spec.get("gait", {})
+        s = read_strides(out_dir / name)
+        e = read_energy(out_dir / name)
+        verdict = _verdict(meta, s, criteria)
         row = {
             "run": name,
             "path": os.path.relpath(out_dir / name),  # from the working directory
@@ -163,23 +174,19 @@ def aggregate(out_dir: str | Path, names: Iterable[str]) -> tuple[pd.DataFrame, 
             "duty_factor": gait.get("duty_factor"),
             "phase_shift": gait.get("phase_shift"),
             "stride_duration": gait.get("stride_duration"),
-            "status": meta.get("status"),
-            "reason": meta.get("reason", ""),
+            "controller": spec.get("controller", {}).get("stance_law"),
+            "status": verdict["status"],
+            "reason": meta.get("reason", "") if verdict["status"] == "failed" else verdict["checks"],
+            "sim_status": meta.get("status"),
         }
-        for key in (
-            "recorded_strides",
-            "mean_speed",
-            "height_mean_m",
-            "height_pp_m",
-            "pitch_mean_rad",
-            "pitch_pp_rad",
-        ):
+        for key in ("recorded_strides", "mean_speed", "height_mean_m", "height_pp_m", "pitch_mean_rad", "pitch_pp_rad"):
             row[key] = meta.get(key)
-        runs.append(row)
-        s = read_strides(out_dir / name)
-        e = read_energy(out_dir / name)
+        row.update({k: v for k, v in verdict.items() if k.startswith("measured_")})
         if len(s) and len(e) == len(s):
             s = pd.concat([s, e.drop(columns=["t_start", "t_end"])], axis=1)
+            valid = e["valid"].astype(bool)
+            row["median_cot"] = float(e.loc[valid, "cot"].median()) if valid.any() else np.nan
+        runs.append(row)
         if len(s):
             s = s.assign(
                 run=name,
@@ -190,6 +197,20 @@ def aggregate(out_dir: str | Path, names: Iterable[str]) -> tuple[pd.DataFrame, 
             )
             strides.append(s)
     return pd.DataFrame(runs), (pd.concat(strides, ignore_index=True) if strides else pd.DataFrame())
+
+
+def _verdict(meta: dict, strides: pd.DataFrame, criteria: FaithfulCriteria) -> dict:
+    """``pipeline.analysis.faithful.judge`` of a run folder's metadata and strides."""
+    spec = meta.get("spec", {})
+    g = spec.get("gait")
+    if not g or "reason" in meta and meta.get("status") != "ok" and not len(strides):
+        return {"status": "failed", "checks": ""}
+    try:
+        gait = BoundingGait(**g).periodic()
+    except (TypeError, ValueError):
+        return {"status": "failed", "checks": ""}
+    record = spec.get("protocol", {}).get("record_strides", criteria.min_strides)
+    return judge(meta.get("status", "failed"), strides, gait, spec["speed"], meta.get("mean_speed"), criteria, record)
 
 
 def prune_runs(root: Path, keep: list[str]) -> int:
@@ -223,15 +244,16 @@ def paper_sweep(study, out: Path) -> tuple[pd.DataFrame, pd.DataFrame]:
 
     t0 = time.perf_counter()
     names = run_many(specs, out / "runs", workers=sweep.workers, log=keep, energy_settings=study.energetics)
-    runs, strides = aggregate(out / "runs", names)
+    runs, strides = aggregate(out / "runs", names, study.faithful)
     write_tables(runs, strides, out)
     stale = prune_runs(out / "runs", names)
     if stale:
         print(f"sweep: removed {stale} run folders of an earlier code or configuration from {out / 'runs'}")
     size = sum(p.stat().st_size for n in names for p in (out / "runs" / n).rglob("*") if p.is_file())
+    counts = runs["status"].value_counts()
     print(
-        f"sweep: {len(runs)} runs, {int((runs['status'] == 'ok').sum())} steady, "
-        f"{int((runs['status'] != 'ok').sum())} failed; {time.perf_counter() - t0:.0f} s; "
+        f"sweep: {len(runs)} runs, {counts.get('faithful', 0)} faithful, {counts.get('unfaithful', 0)} unfaithful, "
+        f"{counts.get('failed', 0)} failed; {time.perf_counter() - t0:.0f} s; "
         f"{size / 1e6:.1f} MB in {out / 'runs'} ({size / max(len(runs), 1) / 1e3:.0f} kB per run)"
     )
     return runs, strides
