@@ -85,6 +85,7 @@ controller:
     torque_limit: 33.0
     speed_integral_gain: 2.0
     speed_integral_limit: 0.5
+    rates: momentum
   stance_law: impulse
   early_stance:
     kp_position:
@@ -156,6 +157,7 @@ controller:
   force_ramp: 5.0
   stance_joint_kp: 0.8
   stance_joint_kd: 0.8
+  stance_joint_target: still
   hip_height_feedforward: true
   impulse_profile_exponent: 0.5
   pitch_freedom: 1.0

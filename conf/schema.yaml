@@ -36,7 +36,7 @@ controller:
     roll_weight: 2000.0, yaw_weight: 2000.0, roll_rate_weight: 5.0, yaw_rate_weight: 5.0, speed_weight: 300.0, lateral_speed_weight: 300.0,
     vertical_speed_weight: 1.0, position_weight: 300.0, lateral_position_weight: 300.0, force_weight: 2.0e-05, friction: 0.6,
     max_normal_force: 400.0, roll_kp: 300.0, roll_kd: 20.0, replan_weight: 0.001, constraint_samples: 4, torque_limit: 33.0,
-    speed_integral_gain: 2.0, speed_integral_limit: 0.5}
+    speed_integral_gain: 2.0, speed_integral_limit: 0.5, rates: momentum}
   stance_law: impulse
   early_stance:
     kp_position: [70.0, 70.0, 70.0]
@@ -62,6 +62,7 @@ controller:
   force_ramp: 5.0
   stance_joint_kp: 0.8
   stance_joint_kd: 0.8
+  stance_joint_target: still
   hip_height_feedforward: true
   impulse_profile_exponent: 0.5
   pitch_freedom: 1.0

@@ -33,6 +33,8 @@ from typing import Literal
 import numpy as np
 from numba import njit
 
+from controller.kinematics import CentroidalView
+from controller.linalg import solve3
 from controller.gait import PeriodicGait, gait_phase, stride_index
 from controller.mpc import MPCParameters, PredictiveStance, plan_wrench, settings_record
 from controller.qp import ForceQP, QPWeights
@@ -54,6 +56,7 @@ from controller.stance import (
 )
 from controller.swing import SwingParameters, nominal_feet_xy, swing_leg
 from robot.constants import FOOT_RADIUS, HIP_X, TOTAL_MASS
+from robot.model import build_pinocchio_model
 from robot.schema import Gain, Positive, number, section
 
 #: what a control tick decided: the joint command (``tau_ff`` .. ``kd``, per joint, project order; the
@@ -147,6 +150,10 @@ class ControllerParams:
     force_ramp: number(ge=0.0, le=100.0) = 5.0  # stance forces times tanh(c * stance fraction); 0 disables
     stance_joint_kp: Gain = 0.8  # N m/rad
     stance_joint_kd: Gain = 0.8  # N m s/rad
+    # The stance joint PD's rate target: "still" (0, the authors': the damping brakes the leg's sweep under
+    # a moving trunk, more the faster it runs) or "planted" (the joint rates that keep the foot where it
+    # is, so the damping only resists the foot sliding).
+    stance_joint_target: Literal["still", "planted"] = "still"
     hip_height_feedforward: bool = True  # feed eq. 2's dz/dt into the hip's desired velocity
     # Impulse law.  Shape of the stance force profile, sin^p: p = 0.5 peaks at 1.31 times the mean (a
     # half sine: 1.57), which keeps the A1's knees under 33.5 N m at the paper's short stances.
@@ -187,6 +194,7 @@ class ControllerParams:
         r["linear_limit"], r["angular_limit"] = self.linear_acceleration_limit, self.angular_acceleration_limit
         r["velocity_window"], r["hip_x"] = self.velocity_window, HIP_X
         r["force_ramp"], r["stance_kp"], r["stance_kd"] = self.force_ramp, self.stance_joint_kp, self.stance_joint_kd
+        r["planted"] = self.stance_joint_target == "planted"
         return rec
 
 
@@ -239,6 +247,20 @@ def plan_tick(state: np.ndarray, tick: np.ndarray, refs: np.ndarray, gait: np.nd
     return mask, out.stride, pair
 
 
+#: damping of the foot-slip rates' least squares, m (keeps them finite at a straight knee)
+SLIP_DAMPING = 0.01
+
+
+@njit(cache=True)
+def foot_slip_rates(jacobian: np.ndarray, foot_velocity: np.ndarray) -> np.ndarray:
+    """The leg's joint rates (rad/s) that account for its foot's velocity (m/s, world-aligned, the trunk's
+    motion included), by damped least squares: the measured rates less these keep the foot where it is."""
+    a = jacobian.T @ jacobian
+    for i in range(3):
+        a[i, i] += SLIP_DAMPING**2
+    return solve3(a, jacobian.T @ foot_velocity)
+
+
 @njit(cache=True)
 def legs(state: np.ndarray, tick: np.ndarray, refs: np.ndarray, memory: np.ndarray, swing: np.ndarray,
          law: np.ndarray, gait: np.ndarray) -> None:  # fmt: skip
@@ -275,6 +297,10 @@ def legs(state: np.ndarray, tick: np.ndarray, refs: np.ndarray, memory: np.ndarr
             out.kp[j0 + i] = c.stance_kp
             out.kd[j0 + i] = c.stance_kd
             out.tau_ff[j0 + i] = 0.0
+        if contact and c.planted:
+            slip = foot_slip_rates(s.leg_jacobian[leg], s.foot_velocity[leg])
+            for i in range(3):
+                out.qd_des[j0 + i] = s.joint_velocity[j0 + i] - slip[i]
         if contact:
             stance_torque(s.leg_jacobian[leg], forces[leg], c.force_ramp, mem.stance_ticks[leg], c.dt, stance_time,
                           out.tau_ff[j0 : j0 + 3])  # fmt: skip
@@ -324,6 +350,7 @@ class BoundingController:
         self._plan: np.ndarray | None = None
         self._torque_rows = params.qp.torque_limit is not None
         self.mpc: PredictiveStance | None = None
+        self._momentum: CentroidalView | None = None
         if params.stance_law == "mpc":
             sw = params.swing
             xy = nominal_feet_xy()
@@ -334,6 +361,8 @@ class BoundingController:
                 params.mpc, params.mass, params.inertia, slip, foot_plane_height, HIP_X, neutral, params.pitch.scale
             )
             self.mpc = PredictiveStance(params.mpc, rec)
+            if params.mpc.rates == "momentum":
+                self._momentum = CentroidalView(build_pinocchio_model())
         self._ring = np.zeros(TICK_RING, TICK)
         self._ticks = [self._ring[k : k + 1] for k in range(TICK_RING)]
         self._next = 0
@@ -412,9 +441,10 @@ class BoundingController:
         mpc = self.mpc
         if mpc is not None:
             yaw = float(self.refs[0]["yaw"])
-            speed_ref = mpc.speed_reference(speed, state, self.dt, yaw)
             if mpc.due():
-                mpc.solve(state, gait, tg, speed_ref, self._speed_rate, self._plan, yaw)
+                seen = state if self._momentum is None else self._momentum.view(state)
+                speed_ref = mpc.speed_reference(speed, seen, self.dt * max(mpc.ticks_since_solve, 1), yaw)
+                mpc.solve(seen, gait, tg, speed_ref, self._speed_rate, self._plan, yaw)
             mpc.tick()
         if mpc is not None and pair:
             plan_wrench(state, tick, mpc.groups, mpc.plan, mpc.settings, tg)
@@ -423,8 +453,14 @@ class BoundingController:
         if pair:
             s = state[0]
             jacobians = s["leg_jacobian"] if self._torque_rows else None
-            # the stance joint PD's damping (its target velocity 0) takes this much of each joint's limit
-            reserve = self.p.stance_joint_kd * np.abs(s["joint_velocity"]) if self._torque_rows else None
+            # the stance joint PD's damping takes this much of each joint's limit
+            reserve = None
+            if self._torque_rows:
+                rates = s["joint_velocity"].copy()
+                if self.p.stance_joint_target == "planted":
+                    for leg in range(4):
+                        rates[3 * leg : 3 * leg + 3] = foot_slip_rates(s["leg_jacobian"][leg], s["foot_velocity"][leg])
+                reserve = self.p.stance_joint_kd * np.abs(rates)
             if self.qp.solve_tick(mask, state, tick, jacobians, reserve):
                 self.qp_failures_in_a_row = 0
             else:

@@ -303,3 +303,51 @@ class FootKinematics:
         self.velocities[:] = self.jacobians @ v
         # (leg, column, row) -> (leg, row, column)
         self.leg_jacobians[:] = self.jacobians[self._legs, :, self.leg_v_idx].transpose(0, 2, 1)
+
+
+class CentroidalView:
+    """The whole body's momentum as the rigid body a single-rigid-body model stands for (Pinocchio's
+    centroidal momentum, ``pin.ccrba``).
+
+    The A1's legs are 53 % of its mass: a swinging leg turns the trunk (9 times less inertia than the
+    locked body about y) without changing the body's angular momentum about its COM, which only external
+    forces do.  ``view(state)`` is the ``STATE`` record with the trunk's rates replaced by the locked
+    body's: ``omega`` = Ig^-1 L (world frame, rad/s), and ``velocity`` such that the COM moves at the
+    linear momentum's velocity (m/s); positions, rotation and joints unchanged."""
+
+    def __init__(self, model: pin.Model) -> None:
+        self.model = model
+        self.data = model.createData()
+        self.state_map = StateMap.from_pinocchio(model)
+        self.mass = float(sum(inertia.mass for inertia in model.inertias))
+        self._q = pin.neutral(model)
+        self._v = np.zeros(model.nv)
+        self._out = new_state()
+
+    def momentum(self, state: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(linear momentum, kg m/s; angular momentum about the COM, kg m^2/s; the locked body's inertia
+        about the COM, kg m^2), world axes, of the robot-state record ``state``."""
+        s = state[0]
+        q, v, m = self._q, self._v, self.state_map
+        q[0:3] = s["position"]
+        w, x, y, z = s["quaternion"]
+        q[3:7] = (x, y, z, w)
+        q[m.pin_joint_q] = s["joint_position"]
+        rot = s["rotation"]
+        v[0:3] = rot.T @ s["velocity"]
+        v[3:6] = rot.T @ s["omega"]
+        v[m.pin_joint_v] = s["joint_velocity"]
+        pin.ccrba(self.model, self.data, q, v)
+        h = self.data.hg
+        return np.array(h.linear), np.array(h.angular), np.array(self.data.Ig.inertia)
+
+    def view(self, state: np.ndarray) -> np.ndarray:
+        """The record described in the class docstring (valid until the next call)."""
+        linear, angular, inertia = self.momentum(state)
+        out = self._out
+        out[:] = state
+        o = out[0]
+        omega = np.linalg.solve(inertia, angular)
+        o["omega"] = omega
+        o["velocity"] = linear / self.mass - np.cross(omega, o["com"] - o["position"])
+        return out

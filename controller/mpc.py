@@ -35,6 +35,8 @@ from __future__ import annotations
 
 import math
 
+from typing import Literal
+
 import numpy as np
 import piqp
 from numba import njit
@@ -84,6 +86,9 @@ class MPCParameters:
     # (the model's forces are not exactly the robot's: without it the mean speed falls short)
     speed_integral_gain: Gain = 2.0
     speed_integral_limit: number(ge=0.0, le=2.0, unit="m/s") = 0.5
+    # the model's initial rates: "momentum" (the whole body's, ``controller.kinematics.CentroidalView``:
+    # what the ground forces change) or "trunk" (the trunk's, which the swinging legs also turn)
+    rates: Literal["momentum", "trunk"] = "momentum"
 
 
 #: the MPC's constants (``MPCParameters.record``)
@@ -616,7 +621,8 @@ class PredictiveStance:
 
     def speed_reference(self, speed: float, state: np.ndarray, dt: float, yaw: float) -> float:
         """The forward speed the plan asks for this tick (m/s): ``speed`` plus the integral term of the
-        error of the COM's speed along the heading ``yaw`` (``speed_integral_gain``), ``dt`` s per tick."""
+        error of the COM's speed along the heading ``yaw`` (``speed_integral_gain``), over ``dt`` s since the
+        last call."""
         s = state[0]
         omega, lever = s["omega"], s["com"] - s["position"]
         v = s["velocity"] + np.cross(omega, lever)
@@ -625,6 +631,10 @@ class PredictiveStance:
         limit = p.speed_integral_limit / p.speed_integral_gain if p.speed_integral_gain > 0 else 0.0
         self._speed_integral = min(max(self._speed_integral + (speed - forward) * dt, -limit), limit)
         return speed + p.speed_integral_gain * self._speed_integral
+
+    @property
+    def ticks_since_solve(self) -> int:
+        return self._since
 
     def due(self) -> bool:
         """Whether this tick solves (every ``period_ticks`` ticks, and whenever there is no plan)."""
