@@ -24,6 +24,9 @@ controller:
     k_forward_rear: 0.001
     k_lateral: 0.005
     touchdown_height: 0.003
+    touchdown_speed: 0.0
+    touchdown_servo: 0.0
+    trim_limit: 0.02
     foothold_offset_front: 0.0
     foothold_offset_rear: -0.04
     kp_cartesian: 400.0

@@ -90,7 +90,15 @@ TICK = np.dtype(
 
 #: a controller's memory across ticks: per leg the ticks since touchdown (the force ramp), whether it was
 #: in stance, and where its swing started (world, m)
-LEG_MEMORY = np.dtype([("stance_ticks", "i8", 4), ("was_stance", "u1", 4), ("swing_start", "f8", (4, 3))])
+LEG_MEMORY = np.dtype(
+    [
+        ("stance_ticks", "i8", 4),
+        ("was_stance", "u1", 4),
+        ("swing_start", "f8", (4, 3)),
+        ("trim", "f8", 4),  # m: the touchdown servo's correction of each swing's end height
+        ("landed", "u1", 4),  # this swing's landing was timed (the touchdown servo)
+    ]
+)
 
 #: tick records a controller writes in turn: a tick's record stays valid for this many ticks (more than
 #: the largest command latency, ``SimSettings.latency_ticks``)
@@ -262,6 +270,37 @@ def foot_slip_rates(jacobian: np.ndarray, foot_velocity: np.ndarray) -> np.ndarr
 
 
 @njit(cache=True)
+def touchdown_servo(mem, leg: int, stance: bool, sensed: bool, phase: float, swing_time: float,
+                    stance_time: float, dt: float, sw) -> None:  # fmt: skip
+    """Time each landing against the schedule from the foot sensor (at the tick: a contact first seen at
+    this tick's state happened within the tick before, -dt/2 on average) and move the leg's next swing
+    end height (``mem.trim``, m) by ``sw.servo`` of the error times the descent speed: a foot that landed
+    early aims higher, a late one lower, within +-``sw.trim_limit``.  Landings are looked for from
+    mid-swing (lift-off chatter is not a landing) to mid-stance (not landed by then: late by that)."""
+    if not stance and phase < 0.5:
+        mem.landed[leg] = 0
+        return
+    if mem.landed[leg]:
+        return
+    if not stance:
+        if not sensed:
+            return
+        error = -(1.0 - phase) * swing_time - 0.5 * dt
+    else:
+        late = (mem.stance_ticks[leg] - 1) * dt
+        if sensed:
+            error = late - 0.5 * dt
+        elif late >= 0.5 * stance_time:
+            error = late
+        else:
+            return
+    mem.landed[leg] = 1
+    speed = sw.descent if sw.descent > 0.0 else sw.servo_speed
+    trim = mem.trim[leg] - sw.servo * speed * error
+    mem.trim[leg] = min(max(trim, -sw.trim_limit), sw.trim_limit)
+
+
+@njit(cache=True)
 def legs(state: np.ndarray, tick: np.ndarray, refs: np.ndarray, memory: np.ndarray, swing: np.ndarray,
          law: np.ndarray, gait: np.ndarray) -> None:  # fmt: skip
     """Steps 4-5: the joint commands of the four legs into ``tick``.  Stance legs (scheduled): -J^T of the
@@ -290,6 +329,9 @@ def legs(state: np.ndarray, tick: np.ndarray, refs: np.ndarray, memory: np.ndarr
             swinging = not (s.foot_contact[leg] and out.leg_phase[leg] >= early)
         stance_time = g.duty[leg] * g.stride_duration
         swing_time = (1.0 - g.duty[leg]) * g.stride_duration
+        if sw.servo > 0.0 and s.has_sensor:
+            touchdown_servo(mem, leg, contact, s.foot_contact[leg] != 0, out.leg_phase[leg], swing_time,
+                            stance_time, c.dt, sw)  # fmt: skip
         for i in range(3):
             out.foot_target[leg, i] = s.foot_position[leg, i]
             out.q_des[j0 + i] = s.joint_position[j0 + i]
@@ -306,7 +348,7 @@ def legs(state: np.ndarray, tick: np.ndarray, refs: np.ndarray, memory: np.ndarr
                           out.tau_ff[j0 : j0 + 3])  # fmt: skip
         if swinging:
             swing_leg(state, leg, mem.swing_start[leg], out.leg_phase[leg], stance_time, swing_time,
-                      refs[0].heading, refs[0].v_cmd, swing, tick)  # fmt: skip
+                      refs[0].heading, refs[0].v_cmd, swing, tick, mem.trim[leg])  # fmt: skip
 
 
 # --- the controller ---------------------------------------------------------------------------------------

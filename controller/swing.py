@@ -35,6 +35,10 @@ SWING = np.dtype(
         ("k_lateral", "f8"),
         ("step_height", "f8"),
         ("touchdown_z", "f8"),  # world height of the swing's end point, m
+        ("descent", "f8"),  # m/s, the foot's downward speed at the end of the swing
+        ("servo", "f8"),  # the touchdown servo's gain (0: off)
+        ("servo_speed", "f8"),  # m/s: its height per second of timing error without a descent speed
+        ("trim_limit", "f8"),  # m
         ("kp_cartesian", "f8"),
         ("kd_cartesian", "f8"),
         ("joint_kp", "f8", 3),
@@ -60,6 +64,14 @@ class SwingParameters:
     # The swing ends this high above the ground (m) and the stance force brings the foot down: a swing
     # aimed at the ground landed about 4 ticks early (the swing PD lags its target).
     touchdown_height: number(ge=-0.05, le=0.05, unit="m") = 0.003
+    # The foot's downward speed as the swing ends, m/s (0: the cycloid's, which creeps the last
+    # centimetres, so the lagging foot lands early by a share of the swing that grows with its length).
+    touchdown_speed: number(ge=0.0, le=2.0, unit="m/s") = 0.0
+    # Touchdown servo (not in the authors' code): the share of each landing's timing error against the
+    # schedule (from the foot sensor) that the leg's next swing corrects by ending higher (early landing)
+    # or lower (late), the error times the descent speed (or 0.3 m/s), within +-trim_limit.  0: off.
+    touchdown_servo: number(ge=0.0, le=1.0) = 0.0
+    trim_limit: number(ge=0.0, le=0.05, unit="m") = 0.02
     # Foothold offsets along the heading from the hip's neutral point, front and rear pairs, m.  The A1's
     # knees point backward, so a foot carried behind its hip needs less knee torque for the same force:
     # with the rear feet 4 cm back the rear knees stay under 33.5 N m at 2.5 m/s (under the hip they
@@ -94,6 +106,8 @@ class SwingParameters:
         r["k_lateral"] = self.k_lateral
         r["step_height"] = self.step_height
         r["touchdown_z"] = foot_plane_height + self.touchdown_height
+        r["descent"] = self.touchdown_speed
+        r["servo"], r["servo_speed"], r["trim_limit"] = self.touchdown_servo, 0.3, self.trim_limit
         r["kp_cartesian"], r["kd_cartesian"] = self.kp_cartesian, self.kd_cartesian
         r["joint_kp"], r["joint_kd"] = self.joint_kp, self.joint_kd
         r["early_contact"] = math.nan if self.early_contact_phase is None else self.early_contact_phase
@@ -121,10 +135,12 @@ def cycloid_point(
     step_height: float,
     goal: np.ndarray,
     goal_velocity: np.ndarray,
+    descent: float = 0.0,
 ) -> None:
     """Foot position and velocity on the cycloid at ``phase`` in [0, 1] of a swing lasting
     ``swing_duration`` s into ``goal`` and ``goal_velocity``: x, y and the base height go from ``start``
-    to ``end`` with the cycloid's weight, z adds a bump of ``step_height`` m."""
+    to ``end`` with the cycloid's weight, z adds a bump of ``step_height`` m and, for a ``descent`` speed
+    (m/s), the bump that makes the foot end the swing falling at that speed."""
     ph = min(max(phase, 0.0), 1.0)
     s = 2.0 * math.pi * ph
     w = (s - math.sin(s)) / (2.0 * math.pi)
@@ -135,6 +151,10 @@ def cycloid_point(
         goal_velocity[i] = delta * dw
     goal[2] += step_height * (1.0 - math.cos(s)) / 2.0
     goal_velocity[2] += step_height * math.pi * math.sin(s) / swing_duration
+    if descent > 0.0:
+        # + descent T ph^2 (1 - ph): zero at both ends, flat at the start, falling at ``descent`` at the end
+        goal[2] += descent * swing_duration * ph * ph * (1.0 - ph)
+        goal_velocity[2] += descent * ph * (2.0 - 3.0 * ph)
 
 
 @_jit
@@ -163,12 +183,13 @@ def raibert_foothold(
 @_jit
 def swing_leg(state: np.ndarray, leg: int, start: np.ndarray, phase: float, stance_time: float,
               swing_time: float, heading: np.ndarray, v_cmd: np.ndarray, swing: np.ndarray,
-              tick: np.ndarray) -> None:  # fmt: skip
+              tick: np.ndarray, trim: float = 0.0) -> None:  # fmt: skip
     """One swing leg's command into ``tick`` (a tick record: ``tau_ff``, ``q_des``, ``qd_des``, ``kp``,
     ``kd``, ``foot_target``): the cycloid from the lift-off point ``start`` to the Raibert foothold at
     swing ``phase``, a Cartesian PD force towards it through J^T, joint rates by damped least squares of
     the foot's velocity relative to the trunk, joint targets by IK.  ``state``: the robot-state record
-    (``controller.kinematics.STATE``); ``swing``: the ``SWING`` record."""
+    (``controller.kinematics.STATE``); ``swing``: the ``SWING`` record; ``trim``: the end height's
+    correction (m, the touchdown servo's)."""
     s, p, out = state[0], swing[0], tick[0]
     position, velocity, omega, rotation = s.position, s.velocity, s.omega, s.rotation
     foot, foot_vel, jac = s.foot_position[leg], s.foot_velocity[leg], s.leg_jacobian[leg]
@@ -176,10 +197,10 @@ def swing_leg(state: np.ndarray, leg: int, start: np.ndarray, phase: float, stan
     lead = (1.0 - phase) * swing_time + 0.5 * stance_time
     end = np.empty(3)
     raibert_foothold(position, velocity, v_cmd, heading, p.neutral[leg], p.k_forward[leg], p.k_lateral, lead,
-                     p.touchdown_z, end)  # fmt: skip
+                     p.touchdown_z + trim, end)  # fmt: skip
     goal = np.empty(3)
     goal_vel = np.empty(3)
-    cycloid_point(start, end, phase, swing_time, p.step_height, goal, goal_vel)
+    cycloid_point(start, end, phase, swing_time, p.step_height, goal, goal_vel, p.descent)
     f = np.empty(3)
     rel = np.empty(3)
     for i in range(3):
@@ -242,15 +263,16 @@ def swing_leg(state: np.ndarray, leg: int, start: np.ndarray, phase: float, stan
 
 
 def cycloid(
-    start: np.ndarray, end: np.ndarray, phase: float, swing_duration: float, step_height: float
+    start: np.ndarray, end: np.ndarray, phase: float, swing_duration: float, step_height: float,
+    descent: float = 0.0,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Foot position and velocity (world, m and m/s) on the cycloid (``cycloid_point``) from ``start`` to
-    ``end`` (3,) at ``phase`` of a swing lasting ``swing_duration`` s."""
+    ``end`` (3,) at ``phase`` of a swing lasting ``swing_duration`` s, ending at ``descent`` m/s down."""
     if not swing_duration > 0.0:
         raise ValueError(f"swing_duration must be > 0 s, got {swing_duration}")
     goal, vel = np.empty(3), np.empty(3)
     cycloid_point(np.asarray(start, float), np.asarray(end, float), float(phase), float(swing_duration),
-                  float(step_height), goal, vel)  # fmt: skip
+                  float(step_height), goal, vel, float(descent))  # fmt: skip
     return goal, vel
 
 
