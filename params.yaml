@@ -14,22 +14,22 @@ controller:
   - 0.3775
   qp:
     wrench:
-    - 500.0
-    - 500.0
-    - 50.0
-    - 450.0
-    - 450.0
-    - 450.0
+    - 100.0
+    - 100.0
+    - 100.0
+    - 100.0
+    - 100.0
+    - 100.0
     force:
     - 10.0
     - 10.0
     - 4.0
     smoothness: 3.0
     alpha: 0.05
-    beta: 0.1
-    friction: 0.6
-    torque_limit: null
-    min_normal_force: 0.0
+    beta: 0.0
+    friction: 0.5
+    torque_limit: 33.3
+    min_normal_force: 15.0
   slip:
     a1: 0.01
     a2: 0.0025
@@ -37,18 +37,20 @@ controller:
     a4: 0.01
   pitch:
     law: impulse
-    scale: 1.0
+    scale: 0.5
     mean_pitch: 0.0
   swing:
     step_height: 0.08
+    step_speed: 1.5
     k_forward_front: 0.005
     k_forward_rear: 0.001
     k_lateral: 0.005
     touchdown_height: 0.003
-    touchdown_speed: 0.0
-    touchdown_servo: 0.0
+    touchdown_speed: 0.45
+    touchdown_servo: 0.5
+    profile: cubic
     trim_limit: 0.02
-    foothold_offset_front: 0.0
+    foothold_offset_front: -0.03
     foothold_offset_rear: -0.04
     kp_cartesian: 400.0
     kd_cartesian: 10.0
@@ -61,7 +63,7 @@ controller:
     - 5.0
     - 5.0
     early_contact_phase: 0.75
-    torque_budget: null
+    torque_budget: 30.0
   mpc:
     horizon_strides: 1.0
     steps: 20
@@ -79,8 +81,9 @@ controller:
     position_weight: 300.0
     lateral_position_weight: 300.0
     force_weight: 2.0e-05
-    friction: 0.6
+    friction: 0.45
     max_normal_force: 400.0
+    min_load: 40.0
     roll_kp: 300.0
     roll_kd: 20.0
     replan_weight: 0.001
@@ -89,7 +92,7 @@ controller:
     speed_integral_gain: 2.0
     speed_integral_limit: 0.5
     rates: momentum
-  stance_law: impulse
+  stance_law: mpc
   early_stance:
     kp_position:
     - 70.0
@@ -157,14 +160,14 @@ controller:
   velocity_window:
   - 1.9
   - 0.2
-  force_ramp: 5.0
+  force_ramp: 0.0
   stance_joint_kp: 0.8
   stance_joint_kd: 0.8
   stance_joint_target: still
   hip_height_feedforward: true
   impulse_profile_exponent: 0.5
   pitch_freedom: 1.0
-  max_pitch_amplitude: 0.45
+  max_pitch_amplitude: null
   share_gain: 1.5
   share_max: 0.3
   pitch_force_kp: 100.0
@@ -225,15 +228,15 @@ sweep:
   - 2.5
   duty_factor:
     start: 0.14
-    stop: 0.7
+    stop: 0.8
     step: 0.02
   phase_shift:
-    start: 0.3
-    stop: 0.7
+    start: 0.2
+    stop: 0.8
     step: 0.02
   stride_duration:
     start: 0.14
-    stop: 0.4
+    stop: 0.44
     step: 0.02
   workers: 2
   keep_logs: figures

@@ -3,7 +3,7 @@
 # (./run params rewrites both; ./run repro and a test check them).
 defaults:
   - schema
-  - controller: impulse
+  - controller: reference
   - scene: flat
   - actuator: ideal
   - actuator@treadmill.actuator: motor

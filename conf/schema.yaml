@@ -20,12 +20,14 @@ controller:
   pitch: {law: impulse, scale: 1.0, mean_pitch: 0.0}
   swing:
     step_height: 0.08
+    step_speed: null
     k_forward_front: 0.005
     k_forward_rear: 0.001
     k_lateral: 0.005
     touchdown_height: 0.003
     touchdown_speed: 0.0
     touchdown_servo: 0.0
+    profile: cycloid
     trim_limit: 0.02
     foothold_offset_front: 0.0
     foothold_offset_rear: -0.04
@@ -38,8 +40,8 @@ controller:
   mpc: {horizon_strides: 1.0, steps: 20, period_ticks: 6, hip_height_weight: 200000.0, pitch_weight: 20.0, pitch_rate_weight: 0.5,
     roll_weight: 2000.0, yaw_weight: 2000.0, roll_rate_weight: 5.0, yaw_rate_weight: 5.0, speed_weight: 300.0, lateral_speed_weight: 300.0,
     vertical_speed_weight: 1.0, position_weight: 300.0, lateral_position_weight: 300.0, force_weight: 2.0e-05, friction: 0.6,
-    max_normal_force: 400.0, roll_kp: 300.0, roll_kd: 20.0, replan_weight: 0.001, constraint_samples: 4, torque_limit: 33.0,
-    speed_integral_gain: 2.0, speed_integral_limit: 0.5, rates: momentum}
+    max_normal_force: 400.0, min_load: 0.0, roll_kp: 300.0, roll_kd: 20.0, replan_weight: 0.001, constraint_samples: 4,
+    torque_limit: 33.0, speed_integral_gain: 2.0, speed_integral_limit: 0.5, rates: momentum}
   stance_law: impulse
   early_stance:
     kp_position: [70.0, 70.0, 70.0]
@@ -101,9 +103,9 @@ protocol:
     max_qp_failures: 10, body_contact: true}
 sweep:
   speeds: [0.5, 1.5, 2.5]
-  duty_factor: {start: 0.14, stop: 0.7, step: 0.02}
-  phase_shift: {start: 0.3, stop: 0.7, step: 0.02}
-  stride_duration: {start: 0.14, stop: 0.4, step: 0.02}
+  duty_factor: {start: 0.14, stop: 0.8, step: 0.02}
+  phase_shift: {start: 0.2, stop: 0.8, step: 0.02}
+  stride_duration: {start: 0.14, stop: 0.44, step: 0.02}
   workers: 2
   keep_logs: figures
   power_speed: 0.5

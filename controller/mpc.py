@@ -74,6 +74,9 @@ class MPCParameters:
     force_weight: Gain = 2.0e-5  # per N^2
     friction: number(gt=0.0, le=2.0) = 0.6
     max_normal_force: number(gt=0.0, le=5000.0, unit="N") = 400.0  # per foot
+    # per foot, N: the normal force at least this times sin(pi s) at stance phase s (a stance's force
+    # neither dips to nothing mid-stance, where the unloaded foot bounces off, nor starts or ends on a jump)
+    min_load: number(ge=0.0, le=500.0, unit="N") = 0.0
     roll_kp: Gain = 300.0  # rad/s^2 per rad: the per-tick roll PD
     roll_kd: Gain = 20.0  # rad/s^2 per rad/s
     # per N^2: a new plan's force now against the previous plan's (no jumps at a solve)
@@ -101,6 +104,7 @@ SETTINGS = np.dtype(
         ("force_weight", "f8"),
         ("friction", "f8"),
         ("max_normal_force", "f8"),
+        ("min_load", "f8"),  # N per foot, times sin(pi s)
         ("mass", "f8"),
         ("inertia", "f8", 3),  # body diagonal, kg m^2
         ("slip", "f8", 4),  # eq. 2's a1..a4
@@ -152,7 +156,7 @@ def settings_record(p: MPCParameters, mass: float, inertia, slip, foot_plane: fl
         p.speed_weight, p.lateral_speed_weight, p.vertical_speed_weight,
     )  # fmt: skip
     r["pitch_scale"], r["force_weight"] = pitch_scale, p.force_weight
-    r["friction"], r["max_normal_force"] = p.friction, p.max_normal_force
+    r["friction"], r["max_normal_force"], r["min_load"] = p.friction, p.max_normal_force, p.min_load
     r["mass"], r["inertia"], r["slip"] = mass, inertia, slip
     r["foot_plane"], r["hip_x"], r["neutral"] = foot_plane, hip_x, neutral
     r["roll_kp"], r["roll_kd"] = p.roll_kp, p.roll_kd
@@ -532,8 +536,9 @@ def mpc_problem(state: np.ndarray, groups: np.ndarray, settings: np.ndarray, str
                 G[row0 + 1, cx], G[row0 + 1, cz] = -bv, -mu * bv
                 G[row0 + 2, cyy], G[row0 + 2, cz] = bv, -mu * bv
                 G[row0 + 3, cyy], G[row0 + 3, cz] = -bv, -mu * bv
-                G[row0 + 4, cz] = -bv  # f_z >= 0
+                G[row0 + 4, cz] = -bv  # f_z >= the floor
                 G[row0 + 5, cz] = bv  # f_z <= max
+            h_u[row0 + 4] = -c.min_load * size * math.sin(math.pi * sp)
             h_u[row0 + 5] = c.max_normal_force * size
     return P, q, G, h_u, n_st, st_group, st_td, st_dur
 

@@ -14,6 +14,8 @@ from __future__ import annotations
 
 import math
 
+from typing import Literal
+
 import numpy as np
 from numba import njit
 
@@ -34,9 +36,11 @@ SWING = np.dtype(
         ("k_forward", "f8", 4),
         ("k_lateral", "f8"),
         ("step_height", "f8"),
+        ("step_speed", "f8"),  # m/s: the bump's peak vertical speed at most (0: no limit)
         ("touchdown_z", "f8"),  # world height of the swing's end point, m
         ("descent", "f8"),  # m/s, the foot's downward speed at the end of the swing
         ("servo", "f8"),  # the touchdown servo's gain (0: off)
+        ("cubic", "u1"),  # the horizontal profile: 1 cubic, 0 cycloid
         ("servo_speed", "f8"),  # m/s: its height per second of timing error without a descent speed
         ("trim_limit", "f8"),  # m
         ("kp_cartesian", "f8"),
@@ -57,6 +61,9 @@ class SwingParameters:
     """The swing legs' law and gains (authors' values, controller.md section 4, except where noted)."""
 
     step_height: number(ge=0.0, le=0.2, unit="m") = 0.08  # h
+    # The bump's peak vertical speed (pi h / swing time) at most this, m/s: a shorter swing steps lower,
+    # so its knee stays within the A1's 21 rad/s (not in the authors' code).  None: h at every swing.
+    step_speed: number(gt=0.0, le=10.0, unit="m/s") | None = None
     # Raibert feedback gains on the speed error (authors': 0.005 front, 0.001 rear, 0.005 lateral), s
     k_forward_front: number(ge=0.0, le=0.5, unit="s") = 0.005
     k_forward_rear: number(ge=0.0, le=0.5, unit="s") = 0.001
@@ -71,6 +78,9 @@ class SwingParameters:
     # schedule (from the foot sensor) that the leg's next swing corrects by ending higher (early landing)
     # or lower (late), the error times the descent speed (or 0.3 m/s), within +-trim_limit.  0: off.
     touchdown_servo: number(ge=0.0, le=1.0) = 0.0
+    # The foot's progress along the swing (x, y, and the base height under the bump): "cycloid" (the
+    # authors') or "cubic" (3 s^2 - 2 s^3: a lower peak speed, so the swing's joints stay slower).
+    profile: Literal["cycloid", "cubic"] = "cycloid"
     trim_limit: number(ge=0.0, le=0.05, unit="m") = 0.02
     # Foothold offsets along the heading from the hip's neutral point, front and rear pairs, m.  The A1's
     # knees point backward, so a foot carried behind its hip needs less knee torque for the same force:
@@ -105,8 +115,10 @@ class SwingParameters:
         r["k_forward"] = [self.k_forward_front] * 2 + [self.k_forward_rear] * 2
         r["k_lateral"] = self.k_lateral
         r["step_height"] = self.step_height
+        r["step_speed"] = 0.0 if self.step_speed is None else self.step_speed
         r["touchdown_z"] = foot_plane_height + self.touchdown_height
         r["descent"] = self.touchdown_speed
+        r["cubic"] = self.profile == "cubic"
         r["servo"], r["servo_speed"], r["trim_limit"] = self.touchdown_servo, 0.3, self.trim_limit
         r["kp_cartesian"], r["kd_cartesian"] = self.kp_cartesian, self.kd_cartesian
         r["joint_kp"], r["joint_kd"] = self.joint_kp, self.joint_kd
@@ -136,15 +148,22 @@ def cycloid_point(
     goal: np.ndarray,
     goal_velocity: np.ndarray,
     descent: float = 0.0,
+    cubic: bool = False,
 ) -> None:
     """Foot position and velocity on the cycloid at ``phase`` in [0, 1] of a swing lasting
     ``swing_duration`` s into ``goal`` and ``goal_velocity``: x, y and the base height go from ``start``
     to ``end`` with the cycloid's weight, z adds a bump of ``step_height`` m and, for a ``descent`` speed
-    (m/s), the bump that makes the foot end the swing falling at that speed."""
+    (m/s), the bump that makes the foot end the swing falling at that speed.  ``cubic``: x, y and the
+    base height with the weight 3 s^2 - 2 s^3 instead (its peak speed 1.5 times the mean, the cycloid's 2:
+    the swing's joints turn slower at the same stride)."""
     ph = min(max(phase, 0.0), 1.0)
     s = 2.0 * math.pi * ph
-    w = (s - math.sin(s)) / (2.0 * math.pi)
-    dw = (1.0 - math.cos(s)) / swing_duration
+    if cubic:
+        w = ph * ph * (3.0 - 2.0 * ph)
+        dw = 6.0 * ph * (1.0 - ph) / swing_duration
+    else:
+        w = (s - math.sin(s)) / (2.0 * math.pi)
+        dw = (1.0 - math.cos(s)) / swing_duration
     for i in range(3):
         delta = end[i] - start[i]
         goal[i] = start[i] + delta * w
@@ -200,7 +219,8 @@ def swing_leg(state: np.ndarray, leg: int, start: np.ndarray, phase: float, stan
                      p.touchdown_z + trim, end)  # fmt: skip
     goal = np.empty(3)
     goal_vel = np.empty(3)
-    cycloid_point(start, end, phase, swing_time, p.step_height, goal, goal_vel, p.descent)
+    height = p.step_height if p.step_speed <= 0.0 else min(p.step_height, p.step_speed * swing_time / math.pi)
+    cycloid_point(start, end, phase, swing_time, height, goal, goal_vel, p.descent, p.cubic != 0)
     f = np.empty(3)
     rel = np.empty(3)
     for i in range(3):
