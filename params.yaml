@@ -163,7 +163,7 @@ controller:
   force_ramp: 0.0
   stance_joint_kp: 0.8
   stance_joint_kd: 0.8
-  stance_joint_target: still
+  stance_joint_target: commanded
   hip_height_feedforward: true
   impulse_profile_exponent: 0.5
   pitch_freedom: 1.0

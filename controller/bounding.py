@@ -160,8 +160,10 @@ class ControllerParams:
     stance_joint_kd: Gain = 0.8  # N m s/rad
     # The stance joint PD's rate target: "still" (0, the authors': the damping brakes the leg's sweep under
     # a moving trunk, more the faster it runs) or "planted" (the joint rates that keep the foot where it
-    # is, so the damping only resists the foot sliding).
-    stance_joint_target: Literal["still", "planted"] = "still"
+    # is, so the damping only resists the foot sliding) or "commanded" (the rates of a planted foot under
+    # a trunk moving at the commanded velocity: the damping resists the trunk's departures from the
+    # command, at the physics rate, but does not brake the commanded motion).
+    stance_joint_target: Literal["still", "planted", "commanded"] = "still"
     hip_height_feedforward: bool = True  # feed eq. 2's dz/dt into the hip's desired velocity
     # Impulse law.  Shape of the stance force profile, sin^p: p = 0.5 peaks at 1.31 times the mean (a
     # half sine: 1.57), which keeps the A1's knees under 33.5 N m at the paper's short stances.
@@ -202,7 +204,7 @@ class ControllerParams:
         r["linear_limit"], r["angular_limit"] = self.linear_acceleration_limit, self.angular_acceleration_limit
         r["velocity_window"], r["hip_x"] = self.velocity_window, HIP_X
         r["force_ramp"], r["stance_kp"], r["stance_kd"] = self.force_ramp, self.stance_joint_kp, self.stance_joint_kd
-        r["planted"] = self.stance_joint_target == "planted"
+        r["planted"] = ("still", "planted", "commanded").index(self.stance_joint_target)
         return rec
 
 
@@ -339,10 +341,16 @@ def legs(state: np.ndarray, tick: np.ndarray, refs: np.ndarray, memory: np.ndarr
             out.kp[j0 + i] = c.stance_kp
             out.kd[j0 + i] = c.stance_kd
             out.tau_ff[j0 + i] = 0.0
-        if contact and c.planted:
+        if contact and c.planted == 1:
             slip = foot_slip_rates(s.leg_jacobian[leg], s.foot_velocity[leg])
             for i in range(3):
                 out.qd_des[j0 + i] = s.joint_velocity[j0 + i] - slip[i]
+        elif contact and c.planted == 2:
+            # the rates of a planted foot under a trunk moving at the command (J qd = -v)
+            v = refs[0].v_cmd
+            rates = foot_slip_rates(s.leg_jacobian[leg], -v)
+            for i in range(3):
+                out.qd_des[j0 + i] = rates[i]
         if contact:
             stance_torque(s.leg_jacobian[leg], forces[leg], c.force_ramp, mem.stance_ticks[leg], c.dt, stance_time,
                           out.tau_ff[j0 : j0 + 3])  # fmt: skip
@@ -499,9 +507,13 @@ class BoundingController:
             reserve = None
             if self._torque_rows:
                 rates = s["joint_velocity"].copy()
-                if self.p.stance_joint_target == "planted":
-                    for leg in range(4):
-                        rates[3 * leg : 3 * leg + 3] = foot_slip_rates(s["leg_jacobian"][leg], s["foot_velocity"][leg])
+                target = self.p.stance_joint_target
+                for leg in range(4):
+                    j = slice(3 * leg, 3 * leg + 3)
+                    if target == "planted":
+                        rates[j] = foot_slip_rates(s["leg_jacobian"][leg], s["foot_velocity"][leg])
+                    elif target == "commanded":
+                        rates[j] -= foot_slip_rates(s["leg_jacobian"][leg], -self.refs[0]["v_cmd"])
                 reserve = self.p.stance_joint_kd * np.abs(rates)
             if self.qp.solve_tick(mask, state, tick, jacobians, reserve):
                 self.qp_failures_in_a_row = 0

@@ -175,7 +175,7 @@ STANCE = np.dtype(
         ("force_ramp", "f8"),  # stance forces times tanh(c * stance fraction); 0 disables
         ("stance_kp", "f8"),  # stance legs' joint PD, N m/rad
         ("stance_kd", "f8"),  # N m s/rad
-        ("planted", "u1"),  # the stance joint PD's rate target: 1 the foot planted, 0 the joints still
+        ("planted", "i8"),  # the stance joint PD's rate target: 0 still, 1 the foot planted, 2 commanded
     ]
 )
 STANCE_LAWS = ("impulse", "authors", "mpc")

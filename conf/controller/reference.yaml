@@ -6,6 +6,7 @@ stance_law: mpc
 force_ramp: 0.0
 pitch: {law: impulse, scale: 0.5}
 pitch_freedom: 1.0
+stance_joint_target: commanded
 max_pitch_amplitude: null
 qp: {wrench: [100.0, 100.0, 100.0, 100.0, 100.0, 100.0], alpha: 0.05, beta: 0.0, torque_limit: 33.3, min_normal_force: 15.0, friction: 0.5}
 mpc: {friction: 0.45, min_load: 40.0}
