@@ -28,7 +28,7 @@ controller:
     alpha: 0.05
     beta: 0.0
     friction: 0.5
-    torque_limit: 33.3
+    torque_limit: 32.8
     min_normal_force: 15.0
   slip:
     a1: 0.01
@@ -63,7 +63,7 @@ controller:
     - 5.0
     - 5.0
     early_contact_phase: 0.75
-    torque_budget: 30.0
+    torque_budget: 26.0
   mpc:
     horizon_strides: 1.0
     steps: 20
@@ -84,6 +84,7 @@ controller:
     friction: 0.45
     max_normal_force: 400.0
     min_load: 40.0
+    touchdown_rate_weight: 0.0
     roll_kp: 300.0
     roll_kd: 20.0
     replan_weight: 0.001
@@ -276,6 +277,7 @@ faithful:
   phase_tolerance: 0.02
   stride_tolerance: 0.01
   flight_share: 0.95
+  flight_margin: 0.01
   speed_tolerance: 0.03
   hip_height_rms: 0.015
   torque_limit: 33.5

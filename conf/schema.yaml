@@ -40,8 +40,8 @@ controller:
   mpc: {horizon_strides: 1.0, steps: 20, period_ticks: 6, hip_height_weight: 200000.0, pitch_weight: 20.0, pitch_rate_weight: 0.5,
     roll_weight: 2000.0, yaw_weight: 2000.0, roll_rate_weight: 5.0, yaw_rate_weight: 5.0, speed_weight: 300.0, lateral_speed_weight: 300.0,
     vertical_speed_weight: 1.0, position_weight: 300.0, lateral_position_weight: 300.0, force_weight: 2.0e-05, friction: 0.6,
-    max_normal_force: 400.0, min_load: 0.0, roll_kp: 300.0, roll_kd: 20.0, replan_weight: 0.001, constraint_samples: 4,
-    torque_limit: 33.0, speed_integral_gain: 2.0, speed_integral_limit: 0.5, rates: momentum}
+    max_normal_force: 400.0, min_load: 0.0, touchdown_rate_weight: 0.0, roll_kp: 300.0, roll_kd: 20.0, replan_weight: 0.001,
+    constraint_samples: 4, torque_limit: 33.0, speed_integral_gain: 2.0, speed_integral_limit: 0.5, rates: momentum}
   stance_law: impulse
   early_stance:
     kp_position: [70.0, 70.0, 70.0]
@@ -119,6 +119,6 @@ treadmill:
   actuator: {coulomb_friction: 0.0, viscous_damping: 0.0, rotor_inertia: 0.0, knee_speed: null, max_speed: 21.0,
     torque_noise: 0.0, seed: 0}
 energetics: {motor_constant: 1.2, belt_speed: 0.0}
-faithful: {duty_tolerance: 0.02, phase_tolerance: 0.02, stride_tolerance: 0.01, flight_share: 0.95, speed_tolerance: 0.03,
-  hip_height_rms: 0.015, torque_limit: 33.5, speed_limit: 21.0, min_strides: 30}
+faithful: {duty_tolerance: 0.02, phase_tolerance: 0.02, stride_tolerance: 0.01, flight_share: 0.95, flight_margin: 0.01,
+  speed_tolerance: 0.03, hip_height_rms: 0.015, torque_limit: 33.5, speed_limit: 21.0, min_strides: 30}
 run: {out_dir: data/sim/runs, save_log: true, record: false}

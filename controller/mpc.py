@@ -77,6 +77,9 @@ class MPCParameters:
     # per foot, N: the normal force at least this times sin(pi s) at stance phase s (a stance's force
     # neither dips to nothing mid-stance, where the unloaded foot bounces off, nor starts or ends on a jump)
     min_load: number(ge=0.0, le=500.0, unit="N") = 0.0
+    # per (rad/s)^2: the trunk's pitch rate at each predicted touchdown, against zero (the landing legs'
+    # joint speeds: at 2.5 m/s the rear pair landed on a nose-up turn of about 6 rad/s)
+    touchdown_rate_weight: Gain = 0.0
     roll_kp: Gain = 300.0  # rad/s^2 per rad: the per-tick roll PD
     roll_kd: Gain = 20.0  # rad/s^2 per rad/s
     # per N^2: a new plan's force now against the previous plan's (no jumps at a solve)
@@ -105,6 +108,7 @@ SETTINGS = np.dtype(
         ("friction", "f8"),
         ("max_normal_force", "f8"),
         ("min_load", "f8"),  # N per foot, times sin(pi s)
+        ("touchdown_rate_weight", "f8"),
         ("mass", "f8"),
         ("inertia", "f8", 3),  # body diagonal, kg m^2
         ("slip", "f8", 4),  # eq. 2's a1..a4
@@ -157,6 +161,7 @@ def settings_record(p: MPCParameters, mass: float, inertia, slip, foot_plane: fl
     )  # fmt: skip
     r["pitch_scale"], r["force_weight"] = pitch_scale, p.force_weight
     r["friction"], r["max_normal_force"], r["min_load"] = p.friction, p.max_normal_force, p.min_load
+    r["touchdown_rate_weight"] = p.touchdown_rate_weight
     r["mass"], r["inertia"], r["slip"] = mass, inertia, slip
     r["foot_plane"], r["hip_x"], r["neutral"] = foot_plane, hip_x, neutral
     r["roll_kp"], r["roll_kd"] = p.roll_kp, p.roll_kd
@@ -420,6 +425,17 @@ def mpc_model(state: np.ndarray, groups: np.ndarray, settings: np.ndarray, strid
                 z, _ = slip_height(t_in, t_st, v_k, a1, a2, a3, a4)
                 y_ref[k, 5 + side] = z + c.foot_plane
                 w[k, 5 + side] = c.weights[5 + side]
+        if c.touchdown_rate_weight > 0.0:
+            # a group landing within this step: the trunk's pitch rate then (it turns the landing legs'
+            # joints, on top of the trunk's travel over the planted feet) towards zero
+            t_end = t0 + tau
+            for g in range(gr.count):
+                t_in = ((t_end / stride_duration - gr.offset[g]) % 1.0) * stride_duration
+                if t_in < dt:
+                    w_rate, w_td = w[k, 8], c.touchdown_rate_weight
+                    y_ref[k, 8] = w_rate * y_ref[k, 8] / (w_rate + w_td)
+                    w[k, 8] = w_rate + w_td
+                    break
     return y_free, resp, y_ref, w, n_st, st_group, st_td, st_dur, points
 
 

@@ -4,6 +4,7 @@ simulated."""
 
 from __future__ import annotations
 
+import dataclasses
 import subprocess
 import sys
 
@@ -20,9 +21,12 @@ def test_generated_files_in_step_with_the_code_and_conf():
 
 def test_defaults_equal_the_code():
     """conf/ chooses only what differs from the code: the composed configuration is the code's defaults
-    but for the treadmill's actuator model (conf/actuator/motor.yaml)."""
+    but for the controller preset (conf/controller/reference.yaml, the study's default; the impulse preset
+    is the code's defaults) and the treadmill's actuator model (conf/actuator/motor.yaml)."""
     study = study_from_config(composed())
-    assert study.run_spec() == RunSpec()
+    assert study.controller.stance_law == "mpc"
+    assert dataclasses.replace(study.run_spec(), controller=RunSpec().controller) == RunSpec()
+    assert study_from_config(composed(["controller=impulse"])).run_spec() == RunSpec()
     assert study.sweep == StudyConfig().sweep
     assert study.treadmill.actuator.knee_speed == 10.0 and study.actuator == StudyConfig().actuator
 

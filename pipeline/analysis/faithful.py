@@ -8,7 +8,9 @@ A run that finished its recording is **faithful** when, over its recorded stride
   within ``phase_tolerance`` (for the bound: phi), the mean stride duration within ``stride_tolerance``
   (relative);
 * the commanded number of flight phases (all four feet off the ground) occurs in at least
-  ``flight_share`` of the strides;
+  ``flight_share`` of the strides (``flight_counts``: a commanded flight, or overlap of two stances,
+  shorter than ``flight_margin`` of T may be measured either way, as at gamma = 0.5, phi = 0.5, where the
+  bound's flights have no length);
 * the mean speed is within ``speed_tolerance`` (relative) of the command;
 * the stance hip's height follows paper eq. 2 to ``hip_height_rms`` m RMS (where the log has the reference:
   simulation);
@@ -38,6 +40,7 @@ class FaithfulCriteria:
     phase_tolerance: number(gt=0.0, le=0.5) = 0.02  # on each leg's mean phase offset (fraction of T)
     stride_tolerance: number(gt=0.0, le=0.5) = 0.01  # relative, on the mean stride duration
     flight_share: number(ge=0.0, le=1.0) = 0.95  # of the strides with the commanded number of flights
+    flight_margin: number(ge=0.0, le=0.1) = 0.01  # fraction of T (``flight_counts``)
     speed_tolerance: number(gt=0.0, le=1.0) = 0.03  # relative, on the mean speed
     hip_height_rms: number(gt=0.0, le=1.0, unit="m") = 0.015  # stance hip height against paper eq. 2
     torque_limit: number(gt=0.0, unit="N m") = TORQUE_LIMIT
@@ -48,6 +51,18 @@ class FaithfulCriteria:
 def circular_error(measured: float, commanded: float) -> float:
     """measured - commanded, both fractions of a stride, wrapped into [-0.5, 0.5)."""
     return float((measured - commanded + 0.5) % 1.0 - 0.5)
+
+
+def flight_counts(gait: PeriodicGait, margin: float) -> tuple[int, int]:
+    """The fewest and most flight phases a stride of ``gait`` may show when each stance may begin and end
+    ``margin`` (fraction of T) either way: its flights with every stance lengthened by ``2 margin`` and
+    shortened by as much."""
+    counts = []
+    for change in (2.0 * margin, -2.0 * margin):
+        duty = tuple(min(max(d + change, 0.0), 1.0) for d in gait.duty_factors)
+        offsets = tuple((o - (change / 2.0)) % 1.0 for o in gait.offsets)
+        counts.append(len(PeriodicGait(duty, offsets, gait.stride_duration).flight_phases()))
+    return counts[0], counts[1]
 
 
 def judge(
@@ -80,7 +95,10 @@ def judge(
         for i, o in enumerate(offsets)
     ]
     flights = len(gait.flight_phases())
-    flight_share = float((strides["flight_phases"] == flights).mean())
+    fewest, most = flight_counts(gait, c.flight_margin)
+    fewest, most = min(fewest, flights), max(most, flights)
+    measured_flights = strides["flight_phases"]
+    flight_share = float(((measured_flights >= fewest) & (measured_flights <= most)).mean())
     hip = strides["hip_height_rms"].to_numpy() if "hip_height_rms" in strides else np.full(n, np.nan)
     weights = strides["hip_height_samples"].to_numpy() if "hip_height_samples" in strides else np.ones(n)
     ok = np.isfinite(hip) & (weights > 0)
@@ -113,7 +131,8 @@ def judge(
     if abs(T / gait.stride_duration - 1.0) > c.stride_tolerance:
         missed.append(f"stride {T:.4f} s for {gait.stride_duration:.4f} s (tolerance {c.stride_tolerance:.0%})")
     if flight_share < c.flight_share:
-        missed.append(f"{flights} flight phase(s) in {flight_share:.0%} of the strides (at least {c.flight_share:.0%})")
+        expected = f"{flights}" if fewest == most else f"{fewest}-{most}"
+        missed.append(f"{expected} flight phase(s) in {flight_share:.0%} of the strides (at least {c.flight_share:.0%})")
     if mean_speed is None or abs(mean_speed / speed - 1.0) > c.speed_tolerance:
         missed.append(f"speed {mean_speed:.3f} m/s for {speed} (tolerance {c.speed_tolerance:.0%})")
     # (hardware logs carry no hip reference nor the torque asked: those checks are not made for them)
