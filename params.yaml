@@ -6,6 +6,7 @@ gait:
   duty_factor: 0.22
   phase_shift: 0.5
   stride_duration: 0.22
+  pattern: bound
 controller:
   mass: 12.777
   inertia:
@@ -214,6 +215,7 @@ protocol:
     duty_factor: 0.22
     phase_shift: 0.5
     stride_duration: 0.22
+    pattern: bound
   failure:
     max_tilt_deg: 60.0
     min_height: 0.15

@@ -3,7 +3,7 @@
 # (speed=1.5, gait.duty_factor=0.3) changes a value; the dataclass says its meaning, range and unit.
 speed: 0.5
 robot: {name: a1_xacro_gazebo}
-gait: {duty_factor: 0.22, phase_shift: 0.5, stride_duration: 0.22}
+gait: {duty_factor: 0.22, phase_shift: 0.5, stride_duration: 0.22, pattern: bound}
 controller:
   mass: 12.777
   inertia: [0.132, 0.3475, 0.3775]
@@ -98,7 +98,7 @@ protocol:
   transition_strides: 5
   settle_strides: 10
   record_strides: 30
-  ramp_gait: {duty_factor: 0.22, phase_shift: 0.5, stride_duration: 0.22}
+  ramp_gait: {duty_factor: 0.22, phase_shift: 0.5, stride_duration: 0.22, pattern: bound}
   failure: {max_tilt_deg: 60.0, min_height: 0.15, speed_window: 1.0, speed_tolerance: 0.3, speed_tolerance_abs: 0.2,
     max_qp_failures: 10, body_contact: true}
 sweep:

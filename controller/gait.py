@@ -19,6 +19,8 @@ from __future__ import annotations
 import math
 from functools import cached_property
 
+from typing import Literal
+
 import numpy as np
 from numba import njit
 
@@ -177,28 +179,42 @@ class PeriodicGait:
         return f"T {self.stride_duration:g} s; duty@offset {legs}"
 
 
+#: the two-pair gaits: 1 for the legs (FR, FL, RR, RL) of the pair that lands (1 - phi) T after FR's
+PATTERNS = {
+    "bound": (0, 0, 1, 1),  # front pair, then rear pair
+    "trot": (0, 1, 1, 0),  # FR + RL, then FL + RR
+    "pace": (0, 1, 0, 1),  # right pair, then left pair
+    "pronk": (0, 0, 0, 0),  # all four together (phi unused)
+}
+
+
 @section
 class BoundingGait:
     """The paper's bound: duty factor gamma, phase shift phi (rear touchdown to next front touchdown,
-    fraction of T) and stride duration T (s).  The defaults are the paper's (section IV)."""
+    fraction of T) and stride duration T (s).  The defaults are the paper's (section IV).
+
+    ``pattern`` names other gaits of two leg pairs with the same parameters (``PATTERNS``): the second
+    pair lands (1 - phi) T after the first (FR's) pair, every leg with duty factor gamma; a trot pairs the
+    diagonals, a pace the sides, a pronk lands all four together.  The study is of the bound."""
 
     duty_factor: Fraction = 0.22
     phase_shift: Fraction = 0.50
     stride_duration: StrideDuration = 0.22
+    pattern: Literal["bound", "trot", "pace", "pronk"] = "bound"
 
     def periodic(self, control_dt: float | None = None) -> PeriodicGait:
-        rear = 1.0 - self.phase_shift
+        second = 1.0 - self.phase_shift
         return PeriodicGait(
             duty_factors=(self.duty_factor,) * 4,
-            offsets=(0.0, 0.0, rear, rear),
+            offsets=tuple(second * k for k in PATTERNS[self.pattern]),
             stride_duration=self.stride_duration,
             control_dt=control_dt,
         )
 
     def transition_to(self, other: BoundingGait, strides: int, control_dt: float) -> list[PeriodicGait]:
         """Gaits for a gradual change from this gait to ``other`` over ``strides`` strides: duty factor,
-        phase shift and stride duration interpolated linearly, T rounded to whole control ticks; the
-        last one is ``other``."""
+        each leg's phase offset and stride duration interpolated linearly, T rounded to whole control
+        ticks; the last one is ``other``'s."""
         if strides < 1:
             raise GaitParameterError(f"a transition needs at least 1 stride, got {strides}")
         out = []
@@ -206,12 +222,12 @@ class BoundingGait:
             w = k / strides
             T = (1 - w) * self.stride_duration + w * other.stride_duration
             T = max(round(T / control_dt), 1) * control_dt
-            g = BoundingGait(
-                (1 - w) * self.duty_factor + w * other.duty_factor,
-                (1 - w) * self.phase_shift + w * other.phase_shift,
-                T if k < strides else other.stride_duration,
-            )
-            out.append(g.periodic(control_dt))
+            duty = (1 - w) * self.duty_factor + w * other.duty_factor
+            start, end = self.periodic().offsets, other.periodic().offsets
+            # each leg's phase offset moves linearly (a bound to a trot: FL's from 0 to 1 - phi)
+            offsets = tuple((1 - w) * a + w * b for a, b in zip(start, end, strict=True))
+            T = T if k < strides else other.stride_duration
+            out.append(PeriodicGait((duty,) * 4, offsets, T, control_dt))
         return out
 
     @property

@@ -390,11 +390,13 @@ def mpc_model(state: np.ndarray, groups: np.ndarray, settings: np.ndarray, strid
     # references and weights after each step
     y_ref = np.zeros((n_steps, n_out))
     w = np.zeros((n_steps, n_out))
-    hip_groups = np.full(2, -1)
+    # which ends of the trunk (front hips, rear hips) each group stands on
+    ends = np.zeros((gr.count, 2), dtype=np.bool_)
     for g in range(gr.count):
-        side = 0 if gr.legs[g, 0] < 2 else 1
-        if hip_groups[side] < 0:
-            hip_groups[side] = g
+        for qi in range(2):
+            leg = gr.legs[g, qi]
+            if leg >= 0:
+                ends[g, 0 if leg < 2 else 1] = True
     a1, a2, a3, a4 = c.slip[0], c.slip[1], c.slip[2], c.slip[3]
     for k in range(n_steps):
         tau = (k + 1) * dt
@@ -413,18 +415,20 @@ def mpc_model(state: np.ndarray, groups: np.ndarray, settings: np.ndarray, strid
         y_ref[k, 11] = heading[1, 0] * v_k
         for o in range(n_out):
             w[k, o] = c.weights[o]
-        for side in range(2):
-            g = hip_groups[side]
-            w[k, 5 + side] = 0.0
-            if g < 0:
-                continue
-            t_end = t0 + tau
+        # a hip height follows eq. 2 over the stance of a group standing on its end of the trunk (the
+        # bound: the front hips over the front pair's stance; a trot: both over each diagonal's)
+        w[k, 5] = w[k, 6] = 0.0
+        t_end = t0 + tau
+        for g in range(gr.count):
             t_in = ((t_end / stride_duration - gr.offset[g]) % 1.0) * stride_duration
             t_st = gr.duty[g] * stride_duration
-            if t_in < t_st:
-                z, _ = slip_height(t_in, t_st, v_k, a1, a2, a3, a4)
-                y_ref[k, 5 + side] = z + c.foot_plane
-                w[k, 5 + side] = c.weights[5 + side]
+            if t_in >= t_st:
+                continue
+            z, _ = slip_height(t_in, t_st, v_k, a1, a2, a3, a4)
+            for side in range(2):
+                if ends[g, side] and w[k, 5 + side] == 0.0:
+                    y_ref[k, 5 + side] = z + c.foot_plane
+                    w[k, 5 + side] = c.weights[5 + side]
         if c.touchdown_rate_weight > 0.0:
             # a group landing within this step: the trunk's pitch rate then (it turns the landing legs'
             # joints, on top of the trunk's travel over the planted feet) towards zero

@@ -53,6 +53,17 @@ def circular_error(measured: float, commanded: float) -> float:
     return float((measured - commanded + 0.5) % 1.0 - 0.5)
 
 
+def circular_mean(fractions: np.ndarray) -> float:
+    """The mean of phase offsets (fractions of a stride) on the circle, in [0, 1) (NaN: none finite): a
+    foot landing just before the stride's reference and one just after average to the reference, not
+    to half a stride."""
+    x = fractions[np.isfinite(fractions)]
+    if not len(x):
+        return float("nan")
+    z = np.exp(2j * np.pi * x).mean()
+    return float((np.angle(z) / (2 * np.pi)) % 1.0)
+
+
 def flight_counts(gait: PeriodicGait, margin: float) -> tuple[int, int]:
     """The fewest and most flight phases a stride of ``gait`` may show when each stance may begin and end
     ``margin`` (fraction of T) either way: its flights with every stance lengthened by ``2 margin`` and
@@ -88,8 +99,7 @@ def judge(
         return out
     duty = float(strides["duty_factor"].mean())
     T = float(strides["stride_duration"].mean())
-    offsets = [float(np.nanmean(strides[f"offset_{leg}"])) if strides[f"offset_{leg}"].notna().any() else np.nan
-               for leg in LEGS]  # fmt: skip
+    offsets = [circular_mean(strides[f"offset_{leg}"].to_numpy(dtype=float)) for leg in LEGS]
     phase_errors = [
         circular_error(o - offsets[0], (gait.offsets[i] - gait.offsets[0]) % 1.0) if np.isfinite(o) else np.inf
         for i, o in enumerate(offsets)

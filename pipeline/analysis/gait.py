@@ -63,10 +63,14 @@ def step_contacts(log: pd.DataFrame, steps_per_tick: int, timestep: float) -> tu
     return times, contact
 
 
-def measure_gait(times: np.ndarray, contact: np.ndarray, chatter_gap: float = 0.010) -> pd.DataFrame:
-    """One row per stride (``STRIDE_COLUMNS``): start and end time, stride duration T (s); per leg the
-    duty factor (its contact time in the stride / T) and the phase offset of its first touchdown in the
-    stride from the stride's start (fraction of T, NaN if it did not land); their mean; the bound's phase
+def measure_gait(times: np.ndarray, contact: np.ndarray, chatter_gap: float = 0.010,
+                 reference: str = "front") -> pd.DataFrame:  # fmt: skip
+    """One row per stride (``STRIDE_COLUMNS``), a stride from one touchdown of the ``reference`` to the
+    next ("front": the front pair, the first of its feet to land, as in the bound; "FR": that foot, for
+    gaits whose front feet land apart): start and end time, stride duration T (s); per leg the
+    duty factor (its contact time in the stride / T) and the phase offset of its first touchdown from the
+    stride's start (fraction of T, from -0.1: a foot may land just before the reference; NaN if it did not
+    land); their mean; the bound's phase
     shift phi (rear-pair touchdown to the next front touchdown, / T; NaN without a rear touchdown); the
     flight phases (intervals with all feet off the ground) and their total time; how often each pair
     touched down in the stride."""
@@ -77,16 +81,19 @@ def measure_gait(times: np.ndarray, contact: np.ndarray, chatter_gap: float = 0.
     front, rear = c[:, 0] | c[:, 1], c[:, 2] | c[:, 3]
     front_td, rear_td = rising_edges(front), rising_edges(rear)
     leg_td = [rising_edges(c[:, leg]) for leg in range(4)]
+    if reference == "FR":
+        front_td = leg_td[0]
+    elif reference != "front":
+        raise ValueError(f"reference must be 'front' or 'FR', got {reference!r}")
     airborne_start = rising_edges(np.r_[False, ~c.any(axis=1)]) - 1
     rows = []
     for k, (a, b) in enumerate(zip(front_td[:-1], front_td[1:], strict=True)):
         T = times[b] - times[a]
         duty = c[a:b].sum(axis=0) * dt / T
         offsets = []
+        early = (b - a) // 10  # a foot that lands up to a tenth of the stride before its start: < 0
         for leg in range(4):
-            td = leg_td[leg][(leg_td[leg] >= a) & (leg_td[leg] < b)]
-            if leg < 2 and c[a, leg]:
-                td = np.r_[a, td]  # the front foot that opened the stride
+            td = leg_td[leg][(leg_td[leg] >= a - early) & (leg_td[leg] < b - early)]
             offsets.append((times[td[0]] - times[a]) / T if len(td) else np.nan)
         rear_in = rear_td[(rear_td > a) & (rear_td < b)]
         flights = airborne_start[(airborne_start >= a) & (airborne_start < b)]

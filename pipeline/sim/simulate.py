@@ -86,6 +86,11 @@ class RunSpec:
                 g.periodic(self.sim.control_dt)
             except ValueError as err:
                 raise ValueError(f"{name}: {err}") from None
+        if self.gait.pattern != "bound" and self.controller.stance_law != "mpc":
+            raise ValueError(
+                f"gait.pattern {self.gait.pattern!r} needs controller.stance_law 'mpc' (controller=reference): "
+                f"the {self.controller.stance_law!r} stance law is written for the bound's front and rear pairs"
+            )
 
 
 @dataclass
@@ -208,7 +213,7 @@ def simulate(spec: RunSpec, progress=None, time_steps: bool = False) -> RunResul
     else:
         n = n_max if status == "ok" else 0
     log = log_frame(log[:n])
-    strides = recorded_strides(log, spec.sim, spec.gait.stride_duration)
+    strides = recorded_strides(log, spec.sim, spec.gait.stride_duration, spec.gait.pattern)
     stats = {}
     if len(strides):
         first, last = strides["t_start"].iloc[0], strides["t_end"].iloc[-1]
@@ -245,7 +250,7 @@ def simulate(spec: RunSpec, progress=None, time_steps: bool = False) -> RunResul
     return RunResult(log, meta, strides)
 
 
-def recorded_strides(log: pd.DataFrame, sim: SimSettings, stride_duration: float) -> pd.DataFrame:
+def recorded_strides(log: pd.DataFrame, sim: SimSettings, stride_duration: float, pattern: str = "bound") -> pd.DataFrame:
     """The measured gait (``pipeline.analysis.gait``: physics-step contacts) and the per-stride checks of
     the strides that open inside the recording window; a measured touchdown may fall up to a quarter stride
     either side of the scheduled boundary."""
@@ -257,7 +262,8 @@ def recorded_strides(log: pd.DataFrame, sim: SimSettings, stride_duration: float
     t_end = float(log.loc[after, "t"].iloc[0]) if after.any() else float(log["t"].iloc[-1]) + 1.0
     margin = 0.25 * stride_duration
     window = log[(log["t"] >= t_start - margin) & (log["phase"] >= PHASES.index("settle"))]
-    strides = measure_gait(*step_contacts(window, sim.steps_per_tick, sim.timestep))
+    reference = "front" if pattern in ("bound", "pronk") else "FR"
+    strides = measure_gait(*step_contacts(window, sim.steps_per_tick, sim.timestep), reference=reference)
     if len(strides):
         keep = (strides["t_start"] >= t_start - margin) & (strides["t_start"] < t_end - margin)
         strides = strides[keep].reset_index(drop=True)
