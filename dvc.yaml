@@ -36,12 +36,127 @@ stages:
       - protocol
       - sweep
       - energetics
+      - faithful
     outs:
       - data/sim/paper/runs:
           persist: true
           cache: false
       - data/sim/paper/runs.csv
       - data/sim/paper/strides.csv
+
+  sweep_paper_law:
+    cmd: .venv/bin/python -m pipeline.stages.sweep --params params.yaml --study paper_law --out data/sim/paper_law
+    deps:
+      - robot
+      - controller
+      - pipeline/__init__.py
+      - pipeline/sim
+      - pipeline/study
+      - pipeline/analysis
+      - pipeline/stages/__init__.py
+      - pipeline/stages/sweep.py
+    params:
+      - speed
+      - gait
+      - paper_law
+      - sim
+      - scene
+      - actuator
+      - protocol
+      - sweep
+      - energetics
+      - faithful
+    outs:
+      - data/sim/paper_law/runs:
+          persist: true
+          cache: false
+      - data/sim/paper_law/runs.csv
+      - data/sim/paper_law/strides.csv
+
+  paper_law_changes:
+    cmd: .venv/bin/python -m pipeline.stages.paper_law_changes --params params.yaml --out data/sim/paper_law_changes
+    deps:
+      - robot
+      - controller
+      - pipeline/__init__.py
+      - pipeline/sim
+      - pipeline/study
+      - pipeline/analysis
+      - pipeline/stages/__init__.py
+      - pipeline/stages/paper_law_changes.py
+    params:
+      - speed
+      - gait
+      - paper_law
+      - sim
+      - scene
+      - actuator
+      - protocol
+      - sweep
+      - energetics
+      - faithful
+    outs:
+      - data/sim/paper_law_changes:
+          persist: true
+          cache: false
+
+  gaits:
+    cmd: .venv/bin/python -m pipeline.stages.gaits --params params.yaml --out data/sim/gaits
+    deps:
+      - robot
+      - controller
+      - pipeline/__init__.py
+      - pipeline/sim
+      - pipeline/study
+      - pipeline/analysis
+      - pipeline/stages/__init__.py
+      - pipeline/stages/gaits.py
+    params:
+      - gait_check
+      - controller
+      - sim
+      - scene
+      - actuator
+      - protocol
+      - energetics
+      - faithful
+    outs:
+      - data/sim/gaits/runs:
+          persist: true
+          cache: false
+      - data/sim/gaits/runs.csv
+      - data/sim/gaits/strides.csv
+
+  faithful:
+    cmd: >-
+      .venv/bin/python -m pipeline.stages.faithful --params params.yaml --sweep data/sim/paper
+      --paper-law data/sim/paper_law --changes data/sim/paper_law_changes --gaits data/sim/gaits
+      --out reports/faithful.md
+    deps:
+      - data/sim/paper/runs.csv
+      - data/sim/paper_law/runs.csv
+      - data/sim/paper_law_changes
+      - data/sim/gaits/runs.csv
+      - robot
+      - controller
+      - pipeline/__init__.py
+      - pipeline/sim
+      - pipeline/study
+      - pipeline/analysis
+      - pipeline/report/__init__.py
+      - pipeline/report/faithful_map.py
+      - pipeline/stages/__init__.py
+      - pipeline/stages/faithful.py
+      - pipeline/stages/paper_law_changes.py
+    params:
+      - gait
+      - sweep
+      - paper_law
+    outs:
+      - reports/faithful.md:
+          cache: false
+      - reports/faithful.csv:
+          cache: false
 
   figures:
     cmd: >-

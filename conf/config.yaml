@@ -4,6 +4,7 @@
 defaults:
   - schema
   - controller: reference
+  - controller@paper_law.controller: paper
   - scene: flat
   - actuator: ideal
   - actuator@treadmill.actuator: motor

@@ -69,6 +69,7 @@ controller:
   stance_joint_kd: 0.8
   stance_joint_target: still
   hip_height_feedforward: true
+  gravity_over_support: false
   impulse_profile_exponent: 0.5
   pitch_freedom: 1.0
   max_pitch_amplitude: 0.45
@@ -121,4 +122,87 @@ treadmill:
 energetics: {motor_constant: 1.2, belt_speed: 0.0}
 faithful: {duty_tolerance: 0.02, phase_tolerance: 0.02, stride_tolerance: 0.01, flight_share: 0.95, flight_margin: 0.01,
   speed_tolerance: 0.03, hip_height_rms: 0.015, torque_limit: 33.5, speed_limit: 21.0, min_strides: 30}
+paper_law:
+  controller:
+    mass: 12.777
+    inertia: [0.132, 0.3475, 0.3775]
+    qp:
+      wrench: [500.0, 500.0, 50.0, 450.0, 450.0, 450.0]
+      force: [10.0, 10.0, 4.0]
+      smoothness: 3.0
+      alpha: 0.05
+      beta: 0.1
+      friction: 0.6
+      torque_limit: null
+      min_normal_force: 0.0
+    slip: {a1: 0.01, a2: 0.0025, a3: 0.3, a4: 0.01}
+    pitch: {law: impulse, scale: 1.0, mean_pitch: 0.0}
+    swing:
+      step_height: 0.08
+      step_speed: null
+      k_forward_front: 0.005
+      k_forward_rear: 0.001
+      k_lateral: 0.005
+      touchdown_height: 0.003
+      touchdown_speed: 0.0
+      touchdown_servo: 0.0
+      profile: cycloid
+      trim_limit: 0.02
+      foothold_offset_front: 0.0
+      foothold_offset_rear: -0.04
+      kp_cartesian: 400.0
+      kd_cartesian: 10.0
+      joint_kp: [70.0, 100.0, 90.0]
+      joint_kd: [5.0, 5.0, 5.0]
+      early_contact_phase: 0.75
+      torque_budget: null
+    mpc: {horizon_strides: 1.0, steps: 20, period_ticks: 6, hip_height_weight: 200000.0, pitch_weight: 20.0, pitch_rate_weight: 0.5,
+      roll_weight: 2000.0, yaw_weight: 2000.0, roll_rate_weight: 5.0, yaw_rate_weight: 5.0, speed_weight: 300.0,
+      lateral_speed_weight: 300.0, vertical_speed_weight: 1.0, position_weight: 300.0, lateral_position_weight: 300.0,
+      force_weight: 2.0e-05, friction: 0.6, max_normal_force: 400.0, min_load: 0.0, touchdown_rate_weight: 0.0,
+      roll_kp: 300.0, roll_kd: 20.0, replan_weight: 0.001, constraint_samples: 4, torque_limit: 33.0, speed_integral_gain: 2.0,
+      speed_integral_limit: 0.5, rates: momentum}
+    stance_law: impulse
+    early_stance:
+      kp_position: [70.0, 70.0, 70.0]
+      kd_position: [20.0, 20.0, 20.0]
+      kp_orientation: [400.0, 100.0, 400.0]
+      kd_orientation: [50.0, 10.0, 50.0]
+    front_late_stance:
+      kp_position: [150.0, 70.0, 200.0]
+      kd_position: [20.0, 20.0, 30.0]
+      kp_orientation: [400.0, 800.0, 400.0]
+      kd_orientation: [50.0, 50.0, 50.0]
+    rear_late_stance:
+      kp_position: [70.0, 70.0, 70.0]
+      kd_position: [20.0, 20.0, 20.0]
+      kp_orientation: [400.0, 800.0, 400.0]
+      kd_orientation: [50.0, 50.0, 50.0]
+    late_stance_phase: 0.39
+    linear_acceleration_limit: [70.0, 50.0, 90.0]
+    angular_acceleration_limit: [160.0, 660.0, 160.0]
+    hip_x_window: [0.05, 0.01]
+    hip_y_window: 0.05
+    velocity_window: [1.9, 0.2]
+    force_ramp: 5.0
+    stance_joint_kp: 0.8
+    stance_joint_kd: 0.8
+    stance_joint_target: still
+    hip_height_feedforward: true
+    gravity_over_support: false
+    impulse_profile_exponent: 0.5
+    pitch_freedom: 1.0
+    max_pitch_amplitude: 0.45
+    share_gain: 1.5
+    share_max: 0.3
+    pitch_force_kp: 100.0
+    pitch_force_kd: 10.0
+  ramp_gait: {duty_factor: 0.4, phase_shift: 0.5, stride_duration: 0.26, pattern: bound}
+  changes_step: 0.04
+gait_check:
+  speed: 1.0
+  gaits:
+  - {duty_factor: 0.3, phase_shift: 0.5, stride_duration: 0.24, pattern: pronk}
+  - {duty_factor: 0.4, phase_shift: 0.5, stride_duration: 0.3, pattern: trot}
+  - {duty_factor: 0.5, phase_shift: 0.5, stride_duration: 0.3, pattern: pace}
 run: {out_dir: data/sim/runs, save_log: true, record: false}

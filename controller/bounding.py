@@ -33,9 +33,9 @@ from typing import Literal
 import numpy as np
 from numba import njit
 
+from controller.gait import PeriodicGait, gait_phase, stride_index
 from controller.kinematics import CentroidalView
 from controller.linalg import solve3
-from controller.gait import PeriodicGait, gait_phase, stride_index
 from controller.mpc import MPCParameters, PredictiveStance, plan_wrench, settings_record
 from controller.qp import ForceQP, QPWeights
 from controller.stance import (
@@ -165,6 +165,9 @@ class ControllerParams:
     # command, at the physics rate, but does not brake the commanded motion).
     stance_joint_target: Literal["still", "planted", "commanded"] = "still"
     hip_height_feedforward: bool = True  # feed eq. 2's dz/dt into the hip's desired velocity
+    # The authors' law: b_d's gravity term is g (theirs: the PD must make up the weight of the flights
+    # from its error) or, a documented change, g / (the fraction of the stride with a foot on the ground).
+    gravity_over_support: bool = False
     # Impulse law.  Shape of the stance force profile, sin^p: p = 0.5 peaks at 1.31 times the mean (a
     # half sine: 1.57), which keeps the A1's knees under 33.5 N m at the paper's short stances.
     impulse_profile_exponent: number(gt=0.0, le=2.0) = 0.5
@@ -205,6 +208,7 @@ class ControllerParams:
         r["velocity_window"], r["hip_x"] = self.velocity_window, HIP_X
         r["force_ramp"], r["stance_kp"], r["stance_kd"] = self.force_ramp, self.stance_joint_kp, self.stance_joint_kd
         r["planted"] = ("still", "planted", "commanded").index(self.stance_joint_target)
+        r["gravity_over_support"] = self.gravity_over_support
         return rec
 
 

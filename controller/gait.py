@@ -18,7 +18,6 @@ from __future__ import annotations
 
 import math
 from functools import cached_property
-
 from typing import Literal
 
 import numpy as np
@@ -30,7 +29,8 @@ from robot.schema import Fraction, number, section
 _jit = njit(cache=True)
 
 #: the per-tick form of a gait: stride duration (s), per-leg phase offsets and duty factors (fractions)
-GAIT = np.dtype([("stride_duration", "f8"), ("offsets", "f8", 4), ("duty", "f8", 4)])
+#: a periodic gait as the compiled tick reads it; ``support``: the fraction of the stride with a foot down
+GAIT = np.dtype([("stride_duration", "f8"), ("offsets", "f8", 4), ("duty", "f8", 4), ("support", "f8")])
 
 Offset = number(ge=0.0, lt=1.0)
 StrideDuration = number(ge=0.05, le=2.0, unit="s")
@@ -120,6 +120,7 @@ class PeriodicGait:
         rec[0]["stride_duration"] = self.stride_duration
         rec[0]["offsets"] = self.offsets
         rec[0]["duty"] = self.duty_factors
+        rec[0]["support"] = 1.0 - sum(b - a for a, b in self.flight_phases())
         return rec
 
     @property

@@ -34,7 +34,6 @@ pair's two feet share unequally (the model's groups cannot roll the trunk); the 
 from __future__ import annotations
 
 import math
-
 from typing import Literal
 
 import numpy as np

@@ -176,6 +176,7 @@ STANCE = np.dtype(
         ("stance_kp", "f8"),  # stance legs' joint PD, N m/rad
         ("stance_kd", "f8"),  # N m s/rad
         ("planted", "i8"),  # the stance joint PD's rate target: 0 still, 1 the foot planted, 2 commanded
+        ("gravity_over_support", "u1"),  # the authors' law: b_d's gravity g / (support fraction)
     ]
 )
 STANCE_LAWS = ("impulse", "authors", "mpc")
@@ -459,7 +460,7 @@ def authors_stance(state: np.ndarray, tick: np.ndarray, refs: np.ndarray, gait: 
     of the trunk origin towards the COM reference that the hip reference implies (paper section II.C:
     r_com = r_hip + r_com/hip, v_com = v_hip + omega x r_com/hip), b_d = [m (a - g); R I R^T alpha],
     into ``tick`` (``hip_height_ref``, ``hip_ref``, ``wrench``)."""
-    s, out, r, c = state[0], tick[0], refs[0], law[0]
+    s, out, r, c, g = state[0], tick[0], refs[0], law[0], gait[0]
     rot, omega, position, velocity = s.rotation, s.omega, s.position, s.velocity
     _, _, zd, late = stance_reference(tick, refs, gait, rear, t, speed, law)
     kp, kd, kpw, kdw = c.gains[1 if rear else 0, late]
@@ -487,8 +488,11 @@ def authors_stance(state: np.ndarray, tick: np.ndarray, refs: np.ndarray, gait: 
     for i in range(3):
         body[i] *= c.inertia[i]
     moment = mat_vec(rot, body)
+    # gravity: the authors' g, or (a documented change) the weight of the whole stride carried while a
+    # foot is down, g / support
+    gravity = GRAVITY / max(g.support, 0.05) if c.gravity_over_support else GRAVITY
     for i in range(3):
-        out.wrench[i] = c.mass * (acc[i] + (GRAVITY if i == 2 else 0.0))
+        out.wrench[i] = c.mass * (acc[i] + (gravity if i == 2 else 0.0))
         out.wrench[3 + i] = moment[i]
 
 

@@ -13,7 +13,6 @@ the controller (``controller.bounding``); ``cycloid`` and ``foothold`` are their
 from __future__ import annotations
 
 import math
-
 from typing import Literal
 
 import numpy as np
@@ -283,7 +282,11 @@ def swing_leg(state: np.ndarray, leg: int, start: np.ndarray, phase: float, stan
 
 
 def cycloid(
-    start: np.ndarray, end: np.ndarray, phase: float, swing_duration: float, step_height: float,
+    start: np.ndarray,
+    end: np.ndarray,
+    phase: float,
+    swing_duration: float,
+    step_height: float,
     descent: float = 0.0,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Foot position and velocity (world, m and m/s) on the cycloid (``cycloid_point``) from ``start`` to

@@ -113,6 +113,9 @@ def judge(
     weights = strides["hip_height_samples"].to_numpy() if "hip_height_samples" in strides else np.ones(n)
     ok = np.isfinite(hip) & (weights > 0)
     hip_rms = float(np.sqrt(np.sum(hip[ok] ** 2 * weights[ok]) / np.sum(weights[ok]))) if ok.any() else np.nan
+    sag = strides["hip_height_mean"].to_numpy() if "hip_height_mean" in strides else np.full(n, np.nan)
+    ok_mean = ok & np.isfinite(sag)
+    hip_mean = float(np.sum(sag[ok_mean] * weights[ok_mean]) / np.sum(weights[ok_mean])) if ok_mean.any() else np.nan
     demand = float(strides["torque_demand_max"].max()) if "torque_demand_max" in strides else np.nan
     joint_speed = float(strides["joint_speed_max"].max()) if "joint_speed_max" in strides else np.nan
     commanded_duty = float(np.mean(gait.duty_factors))
@@ -123,6 +126,7 @@ def judge(
         measured_flight_share=flight_share,
         measured_speed=mean_speed,
         measured_hip_height_rms=hip_rms,
+        measured_hip_height_mean=hip_mean,
         measured_torque_demand=demand,
         measured_joint_speed=joint_speed,
         **{f"measured_offset_{leg}": o for leg, o in zip(LEGS, offsets, strict=True)},
@@ -142,7 +146,9 @@ def judge(
         missed.append(f"stride {T:.4f} s for {gait.stride_duration:.4f} s (tolerance {c.stride_tolerance:.0%})")
     if flight_share < c.flight_share:
         expected = f"{flights}" if fewest == most else f"{fewest}-{most}"
-        missed.append(f"{expected} flight phase(s) in {flight_share:.0%} of the strides (at least {c.flight_share:.0%})")
+        missed.append(
+            f"{expected} flight phase(s) in {flight_share:.0%} of the strides (at least {c.flight_share:.0%})"
+        )
     if mean_speed is None or abs(mean_speed / speed - 1.0) > c.speed_tolerance:
         missed.append(f"speed {mean_speed:.3f} m/s for {speed} (tolerance {c.speed_tolerance:.0%})")
     # (hardware logs carry no hip reference nor the torque asked: those checks are not made for them)

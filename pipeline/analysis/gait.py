@@ -25,7 +25,8 @@ STRIDE_COLUMNS = [
     *(f"offset_{leg}" for leg in LEGS), "phase_shift",
     "flight_phases", "flight_time", "front_touchdowns", "rear_touchdowns",
 ]  # fmt: skip
-CHECK_COLUMNS = ["hip_height_rms", "hip_height_samples", "torque_demand_max", "joint_speed_max", "tau_ff_max"]
+CHECK_COLUMNS = ["hip_height_rms", "hip_height_mean", "hip_height_samples", "torque_demand_max", "joint_speed_max",
+                 "tau_ff_max"]  # fmt: skip
 
 
 def rising_edges(x: np.ndarray) -> np.ndarray:
@@ -111,7 +112,7 @@ def measure_gait(times: np.ndarray, contact: np.ndarray, chatter_gap: float = 0.
 
 
 def stride_checks(log: pd.DataFrame, strides: pd.DataFrame, foot_plane_height: float) -> pd.DataFrame:
-    """Per stride of ``strides`` (``CHECK_COLUMNS``), from the log rows in it: the RMS error (m) of the
+    """Per stride of ``strides`` (``CHECK_COLUMNS``), from the log rows in it: the RMS and mean error (m) of the
     stance pair's hip height above the foot-centre plane against the reference of paper eq. 2 the
     controller logged (``hip_height_ref``), over the ticks that have one, and how many; the largest torque
     any joint's actuators asked for (N m, before the clamp), joint speed (rad/s) and commanded feed-forward
@@ -134,6 +135,7 @@ def stride_checks(log: pd.DataFrame, strides: pd.DataFrame, foot_plane_height: f
         rows.append(
             {
                 "hip_height_rms": float(np.sqrt(np.mean(e**2))) if len(e) else np.nan,
+                "hip_height_mean": float(np.mean(e)) if len(e) else np.nan,
                 "hip_height_samples": len(e),
                 "torque_demand_max": float(np.nanmax(demand[sel])) if sel.any() else np.nan,
                 "joint_speed_max": float(np.nanmax(speed[sel])) if sel.any() else np.nan,

@@ -250,7 +250,9 @@ def simulate(spec: RunSpec, progress=None, time_steps: bool = False) -> RunResul
     return RunResult(log, meta, strides)
 
 
-def recorded_strides(log: pd.DataFrame, sim: SimSettings, stride_duration: float, pattern: str = "bound") -> pd.DataFrame:
+def recorded_strides(
+    log: pd.DataFrame, sim: SimSettings, stride_duration: float, pattern: str = "bound"
+) -> pd.DataFrame:
     """The measured gait (``pipeline.analysis.gait``: physics-step contacts) and the per-stride checks of
     the strides that open inside the recording window; a measured touchdown may fall up to a quarter stride
     either side of the scheduled boundary."""

@@ -60,4 +60,5 @@ def report_config(path: str) -> tuple[dict[str, float], SweepSpec]:
         raise ConfigError(f"{path}: not a mapping of configuration sections")
     gait = validate(BoundingGait, data.get("gait", {}), prefix="gait.")
     sweep = validate(SweepSpec, data.get("sweep", {}), prefix="sweep.")
-    return dataclasses.asdict(gait), sweep
+    numbers = {k: v for k, v in dataclasses.asdict(gait).items() if k != "pattern"}
+    return numbers, sweep

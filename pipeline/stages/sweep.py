@@ -1,4 +1,8 @@
-"""Stage sweep: the paper's one-at-a-time sweep, run folders under OUT/runs, tables OUT/{runs,strides}.csv."""
+"""Stage sweep: the paper's one-at-a-time sweep, run folders under OUT/runs, tables OUT/{runs,strides}.csv.
+
+--study main         the study's controller (params.yaml's controller: the reference controller)
+--study paper_law    the paper's stance law (params.yaml's paper_law), ramped on the authors' gait
+"""
 
 from __future__ import annotations
 
@@ -8,16 +12,21 @@ from omegaconf import OmegaConf
 
 from pipeline.stages import run_stage
 
+STUDY = ("--study", dict(choices=("main", "paper_law"), default="main", help="whose controller"))
+
 
 def _body(args) -> None:
     from pipeline.study.config import study_from_config
     from pipeline.study.sweep import paper_sweep
 
-    paper_sweep(study_from_config(OmegaConf.load(args.params)), Path(args.out))
+    study = study_from_config(OmegaConf.load(args.params))
+    if args.study == "paper_law":
+        study = study.paper_law_study()
+    paper_sweep(study, Path(args.out))
 
 
 def main(argv=None) -> None:
-    run_stage(__doc__, ["--params", "--out"], _body, argv)
+    run_stage(__doc__, ["--params", "--out", STUDY], _body, argv)
 
 
 if __name__ == "__main__":

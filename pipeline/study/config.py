@@ -28,7 +28,7 @@ from pipeline.sim.simulate import RunSpec, SimSettings
 from pipeline.study.design import Grid, Speed, SweepSpec
 from robot.constants import MODEL_NAME
 from robot.model import SceneSettings
-from robot.schema import ConfigError, describe, integer, section
+from robot.schema import ConfigError, describe, integer, number, section
 
 __all__ = ["ConfigError", "StudyConfig", "spec_from_config", "study_from_config", "sweep_specs_from_config"]
 
@@ -65,6 +65,40 @@ class TreadmillSpec:
 
 
 @section
+class PaperLawStudy:
+    """The paper's stance law over the paper's grid (``controller``: conf/controller/paper.yaml, composed
+    in by conf/config.yaml), ramped to speed on the authors' own gait (``ramp_gait``: their code's
+    gamma 0.4, phi 0.5, T 0.26 s; on the study's gamma 0.22 it falls during the ramp).  ``CHANGES``: the
+    documented changes measured one at a time, on the grid of ``changes_step``."""
+
+    controller: ControllerParams = field(default_factory=ControllerParams)
+    ramp_gait: BoundingGait = field(default_factory=lambda: BoundingGait(0.40, 0.50, 0.26))
+    changes_step: number(gt=0.0, le=0.2) = 0.04  # grid step of the changes' sweeps (within the paper's ranges)
+
+
+#: the smallest changes to the paper's law, each measured on its own (``PaperLawStudy``): name ->
+#: (what it changes, ControllerParams fields replaced)
+PAPER_LAW_CHANGES: dict[str, tuple[str, dict]] = {
+    "weight": ("b_d's gravity g / support: the stance carries the flights' weight", {"gravity_over_support": True}),
+    "hip rate": ("eq. 2's rate fed into the hip's desired velocity", {"hip_height_feedforward": True}),
+    "alpha 0.05": ("QP regularisation alpha 0.05 (the pair's internal force no longer free)", {"qp.alpha": 0.05}),
+}  # fmt: skip
+
+
+@section
+class GaitCheck:
+    """Other gaits on the study's controller, ``strides`` recorded each at ``speed``: a check that the
+    controller is gait-general (the gait map builds on it)."""
+
+    speed: Speed = 1.0
+    gaits: tuple[BoundingGait, ...] = (
+        BoundingGait(0.30, 0.50, 0.24, "pronk"),
+        BoundingGait(0.40, 0.50, 0.30, "trot"),
+        BoundingGait(0.50, 0.50, 0.30, "pace"),
+    )
+
+
+@section
 class StudyConfig:
     """Everything ``params.yaml`` holds."""
 
@@ -80,7 +114,19 @@ class StudyConfig:
     treadmill: TreadmillSpec = field(default_factory=TreadmillSpec)
     energetics: EnergySettings = field(default_factory=EnergySettings)
     faithful: FaithfulCriteria = field(default_factory=FaithfulCriteria)
+    paper_law: PaperLawStudy = field(default_factory=PaperLawStudy)
+    gait_check: GaitCheck = field(default_factory=GaitCheck)
     run: RunOptions = field(default_factory=RunOptions)
+
+    def paper_law_study(self, change: str | None = None) -> StudyConfig:
+        """This configuration with the paper's law as its controller and the authors' ramp gait; with
+        ``change`` (a key of ``PAPER_LAW_CHANGES``) that change made to the law."""
+        controller = self.paper_law.controller
+        if change is not None:
+            for path, value in PAPER_LAW_CHANGES[change][1].items():
+                controller = _replace_path(controller, path.split("."), value)
+        protocol = dataclasses.replace(self.protocol, ramp_gait=self.paper_law.ramp_gait)
+        return dataclasses.replace(self, controller=controller, protocol=protocol)
 
     def run_spec(self, **changes: Any) -> RunSpec:
         """The ``RunSpec`` of a single run of this configuration (``changes``: fields replaced)."""
@@ -93,6 +139,13 @@ class StudyConfig:
 
 
 _ADAPTER = TypeAdapter(StudyConfig)
+
+
+def _replace_path(obj: Any, path: list[str], value: Any) -> Any:
+    """``obj`` (nested dataclasses) with the field at ``path`` replaced by ``value``."""
+    if len(path) == 1:
+        return dataclasses.replace(obj, **{path[0]: value})
+    return dataclasses.replace(obj, **{path[0]: _replace_path(getattr(obj, path[0]), path[1:], value)})
 
 
 # --- entry points -----------------------------------------------------------------------------------------

@@ -11,6 +11,24 @@ from robot.schema import integer, number, section
 
 Speed = number(gt=0.0, lt=4.0, unit="m/s")
 
+#: the paper's feasible ranges at each speed (section IV.A: where its robot bounded), per gait parameter
+#: (low, high); the faithful-run target of the reference controller is stated over these
+PAPER_RANGES: dict[float, dict[str, tuple[float, float]]] = {
+    0.5: {"duty_factor": (0.16, 0.68), "phase_shift": (0.32, 0.68), "stride_duration": (0.14, 0.34)},
+    1.5: {"duty_factor": (0.18, 0.60), "phase_shift": (0.36, 0.68), "stride_duration": (0.14, 0.34)},
+    2.5: {"duty_factor": (0.14, 0.50), "phase_shift": (0.44, 0.52), "stride_duration": (0.14, 0.34)},
+}
+
+
+def in_paper_range(speed: float, parameter: str, value: float) -> bool | None:
+    """Whether ``value`` of ``parameter`` lies in the paper's feasible range at ``speed`` (None: the paper
+    has no range at that speed)."""
+    ranges = PAPER_RANGES.get(round(speed, 6))
+    if ranges is None:
+        return None
+    low, high = ranges[parameter]
+    return low - 1e-9 <= value <= high + 1e-9
+
 
 @section
 class Grid:

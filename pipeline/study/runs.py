@@ -61,7 +61,8 @@ def spec_digest(spec: RunSpec) -> str:
 def run_name(spec: RunSpec) -> str:
     g = spec.gait
     gait = f"g{g.duty_factor:.2f}_p{g.phase_shift:.2f}_T{g.stride_duration:.3f}"
-    return f"v{spec.speed:.2f}_{gait}_{spec_digest(spec)}"
+    pattern = "" if g.pattern == "bound" else f"{g.pattern}_"
+    return f"{pattern}v{spec.speed:.2f}_{gait}_{spec_digest(spec)}"
 
 
 def write_run(

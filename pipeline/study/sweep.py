@@ -174,6 +174,7 @@ def aggregate(
             "duty_factor": gait.get("duty_factor"),
             "phase_shift": gait.get("phase_shift"),
             "stride_duration": gait.get("stride_duration"),
+            "pattern": gait.get("pattern", "bound"),
             "controller": spec.get("controller", {}).get("stance_law"),
             "status": verdict["status"],
             "reason": meta.get("reason", "") if verdict["status"] == "failed" else verdict["checks"],
@@ -224,16 +225,34 @@ def prune_runs(root: Path, keep: list[str]) -> int:
     return len(stale)
 
 
-def paper_sweep(study, out: Path) -> tuple[pd.DataFrame, pd.DataFrame]:
-    """The study's one-at-a-time sweep (``study.sweep``) into ``out/runs/<run>``, aggregated into
-    ``out/runs.csv`` and ``out/strides.csv``; the per-tick logs of the runs the figures read are kept
+def paper_range_specs(study, step: float) -> list:
+    """One-at-a-time designs at the paper's speeds, each parameter through the paper's feasible range at
+    that speed in steps of ``step`` (``pipeline.study.design.PAPER_RANGES``)."""
+    from pipeline.study.config import GAIT_PARAMETERS, grid_specs
+    from pipeline.study.design import PAPER_RANGES, Grid
+
+    specs, seen = [], set()
+    for v, ranges in PAPER_RANGES.items():
+        grids = {p: Grid(*ranges[p], step) for p in GAIT_PARAMETERS}
+        for spec in grid_specs(study.run_spec(), grids, [v], "paper_law"):
+            key = (spec.speed, spec.gait)
+            if key not in seen:
+                seen.add(key)
+                specs.append(spec)
+    return specs
+
+
+def paper_sweep(study, out: Path, specs: list | None = None) -> tuple[pd.DataFrame, pd.DataFrame]:
+    """The study's one-at-a-time sweep (``study.sweep``; or ``specs``) into ``out/runs/<run>``, aggregated
+    into ``out/runs.csv`` and ``out/strides.csv``; the per-tick logs of the runs the figures read are kept
     (``sweep.keep_logs``); run folders of an earlier code or configuration are removed."""
     from pipeline.analysis.sweeps import is_figure_run
     from pipeline.study.config import GAIT_PARAMETERS, grid_specs
 
     sweep = study.sweep
     base = study.run_spec()
-    specs = grid_specs(base, {p: getattr(sweep, p) for p in GAIT_PARAMETERS}, list(sweep.speeds), "sweep")
+    if specs is None:
+        specs = grid_specs(base, {p: getattr(sweep, p) for p in GAIT_PARAMETERS}, list(sweep.speeds), "sweep")
 
     defaults = asdict(base.gait)
 
