@@ -50,6 +50,7 @@ controller:
     touchdown_speed: 0.45
     touchdown_servo: 0.5
     profile: cubic
+    gain_ramp: 0.02
     trim_limit: 0.02
     foothold_offset_front: -0.03
     foothold_offset_rear: -0.04
@@ -64,12 +65,12 @@ controller:
     - 5.0
     - 5.0
     early_contact_phase: 0.75
-    torque_budget: 26.0
+    torque_budget: 24.0
   mpc:
     horizon_strides: 1.0
     steps: 20
     period_ticks: 6
-    hip_height_weight: 200000.0
+    hip_height_weight: 300000.0
     pitch_weight: 20.0
     pitch_rate_weight: 0.5
     roll_weight: 2000.0
@@ -330,6 +331,7 @@ paper_law:
       touchdown_speed: 0.0
       touchdown_servo: 0.0
       profile: cycloid
+      gain_ramp: 0.0
       trim_limit: 0.02
       foothold_offset_front: 0.0
       foothold_offset_rear: 0.0

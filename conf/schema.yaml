@@ -28,6 +28,7 @@ controller:
     touchdown_speed: 0.0
     touchdown_servo: 0.0
     profile: cycloid
+    gain_ramp: 0.0
     trim_limit: 0.02
     foothold_offset_front: 0.0
     foothold_offset_rear: -0.04
@@ -147,6 +148,7 @@ paper_law:
       touchdown_speed: 0.0
       touchdown_servo: 0.0
       profile: cycloid
+      gain_ramp: 0.0
       trim_limit: 0.02
       foothold_offset_front: 0.0
       foothold_offset_rear: -0.04

@@ -40,6 +40,7 @@ SWING = np.dtype(
         ("descent", "f8"),  # m/s, the foot's downward speed at the end of the swing
         ("servo", "f8"),  # the touchdown servo's gain (0: off)
         ("cubic", "u1"),  # the horizontal profile: 1 cubic, 0 cycloid
+        ("gain_ramp", "f8"),  # s: the joint PD's gains grow over the swing's first gain_ramp s (0: off)
         ("servo_speed", "f8"),  # m/s: its height per second of timing error without a descent speed
         ("trim_limit", "f8"),  # m
         ("kp_cartesian", "f8"),
@@ -80,6 +81,10 @@ class SwingParameters:
     # The foot's progress along the swing (x, y, and the base height under the bump): "cycloid" (the
     # authors') or "cubic" (3 s^2 - 2 s^3: a lower peak speed, so the swing's joints stay slower).
     profile: Literal["cycloid", "cubic"] = "cycloid"
+    # The swing joint PD's gains grow linearly over the swing's first gain_ramp s (from a tenth): at
+    # lift-off the unloaded leg moves fast while the command of a tick ago applies, and the full gains
+    # asked for more than 33.5 N m at the knee (not in the authors' code).  0: full gains at once.
+    gain_ramp: number(ge=0.0, le=0.2, unit="s") = 0.0
     trim_limit: number(ge=0.0, le=0.05, unit="m") = 0.02
     # Foothold offsets along the heading from the hip's neutral point, front and rear pairs, m.  The A1's
     # knees point backward, so a foot carried behind its hip needs less knee torque for the same force:
@@ -118,6 +123,7 @@ class SwingParameters:
         r["touchdown_z"] = foot_plane_height + self.touchdown_height
         r["descent"] = self.touchdown_speed
         r["cubic"] = self.profile == "cubic"
+        r["gain_ramp"] = self.gain_ramp
         r["servo"], r["servo_speed"], r["trim_limit"] = self.touchdown_servo, 0.3, self.trim_limit
         r["kp_cartesian"], r["kd_cartesian"] = self.kp_cartesian, self.kd_cartesian
         r["joint_kp"], r["joint_kd"] = self.joint_kp, self.joint_kd
@@ -263,6 +269,11 @@ def swing_leg(state: np.ndarray, leg: int, start: np.ndarray, phase: float, stan
     for i in range(3):
         out.qd_des[j0 + i] = rates[i]
         kp, kd = p.joint_kp[i], p.joint_kd[i]
+        if p.gain_ramp > 0.0:
+            # the joint PD's gains grow over the swing's first ``gain_ramp`` s (the leg, just unloaded,
+            # moves fast while the command of one tick ago applies)
+            grow = min(1.0, max(phase * swing_time / p.gain_ramp, 0.1))
+            kp, kd = kp * grow, kd * grow
         if p.torque_budget > 0.0:
             # the torque asked at this state within the budget: shrink the PD part where it would not fit
             pd = kp * (out.q_des[j0 + i] - s.joint_position[j0 + i]) + kd * (rates[i] - s.joint_velocity[j0 + i])

@@ -81,3 +81,60 @@ def test_impulse_plan_carries_the_weight_and_balances_pitch(exponent, gamma, rea
     slope = np.gradient(refs[:, 0], phases * T)
     assert np.abs(slope[5:-5] - refs[5:-5, 1]).max() < 0.05 * np.abs(refs[:, 1]).max()
     assert math.isfinite(plan.pitch_amplitude) and plan.pitch_amplitude > 0
+
+
+@pytest.mark.parametrize("cubic", [False, True])
+def test_swing_profiles_with_a_touchdown_speed(cubic):
+    """The cubic profile and the descent term: the ends as the cycloid's but the foot falling at the
+    touchdown speed as the swing ends; velocity the derivative of position; the cubic's horizontal peak
+    speed 1.5 times the mean (the cycloid's 2)."""
+    from controller.swing import cycloid_point
+
+    start, end, T, h, descent = np.array([0.1, -0.13, 0.02]), np.array([0.4, -0.12, 0.02]), 0.17, 0.08, 0.45
+
+    def at(ph):
+        p, v = np.empty(3), np.empty(3)
+        cycloid_point(start, end, ph, T, h, p, v, descent, cubic)
+        return p, v
+
+    p0, v0 = at(0.0)
+    p1, v1 = at(1.0)
+    np.testing.assert_allclose(p0, start, atol=1e-12)
+    np.testing.assert_allclose(p1, end, atol=1e-12)
+    np.testing.assert_allclose(v0, 0.0, atol=1e-12)
+    np.testing.assert_allclose(v1[:2], 0.0, atol=1e-9)
+    assert v1[2] == pytest.approx(-descent)
+    for ph in (0.1, 0.37, 0.8, 0.97):
+        dp = (at(ph + 1e-6)[0] - at(ph - 1e-6)[0]) / (2e-6 * T)
+        np.testing.assert_allclose(at(ph)[1], dp, rtol=1e-5, atol=1e-7)
+    peak = max(abs(at(ph)[1][0]) for ph in np.linspace(0, 1, 201))
+    mean = (end[0] - start[0]) / T
+    assert peak / mean == pytest.approx(1.5 if cubic else 2.0, rel=1e-3)
+
+
+def test_touchdown_servo_trims_the_next_swing():
+    """An early landing (sensed at 90 % of the swing) raises the leg's next swing end, a late one (sensed
+    5 ticks into the stance) lowers it, by the gain times the error times the descent speed; lift-off
+    chatter early in the swing is not a landing; the trim stays within its limit."""
+    from controller.bounding import LEG_MEMORY, touchdown_servo
+    from controller.swing import SwingParameters
+
+    sw = SwingParameters(touchdown_speed=0.4, touchdown_servo=0.5, trim_limit=0.02).record(0.02).view(np.recarray)[0]
+    mem = np.zeros(1, LEG_MEMORY).view(np.recarray)[0]
+    dt, swing_time, stance_time = 0.002, 0.17, 0.05
+    touchdown_servo(mem, 0, False, True, 0.1, swing_time, stance_time, dt, sw)  # chatter after lift-off
+    assert mem.trim[0] == 0.0 and mem.landed[0] == 0
+    touchdown_servo(mem, 0, False, True, 0.9, swing_time, stance_time, dt, sw)
+    early = 0.1 * swing_time + 0.5 * dt
+    assert mem.trim[0] == pytest.approx(0.5 * 0.4 * early) and mem.landed[0] == 1
+    touchdown_servo(mem, 0, False, True, 0.95, swing_time, stance_time, dt, sw)  # counted once per swing
+    assert mem.trim[0] == pytest.approx(0.5 * 0.4 * early)
+    # next swing: lands late, seen at the 6th stance tick
+    touchdown_servo(mem, 0, False, False, 0.2, swing_time, stance_time, dt, sw)
+    mem.stance_ticks[0] = 6
+    touchdown_servo(mem, 0, True, True, 0.1, swing_time, stance_time, dt, sw)
+    assert mem.trim[0] == pytest.approx(0.5 * 0.4 * (early - (5 * dt - 0.5 * dt)))
+    mem.trim[0] = 0.019
+    touchdown_servo(mem, 0, False, False, 0.2, swing_time, stance_time, dt, sw)
+    touchdown_servo(mem, 0, False, True, 0.6, swing_time, stance_time, dt, sw)
+    assert mem.trim[0] == pytest.approx(0.02)

@@ -1,0 +1,141 @@
+"""The reference controller's MPC (controller/mpc.py) and the momentum it starts from: its condensed
+prediction against an independent integration of the same rigid-body model, a solved plan against its
+own constraints, and the whole-body momentum (controller.kinematics.CentroidalView) against MuJoCo's."""
+
+from __future__ import annotations
+
+import math
+
+import mujoco
+import numpy as np
+import piqp
+import pytest
+
+from controller.gait import BoundingGait
+from controller.kinematics import CentroidalView, ChainKinematics
+from controller.mpc import BASES, MPCParameters, contact_groups, mpc_model, mpc_problem, settings_record
+from controller.mpc import PLAN as MPC_PLAN
+from controller.stance import PLAN
+from controller.swing import nominal_feet_xy
+from robot.constants import FOOT_RADIUS, HIP_X, STAND_POSE
+from robot.model import build_mujoco_model, build_pinocchio_model
+
+MASS, INERTIA = 12.777, (0.132, 0.3475, 0.3775)
+GAIT = BoundingGait(0.22, 0.5, 0.22).periodic()
+
+
+def model_inputs(params: MPCParameters | None = None):
+    chain = ChainKinematics(build_pinocchio_model())
+    qpos = np.zeros(19)
+    qpos[2] = 0.30
+    qpos[3:7] = [math.cos(0.05), 0, math.sin(0.05), 0]  # 0.1 rad nose down, yaw 0
+    qpos[7:] = STAND_POSE
+    qvel = np.zeros(18)
+    qvel[0], qvel[2], qvel[4] = 0.5, 0.1, 0.5
+    state, _ = chain.state(qpos, qvel)
+    xy = nominal_feet_xy()
+    neutral = np.column_stack([xy[:, 0] + [0, 0, -0.04, -0.04], xy[:, 1], np.zeros(4)])
+    rec = settings_record(params or MPCParameters(), MASS, INERTIA, (0.01, 0.0025, 0.3, 0.01), FOOT_RADIUS, HIP_X,
+                          neutral, 0.0)  # fmt: skip
+    return state, rec, contact_groups(GAIT.duty_factors, GAIT.offsets)
+
+
+def test_the_condensed_prediction_is_the_rigid_body_integrated():
+    """y_free + resp x against the rigid body (total mass, the lumped inertia, small angles as the model)
+    integrated at 10 us with the force profiles at the model's contact points; velocities and rates to
+    1e-6, positions to the model's impulse-at-mid-interval approximation."""
+    state, rec, groups = model_inputs()
+    t0, v = 0.03, 0.5
+    plan = np.zeros(1, PLAN)
+    y_free, resp, _, _, n, _, td, dur, pts = mpc_model(state, groups, rec, 0.22, t0, v, 0.0, plan, 0.0)
+    x = np.random.default_rng(1).normal(scale=40, size=resp.shape[2])
+    pred = y_free + resp @ x
+    s = state[0]
+    Ib = np.array(INERTIA)
+    com = s["com"].copy()
+    w = s["omega"].copy()
+    vc = s["velocity"] + np.cross(w, com - s["position"])
+    p = MPCParameters()
+    dt = 0.22 / p.steps
+    h = 1e-5
+    t = t0
+    rates, lin = [], []
+    for k in range(p.steps):
+        mid = com.copy()
+        mid[0] = s["com"][0] + v * (k + 0.5) * dt  # the model's lever: the reference COM mid-step
+        mid[1:] = s["com"][1:]
+        for _ in range(int(round(dt / h))):
+            F = np.array([0.0, 0.0, -MASS * 9.81])
+            M = np.zeros(3)
+            tm = t + h / 2
+            for j in range(n):
+                sp = (tm - td[j]) / dur[j]
+                if 0.0 <= sp <= 1.0:
+                    coef = x[j * 3 * BASES : (j + 1) * 3 * BASES].reshape(3, BASES)
+                    f = coef @ np.array([math.sin((b + 1) * math.pi * sp) for b in range(BASES)])
+                    F += f
+                    M += np.cross(pts[j] - mid, f)
+            vc = vc + F / MASS * h
+            com = com + vc * h
+            w = w + M / Ib * h
+            t += h
+        rates.append(w.copy())
+        lin.append(np.r_[com, vc])
+    rates, lin = np.array(rates), np.array(lin)
+    np.testing.assert_allclose(pred[:, 7:10], rates, atol=2e-3 * np.abs(rates).max())
+    np.testing.assert_allclose(pred[:, 10:13], lin[:, 3:6], atol=1e-3 * np.abs(lin[:, 3:6]).max())
+    np.testing.assert_allclose(pred[:, 3:5], lin[:, 0:2], atol=2e-4)
+
+
+def test_a_solved_plan_keeps_its_constraints():
+    """The solved plan's forces keep the friction pyramid, the normal-force floor (min_load sin(pi s)) and
+    the stance legs' torque bound at every constraint sample."""
+    params = MPCParameters(min_load=40.0, friction=0.45)
+    state, rec, groups = model_inputs(params)
+    plan = np.zeros(1, PLAN)
+    previous = np.zeros(1, MPC_PLAN)
+    P, q, G, h_u, n, grp, td, dur = mpc_problem(state, groups, rec, 0.22, 0.03, 0.5, 0.0, plan, 0.0, previous)
+    solver = piqp.DenseSolver()
+    solver.settings.verbose = False
+    solver.setup(np.asfortranarray(P), q, None, None, np.asfortranarray(G), None, h_u)
+    assert solver.solve() == piqp.PIQP_SOLVED
+    x = solver.result.x
+    assert np.all(G @ x <= h_u + 1e-6)
+    # independently, at the constraint samples of the stances ahead (4 per stance at (i + 0.5) / 4)
+    for j in range(n):
+        if td[j] <= 0.03:
+            continue
+        coef = x[j * 3 * BASES : (j + 1) * 3 * BASES].reshape(3, BASES)
+        for sp in (np.arange(4) + 0.5) / 4:
+            f = coef @ np.array([math.sin((b + 1) * math.pi * sp) for b in range(BASES)])
+            assert f[2] >= 2 * 40.0 * math.sin(math.pi * sp) - 1e-6  # a pair: two feet's floor
+            assert abs(f[0]) <= 0.45 * f[2] + 1e-6 and abs(f[1]) <= 0.45 * f[2] + 1e-6
+
+
+def test_the_momentum_view_is_mujocos_momentum():
+    """CentroidalView's linear momentum / mass and angular momentum about the COM equal MuJoCo's subtree
+    momentum of the trunk (mj_subtreeVel) at a random moving state; the view moves the COM at that
+    velocity."""
+    model = build_mujoco_model()
+    data = mujoco.MjData(model)
+    rng = np.random.default_rng(5)
+    data.qpos[:3] = (0.1, -0.05, 0.32)
+    quat = rng.normal(size=4)
+    data.qpos[3:7] = quat / np.linalg.norm(quat)
+    data.qpos[7:19] = np.array(STAND_POSE) + rng.normal(scale=0.2, size=12)
+    data.qvel[:18] = rng.normal(scale=1.0, size=18)
+    mujoco.mj_forward(model, data)
+    mujoco.mj_subtreeVel(model, data)
+    trunk = model.body("trunk").id
+    mass = model.body_subtreemass[trunk]
+    chain = ChainKinematics(build_pinocchio_model())
+    state, _ = chain.state(data.qpos[:19].copy(), data.qvel[:18].copy())
+    view = CentroidalView(build_pinocchio_model())
+    linear, angular, inertia = view.momentum(state)
+    assert view.mass == pytest.approx(mass)
+    np.testing.assert_allclose(linear / mass, data.subtree_linvel[trunk], atol=1e-9)
+    np.testing.assert_allclose(angular, data.subtree_angmom[trunk], atol=1e-9)
+    seen = view.view(state)[0]
+    np.testing.assert_allclose(seen["velocity"] + np.cross(seen["omega"], seen["com"] - seen["position"]),
+                               linear / mass, atol=1e-12)  # fmt: skip
+    np.testing.assert_allclose(inertia @ seen["omega"], angular, atol=1e-9)

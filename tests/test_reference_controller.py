@@ -1,0 +1,58 @@
+"""The study's controller (conf/controller/reference.yaml) executes the commanded gait: a short bound at
+the default gait, a long-stride bound, a bound without flights and a trot, each judged faithful by the
+faithful-run test (the A1's torque and speed limits included), from physics-step contacts."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import pytest
+
+from controller.gait import BoundingGait
+from controller.protocol import ProtocolSettings
+from pipeline.analysis.faithful import FaithfulCriteria, judge
+from pipeline.sim.simulate import simulate
+from pipeline.study.config import study_from_config
+from pipeline.study.params import composed
+
+
+def run(gait: BoundingGait, speed: float = 0.5, record: int = 12):
+    study = study_from_config(composed())
+    assert study.controller.stance_law == "mpc"
+    protocol = dataclasses.replace(study.protocol, settle_strides=6, record_strides=record)
+    spec = study.run_spec(speed=speed, gait=gait, protocol=protocol)
+    result = simulate(spec)
+    verdict = judge(result.meta["status"], result.strides, gait.periodic(), speed, result.meta.get("mean_speed"),
+                    FaithfulCriteria(), record)  # fmt: skip
+    return result, verdict
+
+
+@pytest.mark.parametrize(
+    "gait, flights",
+    [
+        (BoundingGait(0.22, 0.5, 0.22), 2),  # the paper's default: two flights
+        (BoundingGait(0.22, 0.5, 0.32), 2),  # a long stride
+        (BoundingGait(0.60, 0.5, 0.22), 0),  # gamma > 0.5: no flight
+    ],
+    ids=["default", "long stride", "no flight"],
+)
+def test_the_reference_controller_bounds_as_commanded(gait, flights):
+    result, verdict = run(gait)
+    assert result.meta["status"] == "ok", result.meta["reason"]
+    assert verdict["status"] == "faithful", verdict["checks"]
+    assert (result.strides["flight_phases"] == flights).mean() >= 0.95
+    # the limits, at every physics step of the recorded strides
+    assert result.strides["torque_demand_max"].max() <= 33.5
+    assert result.strides["joint_speed_max"].max() <= 21.0
+
+
+def test_the_reference_controller_trots():
+    result, verdict = run(BoundingGait(0.4, 0.5, 0.3, "trot"), speed=1.0)
+    assert verdict["status"] == "faithful", verdict["checks"]
+
+
+def test_another_gait_needs_the_reference_controller():
+    from pipeline.sim.simulate import RunSpec
+
+    with pytest.raises(ValueError, match="gait.pattern 'trot' needs controller.stance_law 'mpc'"):
+        RunSpec(gait=BoundingGait(0.4, 0.5, 0.3, "trot"), protocol=ProtocolSettings())
