@@ -27,6 +27,7 @@ ground).
 from __future__ import annotations
 
 import math
+import time as wallclock
 from dataclasses import field
 from typing import Literal
 
@@ -307,6 +308,26 @@ def touchdown_servo(mem, leg: int, stance: bool, sensed: bool, phase: float, swi
 
 
 @njit(cache=True)
+def stance_reserve(state: np.ndarray, refs: np.ndarray, law: np.ndarray) -> np.ndarray:
+    """The torque (12,) N m each stance joint's PD damping takes at this state: kd times the difference of
+    the joint's rate from the PD's target (``ControllerParams.stance_joint_target``)."""
+    s, c = state[0], law[0]
+    out = np.empty(12)
+    minus_v = -refs[0].v_cmd
+    for leg in range(4):
+        if c.planted == 1:
+            rates = foot_slip_rates(s.leg_jacobian[leg], s.foot_velocity[leg])
+        elif c.planted == 2:
+            target = foot_slip_rates(s.leg_jacobian[leg], minus_v)
+            rates = s.joint_velocity[3 * leg : 3 * leg + 3] - target
+        else:
+            rates = s.joint_velocity[3 * leg : 3 * leg + 3].copy()
+        for i in range(3):
+            out[3 * leg + i] = c.stance_kd * abs(rates[i])
+    return out
+
+
+@njit(cache=True)
 def legs(state: np.ndarray, tick: np.ndarray, refs: np.ndarray, memory: np.ndarray, swing: np.ndarray,
          law: np.ndarray, gait: np.ndarray) -> None:  # fmt: skip
     """Steps 4-5: the joint commands of the four legs into ``tick``.  Stance legs (scheduled): -J^T of the
@@ -405,6 +426,7 @@ class BoundingController:
         self._torque_rows = params.qp.torque_limit is not None
         self.mpc: PredictiveStance | None = None
         self._momentum: CentroidalView | None = None
+        self.plan_time = 0.0  # s, wall time of the MPC's plans (momentum, problem, PIQP)
         if params.stance_law == "mpc":
             sw = params.swing
             xy = nominal_feet_xy()
@@ -496,9 +518,11 @@ class BoundingController:
         if mpc is not None:
             yaw = float(self.refs[0]["yaw"])
             if mpc.due():
+                t0 = wallclock.perf_counter()
                 seen = state if self._momentum is None else self._momentum.view(state)
                 speed_ref = mpc.speed_reference(speed, seen, self.dt * max(mpc.ticks_since_solve, 1), yaw)
                 mpc.solve(seen, gait, tg, speed_ref, self._speed_rate, self._plan, yaw)
+                self.plan_time += wallclock.perf_counter() - t0
             mpc.tick()
         if mpc is not None and pair:
             plan_wrench(state, tick, mpc.groups, mpc.plan, mpc.settings, tg)
@@ -508,17 +532,7 @@ class BoundingController:
             s = state[0]
             jacobians = s["leg_jacobian"] if self._torque_rows else None
             # the stance joint PD's damping takes this much of each joint's limit
-            reserve = None
-            if self._torque_rows:
-                rates = s["joint_velocity"].copy()
-                target = self.p.stance_joint_target
-                for leg in range(4):
-                    j = slice(3 * leg, 3 * leg + 3)
-                    if target == "planted":
-                        rates[j] = foot_slip_rates(s["leg_jacobian"][leg], s["foot_velocity"][leg])
-                    elif target == "commanded":
-                        rates[j] -= foot_slip_rates(s["leg_jacobian"][leg], -self.refs[0]["v_cmd"])
-                reserve = self.p.stance_joint_kd * np.abs(rates)
+            reserve = stance_reserve(state, self.refs, self.law) if self._torque_rows else None
             if self.qp.solve_tick(mask, state, tick, jacobians, reserve):
                 self.qp_failures_in_a_row = 0
             else:

@@ -24,7 +24,7 @@ import numpy as np
 import pinocchio as pin
 from numba import njit
 
-from controller.linalg import quat_to_matrix, quaternion_matrix
+from controller.linalg import cross, quat_to_matrix, quaternion_matrix, solve3
 from robot.constants import FOOT_NAMES, JOINT_NAMES
 
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
@@ -347,7 +347,7 @@ class CentroidalView:
         out = self._out
         out[:] = state
         o = out[0]
-        omega = np.linalg.solve(inertia, angular)
+        omega = solve3(inertia, angular)
         o["omega"] = omega
-        o["velocity"] = linear / self.mass - np.cross(omega, o["com"] - o["position"])
+        o["velocity"] = linear / self.mass - cross(omega, o["com"] - o["position"])
         return out

@@ -40,6 +40,7 @@ import numpy as np
 import piqp
 from numba import njit
 
+from controller.linalg import cross
 from controller.stance import plan_pitch, slip_height
 from robot.constants import ABDUCTION_OFFSET, CALF_LENGTH, HIP_OFFSETS, LEG_SIDE, THIGH_LENGTH
 from robot.legs import ik, jacobian
@@ -454,22 +455,13 @@ def mpc_problem(state: np.ndarray, groups: np.ndarray, settings: np.ndarray, str
     )
     n_steps, n_out, n_var = resp.shape
     nb = BASES
-    P = np.zeros((n_var, n_var))
-    q = np.zeros(n_var)
-    for k in range(n_steps):
-        for o in range(n_out):
-            wk = w[k, o]
-            if wk == 0.0:
-                continue
-            e = y_free[k, o] - y_ref[k, o]
-            row = resp[k, o]
-            for i in range(n_var):
-                ri = row[i]
-                if ri == 0.0:
-                    continue
-                q[i] += wk * ri * e
-                for jj in range(i, n_var):
-                    P[i, jj] += wk * ri * row[jj]
+    # sum over steps and outputs of w (y_free + R x - y_ref)^2: P = R^T W R, q = R^T W e
+    flat = np.ascontiguousarray(resp).reshape(n_steps * n_out, n_var)
+    weights = np.ascontiguousarray(w).reshape(n_steps * n_out)
+    error = np.ascontiguousarray(y_free - y_ref).reshape(n_steps * n_out)
+    weighted = flat * weights.reshape(-1, 1)
+    P = weighted.T @ flat
+    q = weighted.T @ error
     # the force now of the stances under way against the previous plan's
     p_prev = previous[0]
     for j in range(n_st):
@@ -641,6 +633,7 @@ class PredictiveStance:
         self._groups_for = None
         self.groups = np.zeros(1, GROUPS)
         self._since = 0
+        self._solvers: dict = {}  # (rows, variables) -> PIQP dense solver
         self._speed_integral = 0.0  # m
 
     def speed_reference(self, speed: float, state: np.ndarray, dt: float, yaw: float) -> float:
@@ -649,7 +642,7 @@ class PredictiveStance:
         last call."""
         s = state[0]
         omega, lever = s["omega"], s["com"] - s["position"]
-        v = s["velocity"] + np.cross(omega, lever)
+        v = s["velocity"] + cross(omega, lever)
         forward = math.cos(yaw) * v[0] + math.sin(yaw) * v[1]
         p = self.params
         limit = p.speed_integral_limit / p.speed_integral_gain if p.speed_integral_gain > 0 else 0.0
@@ -693,9 +686,15 @@ class PredictiveStance:
         ok = True
         x = q
         if len(q):
-            solver = piqp.DenseSolver()
-            solver.settings.verbose = False
-            solver.setup(np.asfortranarray(P), q, None, None, np.asfortranarray(G), None, h_u)
+            # one solver per problem size, set up once, then updated (PIQP dense)
+            key = G.shape
+            solver = self._solvers.get(key)
+            if solver is None:
+                solver = self._solvers[key] = piqp.DenseSolver()
+                solver.settings.verbose = False
+                solver.setup(np.asfortranarray(P), q, None, None, np.asfortranarray(G), None, h_u)
+            else:
+                solver.update(P=np.asfortranarray(P), c=q, G=np.asfortranarray(G), h_u=h_u)
             status = solver.solve()
             x = solver.result.x
             ok = status == piqp.PIQP_SOLVED and bool(np.all(np.isfinite(x)))

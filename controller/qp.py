@@ -127,6 +127,44 @@ def tick_unpack(x: np.ndarray, legs: np.ndarray, tick: np.ndarray, previous: np.
     return qp_unpack(x, legs, tick[0].qp_force, previous)
 
 
+_NO_JACOBIANS = np.zeros((0, 3, 3))
+_NO_RESERVE = np.zeros(0)
+
+
+@njit(cache=True)
+def qp_constraints(legs: np.ndarray, mu: float, leg_jacobians: np.ndarray, limit: float,
+                   reserve: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:  # fmt: skip
+    """G, h_l, h_u of the stance set ``legs``: 4 friction rows per stance foot (|lam_x|, |lam_y| <= mu lam_z),
+    then, with ``leg_jacobians`` (4, 3, 3; empty: none), 3 torque rows per stance leg, |-J^T lam| <= the
+    ``limit`` less ``reserve`` ((12,) N m per joint, kept for the joint PD; empty: none), at least a fifth
+    of the limit."""
+    k = len(legs)
+    torque = leg_jacobians.shape[0] > 0
+    rows = 4 * k + (3 * k if torque else 0)
+    g = np.zeros((rows, 3 * k))
+    h_l = np.full(rows, -np.inf)
+    h_u = np.zeros(rows)
+    for i in range(k):
+        c = 3 * i
+        g[4 * i + 0, c], g[4 * i + 0, c + 2] = 1.0, -mu
+        g[4 * i + 1, c], g[4 * i + 1, c + 2] = -1.0, -mu
+        g[4 * i + 2, c + 1], g[4 * i + 2, c + 2] = 1.0, -mu
+        g[4 * i + 3, c + 1], g[4 * i + 3, c + 2] = -1.0, -mu
+    if torque:
+        for i in range(k):
+            leg = legs[i]
+            for j in range(3):
+                r = 4 * k + 3 * i + j
+                for a in range(3):
+                    # stance torque tau = -J^T lam (lam: ground on foot)
+                    g[r, 3 * i + a] = -leg_jacobians[leg, a, j]
+                bound = limit
+                if reserve.shape[0] > 0:
+                    bound = max(limit - reserve[3 * leg + j], 0.2 * limit)
+                h_l[r], h_u[r] = -bound, bound
+    return g, h_l, h_u
+
+
 class ForceQP:
     """The force QP of one controller instance (not shared between runs: it carries lam_prev)."""
 
@@ -148,6 +186,7 @@ class ForceQP:
         self.failures = 0
         self.solves = 0
         self.solve_time = 0.0  # s spent solving, for benchmarks
+        self._bounds: dict[int, tuple[np.ndarray, np.ndarray]] = {}  # stance feet -> (x_l, x_u)
 
     def reset(self) -> None:
         """No stance feet: the next solve starts from lam_prev = 0."""
@@ -156,36 +195,23 @@ class ForceQP:
             self._previous_set = False
 
     def _constraints(
-        self, legs: list[int], leg_jacobians: np.ndarray | None, reserve: np.ndarray | None = None
+        self, legs: np.ndarray, leg_jacobians: np.ndarray | None, reserve: np.ndarray | None = None
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """G, h_l, h_u, x_l, x_u: 4 friction rows per stance foot, then 3 torque rows per stance leg (the
-        limit less ``reserve``, (12,) N m per joint, kept for the joint PD; at least a fifth of it)."""
-        k = len(legs)
-        mu = self.weights.friction
+        """G, h_l, h_u, x_l, x_u (``qp_constraints``)."""
         limit = self.weights.torque_limit if leg_jacobians is not None else None
-        rows = 4 * k + (3 * k if limit is not None else 0)
-        g = np.zeros((rows, 3 * k))
-        for i in range(k):
-            c = 3 * i
-            g[4 * i + 0, [c, c + 2]] = (1.0, -mu)
-            g[4 * i + 1, [c, c + 2]] = (-1.0, -mu)
-            g[4 * i + 2, [c + 1, c + 2]] = (1.0, -mu)
-            g[4 * i + 3, [c + 1, c + 2]] = (-1.0, -mu)
-        h_l = np.full(rows, -np.inf)
-        h_u = np.zeros(rows)
-        if limit is not None:
-            for i, leg in enumerate(legs):
-                # stance torque tau = -J^T lam (lam: ground on foot)
-                g[4 * k + 3 * i : 4 * k + 3 * i + 3, 3 * i : 3 * i + 3] = -leg_jacobians[leg].T
-            bound = np.full(3 * k, float(limit))
-            if reserve is not None:
-                for i, leg in enumerate(legs):
-                    bound[3 * i : 3 * i + 3] = np.maximum(limit - reserve[3 * leg : 3 * leg + 3], 0.2 * limit)
-            h_l[4 * k :] = -bound
-            h_u[4 * k :] = bound
-        x_l = np.tile([-np.inf, -np.inf, self.weights.min_normal_force], k)
-        x_u = np.full(3 * k, np.inf)
-        return np.asfortranarray(g), h_l, h_u, x_l, x_u
+        g, h_l, h_u = qp_constraints(
+            legs,
+            self.weights.friction,
+            leg_jacobians if limit is not None else _NO_JACOBIANS,
+            0.0 if limit is None else float(limit),
+            reserve if reserve is not None else _NO_RESERVE,
+        )
+        k = len(legs)
+        bounds = self._bounds.get(k)
+        if bounds is None:
+            x_l = np.tile([-np.inf, -np.inf, self.weights.min_normal_force], k)
+            bounds = self._bounds[k] = (x_l, np.full(3 * k, np.inf))
+        return np.asfortranarray(g), h_l, h_u, *bounds
 
     def _solver(self, mask: int, leg_jacobians: np.ndarray | None):
         """(stance legs as an index array, regularisation, PIQP solver or None before its first solve) of
@@ -204,10 +230,10 @@ class ForceQP:
         if solver is None:
             solver = entry[2] = piqp.DenseSolver()
             solver.settings.verbose = False
-            g, h_l, h_u, x_l, x_u = self._constraints(list(legs), leg_jacobians if torque_rows else None, reserve)
+            g, h_l, h_u, x_l, x_u = self._constraints(legs, leg_jacobians if torque_rows else None, reserve)
             solver.setup(hessian, gradient, None, None, g, h_l, h_u, x_l, x_u)
         elif torque_rows:
-            g, h_l, h_u, _, _ = self._constraints(list(legs), leg_jacobians, reserve)
+            g, h_l, h_u, _, _ = self._constraints(legs, leg_jacobians, reserve)
             solver.update(P=hessian, c=gradient, G=g, h_l=h_l, h_u=h_u)
         else:
             solver.update(P=hessian, c=gradient)

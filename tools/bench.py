@@ -44,6 +44,7 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--runs", type=int, default=3, help="closed-loop runs (the ratios' median is printed)")
     parser.add_argument("--sweep-runs", type=int, default=16, help="runs of the 1-vs-2-worker sweep (0: skip)")
     parser.add_argument("--sweep-rounds", type=int, default=3, help="pairs of 1- and 2-worker sweeps")
+    parser.add_argument("--paper-sweep", action="store_true", help="also time the paper's 186-run grid, 2 workers")
     args = parser.parse_args(argv)
 
     model = build_mujoco_model()
@@ -76,7 +77,14 @@ def main(argv: list[str] | None = None) -> None:
     print(f"  closed-form leg IK                            {t_ik * 1e6:8.2f} us")
     # closed loop: the bounding controller driving the plant (a short bound at 0.5 m/s), a few times: the
     # ratios are taken within each run (the machines are shared), their median printed last
-    spec = RunSpec(speed=0.5, protocol=ProtocolSettings(hold_time=1.0, settle_strides=5, record_strides=10))
+    # the study's controller (conf/: the reference controller)
+    from pipeline.study.config import study_from_config
+    from pipeline.study.params import composed
+
+    study = study_from_config(composed())
+    protocol = ProtocolSettings(hold_time=1.0, settle_strides=5, record_strides=10)
+    spec = study.run_spec(speed=0.5, protocol=protocol)
+    print(f"closed loop: the study's controller (stance law {spec.controller.stance_law!r})")
     # a first, uncounted run: the one-off costs (compiled code loaded from its cache, first touch of
     # memory) are not the loop's per-tick cost
     simulate(spec)
@@ -85,8 +93,8 @@ def main(argv: list[str] | None = None) -> None:
         ratios.append(closed_loop(spec, run, standing_step=t_step))
     print(f"ratios, median of {args.runs} runs (each measured within one run):")
     names = (
-        ("controller / physics", "controller per tick (state + QP + rest) / MuJoCo steps per tick", "<= 1"),
-        ("closed / physics", "closed-loop throughput / physics-only throughput (same motion)", ">= 0.5"),
+        ("controller / physics", "controller per tick (state + QP + MPC + rest) / MuJoCo steps per tick", ""),
+        ("closed / physics", "closed-loop throughput / physics-only throughput (same motion)", ">= 0.25"),
         ("controller / plant", "controller per tick / plant per tick (steps + physics-rate accounting)", ""),
         ("closed / plant", "closed-loop throughput / plant-only throughput", ""),
         ("closed / standing", "closed-loop throughput / mj_step of the standing A1", ""),
@@ -96,6 +104,8 @@ def main(argv: list[str] | None = None) -> None:
         print(f"  {text:74s} = {value:5.2f}" + (f"   (target: {target})" if target else ""))
     if args.sweep_runs:
         sweep_scaling(args.sweep_runs, args.sweep_rounds)
+    if args.paper_sweep:
+        paper_grid_sweep()
 
 
 def closed_loop(spec: RunSpec, run: int, standing_step: float) -> dict[str, float]:
@@ -107,7 +117,7 @@ def closed_loop(spec: RunSpec, run: int, standing_step: float) -> dict[str, floa
     timing = {k: v / ticks for k, v in meta["timing_s"].items()}  # s per tick
     total = meta["wall_time_s"] / ticks
     steps = timing["MuJoCo steps"]
-    controller = timing["state and kinematics"] + timing["force QP"] + timing["controller, rest"]
+    controller = timing["state and kinematics"] + timing["force QP"] + timing["MPC plans"] + timing["controller, rest"]
     loop = total - timing["physics"] - controller
     print(
         f"closed loop, run {run + 1} ({meta['status']}, {meta['sim_time_s']:.1f} s simulated at {spec.speed} m/s): "
@@ -117,7 +127,8 @@ def closed_loop(spec: RunSpec, run: int, standing_step: float) -> dict[str, floa
         ("physics: MuJoCo steps", steps),
         ("physics: plant calls and accounting (work, sensors)", timing["physics"] - steps),
         ("controller: state and kinematics", timing["state and kinematics"]),
-        ("controller: force QP (PIQP)", timing["force QP"]),
+        ("controller: force QP (PIQP), every tick", timing["force QP"]),
+        (f"controller: MPC plans ({meta['mpc_solves']} solves)", timing["MPC plans"]),
         ("controller: rest", timing["controller, rest"]),
         ("loop: log row, failure checks, protocol", loop),
     )
@@ -144,7 +155,12 @@ def sweep_scaling(n: int, rounds: int = 3) -> None:
     from pipeline.study.sweep import run_many
 
     protocol = ProtocolSettings(hold_time=0.5, transition_strides=2, settle_strides=2, record_strides=20)
-    specs = [RunSpec(speed=0.5, gait=BoundingGait(0.20 + 0.01 * i, 0.5, 0.22), protocol=protocol) for i in range(n)]
+    from pipeline.study.config import study_from_config
+    from pipeline.study.params import composed
+
+    study = study_from_config(composed())
+    specs = [study.run_spec(speed=0.5, gait=BoundingGait(0.20 + 0.01 * i, 0.5, 0.22), protocol=protocol)
+             for i in range(n)]  # fmt: skip
 
     def sweep(workers: int) -> float:
         with tempfile.TemporaryDirectory() as tmp:
@@ -163,6 +179,30 @@ def sweep_scaling(n: int, rounds: int = 3) -> None:
     print(
         f"  throughput 2 workers / 1 worker, median of {rounds} pairs          = {statistics.median(ratios):.2f}"
         "   (target: >= 1.8)"
+    )
+
+
+def paper_grid_sweep() -> None:
+    """The paper's own grid (gamma 0.14-0.70, phi 0.30-0.70, T 0.14-0.40 s, steps 0.02, at 0.5, 1.5 and
+    2.5 m/s: 186 runs) with the study's controller and protocol on 2 workers: wall time."""
+    import tempfile
+
+    from pipeline.study.config import GAIT_PARAMETERS, grid_specs, study_from_config
+    from pipeline.study.design import Grid
+    from pipeline.study.params import composed
+    from pipeline.study.sweep import run_many
+
+    study = study_from_config(composed())
+    grids = dict(
+        zip(GAIT_PARAMETERS, (Grid(0.14, 0.70, 0.02), Grid(0.30, 0.70, 0.02), Grid(0.14, 0.40, 0.02)), strict=True)
+    )
+    specs = grid_specs(study.run_spec(), grids, [0.5, 1.5, 2.5], "bench")
+    with tempfile.TemporaryDirectory() as tmp:
+        t0 = time.perf_counter()
+        run_many(specs, tmp, workers=2, log="none", quiet=True)
+        wall = time.perf_counter() - t0
+    print(
+        f"the paper's grid: {len(specs)} runs on 2 workers in {wall:.0f} s = {wall / 60:.1f} min   (target: <= 4 min)"
     )
 
 

@@ -146,7 +146,7 @@ def simulate(spec: RunSpec, progress=None, time_steps: bool = False) -> RunResul
     n = 0
     threshold = spec.sim.contact_threshold
     perf = wallclock.perf_counter
-    t_physics = t_qp = t_controller = 0.0  # s, wall time per part of the loop
+    t_physics = t_qp = t_mpc = t_controller = 0.0  # s, wall time per part of the loop
     latency = spec.sim.latency_ticks
     state = plant.read_state()
     for n in range(n_max if status == "ok" else 0):
@@ -172,12 +172,13 @@ def simulate(spec: RunSpec, progress=None, time_steps: bool = False) -> RunResul
             if phase == "switch" and not controller.gait_switch_pending and not controller.gait_switched:
                 steps = spec.protocol.ramp_gait.transition_to(spec.gait, spec.protocol.transition_strides, dt)
                 controller.request_gait(steps, t)
-            q0 = controller.qp.solve_time
+            q0, m0 = controller.qp.solve_time, controller.plan_time
             c2 = perf()
             tick, decided = controller.step(state, t, v_cmd), True
-            dq = controller.qp.solve_time - q0
+            dq, dm = controller.qp.solve_time - q0, controller.plan_time - m0
             t_qp += dq
-            t_controller += perf() - c2 - dq
+            t_mpc += dm
+            t_controller += perf() - c2 - dq - dm
         if latency:
             pending.append(tick)
             plant.apply(pending.pop(0))
@@ -235,11 +236,14 @@ def simulate(spec: RunSpec, progress=None, time_steps: bool = False) -> RunResul
         "max_penetration_m": plant.max_penetration,
         "qp_solves": controller.qp.solves if controller else 0,
         "qp_failures": controller.qp.failures if controller else 0,
+        "mpc_solves": controller.mpc.solves if controller and controller.mpc else 0,
+        "mpc_failures": controller.mpc.failures if controller and controller.mpc else 0,
         "timing_s": {
             # the state after a tick is computed at the end of the plant's tick: timed there
             "physics": t_physics - plant.state_time,
             "state and kinematics": plant.state_time,
             "force QP": t_qp,
+            "MPC plans": t_mpc,
             "controller, rest": t_controller,
             **({"MuJoCo steps": plant.step_time} if time_steps else {}),
         },
