@@ -1,6 +1,6 @@
-"""The reference controller's MPC (controller/mpc.py) and the momentum it starts from: its condensed
-prediction against an independent integration of the same rigid-body model, a solved plan against its
-own constraints, and the whole-body momentum (controller.kinematics.CentroidalView) against MuJoCo's."""
+"""The reference controller's MPC (controller/mpc.py, its model controller/srb.py) and the momentum it
+starts from: its condensed prediction against an independent integration of the same rigid-body model, a
+solved plan against its own constraints, and the whole-body momentum (CentroidalView) against MuJoCo's."""
 
 from __future__ import annotations
 
@@ -13,8 +13,9 @@ import pytest
 
 from controller.gait import BoundingGait
 from controller.kinematics import CentroidalView, ChainKinematics
-from controller.mpc import BASES, MPCParameters, contact_groups, mpc_model, mpc_problem, settings_record
-from controller.mpc import PLAN as MPC_PLAN
+from controller.mpc import MPCParameters, settings_record
+from controller.srb import BASES, contact_groups, mpc_model, mpc_problem
+from controller.srb import PLAN as MPC_PLAN
 from controller.stance import PLAN
 from controller.swing import nominal_feet_xy
 from robot.constants import FOOT_RADIUS, HIP_X, STAND_POSE

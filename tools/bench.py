@@ -44,6 +44,7 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--runs", type=int, default=3, help="closed-loop runs (the ratios' median is printed)")
     parser.add_argument("--sweep-runs", type=int, default=16, help="runs of the 1-vs-2-worker sweep (0: skip)")
     parser.add_argument("--sweep-rounds", type=int, default=3, help="pairs of 1- and 2-worker sweeps")
+    parser.add_argument("--controller", default=None, help="a conf/controller preset (default: the study's)")
     parser.add_argument("--paper-sweep", action="store_true", help="also time the paper's 186-run grid, 2 workers")
     args = parser.parse_args(argv)
 
@@ -77,11 +78,11 @@ def main(argv: list[str] | None = None) -> None:
     print(f"  closed-form leg IK                            {t_ik * 1e6:8.2f} us")
     # closed loop: the bounding controller driving the plant (a short bound at 0.5 m/s), a few times: the
     # ratios are taken within each run (the machines are shared), their median printed last
-    # the study's controller (conf/: the reference controller)
+    # the study's controller (conf/: the reference controller), or --controller's preset
     from pipeline.study.config import study_from_config
     from pipeline.study.params import composed
 
-    study = study_from_config(composed())
+    study = study_from_config(composed([f"controller={args.controller}"] if args.controller else []))
     protocol = ProtocolSettings(hold_time=1.0, settle_strides=5, record_strides=10)
     spec = study.run_spec(speed=0.5, protocol=protocol)
     print(f"closed loop: the study's controller (stance law {spec.controller.stance_law!r})")
