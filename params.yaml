@@ -466,7 +466,7 @@ paper_law:
 gait_check:
   speed: 1.0
   gaits:
-  - duty_factor: 0.3
+  - duty_factor: 0.35
     phase_shift: 0.5
     stride_duration: 0.24
     pattern: pronk

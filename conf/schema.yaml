@@ -204,7 +204,7 @@ paper_law:
 gait_check:
   speed: 1.0
   gaits:
-  - {duty_factor: 0.3, phase_shift: 0.5, stride_duration: 0.24, pattern: pronk}
+  - {duty_factor: 0.35, phase_shift: 0.5, stride_duration: 0.24, pattern: pronk}
   - {duty_factor: 0.4, phase_shift: 0.5, stride_duration: 0.3, pattern: trot}
   - {duty_factor: 0.5, phase_shift: 0.5, stride_duration: 0.3, pattern: pace}
 run: {out_dir: data/sim/runs, save_log: true, record: false}

@@ -92,7 +92,7 @@ class GaitCheck:
 
     speed: Speed = 1.0
     gaits: tuple[BoundingGait, ...] = (
-        BoundingGait(0.30, 0.50, 0.24, "pronk"),
+        BoundingGait(0.35, 0.50, 0.24, "pronk"),
         BoundingGait(0.40, 0.50, 0.30, "trot"),
         BoundingGait(0.50, 0.50, 0.30, "pace"),
     )
