@@ -92,18 +92,20 @@ PLAN = np.dtype(
 
 
 def contact_groups(duty_factors, offsets) -> np.ndarray:
-    """The ``GROUPS`` record of a gait: the front feet (0, 1) and the rear feet (2, 3) are one group each
-    when the gait schedules them together, otherwise every foot is its own group."""
+    """The ``GROUPS`` record of a gait: two feet the gait schedules together are one group (the front
+    pair, the rear pair, then the diagonals, then the sides, in that order of preference), any other foot
+    its own."""
     rec = np.zeros(1, GROUPS)
     r = rec[0]
     r["legs"] = -1
-    groups = []
-    for pair in ((0, 1), (2, 3)):
-        a, b = pair
-        if abs(duty_factors[a] - duty_factors[b]) < 1e-9 and abs(offsets[a] - offsets[b]) < 1e-9:
-            groups.append(pair)
-        else:
-            groups += [(a,), (b,)]
+    groups, taken = [], set()
+    for a, b in ((0, 1), (2, 3), (0, 3), (1, 2), (0, 2), (1, 3)):
+        same = abs(duty_factors[a] - duty_factors[b]) < 1e-9 and abs(offsets[a] - offsets[b]) < 1e-9
+        if same and a not in taken and b not in taken:
+            groups.append((a, b))
+            taken |= {a, b}
+    groups += [(leg,) for leg in range(4) if leg not in taken]
+    groups.sort()
     r["count"] = len(groups)
     for g, legs in enumerate(groups):
         r["legs"][g, : len(legs)] = legs

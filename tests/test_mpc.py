@@ -140,3 +140,15 @@ def test_the_momentum_view_is_mujocos_momentum():
     np.testing.assert_allclose(seen["velocity"] + np.cross(seen["omega"], seen["com"] - seen["position"]),
                                linear / mass, atol=1e-12)  # fmt: skip
     np.testing.assert_allclose(inertia @ seen["omega"], angular, atol=1e-9)
+
+
+@pytest.mark.parametrize(
+    "pattern, groups",
+    [("bound", [(0, 1), (2, 3)]), ("pronk", [(0, 1), (2, 3)]), ("trot", [(0, 3), (1, 2)]), ("pace", [(0, 2), (1, 3)])],
+)
+def test_feet_scheduled_together_are_one_contact_group(pattern, groups):
+    gait = BoundingGait(0.4, 0.5, 0.3, pattern).periodic()
+    r = contact_groups(gait.duty_factors, gait.offsets)[0]
+    assert [tuple(int(x) for x in r["legs"][g] if x >= 0) for g in range(r["count"])] == groups
+    lone = contact_groups((0.3, 0.3, 0.3, 0.3), (0.0, 0.1, 0.2, 0.3))[0]
+    assert lone["count"] == 4

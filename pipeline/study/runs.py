@@ -131,21 +131,38 @@ def read_log(path: str | Path) -> pd.DataFrame:
     return pd.read_parquet(Path(path) / "log.parquet")
 
 
-def summary(result: RunResult, spec: RunSpec) -> str:
-    """A few lines a person reads at a glance."""
+def summary(result: RunResult, spec: RunSpec, criteria=None) -> str:
+    """A few lines a person reads at a glance: the run, its verdict (faithful / unfaithful with the
+    checks it missed / failed with the reason), the gait measured against the commanded one."""
+    from pipeline.analysis.faithful import FaithfulCriteria, judge
+
     m, s = result.meta, result.strides
     g = spec.gait
+    periodic = g.periodic()
+    pattern = "" if g.pattern == "bound" else f"{g.pattern}, "
     lines = [
-        f"run: v = {spec.speed} m/s, gamma = {g.duty_factor}, phi = {g.phase_shift}, "
-        f"T = {g.stride_duration} s  [{m['model']}, {m['total_mass_kg']:.3f} kg]",
-        f"status: {m['status']}" + (f" ({m['reason']})" if m["reason"] else ""),
+        f"run: {pattern}v = {spec.speed} m/s, gamma = {g.duty_factor}, phi = {g.phase_shift}, "
+        f"T = {g.stride_duration} s  [{m['model']}, {m['total_mass_kg']:.3f} kg, stance law "
+        f"{spec.controller.stance_law}]",
     ]
+    verdict = judge(m["status"], s, periodic, spec.speed, m.get("mean_speed"), criteria or FaithfulCriteria(),
+                    spec.protocol.record_strides)  # fmt: skip
+    if verdict["status"] == "failed":
+        lines.append(f"verdict: failed ({m['reason']})")
+    elif verdict["status"] == "unfaithful":
+        lines.append(f"verdict: unfaithful: {verdict['checks']}")
+    else:
+        lines.append("verdict: faithful (the commanded gait, within the limits)")
     if len(s):
-        two = int((s["flight_phases"] >= 2).sum())
+        flights = len(periodic.flight_phases())
         lines += [
             f"strides recorded: {len(s)}, mean speed {m['mean_speed']:.3f} m/s (target {spec.speed})",
-            f"measured gait: gamma {s['duty_factor'].mean():.3f}, phi {s['phase_shift'].mean():.3f}, "
-            f"T {s['stride_duration'].mean():.4f} s; two flight phases in {two}/{len(s)} strides",
+            f"measured gait: gamma {verdict['measured_duty_factor']:.3f}, largest phase error "
+            f"{verdict['measured_phase_error']:.3f}, T {s['stride_duration'].mean():.4f} s; {flights} flight "
+            f"phase(s) as commanded in {verdict['measured_flight_share']:.0%} of the strides",
+            f"limits: torque asked at most {verdict['measured_torque_demand']:.1f} N m, joint speed "
+            f"{verdict['measured_joint_speed']:.1f} rad/s; stance hip {100 * verdict['measured_hip_height_rms']:.1f} "
+            "cm RMS from eq. 2",
             f"trunk: height {m['height_mean_m']:.3f} m (peak to peak {m['height_pp_m'] * 1000:.1f} mm), "
             f"pitch {m['pitch_mean_rad']:+.3f} rad (peak to peak {m['pitch_pp_rad']:.3f} rad)",
         ]
@@ -153,6 +170,7 @@ def summary(result: RunResult, spec: RunSpec) -> str:
         f"simulated {m['sim_time_s']:.2f} s in {m['wall_time_s']:.2f} s wall "
         f"({m['sim_time_s'] / max(m['wall_time_s'], 1e-9):.1f}x real time); "
         f"QP failures {m['qp_failures']}/{m['qp_solves']}"
+        + (f", MPC failures {m['mpc_failures']}/{m['mpc_solves']}" if m.get("mpc_solves") else "")
     )
     return "\n".join(lines)
 

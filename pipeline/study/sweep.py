@@ -180,7 +180,8 @@ def aggregate(
             "reason": meta.get("reason", "") if verdict["status"] == "failed" else verdict["checks"],
             "sim_status": meta.get("status"),
         }
-        for key in ("recorded_strides", "mean_speed", "height_mean_m", "height_pp_m", "pitch_mean_rad", "pitch_pp_rad"):
+        for key in ("recorded_strides", "mean_speed", "height_mean_m", "height_pp_m", "pitch_mean_rad", "pitch_pp_rad",
+                    "mpc_solves", "mpc_failures"):  # fmt: skip
             row[key] = meta.get(key)
         row.update({k: v for k, v in verdict.items() if k.startswith("measured_")})
         if len(s) and len(e) == len(s):
