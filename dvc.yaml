@@ -131,7 +131,7 @@ stages:
     cmd: >-
       .venv/bin/python -m pipeline.stages.faithful --params params.yaml --sweep data/sim/paper
       --paper-law data/sim/paper_law --changes data/sim/paper_law_changes --gaits data/sim/gaits
-      --out reports/faithful.md
+      --out reports/faithful.md --figure reports/figures/fig_faithful_map.png
     deps:
       - data/sim/paper/runs.csv
       - data/sim/paper_law/runs.csv
@@ -157,13 +157,19 @@ stages:
           cache: false
       - reports/faithful.csv:
           cache: false
+    plots:
+      - reports/figures/fig_faithful_map.png:
+          cache: false
 
   figures:
     cmd: >-
       .venv/bin/python -m pipeline.stages.figures --params params.yaml --sweep data/sim/paper --out reports/figures
+      --replicates data/sim/replicates --plots reports/plots
     deps:
       - data/sim/paper/runs.csv
       - data/sim/paper/strides.csv
+      - data/sim/replicates/intervals.csv
+      - pipeline/report/claims.py
       - robot
       - controller/__init__.py
       - controller/gait.py
@@ -183,6 +189,11 @@ stages:
       - sweep.power_speed
       - sweep.power_stride_durations
     plots:
+      - reports/plots:
+          cache: false
+          x: value
+          y: median_cot
+          title: median COT of the faithful runs against the varied parameter
       - reports/figures/fig3_cot.png:
           cache: false
       - reports/figures/fig4_power.png:
@@ -252,6 +263,7 @@ stages:
       - pipeline/__init__.py
       - pipeline/analysis
       - pipeline/report/__init__.py
+      - pipeline/report/claims.py
       - pipeline/report/figures.py
       - pipeline/stages/__init__.py
       - pipeline/stages/fig5.py
@@ -265,9 +277,44 @@ stages:
       - reports/figures/fig5_treadmill.png:
           cache: false
 
+  replicates:
+    cmd: .venv/bin/python -m pipeline.stages.replicates --params params.yaml --sweep data/sim/paper --out data/sim/replicates
+    deps:
+      - data/sim/paper/runs.csv
+      - data/sim/paper/strides.csv
+      - robot
+      - controller
+      - pipeline/__init__.py
+      - pipeline/sim
+      - pipeline/study
+      - pipeline/analysis
+      - pipeline/report/__init__.py
+      - pipeline/report/claims.py
+      - pipeline/stages/__init__.py
+      - pipeline/stages/replicates.py
+    params:
+      - speed
+      - gait
+      - controller
+      - sim
+      - scene
+      - actuator
+      - protocol
+      - sweep
+      - energetics
+      - faithful
+      - replicates
+    outs:
+      - data/sim/replicates/runs:
+          persist: true
+          cache: false
+      - data/sim/replicates/replicates.csv
+      - data/sim/replicates/intervals.csv
+
   claims:
     cmd: >-
       .venv/bin/python -m pipeline.stages.claims --params params.yaml --sweep data/sim/paper
+      --paper-law data/sim/paper_law --replicates data/sim/replicates
       --hardware data/processed/hardware --out reports/claims.md --metrics reports/metrics.json
       --feasibility reports/feasibility.md
     deps:
@@ -275,6 +322,9 @@ stages:
       - data/processed/hardware/strides.csv
       - data/sim/paper/runs.csv
       - data/sim/paper/strides.csv
+      - data/sim/paper_law/runs.csv
+      - data/sim/paper_law/strides.csv
+      - data/sim/replicates/intervals.csv
       - robot
       - controller/__init__.py
       - controller/gait.py

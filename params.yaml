@@ -70,6 +70,7 @@ controller:
     horizon_strides: 1.0
     steps: 20
     period_ticks: 6
+    aligned: true
     hip_height_weight: 300000.0
     pitch_weight: 20.0
     pitch_rate_weight: 0.5
@@ -351,6 +352,7 @@ paper_law:
       horizon_strides: 1.0
       steps: 20
       period_ticks: 6
+      aligned: true
       hip_height_weight: 200000.0
       pitch_weight: 20.0
       pitch_rate_weight: 0.5
@@ -478,6 +480,10 @@ gait_check:
     phase_shift: 0.5
     stride_duration: 0.3
     pattern: pace
+replicates:
+  count: 5
+  phase_step: 0.02
+  near: 0.1
 run:
   out_dir: data/sim/runs
   save_log: true

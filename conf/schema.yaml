@@ -38,11 +38,12 @@ controller:
     joint_kd: [5.0, 5.0, 5.0]
     early_contact_phase: 0.75
     torque_budget: null
-  mpc: {horizon_strides: 1.0, steps: 20, period_ticks: 6, hip_height_weight: 200000.0, pitch_weight: 20.0, pitch_rate_weight: 0.5,
-    roll_weight: 2000.0, yaw_weight: 2000.0, roll_rate_weight: 5.0, yaw_rate_weight: 5.0, speed_weight: 300.0, lateral_speed_weight: 300.0,
-    vertical_speed_weight: 1.0, position_weight: 300.0, lateral_position_weight: 300.0, force_weight: 2.0e-05, friction: 0.6,
-    max_normal_force: 400.0, min_load: 0.0, touchdown_rate_weight: 0.0, roll_kp: 300.0, roll_kd: 20.0, replan_weight: 0.001,
-    constraint_samples: 4, torque_limit: 33.0, speed_integral_gain: 2.0, speed_integral_limit: 0.5, rates: momentum}
+  mpc: {horizon_strides: 1.0, steps: 20, period_ticks: 6, aligned: true, hip_height_weight: 200000.0, pitch_weight: 20.0,
+    pitch_rate_weight: 0.5, roll_weight: 2000.0, yaw_weight: 2000.0, roll_rate_weight: 5.0, yaw_rate_weight: 5.0,
+    speed_weight: 300.0, lateral_speed_weight: 300.0, vertical_speed_weight: 1.0, position_weight: 300.0, lateral_position_weight: 300.0,
+    force_weight: 2.0e-05, friction: 0.6, max_normal_force: 400.0, min_load: 0.0, touchdown_rate_weight: 0.0, roll_kp: 300.0,
+    roll_kd: 20.0, replan_weight: 0.001, constraint_samples: 4, torque_limit: 33.0, speed_integral_gain: 2.0, speed_integral_limit: 0.5,
+    rates: momentum}
   stance_law: impulse
   early_stance:
     kp_position: [70.0, 70.0, 70.0]
@@ -158,9 +159,9 @@ paper_law:
       joint_kd: [5.0, 5.0, 5.0]
       early_contact_phase: 0.75
       torque_budget: null
-    mpc: {horizon_strides: 1.0, steps: 20, period_ticks: 6, hip_height_weight: 200000.0, pitch_weight: 20.0, pitch_rate_weight: 0.5,
-      roll_weight: 2000.0, yaw_weight: 2000.0, roll_rate_weight: 5.0, yaw_rate_weight: 5.0, speed_weight: 300.0,
-      lateral_speed_weight: 300.0, vertical_speed_weight: 1.0, position_weight: 300.0, lateral_position_weight: 300.0,
+    mpc: {horizon_strides: 1.0, steps: 20, period_ticks: 6, aligned: true, hip_height_weight: 200000.0, pitch_weight: 20.0,
+      pitch_rate_weight: 0.5, roll_weight: 2000.0, yaw_weight: 2000.0, roll_rate_weight: 5.0, yaw_rate_weight: 5.0,
+      speed_weight: 300.0, lateral_speed_weight: 300.0, vertical_speed_weight: 1.0, position_weight: 300.0, lateral_position_weight: 300.0,
       force_weight: 2.0e-05, friction: 0.6, max_normal_force: 400.0, min_load: 0.0, touchdown_rate_weight: 0.0,
       roll_kp: 300.0, roll_kd: 20.0, replan_weight: 0.001, constraint_samples: 4, torque_limit: 33.0, speed_integral_gain: 2.0,
       speed_integral_limit: 0.5, rates: momentum}
@@ -207,4 +208,5 @@ gait_check:
   - {duty_factor: 0.35, phase_shift: 0.5, stride_duration: 0.24, pattern: pronk}
   - {duty_factor: 0.4, phase_shift: 0.5, stride_duration: 0.3, pattern: trot}
   - {duty_factor: 0.5, phase_shift: 0.5, stride_duration: 0.3, pattern: pace}
+replicates: {count: 5, phase_step: 0.02, near: 0.1}
 run: {out_dir: data/sim/runs, save_log: true, record: false}

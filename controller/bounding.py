@@ -427,6 +427,7 @@ class BoundingController:
         self.mpc: PredictiveStance | None = None
         self._momentum: CentroidalView | None = None
         self.plan_time = 0.0  # s, wall time of the MPC's plans (momentum, problem, PIQP)
+        self._aligned = params.mpc.aligned
         if params.stance_law == "mpc":
             sw = params.swing
             xy = nominal_feet_xy()
@@ -517,7 +518,10 @@ class BoundingController:
         mpc = self.mpc
         if mpc is not None:
             yaw = float(self.refs[0]["yaw"])
-            if mpc.due():
+            stride_tick = None
+            if self._aligned:
+                stride_tick = int(round(tick[0]["stride_phase"] * gait.stride_duration / self.dt))
+            if mpc.due(stride_tick):
                 t0 = wallclock.perf_counter()
                 seen = state if self._momentum is None else self._momentum.view(state)
                 speed_ref = mpc.speed_reference(speed, seen, self.dt * max(mpc.ticks_since_solve, 1), yaw)

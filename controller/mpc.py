@@ -37,6 +37,7 @@ class MPCParameters:
     horizon_strides: number(ge=1.0, le=3.0) = 1.0  # the horizon, in strides of the current gait
     steps: integer(ge=4, le=MAX_STEPS) = 20  # prediction steps over the horizon
     period_ticks: integer(ge=1, le=100) = 6  # control ticks between solves
+    aligned: bool = True  # the solves at the same ticks of every stride (``PredictiveStance.due``)
     hip_height_weight: Gain = 2.0e5  # per m^2, stance hip height against eq. 2
     pitch_weight: Gain = 20.0  # per rad^2: the pitch behaviour (0: the trunk pitches freely)
     pitch_rate_weight: Gain = 0.5  # per (rad/s)^2
@@ -199,9 +200,17 @@ class PredictiveStance:
     def ticks_since_solve(self) -> int:
         return self._since
 
-    def due(self) -> bool:
-        """Whether this tick solves (every ``period_ticks`` ticks, and whenever there is no plan)."""
-        return not self.plan[0]["valid"] or self._since >= self.params.period_ticks
+    def due(self, stride_tick: int | None = None) -> bool:
+        """Whether this tick solves: whenever there is no plan; with ``stride_tick`` (the tick's index in its
+        stride) on every ``period_ticks``-th tick of the stride, so that every stride is planned at the same
+        phases (a period that does not divide the stride would otherwise move the solves from stride to
+        stride, and the start of bounding would choose among the resulting gaits); else every
+        ``period_ticks`` ticks."""
+        if not self.plan[0]["valid"]:
+            return True
+        if stride_tick is None:
+            return self._since >= self.params.period_ticks
+        return stride_tick % self.params.period_ticks == 0 and self._since > 0
 
     def solve(self, state: np.ndarray, gait, t0: float, speed: float, speed_rate: float, pitch_plan,
               heading_yaw: float) -> bool:  # fmt: skip

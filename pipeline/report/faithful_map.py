@@ -238,3 +238,46 @@ def report(main: pd.DataFrame, paper_law: pd.DataFrame, changes: dict[str, tuple
         *change_table(paper_law, changes),
     ]
     return "\n".join(lines) + "\n"
+
+
+def map_figure(studies: dict[str, pd.DataFrame], defaults: dict[str, float], out) -> None:
+    """The faithful map as a chart: per speed (columns) and parameter (rows), one strip per controller
+    (``studies``: name -> runs), each grid value marked faithful / unfaithful / failed, the paper's
+    feasible range shaded."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from pipeline.study.design import PAPER_RANGES
+
+    style = {"faithful": ("s", "tab:green"), "unfaithful": ("o", "tab:orange"), "failed": ("x", "crimson")}
+    names = list(studies)
+    speeds = sorted(next(iter(studies.values()))["speed"].unique())
+    fig, axes = plt.subplots(3, len(speeds), figsize=(4.4 * len(speeds), 6.0), squeeze=False)
+    for c, speed in enumerate(speeds):
+        for r, param in enumerate(GAIT_PARAMETERS):
+            ax = axes[r][c]
+            lo, hi = PAPER_RANGES.get(round(speed, 6), {}).get(param, (np.nan, np.nan))
+            if np.isfinite(lo):
+                ax.axvspan(lo, hi, color="0.9", zorder=0)
+            for k, name in enumerate(names):
+                line = _line(studies[name], speed, param, defaults)
+                for status, (marker, color) in style.items():
+                    sel = line[line["status"] == status]
+                    ax.plot(sel[param], np.full(len(sel), len(names) - 1 - k), marker, color=color, ms=4, ls="",
+                            mfc=color if marker == "s" else "none")  # fmt: skip
+            ax.set_yticks(range(len(names)))
+            ax.set_yticklabels(list(reversed(names)) if c == 0 else [], fontsize=7)
+            ax.set_ylim(-0.6, len(names) - 0.4)
+            ax.set_xlabel(SYMBOL[param], fontsize=8)
+            if r == 0:
+                ax.set_title(f"{speed:g} m/s")
+    handles = [plt.Line2D([], [], marker=m, color=col, ls="", mfc=col if m == "s" else "none", label=s)
+               for s, (m, col) in style.items()]  # fmt: skip
+    handles.append(plt.Rectangle((0, 0), 1, 1, color="0.9", label="the paper's feasible range"))
+    fig.legend(handles=handles, loc="lower center", ncol=len(handles), fontsize=8, frameon=False)
+    fig.suptitle("Does the robot do the gait it is told? Faithful, unfaithful and failed runs of the paper's grid")
+    fig.tight_layout(rect=(0, 0.05, 1, 1))
+    fig.savefig(out, dpi=110)
+    plt.close(fig)

@@ -41,13 +41,17 @@ def figure3(
     defaults: dict[str, float],
     title: str = "Cost of transport against the gait parameters",
     measured: bool = False,
+    intervals: pd.DataFrame | None = None,
+    paper: list[tuple[float, str, float, float]] | None = None,
 ) -> list:
     """COT against duty factor, phase shift and stride duration (rows) at each speed (columns).  A box per
     faithful run over its recorded strides (median line, quartiles, whiskers to the farthest stride within
     1.5 IQR, outliers beyond), its width a fixed share of the grid step; an unfaithful run's median COT as
     a hollow circle (the robot did not do that gait: not a result); a failed run as an x in the strip below
     the axis.  ``measured``: place each box at the run's measured value of the parameter instead of the
-    commanded one.  Returns the boxes drawn (matplotlib artists, for tests)."""
+    commanded one.  ``intervals``: the replicates' 95 % intervals of the COT (speed, param, value, low,
+    high), drawn as a black bar beside the box; ``paper``: the paper's reported COT values (speed,
+    parameter, value, COT), drawn as diamonds.  Returns the boxes drawn (matplotlib artists, for tests)."""
     runs = runs.assign(param=varied(runs, defaults))
     speeds = sorted(runs["speed"].unique())
     fig, axes = plt.subplots(3, len(speeds), figsize=(4.4 * len(speeds), 10.0), squeeze=False)
@@ -80,6 +84,18 @@ def figure3(
                 for patch in bp["boxes"]:
                     patch.set(facecolor=color, alpha=0.75, linewidth=0.7)
                 boxes += bp["boxes"]
+            if intervals is not None and len(intervals):
+                iv = intervals[np.isclose(intervals["speed"], speed) & (intervals["param"] == param)]
+                iv = iv[np.isfinite(iv["low"])]
+                if len(iv):
+                    x = iv["value"].to_numpy() + 0.4 * step
+                    yerr = [iv["mean"] - iv["low"], iv["high"] - iv["mean"]]
+                    ax.errorbar(x, iv["mean"], yerr=yerr, fmt="none", ecolor="black", elinewidth=0.9, capsize=1.5)
+            if paper:
+                pts = [(v, c) for sp, p_, v, c in paper if np.isclose(sp, speed) and p_ == param and np.isfinite(c)]
+                if pts:
+                    ax.plot(*zip(*pts, strict=True), "D", color="darkorange", ms=4, mec="black", mew=0.5,
+                            label="paper (reported)")  # fmt: skip
             unf = at[at["status"] == "unfaithful"]
             if len(unf) and "median_cot" in unf:
                 ax.plot(unf[param], unf["median_cot"], "o", mfc="none", mec="0.4", ms=4, label="unfaithful (median)")
@@ -101,7 +117,11 @@ def figure3(
         plt.Line2D([], [], marker="o", mfc="none", mec="0.4", ls="", label="unfaithful run (median; not a result)"),
         plt.Line2D([], [], marker="x", color="crimson", ls="", label="failed run (below the axis)"),
     ]
-    fig.legend(handles=handles, loc="lower center", ncol=3, fontsize=8, frameon=False)
+    if intervals is not None and len(intervals):
+        handles.append(plt.Line2D([], [], color="black", lw=0.9, label="95 % interval over replicates"))
+    if paper:
+        handles.append(plt.Line2D([], [], marker="D", color="darkorange", mec="black", ls="", label="paper (reported)"))
+    fig.legend(handles=handles, loc="lower center", ncol=len(handles), fontsize=8, frameon=False)
     fig.suptitle(title)
     fig.tight_layout(rect=(0, 0.035, 1, 1))
     fig.savefig(out, dpi=110)
@@ -120,7 +140,10 @@ def figure4(cases: list[tuple[float, pd.DataFrame | None, pd.DataFrame | None, s
     """``cases``: (stride duration, log, strides, status text) per panel."""
     fig, axes = plt.subplots(1, len(cases), figsize=(4.5 * len(cases), 3.6), squeeze=False)
     for ax, (T, log, strides, status) in zip(axes[0], cases, strict=True):
-        ax.set_title(f"T = {T:.2f} s")
+        ax.set_title(
+            f"T = {T:.2f} s" + ("" if status == "faithful" else "\n" + status),
+            fontsize=8 if status != "faithful" else None,
+        )
         if log is None or strides is None or not len(strides):
             ax.text(
                 0.5,
@@ -199,10 +222,18 @@ def study_figures(
     power_speed: float,
     power_stride_durations,
     out: Path,
+    intervals: pd.DataFrame | None = None,
+    plots: Path | None = None,
 ) -> None:
-    """Figs. 3, 4 and 1 of a sweep into ``out`` (the run logs Figs. 1 and 4 read from the sweep's folders)."""
+    """Figs. 3, 4 and 1 of a sweep into ``out`` (the run logs Figs. 1 and 4 read from the sweep's folders);
+    Fig. 3 with the replicates' ``intervals`` and the paper's reported values; the COT series of Fig. 3
+    as CSV files for DVC plots into ``plots`` (one per speed and parameter)."""
+    from pipeline.report.claims import paper_values
+
     out.mkdir(parents=True, exist_ok=True)
-    figure3(runs, strides, out / "fig3_cot.png", defaults)
+    figure3(runs, strides, out / "fig3_cot.png", defaults, intervals=intervals, paper=paper_values())
+    if plots is not None:
+        write_plot_series(runs, strides, defaults, intervals, plots)
 
     def case(row: pd.Series | None) -> tuple[pd.DataFrame | None, pd.DataFrame | None, str]:
         if row is None:
@@ -212,7 +243,42 @@ def study_figures(
             return None, None, f"{row['status']}: {str(row['reason'])[:70]}"
         return read_log(path), strides[strides["run"] == row["run"]].reset_index(drop=True), "faithful"
 
-    cases = [(T, *case(row)) for T, row in figure4_runs(runs, defaults, power_speed, power_stride_durations)]
+    cases = []
+    for T, row in figure4_runs(runs, defaults, power_speed, power_stride_durations):
+        log, s, status = case(row)
+        if log is None:
+            # the longest faithful stride at most T instead, labelled
+            line = runs[np.isclose(runs["speed"], power_speed) & (runs["status"] == "faithful")]
+            line = line.assign(param=varied(line, defaults))
+            line = line[line["param"].isin(["stride_duration", "default"]) & (line["stride_duration"] <= T + 1e-9)]
+            if len(line):
+                sub = line.sort_values("stride_duration").iloc[-1]
+                log, s, _ = case(sub)
+                if log is not None:
+                    status = (
+                        f"T {T:.2f} s not faithful ({status}); the longest faithful: {sub['stride_duration']:.2f} s"
+                    )
+                    T = float(sub["stride_duration"])
+        cases.append((T, log, s, status))
     figure4(cases, power_speed, out / "fig4_power.png")
     log, default_strides, status = case(find_run(runs, power_speed, defaults))
     figure1(log, default_strides, out / "fig1_footfall.png", status=status)
+
+
+def write_plot_series(runs: pd.DataFrame, strides: pd.DataFrame, defaults: dict[str, float],
+                      intervals: pd.DataFrame | None, out: Path) -> None:  # fmt: skip
+    """Fig. 3's series as CSV for ``dvc plots``: per speed and parameter, ``out/cot_v<speed>_<param>.csv``
+    with the value, the median COT of the faithful run and the replicates' interval (empty if none)."""
+    from pipeline.analysis.sweeps import GAIT_PARAMETERS, medians
+
+    out.mkdir(parents=True, exist_ok=True)
+    for speed in sorted(runs["speed"].unique()):
+        for param in GAIT_PARAMETERS:
+            med = medians(runs, strides, speed, param, defaults)
+            table = pd.DataFrame({"value": med.index, "median_cot": med.to_numpy()})
+            if intervals is not None and len(intervals):
+                iv = intervals[np.isclose(intervals["speed"], speed) & (intervals["param"] == param)]
+                table = table.merge(iv[["value", "low", "high"]].round({"value": 3}), on="value", how="left")
+            else:
+                table = table.assign(low=np.nan, high=np.nan)
+            table.round(6).to_csv(out / f"cot_v{speed:g}_{param}.csv", index=False)

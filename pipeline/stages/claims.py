@@ -7,16 +7,28 @@ from pathlib import Path
 
 from pipeline.stages import report_config, run_stage
 
-EXTRA = [("--metrics", dict(required=True)), ("--feasibility", dict(default=None, help="the feasible region"))]
+EXTRA = [
+    ("--metrics", dict(required=True)),
+    ("--feasibility", dict(default=None, help="the feasible region")),
+    ("--paper-law", dict(default=None, help="the paper's law's sweep: its claims beside the study's")),
+    ("--replicates", dict(default=None, help="the replicates' intervals (stage replicates)")),
+]
 
 
 def _body(args) -> None:
+    import pandas as pd
+
     from pipeline.report import claims, feasibility
     from pipeline.study.tables import read_tables
 
     defaults, _ = report_config(args.params)
     runs, strides = read_tables(Path(args.sweep), require_runs=True)
-    text = claims.report(runs, strides, defaults)
+    intervals = pd.read_csv(Path(args.replicates) / "intervals.csv") if args.replicates else None
+    studies = {"reference controller": (runs, strides, intervals)}
+    if args.paper_law:
+        law_runs, law_strides = read_tables(Path(args.paper_law), require_runs=True)
+        studies["paper's law"] = (law_runs, law_strides, None)
+    text = claims.report(studies, defaults)
     if args.hardware:
         hw_runs, hw_strides = read_tables(Path(args.hardware))
         text += claims.hardware_report(hw_runs, hw_strides, runs, strides, defaults)

@@ -15,6 +15,7 @@ FLAGS = [
     ("--paper-law", dict(required=True, help="the paper's law sweep (stage sweep --study paper_law)")),
     ("--changes", dict(required=True, help="the changes' sweeps (stage paper_law_changes)")),
     ("--gaits", dict(required=True, help="the other gaits (stage gaits)")),
+    ("--figure", dict(default=None, help="the map as a chart (png)")),
 ]
 
 
@@ -22,7 +23,7 @@ def _body(args) -> None:
     import pandas as pd
     from omegaconf import OmegaConf
 
-    from pipeline.report.faithful_map import report
+    from pipeline.report.faithful_map import map_figure, report
     from pipeline.stages.paper_law_changes import slug
     from pipeline.study.config import PAPER_LAW_CHANGES, study_from_config
     from pipeline.study.tables import read_tables
@@ -43,6 +44,9 @@ def _body(args) -> None:
     cols = ["speed", "duty_factor", "phase_shift", "stride_duration", "status", "reason"]
     table = pd.concat([main[cols].assign(controller="study"), paper_law[cols].assign(controller="paper's law")])
     table.to_csv(out.with_suffix(".csv"), index=False)
+    if args.figure:
+        Path(args.figure).parent.mkdir(parents=True, exist_ok=True)
+        map_figure({"reference controller": main, "paper's law": paper_law}, defaults, Path(args.figure))
     print(f"faithful map written to {out} and {out.with_suffix('.csv')}")
 
 

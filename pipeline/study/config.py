@@ -26,6 +26,7 @@ from pipeline.analysis.sweeps import GAIT_PARAMETERS
 from pipeline.sim.plant import ActuatorSettings
 from pipeline.sim.simulate import RunSpec, SimSettings
 from pipeline.study.design import Grid, Speed, SweepSpec
+from pipeline.study.replicates import ReplicateDesign
 from robot.constants import MODEL_NAME
 from robot.model import SceneSettings
 from robot.schema import ConfigError, describe, integer, number, section
@@ -116,6 +117,7 @@ class StudyConfig:
     faithful: FaithfulCriteria = field(default_factory=FaithfulCriteria)
     paper_law: PaperLawStudy = field(default_factory=PaperLawStudy)
     gait_check: GaitCheck = field(default_factory=GaitCheck)
+    replicates: ReplicateDesign = field(default_factory=ReplicateDesign)
     run: RunOptions = field(default_factory=RunOptions)
 
     def paper_law_study(self, change: str | None = None) -> StudyConfig:
