@@ -182,6 +182,7 @@ sim:
   control_dt: 0.002
   latency_ticks: 1
   contact_threshold: 1.0
+  mass_scale: 1.0
 scene:
   name: flat
   belt_speed: 0.0

@@ -79,7 +79,7 @@ controller:
   share_max: 0.3
   pitch_force_kp: 100.0
   pitch_force_kd: 10.0
-sim: {timestep: 0.0005, control_dt: 0.002, latency_ticks: 1, contact_threshold: 1.0}
+sim: {timestep: 0.0005, control_dt: 0.002, latency_ticks: 1, contact_threshold: 1.0, mass_scale: 1.0}
 scene:
   name: flat
   belt_speed: 0.0

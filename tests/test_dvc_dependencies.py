@@ -62,7 +62,14 @@ def closure(module: str) -> set[Path]:
 
 
 def stages() -> dict[str, dict]:
-    return yaml.safe_load((ROOT / "dvc.yaml").read_text())["stages"]
+    """The stages of dvc.yaml and of the pipelines outside the default one (sensitivity/dvc.yaml: their
+    paths relative to the repository root, wdir ..)."""
+    out = dict(yaml.safe_load((ROOT / "dvc.yaml").read_text())["stages"])
+    for extra in sorted(ROOT.glob("*/dvc.yaml")):
+        for name, stage in yaml.safe_load(extra.read_text())["stages"].items():
+            assert stage.get("wdir") == "..", f"{extra}: stage {name} should run from the repository root"
+            out[f"{extra.parent.name}/{name}"] = stage
+    return out
 
 
 def entry_module(cmd: str) -> str:

@@ -55,6 +55,9 @@ class SimSettings:
     control_dt: number(gt=0.0, le=0.02, unit="s") = 0.002  # control tick, a whole number of physics steps
     latency_ticks: integer(ge=0, le=10) = 1  # command latency in control ticks (authors' loop: 1)
     contact_threshold: number(gt=0.0, le=1000.0, unit="N") = 1.0  # normal force above which a foot is in contact
+    # every body's mass and inertia times this in the simulated robot, not in the controller's model (the
+    # sensitivity study's robot mass; 1: the A1 of robot/a1.urdf)
+    mass_scale: number(ge=0.5, le=2.0) = 1.0
 
     def __post_init__(self) -> None:
         ratio = self.control_dt / self.timestep
@@ -125,6 +128,10 @@ def simulate(spec: RunSpec, progress=None, time_steps: bool = False) -> RunResul
     dt = spec.sim.control_dt
     default = spec.protocol.ramp_gait.periodic(dt)
     model = build_mujoco_model(spec.scene.name, spec.sim.timestep, spec.scene.contact)
+    if spec.sim.mass_scale != 1.0:
+        model.body_mass[1:] *= spec.sim.mass_scale
+        model.body_inertia[1:] *= spec.sim.mass_scale
+        mujoco.mj_setConst(model, mujoco.MjData(model))
     plant = Plant(
         model, actuator=spec.actuator, belt_speed=spec.scene.belt_speed, contact_threshold=spec.sim.contact_threshold
     )

@@ -126,7 +126,7 @@ class StudyConfig:
         controller = self.paper_law.controller
         if change is not None:
             for path, value in PAPER_LAW_CHANGES[change][1].items():
-                controller = _replace_path(controller, path.split("."), value)
+                controller = replace_path(controller, path.split("."), value)
         protocol = dataclasses.replace(self.protocol, ramp_gait=self.paper_law.ramp_gait)
         return dataclasses.replace(self, controller=controller, protocol=protocol)
 
@@ -143,11 +143,11 @@ class StudyConfig:
 _ADAPTER = TypeAdapter(StudyConfig)
 
 
-def _replace_path(obj: Any, path: list[str], value: Any) -> Any:
+def replace_path(obj: Any, path: list[str], value: Any) -> Any:
     """``obj`` (nested dataclasses) with the field at ``path`` replaced by ``value``."""
     if len(path) == 1:
         return dataclasses.replace(obj, **{path[0]: value})
-    return dataclasses.replace(obj, **{path[0]: _replace_path(getattr(obj, path[0]), path[1:], value)})
+    return dataclasses.replace(obj, **{path[0]: replace_path(getattr(obj, path[0]), path[1:], value)})
 
 
 # --- entry points -----------------------------------------------------------------------------------------

@@ -1,0 +1,70 @@
+"""Sensitivity of the per-speed optimum and of the default gait's COT to what the study assumed: the
+controller (the paper's law; the reference controller's pitch behaviour), the robot's mass (the plant's,
++-10 %) and the controller's mass model (the authors' 13.4 kg), friction (0.4, 1.0), foot contact
+stiffness (x0.1, x10, damping ratio kept), command latency (0, 2 ticks), and the energy estimator (the
+paper's hardware would integrate |tau qd| from 500 Hz samples: the strides' ``cot_sampled``, no runs).
+
+Each factor level runs ``design``: at 0.5 m/s each parameter through the middle of the paper's feasible
+range on a coarse grid (the optimum's neighbourhood), and the default gait at every speed.  One level at a
+time, all else the study's configuration.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+from pipeline.study.config import replace_path
+
+#: factor level -> the configuration changes (dotted paths of StudyConfig's run sections); "paper's law"
+#: is the paper_law study
+FACTORS: dict[str, dict] = {
+    "baseline": {},
+    "pitch scale 0.25": {"controller.pitch.scale": 0.25},
+    "pitch scale 0.75": {"controller.pitch.scale": 0.75},
+    "robot mass -10 %": {"sim.mass_scale": 0.9},
+    "robot mass +10 %": {"sim.mass_scale": 1.1},
+    "controller mass 13.4 kg": {"controller.mass": 13.4},
+    "friction 0.4": {"scene.contact.foot_friction": 0.4},
+    "friction 1.0": {"scene.contact.foot_friction": 1.0},
+    "contact x0.1 stiffness": {"scene.contact.foot_solref": (-2.0e4, -316.2)},
+    "contact x10 stiffness": {"scene.contact.foot_solref": (-2.0e6, -3162.3)},
+    "latency 0 ticks": {"sim.latency_ticks": 0},
+    "latency 2 ticks": {"sim.latency_ticks": 2},
+    "paper's law": {},
+}
+
+#: the coarse one-at-a-time lines at 0.5 m/s (around the paper's optima) and the speeds of the default
+LINES = {
+    "duty_factor": (0.18, 0.22, 0.26, 0.34, 0.42, 0.50, 0.58, 0.66),
+    "phase_shift": (0.40, 0.44, 0.48, 0.50, 0.52, 0.56, 0.60),
+    "stride_duration": (0.18, 0.22, 0.26, 0.30),
+}
+LINE_SPEED = 0.5
+DEFAULT_SPEEDS = (0.5, 1.5, 2.5)
+
+
+def level_study(study, level: str):
+    """The study's configuration at one factor level."""
+    if level == "paper's law":
+        return study.paper_law_study()
+    for path, value in FACTORS[level].items():
+        study = replace_path(study, path.split("."), value)
+    return study
+
+
+def design(study) -> list:
+    """The RunSpecs of one level (module docstring), the default gait once per speed."""
+    base = study.run_spec()
+    specs, seen = [], set()
+    for param, values in LINES.items():
+        for v in values:
+            gait = dataclasses.replace(base.gait, **{param: v})
+            key = (LINE_SPEED, gait)
+            if key not in seen:
+                seen.add(key)
+                specs.append(dataclasses.replace(base, speed=LINE_SPEED, gait=gait))
+    for speed in DEFAULT_SPEEDS:
+        if (speed, base.gait) not in seen:
+            seen.add((speed, base.gait))
+            specs.append(dataclasses.replace(base, speed=speed))
+    return specs
