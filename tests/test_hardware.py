@@ -107,25 +107,25 @@ def broken(path, tmp_path, change):
 @pytest.mark.parametrize(
     "change, message",
     [
-        (lambda p: (p / "tauM3").unlink(), "tauM3: missing signal file"),
+        (lambda p: (p / "tauM3.txt").unlink(), "tauM3.txt: missing signal file"),
         (
-            lambda p: (p / "dq5").write_text((p / "dq5").read_text().rsplit("\n", 2)[0] + "\n"),
-            "dq5: .* lines, but q0 has",
+            lambda p: (p / "dq5.txt").write_text((p / "dq5.txt").read_text().rsplit("\n", 2)[0] + "\n"),
+            "dq5.txt: .* lines, but q0 has",
         ),
-        (lambda p: (p / "q7").write_text(""), "q7: empty file"),
+        (lambda p: (p / "q7.txt").write_text(""), "q7.txt: empty file"),
         (
-            lambda p: (p / "q2").write_text((p / "q2").read_text().replace("\n", "\nabc\n", 1)),
-            "q2:2: not a number: 'abc'",
-        ),
-        (
-            lambda p: (p / "tauM0").write_text("nan\n" + (p / "tauM0").read_text().split("\n", 1)[1]),
-            "tauM0:1: non-finite",
+            lambda p: (p / "q2.txt").write_text((p / "q2.txt").read_text().replace("\n", "\nabc\n", 1)),
+            "q2.txt:2: not a number: 'abc'",
         ),
         (
-            lambda p: (p / FOOT_FORCE_FILES["RR"]).write_text(
-                "65530\n" + (p / FOOT_FORCE_FILES["RR"]).read_text().split("\n", 1)[1]
+            lambda p: (p / "tauM0.txt").write_text("nan\n" + (p / "tauM0.txt").read_text().split("\n", 1)[1]),
+            "tauM0.txt:1: non-finite",
+        ),
+        (
+            lambda p: (p / (FOOT_FORCE_FILES["RR"] + ".txt")).write_text(
+                "65530\n" + (p / (FOOT_FORCE_FILES["RR"] + ".txt")).read_text().split("\n", 1)[1]
             ),
-            "simforceFeetGlobal8:1: foot-force count 65530 .* wrapped",
+            "simforceFeetGlobal8.txt:1: foot-force count 65530 .* wrapped",
         ),
         (lambda p: (p / "run.yaml").unlink(), "run.yaml: missing sidecar"),
         (
@@ -171,3 +171,74 @@ def test_broken_lowstate(tmp_path):
     (run / "lowstate.csv").write_text(",".join(header[:-1]) + "\n")
     with pytest.raises(LogError, match="lowstate.csv:1: column 'footForce_RL' is missing"):
         read_lowstate(run)
+
+
+def test_the_recorders_file_names_and_bare_copies_are_read(treadmill_run, tmp_path):
+    """The recorder writes <signal>.txt (q0.txt, tauM0.txt, ...); copies that dropped the extension read the same."""
+    path, _ = treadmill_run
+    assert (path / "q0.txt").is_file() and (path / "simforceFeetGlobal2.txt").is_file()
+    bare = tmp_path / "bare"
+    shutil.copytree(path, bare)
+    for f in bare.glob("*.txt"):
+        f.rename(f.with_suffix(""))
+    a, _ = read_recorder(path)
+    b, _ = read_recorder(bare)
+    pd.testing.assert_frame_equal(a, b)
+
+
+def test_a_byte_that_is_not_utf8_is_named_and_the_others_ingest(treadmill_run, tmp_path):
+    from pipeline.hardware.ingest import ingest
+
+    path, _ = treadmill_run
+    root = tmp_path / "logs"
+    shutil.copytree(path, root / "good")
+    shutil.copytree(path, root / "bad")
+    data = (root / "bad" / "q3.txt").read_bytes().split(b"\n")
+    data[4] = data[4] + b"\xff"
+    (root / "bad" / "q3.txt").write_bytes(b"\n".join(data))
+    runs, strides = ingest([root])
+    bad = runs.set_index("run").loc["logs/bad"]
+    assert bad["status"] == "invalid" and "q3.txt:5: not UTF-8 text (byte 0xff" in bad["reason"]
+    assert runs.set_index("run").loc["logs/good", "status"] in ("faithful", "unfaithful")
+    assert len(strides) and set(strides["run"]) == {"logs/good"}
+
+
+def test_odometry_that_stalls_makes_its_strides_invalid(treadmill_run, tmp_path):
+    from pipeline.hardware.ingest import ingest
+
+    path, _ = treadmill_run
+    run = tmp_path / "logs" / "stalled"
+    shutil.copytree(path, run)
+    n = len((run / "posTorso0.txt").read_text().splitlines())
+    (run / "posTorso0.txt").write_text("".join("1.5\n" for _ in range(n)))  # the estimator froze
+    slow = tmp_path / "logs" / "slow"
+    shutil.copytree(path, slow)
+    (slow / "posTorso0.txt").write_text("".join(f"{1e-4 * i:.6g}\n" for i in range(n)))  # a tenth of the belt
+    runs, strides = ingest([tmp_path / "logs"])
+    assert len(strides) and not strides["valid"].astype(bool).any()
+    assert not np.isfinite(strides["cot"]).any()  # no COT of 1e15 from a distance near 0
+    frozen = strides[strides["run"] == "logs/stalled"]["note"]
+    assert frozen.str.contains("no forward travel").all()
+    tenth = strides[strides["run"] == "logs/slow"]["note"]
+    assert tenth.str.contains("over the stride, the belt .* differ by more than 25%").all()
+
+
+def test_a_missing_log_folder_is_an_error(tmp_path):
+    import subprocess
+    import sys
+
+    proc = subprocess.run([sys.executable, "-m", "pipeline.stages.ingest", "--logs", str(tmp_path / "nowhere"),
+                           "--out", str(tmp_path / "out")], capture_output=True, text=True, timeout=120)  # fmt: skip
+    assert proc.returncode == 2 and "no such log folder" in proc.stderr and "Traceback" not in proc.stderr
+
+
+def test_no_valid_run_still_gives_a_figure_and_claims(tmp_path):
+    from pipeline.report.claims import hardware_report
+    from pipeline.report.figures import message_figure
+
+    runs = pd.DataFrame([{"run": "logs/a", "status": "invalid", "reason": "q0.txt: empty file", "source": "hardware"}])
+    text = hardware_report(runs, pd.DataFrame(), runs, pd.DataFrame(), {"duty_factor": 0.22, "phase_shift": 0.5,
+                           "stride_duration": 0.22})  # fmt: skip
+    assert "No valid treadmill run" in text
+    message_figure(tmp_path / "f.png", "no valid treadmill run", runs)
+    assert (tmp_path / "f.png").stat().st_size > 1000

@@ -63,7 +63,10 @@ def test_tiny_sweep_end_to_end(tiny):
         assert (root / "fig" / name).stat().st_size > 10_000
     run_claims(params, root / "sweep", root / "claims.md", root / "metrics.json")
     text = (root / "claims.md").read_text()
-    assert "| speed (m/s) | parameter | paper | this run | verdict |" in text
+    assert (
+        "| speed (m/s) | parameter | paper | reference controller: measured | reference controller: verdict |" in text
+    )
+    assert "Rules (faithful runs only" in text
     metrics = json.loads((root / "metrics.json").read_text())
     assert metrics["runs"] == 3 == metrics["runs_faithful"] + metrics["runs_unfaithful"] + metrics["runs_failed"]
     best = metrics["v0.5"]["duty_factor"]["best_value"]
@@ -167,16 +170,16 @@ def test_treadmill_ingest_fig5_and_hardware_claims(tiny, tmp_path):
     OmegaConf.save(OmegaConf.create(composed(overrides)), params)
     stages(["treadmill", "--params", str(params), "--out", str(tmp_path / "tm")])
     logs = sorted(p for p in (tmp_path / "tm").iterdir() if p.is_dir())
-    assert len(logs) == 2 and all((p / "tauM11").exists() and (p / "run.yaml").exists() for p in logs)
+    assert len(logs) == 2 and all((p / "tauM11.txt").exists() and (p / "run.yaml").exists() for p in logs)
     # a broken "real" log beside them: reported as invalid, not dropped
     raw = tmp_path / "raw"
     shutil.copytree(logs[0], raw / "broken")
-    (raw / "broken" / "q4").write_text("1.0\nnot-a-number\n")
+    (raw / "broken" / "q4.txt").write_text("1.0\nnot-a-number\n")
     stages(["ingest", "--logs", str(raw), str(tmp_path / "tm"), "--out", str(tmp_path / "hw")])
     runs = pd.read_csv(tmp_path / "hw" / "runs.csv")
     assert runs["status"].isin(["faithful", "unfaithful"]).sum() == 2
     invalid = runs[runs["status"] == "invalid"]
-    assert len(invalid) == 1 and "q4:2: not a number" in invalid["reason"].iloc[0]
+    assert len(invalid) == 1 and "q4.txt:2: not a number" in invalid["reason"].iloc[0]
     strides = pd.read_csv(tmp_path / "hw" / "strides.csv")
     assert strides["cot"].between(0.2, 30).all() and (strides["source"] == "simulated").all()
     stages(["fig5", "--params", str(params), "--hardware", str(tmp_path / "hw"), "--out", str(tmp_path / "fig5.png")])

@@ -42,6 +42,10 @@ class EnergySettings:
     belt_speed: number(ge=0.0, le=10.0, unit="m/s") = 0.0  # treadmill belt (0 on ground)
 
 
+#: a stride must travel this far (m) for a COT (the quotient of a distance near 0 is noise, not a cost)
+MIN_DISTANCE = 0.01
+
+
 def joint_columns(frame: pd.DataFrame) -> list[str]:
     """Joint names j with both tau_<j> and qd_<j> columns (feed-forward columns excluded)."""
     names = [c[4:] for c in frame.columns if c.startswith("tau_") and not c.startswith("tau_ff_")]
@@ -87,7 +91,7 @@ def stride_energetics(
         x_end = x[i1] if i1 < len(x) else np.nan
         distance = float(x_end - x[i0]) + settings.belt_speed * duration
         e_abs, e_smp, e_pos, e_el = (float(p[i0:i1].sum() * dt) for p in (p_abs, p_sampled, p_pos, p_el))
-        valid = bool(np.isfinite(distance) and distance > 0)
+        valid = bool(np.isfinite(distance) and distance > MIN_DISTANCE)
         weight = mass * G * distance if valid else np.nan
         rows.append(
             {
@@ -106,7 +110,9 @@ def stride_energetics(
                 "cot_electrical": e_el / weight if valid else np.nan,
                 "energy_source": "physics-rate work" if exact else "samples",
                 "valid": valid,
-                "note": "" if valid else "no forward travel (distance <= 0): COT undefined",
+                "note": ""
+                if valid
+                else f"no forward travel (distance {distance:.2g} m <= {MIN_DISTANCE} m): COT undefined",
             }
         )
     return pd.DataFrame(rows, columns=STRIDE_ENERGY_COLUMNS)

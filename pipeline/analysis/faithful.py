@@ -149,7 +149,9 @@ def judge(
         missed.append(
             f"{expected} flight phase(s) in {flight_share:.0%} of the strides (at least {c.flight_share:.0%})"
         )
-    if mean_speed is None or abs(mean_speed / speed - 1.0) > c.speed_tolerance:
+    if mean_speed is None or not np.isfinite(mean_speed):
+        missed.append(f"no speed measured (no stride with a valid distance; commanded {speed})")
+    elif abs(mean_speed / speed - 1.0) > c.speed_tolerance:
         missed.append(f"speed {mean_speed:.3f} m/s for {speed} (tolerance {c.speed_tolerance:.0%})")
     # (hardware logs carry no hip reference nor the torque asked: those checks are not made for them)
     if np.isfinite(hip_rms) and hip_rms > c.hip_height_rms:

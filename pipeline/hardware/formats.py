@@ -92,7 +92,7 @@ def read_sidecar(run: Path) -> Sidecar:
     if not path.is_file():
         raise LogError(f"{path}: missing sidecar (the recorder format carries no metadata; see pipeline/hardware.py)")
     try:
-        data = yaml.safe_load(path.read_text()) or {}
+        data = yaml.safe_load(read_text(path)) or {}
     except yaml.YAMLError as err:
         raise LogError(f"{path}: not valid YAML: {err}") from None
     if not isinstance(data, dict):
@@ -160,11 +160,31 @@ def _number(cell: str, where: str) -> float:
     return v
 
 
+def read_text(path: Path) -> str:
+    """A log file's text (UTF-8); a byte that is not names the file, line and column."""
+    data = path.read_bytes()
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError as err:
+        line = data.count(b"\n", 0, err.start) + 1
+        column = err.start - (data.rfind(b"\n", 0, err.start) + 1) + 1
+        raise LogError(f"{path}:{line}: not UTF-8 text (byte 0x{data[err.start]:02x} at column {column})") from None
+
+
+def signal_file(run: Path, name: str) -> Path:
+    """The file of signal ``name`` in a recorder run: ``<name>.txt`` as the recorder writes it, or the bare
+    ``<name>`` of copies that dropped the extension."""
+    for candidate in (run / f"{name}.txt", run / name):
+        if candidate.is_file():
+            return candidate
+    return run / f"{name}.txt"
+
+
 def read_signal(path: Path) -> np.ndarray:
     """Values of one signal file, one per line; errors name the file and line."""
     if not path.is_file():
         raise LogError(f"{path}: missing signal file")
-    text = path.read_text()
+    text = read_text(path)
     lines = text.splitlines()
     if not lines or not text.strip():
         raise LogError(f"{path}: empty file")
@@ -216,27 +236,31 @@ def read_recorder(run: str | Path) -> tuple[pd.DataFrame, Sidecar]:
     lengths: dict[str, int] = {}
     for k, j in enumerate(JOINTS):
         for prefix, column in (("q", "q"), ("dq", "qd"), ("tauM", "tau")):
-            values = read_signal(run / f"{prefix}{k}")
+            values = read_signal(signal_file(run, f"{prefix}{k}"))
             columns[f"{column}_{j}"] = values
             lengths[f"{prefix}{k}"] = len(values)
     for leg, name in FOOT_FORCE_FILES.items():
-        if not (run / name).exists():
-            raise LogError(f"{run / name}: missing signal file (foot-force counts of {leg}, needed for the strides)")
-        values = read_signal(run / name)
-        _check_counts(str(run / name), values)
+        path = signal_file(run, name)
+        if not path.exists():
+            raise LogError(f"{path}: missing signal file (foot-force counts of {leg}, needed for the strides)")
+        values = read_signal(path)
+        _check_counts(str(path), values)
         columns[f"foot_force_{leg}"] = values
         lengths[name] = len(values)
     for column, name in OPTIONAL.items():
-        if (run / name).exists():
-            columns[column] = read_signal(run / name)
+        if signal_file(run, name).exists():
+            columns[column] = read_signal(signal_file(run, name))
             lengths[name] = len(columns[column])
     for name in EXPECTED_EMPTY:
-        if (run / name).exists() and (run / name).read_text().strip():
-            raise LogError(f"{run / name}: expected empty (the recorder never writes it), has data")
+        path = signal_file(run, name)
+        if path.exists() and read_text(path).strip():
+            raise LogError(f"{path}: expected empty (the recorder never writes it), has data")
     reference = lengths["q0"]
     for name, n in lengths.items():
         if n != reference:
-            raise LogError(f"{run / name}: {n} lines, but q0 has {reference}: every signal must have one line per tick")
+            raise LogError(
+                f"{signal_file(run, name)}: {n} lines, but q0 has {reference}: every signal must have one line per tick"
+            )
     return _table(columns, side, f"recorder:{run}"), side
 
 
@@ -247,7 +271,7 @@ def write_recorder(run: str | Path, table: pd.DataFrame, side: Sidecar) -> None:
     run.mkdir(parents=True, exist_ok=True)
 
     def put(name: str, values) -> None:
-        (run / name).write_text("".join(f"{v:.6g}\n" for v in np.asarray(values, dtype=float)))
+        (run / f"{name}.txt").write_text("".join(f"{v:.6g}\n" for v in np.asarray(values, dtype=float)))
 
     for k, j in enumerate(JOINTS):
         put(f"q{k}", table[f"q_{j}"])
@@ -255,11 +279,11 @@ def write_recorder(run: str | Path, table: pd.DataFrame, side: Sidecar) -> None:
         put(f"tauM{k}", table[f"tau_{j}"])
     for leg, name in FOOT_FORCE_FILES.items():
         counts = np.clip(np.round(table[f"foot_force_{leg}"].to_numpy()), 0, WRAP_LIMIT)
-        (run / name).write_text("".join(f"{int(c)}\n" for c in counts))
+        (run / f"{name}.txt").write_text("".join(f"{int(c)}\n" for c in counts))
     for column, name in OPTIONAL.items():
         if column in table:
             put(name, table[column])
-    (run / "desPosTorso8").write_text("")
+    (run / "desPosTorso8.txt").write_text("")
     write_sidecar(run, side)
 
 

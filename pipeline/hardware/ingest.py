@@ -16,6 +16,28 @@ from pipeline.analysis.gait import measure_gait
 from pipeline.hardware.formats import LogError, read_run
 from robot.constants import LEGS
 
+#: a stride's odometry distance may differ from the belt's travel by this share before its COT is invalid
+ODOMETRY_TOLERANCE = 0.25
+
+
+def check_odometry(energy: pd.DataFrame, belt_speed: float, x_source: str) -> pd.DataFrame:
+    """The strides whose odometry distance (the leg odometry's travel relative to the belt) disagrees with
+    the belt's travel over the stride by more than ``ODOMETRY_TOLERANCE`` made invalid with the reason (a
+    stalled estimator gives a distance near 0 and a COT of 1e15); nothing to check without odometry."""
+    if not x_source.startswith("odometry") or belt_speed <= 0:
+        return energy
+    e = energy.copy()
+    belt = belt_speed * e["duration"]
+    off = (e["distance"] / belt - 1.0).abs() > ODOMETRY_TOLERANCE
+    bad = off & e["valid"].astype(bool)
+    e.loc[bad, "valid"] = False
+    e.loc[bad, "cot"] = np.nan
+    e.loc[bad, "note"] = [
+        f"odometry {d:.3f} m over the stride, the belt {b:.3f} m: differ by more than {ODOMETRY_TOLERANCE:.0%}"
+        for d, b in zip(e.loc[bad, "distance"], belt[bad], strict=True)
+    ]
+    return e
+
 
 def ingest(roots: list[Path], criteria: FaithfulCriteria | None = None) -> tuple[pd.DataFrame, pd.DataFrame]:
     """Every run directory (one with a run.yaml) under ``roots`` -> (runs, strides) tables.  A log that
@@ -24,9 +46,10 @@ def ingest(roots: list[Path], criteria: FaithfulCriteria | None = None) -> tuple
     contacts against the sidecar's, the speed; faithful, unfaithful with the missed checks, or failed)."""
     criteria = criteria or FaithfulCriteria()
     runs, strides = [], []
+    missing = [str(r) for r in roots if not r.is_dir()]
+    if missing:
+        raise LogError(f"no such log folder: {', '.join(missing)}")
     for root in roots:
-        if not root.exists():
-            continue
         for path in sorted(p for p in root.iterdir() if p.is_dir() and not p.name.startswith(".")):
             row = {"run": f"{root.name}/{path.name}", "path": str(path)}
             try:
@@ -44,6 +67,7 @@ def ingest(roots: list[Path], criteria: FaithfulCriteria | None = None) -> tuple
                 contact = np.column_stack([table[f"contact_{leg}"].to_numpy() for leg in LEGS])
                 s = measure_gait(table["t"].to_numpy(), contact)
                 e = stride_energetics(table, s, side.mass_kg, EnergySettings())
+                e = check_odometry(e, side.belt_speed, table.attrs.get("x_source", ""))
                 s = pd.concat([s, e.drop(columns=["t_start", "t_end"])], axis=1)
                 s = s.assign(run=row["run"], speed=side.belt_speed, source=side.source,
                              cmd_duty_factor=side.duty_factor, cmd_phase_shift=side.phase_shift,

@@ -10,7 +10,6 @@ import shutil
 import time
 import traceback
 from concurrent.futures import ProcessPoolExecutor, as_completed
-from datetime import date
 from pathlib import Path
 
 import pandas as pd
@@ -43,7 +42,7 @@ def _one(name: str, spec: RunSpec, out: str) -> tuple[str, str]:
         source="simulated", robot=result.meta["model"] if result else "a1_xacro_gazebo",
         mass_kg=result.meta["total_mass_kg"] if result else 12.777, belt_speed=spec.scene.belt_speed,
         duty_factor=spec.gait.duty_factor, phase_shift=spec.gait.phase_shift,
-        stride_duration=spec.gait.stride_duration, date=date.today().isoformat(), dt=spec.sim.control_dt,
+        stride_duration=spec.gait.stride_duration, date="n/a (simulated)", dt=spec.sim.control_dt,
         contact_threshold=spec.sim.contact_threshold, status=status,
         notes=f"simulated treadmill (MuJoCo) with the actuator model {dataclasses.asdict(spec.actuator)}; run {name}",
     )  # fmt: skip

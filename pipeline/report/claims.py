@@ -304,8 +304,14 @@ def hardware_report(
 ) -> str:
     """The paper's hardware claims (section IV.C) on the treadmill runs, and treadmill against ground
     simulation at the same gait parameters (0.5 m/s)."""
+    # real logs alone when there are any, never pooled with the simulated ones
+    if len(runs) and (runs.get("source") == "hardware").any():
+        runs = runs[runs["source"] == "hardware"]
+        strides = strides[strides["run"].isin(runs["run"])] if len(strides) else strides
     sources = ", ".join(sorted(runs["source"].dropna().unique())) if len(runs) else "none"
     lines = ["", f"# Hardware claims (section IV.C) beside the treadmill runs (source: {sources})", ""]
+    if not len(runs) or not (runs["status"].isin(["faithful", "unfaithful"])).any():
+        return "\n".join(lines + ["No valid treadmill run: nothing to score.", ""])
     if "invalid" in set(runs.get("status", [])):
         bad = runs[runs["status"] == "invalid"]
         lines += [f"{len(bad)} log(s) did not validate and are left out: " + "; ".join(bad["reason"].str[:120]), ""]

@@ -282,3 +282,13 @@ def write_plot_series(runs: pd.DataFrame, strides: pd.DataFrame, defaults: dict[
             else:
                 table = table.assign(low=np.nan, high=np.nan)
             table.round(6).to_csv(out / f"cot_v{speed:g}_{param}.csv", index=False)
+
+
+def message_figure(out: Path, title: str, runs: pd.DataFrame) -> None:
+    """A figure that says why there is nothing to plot, with the runs' reasons (e.g. every log invalid)."""
+    fig, ax = plt.subplots(figsize=(8, 3))
+    reasons = runs["reason"].astype(str).str[:110].tolist()[:8] if len(runs) and "reason" in runs else []
+    ax.text(0.02, 0.95, "\n".join([title, ""] + reasons), va="top", ha="left", fontsize=8, transform=ax.transAxes)
+    ax.axis("off")
+    fig.savefig(out, dpi=110)
+    plt.close(fig)

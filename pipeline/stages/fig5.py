@@ -20,7 +20,13 @@ def _body(args) -> None:
     label = "hardware logs" if len(real) else "SIMULATED treadmill\n(actuator model; no hardware logs yet)"
     s = strides[strides["run"].isin(use["run"])] if len(strides) else strides
     Path(args.out).parent.mkdir(parents=True, exist_ok=True)
-    figure3(use, s, Path(args.out), defaults, title=f"Treadmill COT, 0.5 m/s:\n{label}")
+    if not len(use) or not (use["status"] != "invalid").any():
+        from pipeline.report.figures import message_figure
+
+        label = "no valid treadmill run"
+        message_figure(Path(args.out), f"Treadmill COT, 0.5 m/s: {label}", runs)
+    else:
+        figure3(use, s, Path(args.out), defaults, title=f"Treadmill COT, 0.5 m/s:\n{label}")
     print(f"Fig. 5 written to {args.out} ({label.splitlines()[0]})")
 
 

@@ -88,16 +88,45 @@ def write_run(
         if log == "record":
             frame = frame[frame["phase"] >= PHASES.index("settle")]
         frame.reset_index(drop=True).to_parquet(tmp / "log.parquet", compression="zstd", index=False)
+    # the completeness marker last: every file's size, checked on resume
+    files = {p.name: p.stat().st_size for p in sorted(tmp.iterdir())}
+    (tmp / MARKER).write_text(json.dumps({"files": files}, sort_keys=True) + "\n")
     if final.exists():
         shutil.rmtree(final)
     os.replace(tmp, final)
     return final
 
 
-def is_complete(path: str | Path) -> bool:
-    """A run folder that was written completely (the rename happens last)."""
+#: written last into a run folder: the files and their sizes
+MARKER = "complete.json"
+
+
+def incomplete(path: str | Path) -> str:
+    """Why a run folder is not a complete run ("" if it is): no folder, no completeness marker (a
+    folder of an older code or a write that stopped), or a file missing or of another size than written
+    (truncated or corrupted since)."""
     path = Path(path)
-    return (path / "meta.json").is_file() and (path / "strides.csv").is_file()
+    if not path.is_dir():
+        return "not run"
+    marker = path / MARKER
+    if not marker.is_file():
+        return f"no {MARKER}"
+    try:
+        files = json.loads(marker.read_text())["files"]
+    except (ValueError, KeyError, OSError):
+        return f"{MARKER} unreadable"
+    for name, size in files.items():
+        f = path / name
+        if not f.is_file():
+            return f"{name} missing"
+        if f.stat().st_size != size:
+            return f"{name} is {f.stat().st_size} bytes, {size} were written"
+    return ""
+
+
+def is_complete(path: str | Path) -> bool:
+    """A run folder that was written completely and is intact (``incomplete``)."""
+    return not incomplete(path)
 
 
 def read_meta(path: str | Path) -> dict:

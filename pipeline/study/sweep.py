@@ -23,12 +23,22 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
+from tqdm import tqdm
 
 from controller.gait import BoundingGait
 from pipeline.analysis.energetics import EnergySettings
 from pipeline.analysis.faithful import FaithfulCriteria, judge
 from pipeline.sim.simulate import RunResult, RunSpec, simulate
-from pipeline.study.runs import energy_of, is_complete, read_energy, read_meta, read_strides, run_name, write_run
+from pipeline.study.runs import (
+    energy_of,
+    incomplete,
+    is_complete,
+    read_energy,
+    read_meta,
+    read_strides,
+    run_name,
+    write_run,
+)
 from pipeline.study.tables import write_tables
 from robot.schema import plain
 
@@ -98,15 +108,22 @@ def run_many(
     for spec in specs:
         named.setdefault(run_name(spec), spec)
     names = list(named)
-    todo = [n for n in names if not is_complete(out_dir / n)]
+    _remove_stale_temporaries(out_dir)
+    todo, broken_folders = [], []
+    for n in names:
+        why = incomplete(out_dir / n)
+        if why:
+            todo.append(n)
+            if why != "not run":
+                broken_folders.append(f"{n} ({why})")
     total, skipped = len(names), len(names) - len(todo)
     if not quiet:
-        print(
-            f"sweep: {total} runs, {skipped} already done, {len(todo)} to run on {workers} workers",
-            flush=True,
-        )
-    t0 = time.perf_counter()
+        print(f"sweep: {total} runs, {skipped} already done, {len(todo)} to run on {workers} workers", flush=True)
+        for b in broken_folders:
+            print(f"  recomputing {b}", flush=True)
     counts = {"done": 0, "failed": 0}
+    bar = tqdm(total=len(todo), unit="run", disable=quiet or not todo, dynamic_ncols=True, mininterval=1.0,
+               bar_format="{l_bar}{bar}| {n_fmt}/{total_fmt} [{elapsed}<{remaining}] {postfix}")  # fmt: skip
 
     def args_of(n: str) -> tuple:
         return n, named[n], str(out_dir), log(named[n]) if callable(log) else log, energy_settings
@@ -114,15 +131,11 @@ def run_many(
     def finished(name: str, status: str, reason: str) -> None:
         counts["done"] += 1
         counts["failed"] += status != "ok"
-        done = counts["done"]
-        eta = (time.perf_counter() - t0) / done * (len(todo) - done)
         if not quiet:
-            tail = f"  [{reason[:70]}]" if status != "ok" else ""
-            print(
-                f"  {done}/{len(todo)} done, {counts['failed']} failed, {len(todo) - done} left, "
-                f"~{eta:.0f} s to go: {name} {status}{tail}",
-                flush=True,
-            )
+            if status != "ok":
+                bar.write(f"  failed: {name}: {reason}")
+            bar.set_postfix_str(f"{counts['failed']} failed, {len(todo) - counts['done']} left", refresh=False)
+            bar.update(1)
 
     pending = list(todo)
     while pending:
@@ -148,7 +161,17 @@ def run_many(
                 outcome = (n, "failed", reason)
             finished(*outcome)
             pending.remove(n)
+    bar.close()
     return names
+
+
+def _remove_stale_temporaries(out_dir: Path) -> None:
+    """Temporary run folders (``.tmp-<run>-<pid>``) of processes that no longer run."""
+    for tmp in out_dir.glob(".tmp-*"):
+        pid = tmp.name.rsplit("-", 1)[-1]
+        alive = pid.isdigit() and Path(f"/proc/{pid}").exists() and int(pid) != os.getpid()
+        if not alive and tmp.is_dir():
+            shutil.rmtree(tmp, ignore_errors=True)
 
 
 def aggregate(
