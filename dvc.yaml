@@ -316,7 +316,7 @@ stages:
       .venv/bin/python -m pipeline.stages.claims --params params.yaml --sweep data/sim/paper
       --paper-law data/sim/paper_law --replicates data/sim/replicates
       --hardware data/processed/hardware --out reports/claims.md --metrics reports/metrics.json
-      --feasibility reports/feasibility.md
+      --feasibility reports/feasibility.md --headline reports/headline.json
     deps:
       - data/processed/hardware/runs.csv
       - data/processed/hardware/strides.csv
@@ -346,6 +346,8 @@ stages:
       - reports/feasibility.md:
           cache: false
     metrics:
+      - reports/headline.json:
+          cache: false
       - reports/metrics.json:
           cache: false
 

@@ -489,3 +489,4 @@ run:
   out_dir: data/sim/runs
   save_log: true
   record: false
+  rerun: false

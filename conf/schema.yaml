@@ -209,4 +209,4 @@ gait_check:
   - {duty_factor: 0.4, phase_shift: 0.5, stride_duration: 0.3, pattern: trot}
   - {duty_factor: 0.5, phase_shift: 0.5, stride_duration: 0.3, pattern: pace}
 replicates: {count: 5, phase_step: 0.02, near: 0.1}
-run: {out_dir: data/sim/runs, save_log: true, record: false}
+run: {out_dir: data/sim/runs, save_log: true, record: false, rerun: false}

@@ -12,24 +12,44 @@ A bad configuration exits with status 2 and a message naming the parameter.
 
 from __future__ import annotations
 
+import os
 import sys
+from pathlib import Path
 
 import hydra
+import pandas as pd
 from omegaconf import DictConfig
 
-from pipeline.sim.simulate import simulate
+from pipeline.sim.simulate import RunResult, simulate
 from pipeline.study.config import ConfigError, study_from_config
-from pipeline.study.runs import energy_of, run_name, summary, write_run
+from pipeline.study.runs import (
+    energy_of,
+    is_complete,
+    read_energy,
+    read_meta,
+    read_strides,
+    run_name,
+    summary,
+    write_run,
+)
 
 
 def run_config(cfg: DictConfig) -> dict:
-    """Simulate and write one configuration; returns its metadata."""
+    """Simulate and write one configuration (or, when its run folder is already complete and
+    ``run.rerun`` is false, read it back: an interrupted multirun resumes); returns its metadata."""
     study = study_from_config(cfg)
     spec = study.run_spec()
-    result = simulate(spec)
-    energy = energy_of(result, study.energetics)
     name = run_name(spec)
-    path = write_run(result, study.run.out_dir, name, log=study.run.log, energy=energy)
+    path = Path(study.run.out_dir) / name
+    if is_complete(path) and not study.run.rerun:
+        result = RunResult(pd.DataFrame(), read_meta(path), read_strides(path))
+        energy = read_energy(path)
+        print(f"already done (run.rerun=true to simulate again): {path}")
+    else:
+        _check_writable(Path(study.run.out_dir))
+        result = simulate(spec)
+        energy = energy_of(result, study.energetics)
+        path = write_run(result, study.run.out_dir, name, log=study.run.log, energy=energy)
     print(summary(result, spec))
     if len(energy) and energy["valid"].any():
         cot = energy.loc[energy["valid"], "cot"]
@@ -38,7 +58,7 @@ def run_config(cfg: DictConfig) -> dict:
             f"{cot.quantile(0.75):.3f} over {len(cot)} strides"
         )
     print(f"written: {path}")
-    if study.run.record:
+    if study.run.record and len(result.log):
         from pipeline.report.recording import record
 
         target = path / "recording.rrd"
@@ -47,13 +67,31 @@ def run_config(cfg: DictConfig) -> dict:
     return result.meta
 
 
+def _check_writable(out_dir: Path) -> None:
+    """An output folder that cannot be written is a configuration error before simulating."""
+    try:
+        out_dir.mkdir(parents=True, exist_ok=True)
+        probe = out_dir / f".write-test-{os.getpid()}"
+        probe.write_text("")
+        probe.unlink()
+    except OSError as err:
+        raise ConfigError(f"run.out_dir {out_dir} cannot be written: {err.strerror}") from None
+
+
 @hydra.main(config_path="../conf", config_name="config", version_base="1.3")
 def main(cfg: DictConfig) -> None:
+    from hydra.core.hydra_config import HydraConfig
+    from hydra.types import RunMode
+
+    hc = HydraConfig.get()
+    multirun = hc.mode == RunMode.MULTIRUN
     try:
         run_config(cfg)
     except ConfigError as err:
-        print(f"configuration error: {err}", file=sys.stderr)
-        sys.exit(2)
+        job = f" in job {hc.job.num} ({', '.join(hc.overrides.task)})" if multirun else ""
+        print(f"configuration error{job}: {err}", file=sys.stderr)
+        if not multirun:  # a multirun's other jobs go on
+            sys.exit(2)
 
 
 if __name__ == "__main__":

@@ -47,3 +47,20 @@ def test_stale_temporaries_are_removed(tmp_path):
     (stale / "meta.json").write_text("{}")
     _remove_stale_temporaries(tmp_path)
     assert not stale.exists()
+
+
+def test_a_multirun_names_the_bad_job_runs_the_others_and_resumes(tmp_path):
+    import subprocess
+    import sys
+
+    from pipeline.study.params import ROOT
+
+    cmd = [sys.executable, "-m", "pipeline.run", "-m", "speed=0.5,fast", "protocol.hold_time=0.2",
+           "protocol.settle_strides=1", "protocol.record_strides=3", f"run.out_dir={tmp_path / 'runs'}",
+           "run.save_log=false", f"hydra.sweep.dir={tmp_path / 'hydra'}"]  # fmt: skip
+    first = subprocess.run(cmd, capture_output=True, text=True, cwd=ROOT, timeout=300)
+    assert "configuration error in job 1 (speed=fast" in first.stderr and "speed must be a number" in first.stderr
+    runs = list((tmp_path / "runs").iterdir())
+    assert len(runs) == 1 and is_complete(runs[0])
+    again = subprocess.run(cmd, capture_output=True, text=True, cwd=ROOT, timeout=300)
+    assert "already done" in again.stdout  # resumed: the finished job is read back, not simulated

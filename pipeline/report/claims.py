@@ -272,6 +272,31 @@ def report(studies: dict[str, tuple[pd.DataFrame, pd.DataFrame, pd.DataFrame | N
     return "\n".join(lines)
 
 
+def headline(runs: pd.DataFrame, strides: pd.DataFrame, defaults: dict, intervals: pd.DataFrame | None) -> dict:
+    """A few numbers a person compares between experiments (``dvc metrics show reports/headline.json``):
+    the runs' counts, per speed the default gait's median COT and the share of faithful points inside the
+    paper's ranges, and the claims' verdict counts."""
+    from pipeline.study.design import in_paper_range
+
+    labelled = runs.assign(param=varied(runs, defaults))
+    out: dict = {"faithful": int((runs["status"] == "faithful").sum()), "runs": int(len(runs))}
+    for speed in sorted(runs["speed"].unique()):
+        at = labelled[np.isclose(labelled["speed"], speed)]
+        inside = [r["param"] == "default" or (r["param"] in GAIT_PARAMETERS and bool(in_paper_range(speed, r["param"],
+                  r[r["param"]]))) for _, r in at.iterrows()]  # fmt: skip
+        inside = np.array(inside, dtype=bool)
+        faithful = (at["status"] == "faithful").to_numpy()
+        med = medians(runs, strides, speed, "duty_factor", defaults)
+        key = round(defaults["duty_factor"], 3)
+        out[f"v{speed:g}"] = {
+            "default_cot": round(float(med[key]), 4) if key in med.index else None,
+            "faithful_inside": round(float((inside & faithful).sum() / max(inside.sum(), 1)), 3),
+        }
+    verdicts = pd.Series([v for _, _, v in score(CLAIMS, runs, strides, defaults, intervals)]).value_counts()
+    out["claims"] = {k.replace(" ", "_"): int(v) for k, v in verdicts.items()}
+    return out
+
+
 def metrics(runs: pd.DataFrame, strides: pd.DataFrame, defaults: dict) -> dict:
     counts = runs["status"].value_counts()
     out: dict = {"runs": int(len(runs))}

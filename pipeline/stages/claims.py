@@ -12,6 +12,7 @@ EXTRA = [
     ("--feasibility", dict(default=None, help="the feasible region")),
     ("--paper-law", dict(default=None, help="the paper's law's sweep: its claims beside the study's")),
     ("--replicates", dict(default=None, help="the replicates' intervals (stage replicates)")),
+    ("--headline", dict(default=None, help="the headline metrics (json)")),
 ]
 
 
@@ -33,6 +34,10 @@ def _body(args) -> None:
         hw_runs, hw_strides = read_tables(Path(args.hardware))
         text += claims.hardware_report(hw_runs, hw_strides, runs, strides, defaults)
     outputs = [(args.out, text), (args.metrics, json.dumps(claims.metrics(runs, strides, defaults), indent=2) + "\n")]
+    if args.headline:
+        outputs.append(
+            (args.headline, json.dumps(claims.headline(runs, strides, defaults, intervals), indent=2) + "\n")
+        )
     if args.feasibility:
         outputs.append((args.feasibility, feasibility.report(runs, strides, defaults)))
     for path, content in outputs:

@@ -45,6 +45,7 @@ class RunOptions:
     # the per-tick log kept: true (all phases), "record" (settle and record), false / "none"
     save_log: bool | Literal["all", "record", "none"] = True
     record: bool = False  # also write a Rerun recording of the run (recording.rrd in its folder)
+    rerun: bool = False  # simulate again even if the run's folder is complete (else it is read back)
 
     @property
     def log(self) -> str:
