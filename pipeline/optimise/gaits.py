@@ -1,0 +1,149 @@
+"""The gait objective: a point of a gait's timing space is a run of the study's configuration at one speed,
+its cost the median COT of its recorded strides, feasible when the run is faithful
+(``pipeline.analysis.faithful``); a failed run violates by 2, an unfaithful one by 1.  Runs go through the
+sweep's worker pool and run folders (``pipeline.study.sweep.run_many``), so a point evaluated before is
+read back, not simulated again.
+
+    ./run py -m pipeline.optimise.gaits --speed 1.8                       # the bound's optimum at 1.8 m/s
+    ./run py -m pipeline.optimise.gaits --speed 1.0 --gait trot --trials 40 controller.mpc.pitch_weight=50
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from pipeline.optimise.search import Dimension, best_feasible, minimise, open_study
+
+#: each gait's timing space (the stride duration in whole control ticks of 2 ms)
+SPACES = {
+    "bound": (
+        Dimension("duty_factor", 0.14, 0.70, 0.01),
+        Dimension("phase_shift", 0.20, 0.80, 0.01),
+        Dimension("stride_ticks", 70, 220, 1, integer=True),
+    ),  # fmt: skip
+    "pronk": (Dimension("duty_factor", 0.20, 0.60, 0.01), Dimension("stride_ticks", 70, 220, 1, integer=True)),
+    "trot": (Dimension("duty_factor", 0.30, 0.70, 0.01), Dimension("stride_ticks", 70, 220, 1, integer=True)),
+    "pace": (Dimension("duty_factor", 0.30, 0.70, 0.01), Dimension("stride_ticks", 70, 220, 1, integer=True)),
+}
+INFEASIBLE_COST = 10.0  # the value told for a run without a COT (its violation decides)
+
+
+def gait_of(base, pattern: str, point: dict, control_dt: float):
+    """The gait (``controller.gait.BoundingGait``) of a point of ``pattern``'s space."""
+    from controller.gait import BoundingGait
+
+    T = round(point["stride_ticks"] * control_dt, 6)
+    return BoundingGait(point["duty_factor"], point.get("phase_shift", base.phase_shift), T, pattern)
+
+
+def evaluator(study_cfg, speed: float, pattern: str, out: Path, workers: int):
+    """The batch objective of ``pattern`` at ``speed`` for ``optimise.search.minimise``."""
+    from pipeline.study.sweep import aggregate, run_many
+
+    base = study_cfg.run_spec()
+
+    def evaluate(points: list[dict]) -> list[tuple[float, float]]:
+        specs = [dataclasses.replace(base, speed=speed, gait=gait_of(base.gait, pattern, p, base.sim.control_dt))
+                 for p in points]  # fmt: skip
+        names = run_many(specs, out / "runs", workers=workers, log="none", quiet=True,
+                         energy_settings=study_cfg.energetics)  # fmt: skip
+        runs, _ = aggregate(out / "runs", names, study_cfg.faithful)
+        results = []
+        for _, r in runs.iterrows():
+            cot = r.get("median_cot", np.nan)
+            value = float(cot) if np.isfinite(cot) else INFEASIBLE_COST
+            violation = 0.0 if r["status"] == "faithful" else (2.0 if r["status"] == "failed" else 1.0)
+            results.append((value, violation))
+        return results
+
+    return evaluate
+
+
+def optimise(study_cfg, speed: float, pattern: str, out: Path, trials: int, seed: int, workers: int = 2):
+    """The optimisation of ``pattern`` at ``speed``; returns (the Optuna study, the best point or None)."""
+    space = SPACES[pattern]
+    g, dt = study_cfg.gait, study_cfg.sim.control_dt
+    start = {"duty_factor": g.duty_factor, "phase_shift": g.phase_shift, "stride_ticks": round(g.stride_duration / dt)}
+    start = {d.name: start[d.name] for d in space}
+    name = f"{pattern}_v{speed:g}_seed{seed}"
+    study = open_study(out / "studies.journal", name, seed)
+    t0 = time.perf_counter()
+
+    def progress(done: int, total: int, best: float | None) -> None:
+        best_text = f"best feasible COT {best:.3f}" if best is not None else "no feasible run yet"
+        print(f"  {name}: {done}/{total} trials, {best_text}, {time.perf_counter() - t0:.0f} s", flush=True)
+
+    minimise(study, space, evaluator(study_cfg, speed, pattern, out, workers), trials, batch=workers,
+             start=start, progress=progress)  # fmt: skip
+    best = best_feasible(study)
+    return study, best[0] if best else None
+
+
+def confirm(study_cfg, speed: float, pattern: str, points: list[dict], out: Path, workers: int = 2) -> pd.DataFrame:
+    """The best points run again with the replicates' start-phase perturbation: each one's 95 % interval."""
+    from pipeline.study.replicates import interval, start_phases
+    from pipeline.study.sweep import aggregate, run_many
+
+    base = study_cfg.run_spec()
+    rows = []
+    for p in points:
+        gait = gait_of(base.gait, pattern, p, base.sim.control_dt)
+        specs = [dataclasses.replace(base, speed=speed, gait=gait,
+                                     protocol=dataclasses.replace(base.protocol, start_phase=phase))
+                 for phase in start_phases(base.protocol.start_phase, study_cfg.replicates)]  # fmt: skip
+        names = run_many(specs, out / "runs", workers=workers, log="none", quiet=True,
+                         energy_settings=study_cfg.energetics)  # fmt: skip
+        runs, _ = aggregate(out / "runs", names, study_cfg.faithful)
+        ok = runs[runs["status"] == "faithful"]["median_cot"].to_numpy()
+        mean, low, high = interval(ok)
+        rows.append({**p, "stride_duration": gait.stride_duration, "faithful_replicates": len(ok),
+                     "replicates": len(runs), "mean": mean, "low": low, "high": high})  # fmt: skip
+    return pd.DataFrame(rows)
+
+
+def main(argv=None) -> None:
+    parser = argparse.ArgumentParser(description="the energy-optimal timing of a gait at a speed (module docstring)")
+    parser.add_argument("--speed", type=float, required=True)
+    parser.add_argument("--gait", choices=sorted(SPACES), default="bound")
+    parser.add_argument("--trials", type=int, default=40)
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--out", default="data/sim/optimise")
+    parser.add_argument("--confirm", type=int, default=3, help="best points re-run with replicates")
+    parser.add_argument("overrides", nargs="*", help="configuration overrides (Hydra syntax, as pipeline.run)")
+    args = parser.parse_args(argv)
+    from pipeline.study.config import ConfigError, study_from_config
+    from pipeline.study.params import composed
+
+    try:
+        study_cfg = study_from_config(composed([f"speed={args.speed}", *args.overrides]))
+        study_cfg.run_spec()
+    except ConfigError as err:
+        print(f"configuration error: {err}", file=sys.stderr)
+        sys.exit(2)
+    out = Path(args.out)
+    print(f"optimising the {args.gait}'s timing at {args.speed} m/s: {args.trials} trials (TPE, seed {args.seed}),"
+          f" study in {out / 'studies.journal'}")  # fmt: skip
+    study, best = optimise(study_cfg, args.speed, args.gait, out, args.trials, args.seed)
+    if best is None:
+        print("no faithful run found")
+        return
+    top = [p for p, _ in best_feasible(study, k=args.confirm)]
+    table = confirm(study_cfg, args.speed, args.gait, top, out)
+    print(table.round(4).to_string(index=False))
+    win = table.loc[table["mean"].idxmin()]
+    print(
+        f"optimum of the {args.gait} at {args.speed} m/s: "
+        + ", ".join(f"{k} {win[k]:.3g}" for k in top[0])
+        + f" (T {win['stride_duration']:.3f} s): COT {win['mean']:.3f} (95 % {win['low']:.3f}-{win['high']:.3f})"
+    )
+
+
+if __name__ == "__main__":
+    main()

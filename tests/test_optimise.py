@@ -1,0 +1,55 @@
+"""The optimiser (pipeline/optimise/search.py) on a cheap constructed objective with an infeasible region:
+it finds the constrained minimum, starts from the given point, and a study resumed from its journal file
+keeps its trials (a killed optimisation continues)."""
+
+from __future__ import annotations
+
+import optuna
+
+from pipeline.optimise.search import Dimension, best_feasible, minimise, open_study, violation
+
+SPACE = (Dimension("x", 0.0, 1.0, 0.005), Dimension("y", 0.0, 1.0, 0.005))
+
+
+def evaluate(points):
+    # the unconstrained minimum (0.2, 0.6) lies in the infeasible region x < 0.3: the constrained one is
+    # (0.3, 0.6), f = 0.01
+    out = []
+    for p in points:
+        f = (p["x"] - 0.2) ** 2 + (p["y"] - 0.6) ** 2
+        out.append((f, 0.3 - p["x"]))
+    return out
+
+
+def test_the_constrained_minimum_is_found(tmp_path):
+    study = open_study(tmp_path / "s.journal", "toy", seed=1)
+    minimise(study, SPACE, evaluate, trials=80, batch=2, start={"x": 0.9, "y": 0.1})
+    assert study.trials[0].params == {"x": 0.9, "y": 0.1}  # started at the given point
+    ((params, value),) = best_feasible(study)
+    assert params["x"] >= 0.3 - 1e-9 and value < 0.01 + 0.004
+    infeasible = [t for t in study.trials if violation(t) > 0]
+    # cheaper points were seen in the infeasible region, and not taken
+    assert any(t.value < value for t in infeasible)
+    assert best_feasible(study, k=3)[0][1] == value
+
+
+def test_a_resumed_study_keeps_its_trials(tmp_path):
+    path = tmp_path / "s.journal"
+    first = open_study(path, "toy", seed=2)
+    minimise(first, SPACE, evaluate, trials=10, batch=2)
+    before = [(t.number, t.params, t.value) for t in first.trials]
+    # a new process opens the same journal and goes on to 16 trials
+    again = open_study(path, "toy", seed=2)
+    assert [(t.number, t.params, t.value) for t in again.trials] == before
+    minimise(again, SPACE, evaluate, trials=16, batch=2)
+    done = again.get_trials(states=(optuna.trial.TrialState.COMPLETE,))
+    assert len(done) == 16 and [(t.number, t.params, t.value) for t in done[:10]] == before
+
+
+def test_a_resumed_study_does_not_repeat_its_random_start(tmp_path):
+    # within the sampler's random start-up trials a resumed study must draw new points, not the first ones again
+    path = tmp_path / "s.journal"
+    minimise(open_study(path, "toy", seed=3), SPACE, evaluate, trials=4, batch=2)
+    again = minimise(open_study(path, "toy", seed=3), SPACE, evaluate, trials=8, batch=2)
+    first, then = [t.params for t in again.trials[:4]], [t.params for t in again.trials[4:]]
+    assert len(then) == 4 and not any(p in first for p in then)
