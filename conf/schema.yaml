@@ -209,4 +209,13 @@ gait_check:
   - {duty_factor: 0.4, phase_shift: 0.5, stride_duration: 0.3, pattern: trot}
   - {duty_factor: 0.5, phase_shift: 0.5, stride_duration: 0.3, pattern: pace}
 replicates: {count: 5, phase_step: 0.02, near: 0.1}
+gait_map:
+  speeds: [0.5, 1.0, 1.5, 2.0, 2.5, 3.0]
+  gaits: [bound, pronk, trot, pace]
+  trials_per_parameter: 10
+  seed: 0
+  confirm: 2
+  slice_speeds: [0.5, 1.5, 2.5]
+  slice_points: 5
+  workers: 2
 run: {out_dir: data/sim/runs, save_log: true, record: false, rerun: false}

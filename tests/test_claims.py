@@ -7,7 +7,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from pipeline.report.claims import Claim, evaluate
+from pipeline.report.claims import Claim, across, evaluate
 from pipeline.study.replicates import ReplicateDesign, interval, intervals, start_phases
 
 DEFAULTS = {"duty_factor": 0.22, "phase_shift": 0.5, "stride_duration": 0.22}
@@ -110,3 +110,11 @@ def test_replicates_start_phases_and_intervals_table():
     iv = intervals(reps, DEFAULTS)
     assert len(iv) == 1 and iv.iloc[0]["n"] == 5 and iv.iloc[0]["param"] == "duty_factor"
     assert iv.iloc[0]["low"] < 1.60 < iv.iloc[0]["high"]
+
+
+def test_the_verdict_under_every_controller():
+    assert across({"reference": "match", "paper's law": "match"}) == "match"
+    assert across({"reference": "match", "paper's law": "differs"}) == "depends on the controller"
+    # a controller that could not test the claim neither confirms nor contradicts it
+    assert across({"reference": "differs", "paper's law": "not tested"}) == "differs (tested under reference only)"
+    assert across({"reference": "not tested", "paper's law": "not tested"}) == "not tested"

@@ -69,7 +69,9 @@ def evaluator(study_cfg, speed: float, pattern: str, out: Path, workers: int):
 def optimise(study_cfg, speed: float, pattern: str, out: Path, trials: int, seed: int, workers: int = 2):
     """The optimisation of ``pattern`` at ``speed``; returns (the Optuna study, the best point or None)."""
     space = SPACES[pattern]
-    g, dt = study_cfg.gait, study_cfg.sim.control_dt
+    # the start: the study's gait for the bound, the gait check's (faithful at 1 m/s) for the others
+    others = {g.pattern: g for g in study_cfg.gait_check.gaits}
+    g, dt = (others.get(pattern, study_cfg.gait) if pattern != "bound" else study_cfg.gait), study_cfg.sim.control_dt
     start = {"duty_factor": g.duty_factor, "phase_shift": g.phase_shift, "stride_ticks": round(g.stride_duration / dt)}
     start = {d.name: start[d.name] for d in space}
     name = f"{pattern}_v{speed:g}_seed{seed}"
@@ -100,11 +102,17 @@ def confirm(study_cfg, speed: float, pattern: str, points: list[dict], out: Path
                  for phase in start_phases(base.protocol.start_phase, study_cfg.replicates)]  # fmt: skip
         names = run_many(specs, out / "runs", workers=workers, log="none", quiet=True,
                          energy_settings=study_cfg.energetics)  # fmt: skip
-        runs, _ = aggregate(out / "runs", names, study_cfg.faithful)
-        ok = runs[runs["status"] == "faithful"]["median_cot"].to_numpy()
+        runs, strides = aggregate(out / "runs", names, study_cfg.faithful)
+        faithful = runs[runs["status"] == "faithful"]
+        ok = faithful["median_cot"].to_numpy()
         mean, low, high = interval(ok)
+        positive = np.nan
+        if len(faithful):  # the positive-work COT (the trajectory optimisation's measure), median per run
+            kept = strides[strides["run"].isin(faithful["run"]) & strides["valid"].astype(bool)]
+            positive = float(kept.groupby("run")["cot_positive"].median().mean())
         rows.append({**p, "stride_duration": gait.stride_duration, "faithful_replicates": len(ok),
-                     "replicates": len(runs), "mean": mean, "low": low, "high": high})  # fmt: skip
+                     "replicates": len(runs), "mean": mean, "low": low, "high": high,
+                     "mean_positive": positive})  # fmt: skip
     return pd.DataFrame(rows)
 
 

@@ -241,6 +241,17 @@ def score(claims: list[Claim], runs: pd.DataFrame, strides: pd.DataFrame, defaul
     return [(c, *evaluate(c, runs, strides, defaults, intervals)) for c in claims]
 
 
+def across(verdicts: dict[str, str]) -> str:
+    """The verdict under every controller (name -> verdict): the common one; where a controller could not
+    test the claim, the tested ones' common verdict said to rest on them alone; else it depends."""
+    tested = {n: v for n, v in verdicts.items() if v != "not tested"}
+    if len(set(verdicts.values())) == 1:
+        return next(iter(verdicts.values()))
+    if tested and len(set(tested.values())) == 1:
+        return f"{next(iter(tested.values()))} (tested under {', '.join(tested)} only)"
+    return "depends on the controller"
+
+
 def report(studies: dict[str, tuple[pd.DataFrame, pd.DataFrame, pd.DataFrame | None]], defaults: dict,
            title: str = "simulation, section IV.A") -> str:  # fmt: skip
     """The claims scored under each study (name -> (runs, strides, intervals)), with a column saying
@@ -261,7 +272,7 @@ def report(studies: dict[str, tuple[pd.DataFrame, pd.DataFrame, pd.DataFrame | N
     for i, claim in enumerate(CLAIMS):
         verdicts = [scored[n][i][2] for n in names]
         cells = " | ".join(f"{scored[n][i][1]} | {scored[n][i][2]}" for n in names)
-        robust = verdicts[0] if len(set(verdicts)) == 1 else "depends on the controller"
+        robust = across(dict(zip(names, verdicts, strict=True)))
         lines.append(f"| {claim.speed:g} | {SYMBOL[claim.param]} | {claim.text} | {cells} | {robust} |")
     lines.append("")
     for n in names:

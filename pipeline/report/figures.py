@@ -121,9 +121,12 @@ def figure3(
         handles.append(plt.Line2D([], [], color="black", lw=0.9, label="95 % interval over replicates"))
     if paper:
         handles.append(plt.Line2D([], [], marker="D", color="darkorange", mec="black", ls="", label="paper (reported)"))
-    fig.legend(handles=handles, loc="lower center", ncol=len(handles), fontsize=8, frameon=False)
+    # one legend row under three or more columns of panels, one entry per row under fewer (it must fit)
+    ncol = len(handles) if len(speeds) >= 3 else 1
+    rows = -(-len(handles) // ncol)
+    fig.legend(handles=handles, loc="lower center", ncol=ncol, fontsize=8, frameon=False)
     fig.suptitle(title)
-    fig.tight_layout(rect=(0, 0.035, 1, 1))
+    fig.tight_layout(rect=(0, (0.12 + 0.19 * rows) / fig.get_figheight(), 1, 1))
     fig.savefig(out, dpi=110)
     plt.close(fig)
     return boxes

@@ -101,6 +101,25 @@ class GaitCheck:
 
 
 @section
+class GaitMapDesign:
+    """The gait map (pipeline/optimise/gaitmap.py, gaitmap/dvc.yaml): every gait of ``gaits`` optimised at
+    every speed of ``speeds`` (``trials_per_parameter`` Optuna trials per timing parameter: 30 for the
+    bound's gamma, phi, T; 20 for the others' gamma, T), the ``confirm`` best points re-run with the
+    replicates, and the bound's slices (``slice_points`` squared runs per plane) at ``slice_speeds``.  The
+    issue's map, 0.25 to 3 m/s in steps of 0.25, is ``gait_map.speeds=[0.25,0.5,...,3.0]`` (about twice the
+    default's time)."""
+
+    speeds: tuple[Speed, ...] = (0.5, 1.0, 1.5, 2.0, 2.5, 3.0)
+    gaits: tuple[Literal["bound", "pronk", "trot", "pace"], ...] = ("bound", "pronk", "trot", "pace")
+    trials_per_parameter: integer(ge=2, le=1000) = 10
+    seed: integer(ge=0, le=2**31 - 1) = 0
+    confirm: integer(ge=1, le=10) = 2
+    slice_speeds: tuple[Speed, ...] = (0.5, 1.5, 2.5)
+    slice_points: integer(ge=3, le=21) = 5
+    workers: integer(ge=1, le=512) = 2
+
+
+@section
 class StudyConfig:
     """Everything ``params.yaml`` holds."""
 
@@ -119,6 +138,7 @@ class StudyConfig:
     paper_law: PaperLawStudy = field(default_factory=PaperLawStudy)
     gait_check: GaitCheck = field(default_factory=GaitCheck)
     replicates: ReplicateDesign = field(default_factory=ReplicateDesign)
+    gait_map: GaitMapDesign = field(default_factory=GaitMapDesign)
     run: RunOptions = field(default_factory=RunOptions)
 
     def paper_law_study(self, change: str | None = None) -> StudyConfig:

@@ -1,0 +1,58 @@
+# The gait map (issue 14): outside the default pipeline, which it would make about 20-25 min longer.
+#   .venv/bin/dvc repro gaitmap/dvc.yaml          (params: gait_map in conf/config.yaml / params.yaml)
+stages:
+  gait_map:
+    wdir: ..
+    cmd: >-
+      .venv/bin/python -m pipeline.stages.gaitmap --params params.yaml --out data/sim/gait_map
+      --sweep data/sim/paper --report reports/gait_map.md --figures reports/figures
+      --metrics reports/gait_map.json
+    deps:
+      - robot
+      - controller
+      - pipeline/__init__.py
+      - pipeline/sim
+      - pipeline/study
+      - pipeline/analysis
+      - pipeline/optimise
+      - pipeline/report/__init__.py
+      - pipeline/report/gaitmap.py
+      - pipeline/stages/__init__.py
+      - pipeline/stages/gaitmap.py
+      - data/sim/paper/runs.csv
+    params:
+      - params.yaml:
+          - gait
+          - controller
+          - sim
+          - scene
+          - actuator
+          - protocol
+          - energetics
+          - faithful
+          - replicates
+          - gait_map
+    outs:
+      - data/sim/gait_map/runs:
+          persist: true
+          cache: false
+      - data/sim/gait_map/studies.journal:
+          persist: true
+          cache: false
+      - data/sim/gait_map/optima.csv
+      - data/sim/gait_map/trials.csv
+      - data/sim/gait_map/slices.csv
+      - reports/gait_map.md:
+          cache: false
+      - reports/gait_map.csv:
+          cache: false
+    metrics:
+      - reports/gait_map.json:
+          cache: false
+    plots:
+      - reports/figures/fig_gait_map.png:
+          cache: false
+      - reports/figures/fig_gait_map_timing.png:
+          cache: false
+      - reports/figures/fig_gait_map_slices.png:
+          cache: false

@@ -1,0 +1,210 @@
+"""The gait map: each gait's timing optimised at each speed (``pipeline.optimise.gaits``), its optimum
+confirmed with replicates, and 2-D COT slices of the bound around its optimum.
+
+Inputs: the study's configuration, its ``gait_map`` section (``pipeline.study.config.GaitMapDesign``:
+speeds, gaits, trials per timing parameter, confirmation, slices).  Outputs (``gait_map``): three tables,
+
+* ``optima``: one row per (gait, speed): the confirmed optimum (its timing, stride frequency, the mean and
+  95 % interval of its replicates' median COT (|tau qd|, paper eq. 3) and of the positive-work COT), the
+  trials run, how many were feasible, the runs it took to come within 1 % of its best, the wall time;
+  no optimum (NaN) when no trial was faithful: the gait is infeasible at that speed on this controller;
+* ``trials``: every trial (its point, value, violation) for the convergence record;
+* ``slices``: the bound's median COT and verdict on (gamma, phi), (gamma, T) and (phi, T) grids centred on
+  its optimum at ``slice_speeds``: the interactions a one-at-a-time sweep cannot show.
+
+Every run is a run folder under ``out/runs`` (read back when complete), every study a journal entry in
+``out/studies.journal``: an interrupted map resumes where it stopped.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import time
+from collections.abc import Callable
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from pipeline.optimise.gaits import SPACES, gait_of, optimise
+from pipeline.optimise.search import violation
+
+#: the half-widths of the slices around the optimum, and the planes (x, y)
+SLICE_HALF_WIDTH = {"duty_factor": 0.06, "phase_shift": 0.10, "stride_ticks": 20}
+PLANES = (("duty_factor", "phase_shift"), ("duty_factor", "stride_ticks"), ("phase_shift", "stride_ticks"))
+
+
+def within(best: float, values: np.ndarray, tolerance: float = 0.01) -> int | None:
+    """The 1-based count of evaluations after which the running best feasible value first lies within
+    ``tolerance`` (relative) of ``best``; None if never (``values``: NaN where infeasible)."""
+    running = np.fmin.accumulate(np.where(np.isfinite(values), values, np.inf))
+    hit = np.flatnonzero(running <= best * (1.0 + tolerance))
+    return int(hit[0]) + 1 if len(hit) else None
+
+
+def confirmed(study_cfg, speed: float, pattern: str, top: list[dict], out: Path, workers: int) -> pd.DataFrame:
+    """The ``top`` points re-run with the replicates' start-phase perturbation (``gaits.confirm``), the
+    one to keep first: all replicates faithful, then the lowest mean."""
+    from pipeline.optimise.gaits import confirm
+
+    table = confirm(study_cfg, speed, pattern, top, out, workers=workers)
+    table["all_faithful"] = table["faithful_replicates"] == table["replicates"]
+    return table.sort_values(["all_faithful", "mean"], ascending=[False, True], kind="stable")
+
+
+def optimum_row(study_cfg, gait: str, speed: float, out: Path, trials: int, workers: int) -> tuple[dict, list[dict]]:
+    """One (gait, speed) of the map: (its optimum row, its trials' rows)."""
+    from pipeline.optimise.search import best_feasible
+
+    design = study_cfg.gait_map
+    t0 = time.perf_counter()
+    study, best = optimise(study_cfg, speed, gait, out, trials, design.seed, workers=workers)
+    done = [t for t in study.trials if t.state.name == "COMPLETE"][:trials]
+    values = np.array([t.value if violation(t) <= 0 else np.nan for t in done])
+    trial_rows = [{"gait": gait, "speed": speed, "trial": t.number, **t.params, "value": t.value,
+                   "violation": violation(t)} for t in done]  # fmt: skip
+    # the search's own time, from the journal's timestamps: the same when a resumed map reads its trials back
+    search_s = (max(t.datetime_complete for t in done) - min(t.datetime_start for t in done)).total_seconds()
+    row = {"gait": gait, "speed": speed, "trials": len(done), "feasible_trials": int(np.isfinite(values).sum()),
+           "search_s": search_s}  # fmt: skip
+    if best is not None:
+        top = [p for p, _ in best_feasible(study, k=design.confirm)]
+        table = confirmed(study_cfg, speed, gait, top, out, workers)
+        win = table.iloc[0]
+        dt = study_cfg.sim.control_dt
+        row |= {
+            "duty_factor": float(win["duty_factor"]),
+            "phase_shift": float(win["phase_shift"]) if "phase_shift" in win else np.nan,
+            "stride_duration": float(win["stride_duration"]),
+            "stride_frequency": 1.0 / float(win["stride_duration"]),
+            "stride_ticks": int(round(float(win["stride_duration"]) / dt)),
+            "cot": float(win["mean"]),
+            "cot_low": float(win["low"]),
+            "cot_high": float(win["high"]),
+            "cot_positive": float(win["mean_positive"]),
+            "faithful_replicates": int(win["faithful_replicates"]),
+            "robust": bool(win["all_faithful"]),  # every replicate faithful: the optimum counts in the map
+            "replicates": int(win["replicates"]),
+            "best_trial_cot": float(best[1]),
+            "runs_to_1pct": within(float(np.nanmin(values)), values),
+        }
+    row["wall_s"] = time.perf_counter() - t0
+    return row, trial_rows
+
+
+def slice_points(center: dict, plane: tuple[str, str], n: int, space) -> list[dict]:
+    """An n x n grid in ``plane`` centred on ``center`` (half-widths ``SLICE_HALF_WIDTH``), clipped to the
+    gait's space and rounded to its grid; the third parameter stays at the centre's value."""
+    bounds = {d.name: d for d in space}
+    axes = []
+    for name in plane:
+        d, h = bounds[name], SLICE_HALF_WIDTH[name]
+        values = np.clip(center[name] + np.linspace(-h, h, n), d.low, d.high)
+        values = np.round(values) if d.integer else np.round(values / d.step) * d.step
+        axes.append([int(v) if d.integer else round(float(v), 6) for v in values])
+    return [center | {plane[0]: a, plane[1]: b} for a in dict.fromkeys(axes[0]) for b in dict.fromkeys(axes[1])]
+
+
+def slices(study_cfg, optima: pd.DataFrame, out: Path, workers: int) -> pd.DataFrame:
+    """The bound's COT on the three planes around its optimum at each of ``gait_map.slice_speeds``."""
+    from pipeline.study.sweep import aggregate, run_many
+
+    design = study_cfg.gait_map
+    base = study_cfg.run_spec()
+    rows = []
+    for speed in design.slice_speeds:
+        opt = optima[(optima["gait"] == "bound") & np.isclose(optima["speed"], speed)]
+        if opt.empty or not np.isfinite(opt["cot"].iloc[0]):
+            continue
+        o = opt.iloc[0]
+        center = {"duty_factor": float(o["duty_factor"]), "phase_shift": float(o["phase_shift"]),
+                  "stride_ticks": int(o["stride_ticks"])}  # fmt: skip
+        for plane in PLANES:
+            points = slice_points(center, plane, design.slice_points, SPACES["bound"])
+            specs = [dataclasses.replace(base, speed=speed, gait=gait_of(base.gait, "bound", p, base.sim.control_dt))
+                     for p in points]  # fmt: skip
+            names = run_many(specs, out / "runs", workers=workers, log="none", quiet=True,
+                             energy_settings=study_cfg.energetics)  # fmt: skip
+            runs, _ = aggregate(out / "runs", names, study_cfg.faithful)
+            for p, (_, r) in zip(points, runs.iterrows(), strict=True):
+                rows.append({"speed": speed, "plane": f"{plane[0]}-{plane[1]}", "x": plane[0], "y": plane[1],
+                             "x_value": p[plane[0]], "y_value": p[plane[1]], **p,
+                             "status": r["status"], "cot": r.get("median_cot", np.nan)})  # fmt: skip
+    table = pd.DataFrame(rows)
+    if len(table):
+        table["stride_duration"] = table["stride_ticks"] * study_cfg.sim.control_dt
+    return table
+
+
+@dataclasses.dataclass
+class GaitMap:
+    optima: pd.DataFrame
+    trials: pd.DataFrame
+    slices: pd.DataFrame
+    wall_s: float
+
+
+def gait_map(study_cfg, out: Path, say: Callable[[str], None] = print) -> GaitMap:
+    """The whole map (module docstring)."""
+    design = study_cfg.gait_map
+    t0 = time.perf_counter()
+    optima, trials = [], []
+    jobs = [(g, v) for g in design.gaits for v in design.speeds]
+    for k, (gait, speed) in enumerate(jobs, 1):
+        budget = design.trials_per_parameter * len(SPACES[gait])
+        at = dataclasses.replace(study_cfg, speed=speed)
+        say(f"gait map {k}/{len(jobs)}: {gait} at {speed:g} m/s, {budget} trials")
+        row, rows = optimum_row(at, gait, speed, out, budget, design.workers)
+        optima.append(row)
+        trials += rows
+        left = (time.perf_counter() - t0) / k * (len(jobs) - k)
+        cot = f"COT {row['cot']:.3f}" if np.isfinite(row.get("cot", np.nan)) else "no faithful run"
+        say(f"  {gait} at {speed:g} m/s: {cot} ({row['wall_s']:.0f} s; about {left / 60:.0f} min left)")
+    optima = pd.DataFrame(optima)
+    say("gait map: slices around the bound's optimum")
+    cut = slices(study_cfg, optima, out, design.workers)
+    return GaitMap(optima, pd.DataFrame(trials), cut, time.perf_counter() - t0)
+
+
+def robust(optima: pd.DataFrame) -> pd.DataFrame:
+    """The optima whose replicates were all faithful (a point that fails when the robot starts bounding a
+    little earlier or later is not an optimum of the gait)."""
+    if "cot" not in optima or "robust" not in optima:
+        return optima.iloc[:0]
+    return optima[np.isfinite(optima["cot"]) & (optima["robust"] == True)]  # noqa: E712 (NaN rows)
+
+
+def cheapest(optima: pd.DataFrame) -> pd.DataFrame:
+    """Per speed, the gait with the lowest robust COT (speeds where no gait was: none)."""
+    ok = robust(optima)
+    return ok.loc[ok.groupby("speed")["cot"].idxmin()].sort_values("speed").reset_index(drop=True)
+
+
+def crossovers(optima: pd.DataFrame) -> list[dict]:
+    """Where the cheapest gait changes between two neighbouring speeds: the speeds, the gaits, and the speed
+    at which their COT lines cross (linear between the two speeds; NaN when a gait lacks one of them)."""
+    best = cheapest(optima)
+    out = []
+    for (_, a), (_, b) in zip(best.iloc[:-1].iterrows(), best.iloc[1:].iterrows(), strict=True):
+        if a["gait"] == b["gait"]:
+            continue
+
+        def cot(gait, speed):
+            ok = robust(optima)
+            hit = ok[(ok["gait"] == gait) & np.isclose(ok["speed"], speed)]["cot"]
+            return float(hit.iloc[0]) if len(hit) else np.nan
+
+        d0 = cot(a["gait"], a["speed"]) - cot(b["gait"], a["speed"])
+        d1 = cot(a["gait"], b["speed"]) - cot(b["gait"], b["speed"])
+        cross = a["speed"] + (b["speed"] - a["speed"]) * d0 / (d0 - d1) if np.isfinite(d0 + d1) and d0 != d1 else np.nan
+        missing = [f"{g} at {v:g} m/s" for g, v in ((b["gait"], a["speed"]), (a["gait"], b["speed"]))
+                   if not np.isfinite(cot(g, v))]  # fmt: skip
+        out.append({"from": a["gait"], "to": b["gait"], "between": (float(a["speed"]), float(b["speed"])),
+                    "speed": float(cross), "missing": missing})  # fmt: skip
+    return out
+
+
+def feasible_ranges(optima: pd.DataFrame) -> dict[str, list[float]]:
+    """Per gait, the speeds at which it had a robust optimum."""
+    ok = robust(optima)
+    return {g: sorted(float(v) for v in ok.loc[ok["gait"] == g, "speed"]) for g in dict.fromkeys(optima["gait"])}

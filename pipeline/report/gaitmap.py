@@ -1,0 +1,298 @@
+"""The gait map's report (``pipeline.optimise.gaitmap``): the table of optima, the cheapest gait per speed,
+the crossovers, each gait's feasible speeds, the bound's optimum against the best point of the paper's
+one-at-a-time sweep and against the trajectory-optimisation anchor; three figures and the metrics.
+
+COT here is paper eq. 3 (|tau qd| summed over the joints, per stride, over m g d) unless said otherwise;
+the anchor's is the positive mechanical work of an optimised trajectory, so our positive-work COT is the
+one set beside it.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import pandas as pd  # noqa: E402
+
+from pipeline.optimise.gaitmap import PLANES, cheapest, crossovers, feasible_ranges, robust  # noqa: E402
+from pipeline.optimise.gaits import SPACES  # noqa: E402
+
+#: the same group's trajectory optimisation of the A1 (Alqaham, Cheng, Gan, RA-L 2024,
+#: DLARlab/EnergyOptimalGaitSelection): mechanical COT of the two-flight bound, speed m/s -> COT
+TRAJECTORY_OPTIMISATION = {0.5: 0.73, 1.5: 0.44, 2.5: 0.40}
+SYMBOL = {"duty_factor": "γ", "phase_shift": "φ", "stride_ticks": "T"}
+COLORS = {"bound": "tab:red", "pronk": "tab:purple", "trot": "tab:blue", "pace": "tab:green"}
+LABEL = {"duty_factor": "duty factor $\\gamma$", "phase_shift": "phase shift $\\phi$",
+         "stride_ticks": "stride duration $T$ (s)", "stride_duration": "stride duration $T$ (s)"}  # fmt: skip
+
+
+def one_at_a_time(runs: pd.DataFrame) -> pd.DataFrame:
+    """Per speed, the faithful run of the paper's one-at-a-time sweep with the lowest median COT."""
+    ok = runs[(runs["status"] == "faithful") & runs["median_cot"].notna()]
+    best = ok.loc[ok.groupby("speed")["median_cot"].idxmin()]
+    return best[["speed", "duty_factor", "phase_shift", "stride_duration", "median_cot"]].reset_index(drop=True)
+
+
+def comparison(optima: pd.DataFrame, sweep: pd.DataFrame) -> pd.DataFrame:
+    """At the paper's speeds: the bound's optimum, the sweep's best point, the anchor."""
+    best = one_at_a_time(sweep)
+    rows = []
+    for v, anchor in TRAJECTORY_OPTIMISATION.items():
+        o = optima[(optima["gait"] == "bound") & np.isclose(optima["speed"], v)]
+        b = best[np.isclose(best["speed"], v)]
+        row = {"speed": v, "trajectory_optimisation_cot": anchor}
+        if len(o) and np.isfinite(o["cot"].iloc[0]):
+            o = o.iloc[0]
+            row |= {"optimum": f"{o['duty_factor']:.2f} / {o['phase_shift']:.2f} / {o['stride_duration']:.3f}",
+                    "optimum_cot": o["cot"], "optimum_cot_positive": o["cot_positive"]}  # fmt: skip
+        if len(b):
+            b = b.iloc[0]
+            row |= {"sweep_best": f"{b['duty_factor']:.2f} / {b['phase_shift']:.2f} / {b['stride_duration']:.3f}",
+                    "sweep_best_cot": b["median_cot"]}  # fmt: skip
+        if "optimum_cot" in row and "sweep_best_cot" in row:
+            row["optimum_vs_sweep_pct"] = 100 * (row["optimum_cot"] / row["sweep_best_cot"] - 1)
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def edges(r) -> str:
+    """The optimum's parameters within one grid step of their search bounds ("T high", ...) as a table
+    cell: an optimum there may lie outside the space searched."""
+    out = []
+    for d in SPACES[r["gait"]]:
+        value, step = r[d.name], (d.step or 0.0) * 1.01
+        if value <= d.low + step or value >= d.high - step:
+            out.append(f"{SYMBOL[d.name]} {'low' if value <= d.low + step else 'high'}")
+    return f" {', '.join(out)} |"
+
+
+def _fmt(x, digits=3) -> str:
+    return "—" if x is None or (isinstance(x, float) and not np.isfinite(x)) else f"{x:.{digits}f}"
+
+
+def report(
+    optima: pd.DataFrame,
+    trials: pd.DataFrame,
+    cut: pd.DataFrame,
+    sweep: pd.DataFrame,
+    design,
+    wall_s,
+    design_dt: float = 0.002,
+) -> str:
+    """The markdown report (``design_dt``: the control period, s, of the stride ticks)."""
+    lines = ["# The gait map: the energy-optimal gait and timing per speed", ""]
+    lines += [
+        f"Each gait's timing optimised at each speed on the reference controller (Optuna TPE, "
+        f"{design.trials_per_parameter} trials per timing parameter, seed {design.seed}; failed and unfaithful "
+        f"runs are constraint violations), the best {design.confirm} points re-run with the replicates' "
+        "start-phase perturbation (95 % t-interval of the replicates' median COT); the optimum kept is the "
+        "lowest mean, those whose replicates are all faithful first; an optimum with an unfaithful replicate is "
+        "not robust and counts for no gait below. COT: paper eq. 3. Time on this machine (2 cores): the "
+        f"searches {optima['search_s'].sum() / 60:.1f} min in all (from the study journal's timestamps, the same "
+        f"when a resumed map reads them back); this invocation {wall_s / 60:.1f} min.",
+        "",
+        "## Cheapest gait per speed",
+        "",
+        "| speed (m/s) | gait | γ | φ | T (s) | f (Hz) | COT (95 %) | positive-work COT | at the search space's edge |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
+    best = cheapest(optima)
+    for _, r in best.iterrows():
+        phi = _fmt(r["phase_shift"], 2) if r["gait"] == "bound" else "—"
+        lines.append(f"| {r['speed']:g} | {r['gait']} | {r['duty_factor']:.2f} | {phi} | {r['stride_duration']:.3f} | "
+                     f"{r['stride_frequency']:.2f} | {r['cot']:.3f} ({_fmt(r['cot_low'])}-{_fmt(r['cot_high'])}) | "
+                     f"{_fmt(r['cot_positive'])} |{edges(r)}")  # fmt: skip
+    none = sorted(set(optima["speed"]) - set(best["speed"]))
+    if none:
+        lines += ["", f"No gait had a faithful run at {', '.join(f'{v:g}' for v in none)} m/s."]
+    lines += ["", "## Crossovers", ""]
+    cross = crossovers(optima)
+    if not cross:
+        lines.append("The cheapest gait does not change over the speeds mapped.")
+    for c in cross:
+        where = (f"the COT lines cross near {c['speed']:.2f} m/s" if np.isfinite(c["speed"]) else
+                 f"no crossing speed (no robust optimum of {' or '.join(c['missing'])})")  # fmt: skip
+        lines.append(f"- {c['from']} → {c['to']} between {c['between'][0]:g} and {c['between'][1]:g} m/s: {where}")
+    lines += ["", "## Feasible speeds per gait (a robust optimum: every replicate faithful)", ""]
+    for g, speeds in feasible_ranges(optima).items():
+        mapped = sorted(optima.loc[optima["gait"] == g, "speed"])
+        gone = [v for v in mapped if v not in speeds]
+        lines.append(f"- {g}: " + (f"{', '.join(f'{v:g}' for v in speeds)} m/s" if speeds else "none")
+                     + (f" (none at {', '.join(f'{v:g}' for v in gone)})" if gone else ""))  # fmt: skip
+    lines += ["", "## The bound's optimum, the paper's sweep and the trajectory optimisation", "",
+              "γ / φ / T (s). The sweep's best is its lowest faithful median COT (one parameter varied at a time "
+              "around the default). The anchor is the positive mechanical work of an optimised trajectory (no "
+              "controller, no tracking losses), so it is compared with our positive-work COT.", "",
+              "| speed | optimum | COT | positive-work COT | sweep's best | COT | optimum vs sweep | anchor |",
+              "|---|---|---|---|---|---|---|---|"]  # fmt: skip
+    for _, r in comparison(optima, sweep).iterrows():
+        lines.append(f"| {r['speed']:g} | {r.get('optimum', '—')} | {_fmt(r.get('optimum_cot'))} | "
+                     f"{_fmt(r.get('optimum_cot_positive'))} | {r.get('sweep_best', '—')} | "
+                     f"{_fmt(r.get('sweep_best_cot'))} | {_fmt(r.get('optimum_vs_sweep_pct'), 1)} % | "
+                     f"{r['trajectory_optimisation_cot']:.2f} |")  # fmt: skip
+    lines += ["", "## Every optimum", "",
+              "| gait | speed | γ | φ | T (s) | COT (95 %) | replicates faithful | trials (feasible) | "
+              "runs to 1 % of best | search time (s) | at the search space's edge |",
+              "|---|---|---|---|---|---|---|---|---|---|---|"]  # fmt: skip
+    for _, r in optima.iterrows():
+        if np.isfinite(r.get("cot", np.nan)):
+            phi = _fmt(r["phase_shift"], 2) if r["gait"] == "bound" else "—"
+            lines.append(f"| {r['gait']} | {r['speed']:g} | {r['duty_factor']:.2f} | {phi} | "
+                         f"{r['stride_duration']:.3f} | "
+                         f"{r['cot']:.3f} ({_fmt(r['cot_low'])}-{_fmt(r['cot_high'])}) | "
+                         f"{r['faithful_replicates']:.0f}/{r['replicates']:.0f}"
+                         f"{'' if r['robust'] else ' (not robust)'} | {r['trials']:.0f} ({r['feasible_trials']:.0f}) | "
+                         f"{r['runs_to_1pct']:.0f} | {r['search_s']:.0f} |{edges(r)}")  # fmt: skip
+        else:
+            lines.append(f"| {r['gait']} | {r['speed']:g} | no faithful run | | | | | {r['trials']:.0f} (0) | | "
+                         f"{r['search_s']:.0f} | |")  # fmt: skip
+    if len(cut):
+        lines += ["", "## Slices around the bound's optimum", "",
+                  f"{len(cut)} runs on {design.slice_points} x {design.slice_points} grids "
+                  "(reports/figures/fig_gait_map_slices.png); faithful share per plane:", ""]  # fmt: skip
+        for (v, plane), t in cut.groupby(["speed", "plane"], sort=False):
+            ok = t[t["status"] == "faithful"]
+            where = ""
+            if len(ok):
+                low = ok.loc[ok["cot"].idxmin()]
+                at = ", ".join(f"{SYMBOL[n]} {_axis(n, low[n], design_dt)}" for n in (low["x"], low["y"]))
+                where = f", lowest {low['cot']:.3f} at {at}"
+                o = optima[(optima["gait"] == "bound") & np.isclose(optima["speed"], v)]["cot"]
+                if len(o) and low["cot"] < 0.99 * o.iloc[0]:
+                    where += (f": {100 * (1 - low['cot'] / o.iloc[0]):.1f} % below the optimum found (a single run, "
+                              "not replicated: the optimiser's budget missed it)")  # fmt: skip
+            named = "-".join(SYMBOL[n] for n in plane.split("-"))
+            lines.append(f"- {v:g} m/s, {named}: {len(ok)}/{len(t)} faithful{where}")
+    lines += ["", "Not in this map: a gallop (the controller's contact groups pair feet scheduled together; a gallop's "
+              "four feet land apart), speeds between the ones listed, and a dense-grid check of the optimiser.",
+              ""]  # fmt: skip
+    return "\n".join(lines)
+
+
+def figure_cot(optima: pd.DataFrame, sweep: pd.DataFrame, out: Path) -> None:
+    """COT against speed per gait (the confirmed optima with their intervals), the sweep's best bound and
+    the trajectory-optimisation anchor (positive work; our bound's positive-work COT beside it)."""
+    fig, ax = plt.subplots(figsize=(7.5, 4.6))
+    ok = robust(optima)
+    for g in dict.fromkeys(optima["gait"]):
+        t = ok[ok["gait"] == g].sort_values("speed")
+        fragile = optima[(optima["gait"] == g) & np.isfinite(optima.get("cot", np.nan)) & ~optima.index.isin(ok.index)]
+        if len(fragile):
+            ax.plot(fragile["speed"], fragile["cot"], "o", mfc="none", color=COLORS.get(g), ms=6)
+        if t.empty:
+            continue
+        err = np.vstack([t["cot"] - t["cot_low"], t["cot_high"] - t["cot"]]).clip(0)
+        ax.errorbar(t["speed"], t["cot"], yerr=np.nan_to_num(err), marker="o", ms=5, capsize=3,
+                    color=COLORS.get(g), label=f"{g}: optimum (eq. 3)")  # fmt: skip
+        if g == "bound":
+            ax.plot(
+                t["speed"], t["cot_positive"], ls=":", marker=".", color=COLORS[g], label="bound: positive-work COT"
+            )
+    best = one_at_a_time(sweep)
+    ax.plot(best["speed"], best["median_cot"], "s", mfc="none", color="black", ms=7,
+            label="bound: best of the one-at-a-time sweep")  # fmt: skip
+    v, c = zip(*TRAJECTORY_OPTIMISATION.items(), strict=True)
+    ax.plot(v, c, "D", color="grey", ms=7, label="bound: trajectory optimisation (positive work)")
+    ax.set_xlabel("forward speed (m/s)")
+    ax.set_ylabel("cost of transport")
+    ax.set_ylim(bottom=0)
+    ax.plot([], [], "o", mfc="none", color="0.3", label="optimum with an unfaithful replicate (not robust)")
+    ax.set_title("Energy-optimal timing of each gait per speed (reference controller, faithful runs)", fontsize=10)
+    ax.legend(fontsize=7, loc="upper right")
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(out, dpi=120)
+    plt.close(fig)
+
+
+def figure_timing(optima: pd.DataFrame, out: Path) -> None:
+    """The optimal gamma, phi (the bound's), T and stride frequency against speed per gait."""
+    fig, axes = plt.subplots(1, 4, figsize=(13, 3.4))
+    for (col, label), ax in zip((("duty_factor", "duty factor $\\gamma$"),
+                                 ("phase_shift", "phase shift $\\phi$ (bound)"),
+                                 ("stride_duration", "stride duration $T$ (s)"),
+                                 ("stride_frequency", "stride frequency (Hz)")), axes, strict=True):  # fmt: skip
+        ok = robust(optima)
+        for g in dict.fromkeys(optima["gait"]):
+            t = ok[ok["gait"] == g].sort_values("speed")
+            if col == "phase_shift" and g != "bound":
+                continue
+            ax.plot(t["speed"], t[col], marker="o", color=COLORS.get(g), label=g)
+        ax.set_xlabel("speed (m/s)")
+        ax.set_title(label, fontsize=9)
+        ax.grid(alpha=0.3)
+    axes[0].legend(fontsize=7)
+    fig.suptitle("The optimal timing against speed", fontsize=10)
+    fig.tight_layout()
+    fig.savefig(out, dpi=120)
+    plt.close(fig)
+
+
+def figure_slices(cut: pd.DataFrame, optima: pd.DataFrame, out: Path, control_dt: float) -> None:
+    """Median COT on each plane around the bound's optimum (rows: speeds); x: a failed run, u: unfaithful."""
+    speeds = sorted(cut["speed"].unique()) if len(cut) else []
+    if not speeds:
+        fig, ax = plt.subplots(figsize=(6, 2))
+        ax.axis("off")
+        ax.text(0.5, 0.5, "no bound optimum to slice around", ha="center", va="center")
+        fig.savefig(out, dpi=110)
+        plt.close(fig)
+        return
+    fig, axes = plt.subplots(len(speeds), 3, figsize=(12, 3.3 * len(speeds)), squeeze=False)
+    for i, v in enumerate(speeds):
+        o = optima[(optima["gait"] == "bound") & np.isclose(optima["speed"], v)].iloc[0]
+        for j, (x, y) in enumerate(PLANES):
+            ax = axes[i, j]
+            t = cut[np.isclose(cut["speed"], v) & (cut["plane"] == f"{x}-{y}")]
+            xs, ys = sorted(t["x_value"].unique()), sorted(t["y_value"].unique())
+            grid = np.full((len(ys), len(xs)), np.nan)
+            for _, r in t.iterrows():
+                a, b = xs.index(r["x_value"]), ys.index(r["y_value"])
+                if r["status"] == "faithful":
+                    grid[b, a] = r["cot"]
+                else:
+                    ax.text(a, b, "x" if r["status"] == "failed" else "u", ha="center", va="center", fontsize=8)
+            im = ax.imshow(grid, origin="lower", cmap="viridis", aspect="auto")
+            ax.set_xticks(range(len(xs)), [f"{_axis(x, s, control_dt)}" for s in xs], fontsize=7)
+            ax.set_yticks(range(len(ys)), [f"{_axis(y, s, control_dt)}" for s in ys], fontsize=7)
+            ax.set_xlabel(LABEL[x], fontsize=8)
+            ax.set_ylabel(LABEL[y], fontsize=8)
+            center = {
+                "duty_factor": o["duty_factor"],
+                "phase_shift": o["phase_shift"],
+                "stride_ticks": o["stride_ticks"],
+            }
+            a, b = np.abs(np.array(xs) - center[x]), np.abs(np.array(ys) - center[y])
+            if a.min() < 1e-6 and b.min() < 1e-6:  # the optimum's cell (floats: the grid rounds its values)
+                ax.plot(a.argmin(), b.argmin(), "*", color="white", ms=12, mec="black")
+            ax.set_title(f"{v:g} m/s", fontsize=9)
+            fig.colorbar(im, ax=ax, label="median COT", shrink=0.85)
+    fig.suptitle("Bound: COT around the optimum (star); u unfaithful, x failed", fontsize=10)
+    fig.tight_layout()
+    fig.savefig(out, dpi=110)
+    plt.close(fig)
+
+
+def _axis(name: str, value, control_dt: float) -> str:
+    return f"{value * control_dt:.3f}" if name == "stride_ticks" else f"{value:.2f}"
+
+
+def metrics(optima: pd.DataFrame, sweep: pd.DataFrame, wall_s: float) -> dict:
+    """The map's headline numbers (reports/gait_map.json)."""
+    best = cheapest(optima)
+    out = {"search_min": round(float(optima["search_s"].sum()) / 60, 2),
+           "runs_per_optimisation": int(optima["trials"].median()),
+           "cheapest": {f"{r['speed']:g}": {"gait": r["gait"], "cot": round(float(r["cot"]), 4)}
+                        for _, r in best.iterrows()},
+           "crossovers": [{k: v for k, v in c.items()} for c in crossovers(optima)],
+           "feasible_speeds": feasible_ranges(optima)}  # fmt: skip
+    comp = comparison(optima, sweep)
+    out["bound_vs_sweep_pct"] = {f"{r['speed']:g}": round(float(r.get("optimum_vs_sweep_pct", np.nan)), 2)
+                                 for _, r in comp.iterrows()}  # fmt: skip
+    return json.loads(json.dumps(out, default=float).replace("NaN", "null"))

@@ -1,0 +1,78 @@
+"""The gait map's bookkeeping (pipeline/optimise/gaitmap.py, pipeline/report/gaitmap.py) on constructed
+tables: the cheapest gait per speed counts robust optima only, crossovers are where two COT lines cross,
+the runs-to-1 % count, the slices' grids, and the report and figures from a small map."""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from pipeline.optimise.gaitmap import cheapest, crossovers, feasible_ranges, slice_points, within
+from pipeline.optimise.gaits import SPACES
+from pipeline.study.config import GaitMapDesign
+
+
+def optima_table() -> pd.DataFrame:
+    # pronk's COT rises 0.8 -> 1.2 over 0.5 -> 1.5 m/s, the bound's falls 1.2 -> 0.8: the lines cross at
+    # 1.0 m/s; at 1.0 m/s both cost 1.0, the pronk 0.999 (cheapest); at 2.0 only a fragile pronk exists
+    rows = []
+    for g, cots in (("pronk", (0.8, 0.999, 1.2, 0.5)), ("bound", (1.2, 1.0, 0.8, np.nan))):
+        for v, c in zip((0.5, 1.0, 1.5, 2.0), cots, strict=True):
+            rows.append({"gait": g, "speed": v, "cot": c, "robust": v != 2.0, "duty_factor": 0.3,
+                         "phase_shift": 0.5, "stride_duration": 0.3, "stride_frequency": 1 / 0.3})  # fmt: skip
+    return pd.DataFrame(rows)
+
+
+def test_cheapest_counts_robust_optima_only():
+    best = cheapest(optima_table())
+    assert list(best["gait"]) == ["pronk", "pronk", "bound"]  # the fragile pronk at 2.0 m/s is no optimum
+    assert list(best["speed"]) == [0.5, 1.0, 1.5]
+    assert feasible_ranges(optima_table()) == {"pronk": [0.5, 1.0, 1.5], "bound": [0.5, 1.0, 1.5]}
+
+
+def test_a_crossover_is_where_the_lines_cross():
+    (c,) = crossovers(optima_table())
+    assert (c["from"], c["to"], c["between"]) == ("pronk", "bound", (1.0, 1.5))
+    # between 1.0 and 1.5 the difference pronk - bound goes -0.001 -> +0.4: zero at 1.0 + 0.5 * 0.001/0.401
+    assert c["speed"] == pytest.approx(1.0 + 0.5 * 0.001 / 0.401)
+
+
+def test_runs_to_within_one_percent():
+    values = np.array([np.nan, 2.0, 1.5, np.nan, 1.01, 1.0])
+    assert within(1.0, values) == 5  # 1.01 is within 1 % of 1.0
+    assert within(1.0, values, tolerance=0.0) == 6
+    assert within(0.5, values) is None
+
+
+def test_slices_are_centred_clipped_and_on_the_grid():
+    space = SPACES["bound"]
+    center = {"duty_factor": 0.15, "phase_shift": 0.5, "stride_ticks": 110}
+    points = slice_points(center, ("duty_factor", "stride_ticks"), 5, space)
+    gammas = sorted({p["duty_factor"] for p in points})
+    ticks = sorted({p["stride_ticks"] for p in points})
+    assert gammas[0] == 0.14 and 0.15 in gammas and gammas[-1] == pytest.approx(0.21)  # clipped at the low bound
+    assert ticks == [90, 100, 110, 120, 130]
+    assert all(p["phase_shift"] == 0.5 for p in points)
+    assert len(points) == len(gammas) * len(ticks)
+
+
+def test_the_report_and_figures_of_a_small_map(tmp_path):
+    from pipeline.report import gaitmap as report
+
+    optima = optima_table().assign(
+        cot_low=lambda t: t["cot"] - 0.01, cot_high=lambda t: t["cot"] + 0.01, cot_positive=lambda t: 0.7 * t["cot"]
+    )
+    optima = optima.assign(faithful_replicates=5, replicates=5, trials=30, feasible_trials=20, runs_to_1pct=12,
+                           wall_s=60.0, search_s=50.0, stride_ticks=150)  # fmt: skip
+    sweep = pd.DataFrame([{"speed": 0.5, "duty_factor": 0.3, "phase_shift": 0.5, "stride_duration": 0.22,
+                           "median_cot": 1.4, "status": "faithful"}])  # fmt: skip
+    text = report.report(optima, pd.DataFrame(), pd.DataFrame(), sweep, GaitMapDesign(), 600.0)
+    assert "| 1.5 | bound |" in text and "pronk → bound between 1 and 1.5 m/s" in text
+    assert "(not robust)" in text  # the fragile pronk at 2.0 m/s
+    for name, draw in (("cot", lambda p: report.figure_cot(optima, sweep, p)),
+                       ("timing", lambda p: report.figure_timing(optima, p))):  # fmt: skip
+        draw(tmp_path / f"{name}.png")
+        assert (tmp_path / f"{name}.png").stat().st_size > 10_000
+    m = report.metrics(optima, sweep, 600.0)
+    assert m["cheapest"]["1.5"]["gait"] == "bound" and m["crossovers"][0]["to"] == "bound"
