@@ -498,7 +498,7 @@ gait_map:
   - pronk
   - trot
   - pace
-  trials_per_parameter: 10
+  trials_per_parameter: 15
   seed: 0
   confirm: 2
   slice_speeds:

@@ -212,7 +212,7 @@ replicates: {count: 5, phase_step: 0.02, near: 0.1}
 gait_map:
   speeds: [0.5, 1.0, 1.5, 2.0, 2.5, 3.0]
   gaits: [bound, pronk, trot, pace]
-  trials_per_parameter: 10
+  trials_per_parameter: 15
   seed: 0
   confirm: 2
   slice_speeds: [0.5, 1.5, 2.5]

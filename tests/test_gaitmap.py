@@ -76,3 +76,14 @@ def test_the_report_and_figures_of_a_small_map(tmp_path):
         assert (tmp_path / f"{name}.png").stat().st_size > 10_000
     m = report.metrics(optima, sweep, 600.0)
     assert m["cheapest"]["1.5"]["gait"] == "bound" and m["crossovers"][0]["to"] == "bound"
+
+
+def test_the_sweeps_best_faithful_point_is_a_start():
+    from pipeline.optimise.gaitmap import known_points
+
+    cols = ["speed", "duty_factor", "phase_shift", "stride_duration", "median_cot", "status"]
+    sweep = pd.DataFrame([(0.5, 0.3, 0.5, 0.22, 1.2, "faithful"), (0.5, 0.4, 0.5, 0.22, 1.0, "unfaithful"),
+                          (0.5, 0.22, 0.5, 0.26, 1.1, "faithful")], columns=cols)  # fmt: skip
+    # the cheapest faithful run, not the cheaper unfaithful one; T in whole 2 ms ticks
+    assert known_points(sweep, 0.002) == {0.5: {"duty_factor": 0.22, "phase_shift": 0.5, "stride_ticks": 130}}
+    assert known_points(None, 0.002) == {}

@@ -23,7 +23,7 @@ def evaluate(points):
 
 def test_the_constrained_minimum_is_found(tmp_path):
     study = open_study(tmp_path / "s.journal", "toy", seed=1)
-    minimise(study, SPACE, evaluate, trials=80, batch=2, start={"x": 0.9, "y": 0.1})
+    minimise(study, SPACE, evaluate, trials=80, batch=2, starts=[{"x": 0.9, "y": 0.1}])
     assert study.trials[0].params == {"x": 0.9, "y": 0.1}  # started at the given point
     ((params, value),) = best_feasible(study)
     assert params["x"] >= 0.3 - 1e-9 and value < 0.01 + 0.004

@@ -12,8 +12,10 @@ speeds, gaits, trials per timing parameter, confirmation, slices).  Outputs (``g
 * ``slices``: the bound's median COT and verdict on (gamma, phi), (gamma, T) and (phi, T) grids centred on
   its optimum at ``slice_speeds``: the interactions a one-at-a-time sweep cannot show.
 
-Every run is a run folder under ``out/runs`` (read back when complete), every study a journal entry in
-``out/studies.journal``: an interrupted map resumes where it stopped.
+The bound's search starts at the study's default gait and, where the paper's one-at-a-time sweep ran
+that speed, at the sweep's best faithful point.  Every run is a run folder under ``out/runs`` (read back
+when complete), every study a journal entry in ``out/studies.journal``: an interrupted map resumes where it
+stopped.
 """
 
 from __future__ import annotations
@@ -26,12 +28,19 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from pipeline.optimise.gaits import SPACES, gait_of, optimise
-from pipeline.optimise.search import violation
+from pipeline.optimise.gaits import SPACES, confirm, optimise, run_points
+from pipeline.optimise.search import best_feasible, violation
 
 #: the half-widths of the slices around the optimum, and the planes (x, y)
 SLICE_HALF_WIDTH = {"duty_factor": 0.06, "phase_shift": 0.10, "stride_ticks": 20}
 PLANES = (("duty_factor", "phase_shift"), ("duty_factor", "stride_ticks"), ("phase_shift", "stride_ticks"))
+
+
+def one_at_a_time(runs: pd.DataFrame) -> pd.DataFrame:
+    """Per speed, the faithful run of the paper's one-at-a-time sweep with the lowest median COT."""
+    ok = runs[(runs["status"] == "faithful") & runs["median_cot"].notna()]
+    best = ok.loc[ok.groupby("speed")["median_cot"].idxmin()]
+    return best[["speed", "duty_factor", "phase_shift", "stride_duration", "median_cot"]].reset_index(drop=True)
 
 
 def within(best: float, values: np.ndarray, tolerance: float = 0.01) -> int | None:
@@ -45,20 +54,17 @@ def within(best: float, values: np.ndarray, tolerance: float = 0.01) -> int | No
 def confirmed(study_cfg, speed: float, pattern: str, top: list[dict], out: Path, workers: int) -> pd.DataFrame:
     """The ``top`` points re-run with the replicates' start-phase perturbation (``gaits.confirm``), the
     one to keep first: all replicates faithful, then the lowest mean."""
-    from pipeline.optimise.gaits import confirm
-
     table = confirm(study_cfg, speed, pattern, top, out, workers=workers)
     table["all_faithful"] = table["faithful_replicates"] == table["replicates"]
     return table.sort_values(["all_faithful", "mean"], ascending=[False, True], kind="stable")
 
 
-def optimum_row(study_cfg, gait: str, speed: float, out: Path, trials: int, workers: int) -> tuple[dict, list[dict]]:
-    """One (gait, speed) of the map: (its optimum row, its trials' rows)."""
-    from pipeline.optimise.search import best_feasible
-
+def optimum_row(study_cfg, gait: str, speed: float, out: Path, trials: int, workers: int,
+                known: dict | None = None) -> tuple[dict, list[dict]]:  # fmt: skip
+    """One (gait, speed) of the map: (its optimum row, its trials' rows); ``known``: a second start."""
     design = study_cfg.gait_map
     t0 = time.perf_counter()
-    study, best = optimise(study_cfg, speed, gait, out, trials, design.seed, workers=workers)
+    study, best = optimise(study_cfg, speed, gait, out, trials, design.seed, workers=workers, known=known)
     done = [t for t in study.trials if t.state.name == "COMPLETE"][:trials]
     values = np.array([t.value if violation(t) <= 0 else np.nan for t in done])
     trial_rows = [{"gait": gait, "speed": speed, "trial": t.number, **t.params, "value": t.value,
@@ -107,10 +113,7 @@ def slice_points(center: dict, plane: tuple[str, str], n: int, space) -> list[di
 
 def slices(study_cfg, optima: pd.DataFrame, out: Path, workers: int) -> pd.DataFrame:
     """The bound's COT on the three planes around its optimum at each of ``gait_map.slice_speeds``."""
-    from pipeline.study.sweep import aggregate, run_many
-
     design = study_cfg.gait_map
-    base = study_cfg.run_spec()
     rows = []
     for speed in design.slice_speeds:
         opt = optima[(optima["gait"] == "bound") & np.isclose(optima["speed"], speed)]
@@ -121,11 +124,7 @@ def slices(study_cfg, optima: pd.DataFrame, out: Path, workers: int) -> pd.DataF
                   "stride_ticks": int(o["stride_ticks"])}  # fmt: skip
         for plane in PLANES:
             points = slice_points(center, plane, design.slice_points, SPACES["bound"])
-            specs = [dataclasses.replace(base, speed=speed, gait=gait_of(base.gait, "bound", p, base.sim.control_dt))
-                     for p in points]  # fmt: skip
-            names = run_many(specs, out / "runs", workers=workers, log="none", quiet=True,
-                             energy_settings=study_cfg.energetics)  # fmt: skip
-            runs, _ = aggregate(out / "runs", names, study_cfg.faithful)
+            runs, _ = run_points(study_cfg, speed, "bound", points, out, workers)
             for p, (_, r) in zip(points, runs.iterrows(), strict=True):
                 rows.append({"speed": speed, "plane": f"{plane[0]}-{plane[1]}", "x": plane[0], "y": plane[1],
                              "x_value": p[plane[0]], "y_value": p[plane[1]], **p,
@@ -144,8 +143,20 @@ class GaitMap:
     wall_s: float
 
 
-def gait_map(study_cfg, out: Path, say: Callable[[str], None] = print) -> GaitMap:
-    """The whole map (module docstring)."""
+def known_points(sweep: pd.DataFrame | None, control_dt: float) -> dict[float, dict]:
+    """Per speed, the one-at-a-time sweep's best faithful point as a point of the bound's space."""
+    if sweep is None or sweep.empty:
+        return {}
+    return {float(r["speed"]): {"duty_factor": round(float(r["duty_factor"]), 6),
+                                "phase_shift": round(float(r["phase_shift"]), 6),
+                                "stride_ticks": int(round(float(r["stride_duration"]) / control_dt))}
+            for _, r in one_at_a_time(sweep).iterrows()}  # fmt: skip
+
+
+def gait_map(study_cfg, out: Path, sweep: pd.DataFrame | None = None, say: Callable[[str], None] = print) -> GaitMap:
+    """The whole map (module docstring); ``sweep``: the paper's one-at-a-time runs (runs.csv), whose best
+    faithful point at a speed is the bound's second start there."""
+    known = known_points(sweep, study_cfg.sim.control_dt)
     design = study_cfg.gait_map
     t0 = time.perf_counter()
     optima, trials = [], []
@@ -154,7 +165,8 @@ def gait_map(study_cfg, out: Path, say: Callable[[str], None] = print) -> GaitMa
         budget = design.trials_per_parameter * len(SPACES[gait])
         at = dataclasses.replace(study_cfg, speed=speed)
         say(f"gait map {k}/{len(jobs)}: {gait} at {speed:g} m/s, {budget} trials")
-        row, rows = optimum_row(at, gait, speed, out, budget, design.workers)
+        start = next((p for v, p in known.items() if np.isclose(v, speed)), None) if gait == "bound" else None
+        row, rows = optimum_row(at, gait, speed, out, budget, design.workers, known=start)
         optima.append(row)
         trials += rows
         left = (time.perf_counter() - t0) / k * (len(jobs) - k)

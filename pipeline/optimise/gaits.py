@@ -43,18 +43,27 @@ def gait_of(base, pattern: str, point: dict, control_dt: float):
     return BoundingGait(point["duty_factor"], point.get("phase_shift", base.phase_shift), T, pattern)
 
 
-def evaluator(study_cfg, speed: float, pattern: str, out: Path, workers: int):
-    """The batch objective of ``pattern`` at ``speed`` for ``optimise.search.minimise``."""
+def run_points(study_cfg, speed: float, pattern: str, points: list[dict], out: Path, workers: int,
+               start_phases: list[float] | None = None) -> tuple[pd.DataFrame, pd.DataFrame]:  # fmt: skip
+    """The runs of ``points`` of ``pattern``'s space at ``speed`` (each at every one of ``start_phases`` if
+    given, point by point) through the sweep's pool and run folders: (runs, strides) as ``aggregate``."""
     from pipeline.study.sweep import aggregate, run_many
 
     base = study_cfg.run_spec()
+    phases = start_phases or [base.protocol.start_phase]
+    specs = [dataclasses.replace(base, speed=speed, gait=gait_of(base.gait, pattern, p, base.sim.control_dt),
+                                 protocol=dataclasses.replace(base.protocol, start_phase=phase))
+             for p in points for phase in phases]  # fmt: skip
+    names = run_many(specs, out / "runs", workers=workers, log="none", quiet=True,
+                     energy_settings=study_cfg.energetics)  # fmt: skip
+    return aggregate(out / "runs", names, study_cfg.faithful)
+
+
+def evaluator(study_cfg, speed: float, pattern: str, out: Path, workers: int):
+    """The batch objective of ``pattern`` at ``speed`` for ``optimise.search.minimise``."""
 
     def evaluate(points: list[dict]) -> list[tuple[float, float]]:
-        specs = [dataclasses.replace(base, speed=speed, gait=gait_of(base.gait, pattern, p, base.sim.control_dt))
-                 for p in points]  # fmt: skip
-        names = run_many(specs, out / "runs", workers=workers, log="none", quiet=True,
-                         energy_settings=study_cfg.energetics)  # fmt: skip
-        runs, _ = aggregate(out / "runs", names, study_cfg.faithful)
+        runs, _ = run_points(study_cfg, speed, pattern, points, out, workers)
         results = []
         for _, r in runs.iterrows():
             cot = r.get("median_cot", np.nan)
@@ -66,8 +75,11 @@ def evaluator(study_cfg, speed: float, pattern: str, out: Path, workers: int):
     return evaluate
 
 
-def optimise(study_cfg, speed: float, pattern: str, out: Path, trials: int, seed: int, workers: int = 2):
-    """The optimisation of ``pattern`` at ``speed``; returns (the Optuna study, the best point or None)."""
+def optimise(study_cfg, speed: float, pattern: str, out: Path, trials: int, seed: int, workers: int = 2,
+             known: dict | None = None):  # fmt: skip
+    """The optimisation of ``pattern`` at ``speed``; returns (the Optuna study, the best point or None).
+    The search starts at the study's gait (the gait check's for the other patterns), then at ``known`` (a
+    point of the space known to be good, e.g. the paper's one-at-a-time sweep's best) if given."""
     space = SPACES[pattern]
     # the start: the study's gait for the bound, the gait check's (faithful at 1 m/s) for the others
     others = {g.pattern: g for g in study_cfg.gait_check.gaits}
@@ -83,7 +95,7 @@ def optimise(study_cfg, speed: float, pattern: str, out: Path, trials: int, seed
         print(f"  {name}: {done}/{total} trials, {best_text}, {time.perf_counter() - t0:.0f} s", flush=True)
 
     minimise(study, space, evaluator(study_cfg, speed, pattern, out, workers), trials, batch=workers,
-             start=start, progress=progress)  # fmt: skip
+             starts=[start] + ([known] if known and known != start else []), progress=progress)  # fmt: skip
     best = best_feasible(study)
     return study, best[0] if best else None
 
@@ -91,18 +103,11 @@ def optimise(study_cfg, speed: float, pattern: str, out: Path, trials: int, seed
 def confirm(study_cfg, speed: float, pattern: str, points: list[dict], out: Path, workers: int = 2) -> pd.DataFrame:
     """The best points run again with the replicates' start-phase perturbation: each one's 95 % interval."""
     from pipeline.study.replicates import interval, start_phases
-    from pipeline.study.sweep import aggregate, run_many
 
-    base = study_cfg.run_spec()
+    phases = start_phases(study_cfg.protocol.start_phase, study_cfg.replicates)
     rows = []
     for p in points:
-        gait = gait_of(base.gait, pattern, p, base.sim.control_dt)
-        specs = [dataclasses.replace(base, speed=speed, gait=gait,
-                                     protocol=dataclasses.replace(base.protocol, start_phase=phase))
-                 for phase in start_phases(base.protocol.start_phase, study_cfg.replicates)]  # fmt: skip
-        names = run_many(specs, out / "runs", workers=workers, log="none", quiet=True,
-                         energy_settings=study_cfg.energetics)  # fmt: skip
-        runs, strides = aggregate(out / "runs", names, study_cfg.faithful)
+        runs, strides = run_points(study_cfg, speed, pattern, [p], out, workers, start_phases=phases)
         faithful = runs[runs["status"] == "faithful"]
         ok = faithful["median_cot"].to_numpy()
         mean, low, high = interval(ok)
@@ -110,9 +115,9 @@ def confirm(study_cfg, speed: float, pattern: str, points: list[dict], out: Path
         if len(faithful):  # the positive-work COT (the trajectory optimisation's measure), median per run
             kept = strides[strides["run"].isin(faithful["run"]) & strides["valid"].astype(bool)]
             positive = float(kept.groupby("run")["cot_positive"].median().mean())
-        rows.append({**p, "stride_duration": gait.stride_duration, "faithful_replicates": len(ok),
-                     "replicates": len(runs), "mean": mean, "low": low, "high": high,
-                     "mean_positive": positive})  # fmt: skip
+        T = gait_of(study_cfg.gait, pattern, p, study_cfg.sim.control_dt).stride_duration
+        rows.append({**p, "stride_duration": T, "faithful_replicates": len(ok), "replicates": len(runs),
+                     "mean": mean, "low": low, "high": high, "mean_positive": positive})  # fmt: skip
     return pd.DataFrame(rows)
 
 

@@ -58,11 +58,13 @@ Progress = Callable[[int, int, float | None], None]  # (trials done, trials want
 
 
 def minimise(study: optuna.Study, space: Sequence[Dimension], evaluate: Evaluate, trials: int, batch: int = 2,
-             start: dict | None = None, progress: Progress | None = None) -> optuna.Study:  # fmt: skip
+             starts: Sequence[dict] = (), progress: Progress | None = None) -> optuna.Study:  # fmt: skip
     """Run ``study`` until it holds ``trials`` finished trials: ``batch`` points asked at a time, evaluated
-    together, told back; ``start`` (the paper's default, say) is the first point of a new study."""
-    if start is not None and not study.trials:
-        study.enqueue_trial(start)
+    together, told back; ``starts`` (the paper's default, the best point of a sweep) are the first points of
+    a new study."""
+    if not study.trials:
+        for start in starts:
+            study.enqueue_trial(start)
     # trials a killed run left unfinished are asked again
     for t in study.get_trials(deepcopy=False, states=(optuna.trial.TrialState.RUNNING,)):
         study.enqueue_trial(t.params)

@@ -20,7 +20,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
-from pipeline.optimise.gaitmap import PLANES, cheapest, crossovers, feasible_ranges, robust  # noqa: E402
+from pipeline.optimise.gaitmap import PLANES, cheapest, crossovers, feasible_ranges, one_at_a_time, robust  # noqa: E402
 from pipeline.optimise.gaits import SPACES  # noqa: E402
 
 #: the same group's trajectory optimisation of the A1 (Alqaham, Cheng, Gan, RA-L 2024,
@@ -30,13 +30,6 @@ SYMBOL = {"duty_factor": "γ", "phase_shift": "φ", "stride_ticks": "T"}
 COLORS = {"bound": "tab:red", "pronk": "tab:purple", "trot": "tab:blue", "pace": "tab:green"}
 LABEL = {"duty_factor": "duty factor $\\gamma$", "phase_shift": "phase shift $\\phi$",
          "stride_ticks": "stride duration $T$ (s)", "stride_duration": "stride duration $T$ (s)"}  # fmt: skip
-
-
-def one_at_a_time(runs: pd.DataFrame) -> pd.DataFrame:
-    """Per speed, the faithful run of the paper's one-at-a-time sweep with the lowest median COT."""
-    ok = runs[(runs["status"] == "faithful") & runs["median_cot"].notna()]
-    best = ok.loc[ok.groupby("speed")["median_cot"].idxmin()]
-    return best[["speed", "duty_factor", "phase_shift", "stride_duration", "median_cot"]].reset_index(drop=True)
 
 
 def comparison(optima: pd.DataFrame, sweep: pd.DataFrame) -> pd.DataFrame:

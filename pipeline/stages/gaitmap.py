@@ -24,8 +24,8 @@ def _body(args) -> None:
 
     study = study_from_config(OmegaConf.load(args.params))
     out, figures = Path(args.out), Path(args.figures)
-    result = gait_map(study, out)
     sweep = pd.read_csv(Path(args.sweep) / "runs.csv")
+    result = gait_map(study, out, sweep)
     result.optima.to_csv(out / "optima.csv", index=False)
     result.trials.to_csv(out / "trials.csv", index=False)
     result.slices.to_csv(out / "slices.csv", index=False)
