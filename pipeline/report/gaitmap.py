@@ -71,7 +71,6 @@ def _fmt(x, digits=3) -> str:
 
 def report(
     optima: pd.DataFrame,
-    trials: pd.DataFrame,
     cut: pd.DataFrame,
     sweep: pd.DataFrame,
     design,
@@ -83,7 +82,8 @@ def report(
     lines += [
         f"Each gait's timing optimised at each speed on the reference controller (Optuna TPE, "
         f"{design.trials_per_parameter} trials per timing parameter, seed {design.seed}; failed and unfaithful "
-        f"runs are constraint violations), the best {design.confirm} points re-run with the replicates' "
+        f"runs are constraint violations; the bound's search starts at the default gait and at the paper's "
+        f"one-at-a-time sweep's best point), the best {design.confirm} points re-run with the replicates' "
         "start-phase perturbation (95 % t-interval of the replicates' median COT); the optimum kept is the "
         "lowest mean, those whose replicates are all faithful first; an optimum with an unfaithful replicate is "
         "not robust and counts for no gait below. COT: paper eq. 3. Time on this machine (2 cores): the "
@@ -276,7 +276,7 @@ def _axis(name: str, value, control_dt: float) -> str:
     return f"{value * control_dt:.3f}" if name == "stride_ticks" else f"{value:.2f}"
 
 
-def metrics(optima: pd.DataFrame, sweep: pd.DataFrame, wall_s: float) -> dict:
+def metrics(optima: pd.DataFrame, sweep: pd.DataFrame) -> dict:
     """The map's headline numbers (reports/gait_map.json)."""
     best = cheapest(optima)
     out = {"search_min": round(float(optima["search_s"].sum()) / 60, 2),

@@ -32,15 +32,13 @@ def _body(args) -> None:
     Path(args.report).parent.mkdir(parents=True, exist_ok=True)
     result.optima.round(5).to_csv(Path(args.report).with_suffix(".csv"), index=False)
     Path(args.report).write_text(
-        report.report(
-            result.optima, result.trials, result.slices, sweep, study.gait_map, result.wall_s, study.sim.control_dt
-        )
+        report.report(result.optima, result.slices, sweep, study.gait_map, result.wall_s, study.sim.control_dt)
     )
     figures.mkdir(parents=True, exist_ok=True)
     report.figure_cot(result.optima, sweep, figures / "fig_gait_map.png")
     report.figure_timing(result.optima, figures / "fig_gait_map_timing.png")
     report.figure_slices(result.slices, result.optima, figures / "fig_gait_map_slices.png", study.sim.control_dt)
-    Path(args.metrics).write_text(json.dumps(report.metrics(result.optima, sweep, result.wall_s), indent=2) + "\n")
+    Path(args.metrics).write_text(json.dumps(report.metrics(result.optima, sweep), indent=2) + "\n")
     print(
         f"gait map ({result.wall_s / 60:.1f} min) written to {args.report}, {figures}/fig_gait_map*.png, {args.metrics}"
     )
