@@ -56,3 +56,45 @@ stages:
           cache: false
       - reports/figures/fig_gait_map_slices.png:
           cache: false
+  optimiser_check:
+    wdir: ..
+    cmd: >-
+      .venv/bin/python -m pipeline.stages.optimiser_check --params params.yaml --out data/sim/optimiser_check
+      --report reports/optimiser_check.md --figure reports/figures/fig_optimiser_check.png
+    deps:
+      - robot
+      - controller
+      - pipeline/__init__.py
+      - pipeline/sim
+      - pipeline/study
+      - pipeline/analysis
+      - pipeline/optimise
+      - pipeline/stages/__init__.py
+      - pipeline/stages/optimiser_check.py
+    params:
+      - params.yaml:
+          - gait
+          - controller
+          - sim
+          - scene
+          - actuator
+          - protocol
+          - energetics
+          - faithful
+          - replicates
+          - gait_map
+    outs:
+      - data/sim/optimiser_check/runs:
+          persist: true
+          cache: false
+      - data/sim/optimiser_check/check.journal:
+          persist: true
+          cache: false
+      - data/sim/optimiser_check/grid.csv
+      - data/sim/optimiser_check/seeds.csv
+      - data/sim/optimiser_check/trials.csv
+      - reports/optimiser_check.md:
+          cache: false
+    plots:
+      - reports/figures/fig_optimiser_check.png:
+          cache: false

@@ -87,3 +87,28 @@ def test_the_sweeps_best_faithful_point_is_a_start():
     # the cheapest faithful run, not the cheaper unfaithful one; T in whole 2 ms ticks
     assert known_points(sweep, 0.002) == {0.5: {"duty_factor": 0.22, "phase_shift": 0.5, "stride_ticks": 130}}
     assert known_points(None, 0.002) == {}
+
+
+def test_the_optimiser_check_grid_and_report(tmp_path):
+    from omegaconf import OmegaConf
+
+    from pipeline.optimise import gridcheck
+    from pipeline.study.config import study_from_config
+
+    study = study_from_config(OmegaConf.create({"gait_map": {"check_speed": 1.5, "check_seeds": 2}}))
+    points = gridcheck.grid_points(gridcheck.plane(study))
+    # the paper's 1.5 m/s ranges: gamma 0.18-0.60 (22 values), T 0.14-0.34 s (11 values of 10 ticks)
+    assert len(points) == 22 * 11 and points[0] == {"duty_factor": 0.18, "stride_ticks": 70}
+    assert points[-1] == {"duty_factor": 0.6, "stride_ticks": 170}
+    grid = pd.DataFrame(points).assign(status="faithful", median_cot=lambda t: 1 + (t["duty_factor"] - 0.3) ** 2)
+    grid.loc[0, "status"] = "failed"
+    trials = pd.DataFrame({"seed": [0, 0, 0, 1, 1], "trial": [1, 2, 3, 1, 2], "value": [1.2, np.nan, 1.005, 1.3, 1.2]})
+    seeds = pd.DataFrame({"seed": [0, 1], "runs_to_1pct": [3, None], "best": [1.005, 1.2], "grid_best": 1.0,
+                          "distinct_points": [3, 2]})  # fmt: skip
+    check = gridcheck.GridCheck(grid, seeds, trials)
+    text = gridcheck.report(check, study)
+    assert (
+        "per seed: 3, never" in text and "reached by 1 of 2 seeds" in text and "242 grid points, 241 faithful" in text
+    )
+    gridcheck.figure(check, study, tmp_path / "check.png")
+    assert (tmp_path / "check.png").stat().st_size > 10_000

@@ -1,0 +1,144 @@
+"""The optimiser checked against a dense grid, once, at one speed: every point of the bound's (gamma, T)
+plane over the paper's feasible ranges at ``gait_map.check_speed`` in steps of 0.02 (phi at the study's
+default), then the optimiser (``pipeline.optimise.search``, the gait map's settings) on the same plane and
+steps from ``check_seeds`` seeds.  Each seed's number of runs until its best faithful COT lies within 1 % of
+the grid's lowest faithful COT is the measure; the optimiser's points are grid points, so its runs are read
+back from the grid's run folders.
+
+Why a plane and not the 3-D grid: the 0.02-step (gamma, phi, T) grid is about 2,000-5,100 runs per speed
+(1-3 h on 2 cores); the plane is a few hundred, and the search over it is the same code.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from pipeline.optimise.gaitmap import within
+from pipeline.optimise.gaits import evaluator, run_points
+from pipeline.optimise.search import Dimension, minimise, open_study, violation
+from pipeline.study.design import PAPER_RANGES
+
+STEP = 0.02  # the grid's step of gamma (1) and T (s)
+
+
+def plane(study_cfg) -> tuple[Dimension, Dimension]:
+    """The checked plane as the optimiser's space: gamma and T (in control ticks) over the paper's ranges."""
+    speed, dt = study_cfg.gait_map.check_speed, study_cfg.sim.control_dt
+    (g0, g1), (t0, t1) = PAPER_RANGES[speed]["duty_factor"], PAPER_RANGES[speed]["stride_duration"]
+    ticks = round(STEP / dt)
+    return (Dimension("duty_factor", g0, g1, STEP),
+            Dimension("stride_ticks", round(t0 / dt), round(t1 / dt), ticks, integer=True))  # fmt: skip
+
+
+def grid_points(space: tuple[Dimension, Dimension]) -> list[dict]:
+    g, t = space
+    gammas = np.round(np.arange(g.low, g.high + 1e-9, g.step), 6)
+    ticks = range(int(t.low), int(t.high) + 1, int(t.step))
+    return [{"duty_factor": float(a), "stride_ticks": int(b)} for a in gammas for b in ticks]
+
+
+@dataclasses.dataclass
+class GridCheck:
+    grid: pd.DataFrame  # one row per grid point: duty_factor, stride_ticks, status, median_cot
+    seeds: pd.DataFrame  # one row per seed: runs to 1 %, its best, the grid's best
+    trials: pd.DataFrame  # every seed's trials in order: seed, trial, value (NaN: not faithful)
+
+
+def grid_check(study_cfg, out: Path) -> GridCheck:
+    design = study_cfg.gait_map
+    speed, workers = design.check_speed, design.workers
+    space = plane(study_cfg)
+    points = grid_points(space)
+    print(f"optimiser check: the {len(points)}-point grid at {speed:g} m/s")
+    runs, _ = run_points(study_cfg, speed, "bound", points, out, workers)
+    grid = pd.DataFrame(points).assign(status=runs["status"].to_numpy(), median_cot=runs["median_cot"].to_numpy())
+    ok = grid[grid["status"] == "faithful"]
+    best = float(ok["median_cot"].min())
+    start = {"duty_factor": study_cfg.gait.duty_factor,
+             "stride_ticks": round(study_cfg.gait.stride_duration / study_cfg.sim.control_dt)}  # fmt: skip
+    seeds, trials = [], []
+    for seed in range(design.check_seeds):
+        study = open_study(out / "check.journal", f"check_v{speed:g}_seed{seed}", seed)
+        minimise(study, space, evaluator(study_cfg, speed, "bound", out, workers), design.check_budget,
+                 batch=workers, starts=[start])  # fmt: skip
+        done = [t for t in study.trials if t.state.name == "COMPLETE"][: design.check_budget]
+        values = np.array([t.value if violation(t) <= 0 else np.nan for t in done])
+        trials += [{"seed": seed, "trial": k + 1, "value": v} for k, v in enumerate(values)]
+        seeds.append({"seed": seed, "runs_to_1pct": within(best, values), "best": float(np.nanmin(values)),
+                      "grid_best": best, "distinct_points": len({tuple(t.params.values()) for t in done})})  # fmt: skip
+        print(f"  seed {seed}: within 1 % of the grid's best after {seeds[-1]['runs_to_1pct']} runs")
+    return GridCheck(grid, pd.DataFrame(seeds), pd.DataFrame(trials))
+
+
+def report(check: GridCheck, study_cfg) -> str:
+    design, dt = study_cfg.gait_map, study_cfg.sim.control_dt
+    g, s = check.grid, check.seeds
+    ok = g[g["status"] == "faithful"]
+    low = ok.loc[ok["median_cot"].idxmin()]
+    reached = s["runs_to_1pct"].dropna()
+    median = float(np.median(s["runs_to_1pct"].fillna(np.inf)))
+    per_seed = ", ".join("never" if pd.isna(v) else f"{v:.0f}" for v in s["runs_to_1pct"])
+    lines = [
+        "# The optimiser against a dense grid",
+        "",
+        f"The bound at {design.check_speed:g} m/s, phi {study_cfg.gait.phase_shift:g}: gamma and T over the paper's "
+        f"ranges in steps of {STEP} ({len(g)} grid points, {len(ok)} faithful). The grid's lowest faithful median "
+        f"COT: {low['median_cot']:.4f} at gamma {low['duty_factor']:.2f}, T {low['stride_ticks'] * dt:.2f} s.",
+        "",
+        f"The optimiser (Optuna TPE, the gait map's settings, starting at the default gait) on the same plane, "
+        f"{design.check_budget} runs per seed at most, {len(s)} seeds: runs until its best faithful COT lies within "
+        f"1 % of the grid's best, per seed: {per_seed}; "
+        f"median {'never' if not np.isfinite(median) else f'{median:.0f}'} (target: ≤ 120; reached by "
+        f"{len(reached)} of {len(s)} seeds).",
+        "",
+        "| seed | runs to 1 % | its best COT | distinct points tried |",
+        "|---|---|---|---|",
+    ]  # fmt: skip
+    for _, r in s.iterrows():
+        runs = "never" if pd.isna(r["runs_to_1pct"]) else f"{r['runs_to_1pct']:.0f}"
+        lines.append(f"| {r['seed']:.0f} | {runs} | {r['best']:.4f} | {r['distinct_points']:.0f} |")
+    lines += ["", "Not checked: the 3-D grid (gamma, phi, T), about 2,000-5,100 runs per speed.", ""]
+    return "\n".join(lines)
+
+
+def figure(check: GridCheck, study_cfg, path: Path) -> None:
+    """The grid's COT (faithful points) beside each seed's running best against runs, with the 1 % band."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    dt = study_cfg.sim.control_dt
+    g = check.grid
+    gammas, ticks = sorted(g["duty_factor"].unique()), sorted(g["stride_ticks"].unique())
+    image = np.full((len(ticks), len(gammas)), np.nan)
+    for _, r in g[g["status"] == "faithful"].iterrows():
+        image[ticks.index(r["stride_ticks"]), gammas.index(r["duty_factor"])] = r["median_cot"]
+    fig, (a, b) = plt.subplots(1, 2, figsize=(12, 4.2))
+    half = STEP / 2
+    extent = (gammas[0] - half, gammas[-1] + half, ticks[0] * dt - half, ticks[-1] * dt + half)
+    im = a.imshow(image, origin="lower", aspect="auto", cmap="viridis", extent=extent)
+    fig.colorbar(im, ax=a, label="median COT (faithful runs; blank: unfaithful or failed)")
+    low = g[g["status"] == "faithful"].sort_values("median_cot").iloc[0]
+    a.plot(low["duty_factor"], low["stride_ticks"] * dt, "*", color="white", mec="black", ms=13, label="grid's best")
+    a.set_xlabel("duty factor $\\gamma$")
+    a.set_ylabel("stride duration $T$ (s)")
+    a.set_title(f"the grid at {study_cfg.gait_map.check_speed:g} m/s ({len(g)} runs)", fontsize=9)
+    a.legend(fontsize=7, loc="upper right")
+    best = float(check.seeds["grid_best"].iloc[0])
+    for seed, t in check.trials.groupby("seed"):
+        running = np.fmin.accumulate(np.where(np.isfinite(t["value"]), t["value"], np.inf))
+        b.step(t["trial"], np.where(np.isfinite(running), running, np.nan), where="post", label=f"seed {seed}")
+    b.axhspan(best, best * 1.01, color="grey", alpha=0.3, label="within 1 % of the grid's best")
+    b.set_xlabel("runs")
+    b.set_ylabel("best faithful COT so far")
+    b.set_title("the optimiser's running best", fontsize=9)
+    b.legend(fontsize=7)
+    b.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)

@@ -1,0 +1,38 @@
+"""Stage optimiser_check (gaitmap/dvc.yaml, outside the default pipeline): the dense (gamma, T) grid at
+``gait_map.check_speed`` and the optimiser on it from several seeds (pipeline/optimise/gridcheck.py) into
+OUT (run folders, the study journal, grid.csv, seeds.csv, trials.csv), the report and the figure."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from pipeline.stages import run_stage
+
+FLAGS = ["--params", "--out", ("--report", dict(required=True)), ("--figure", dict(required=True))]
+
+
+def _body(args) -> None:
+    from omegaconf import OmegaConf
+
+    from pipeline.optimise import gridcheck
+    from pipeline.study.config import study_from_config
+
+    study = study_from_config(OmegaConf.load(args.params))
+    out = Path(args.out)
+    check = gridcheck.grid_check(study, out)
+    check.grid.to_csv(out / "grid.csv", index=False)
+    check.seeds.to_csv(out / "seeds.csv", index=False)
+    check.trials.to_csv(out / "trials.csv", index=False)
+    Path(args.report).parent.mkdir(parents=True, exist_ok=True)
+    Path(args.report).write_text(gridcheck.report(check, study))
+    Path(args.figure).parent.mkdir(parents=True, exist_ok=True)
+    gridcheck.figure(check, study, Path(args.figure))
+    print(f"optimiser check written to {args.report}, {args.figure}")
+
+
+def main(argv=None) -> None:
+    run_stage(__doc__, FLAGS, _body, argv)
+
+
+if __name__ == "__main__":
+    main()
