@@ -47,9 +47,10 @@ def gait_of(base, pattern: str, point: dict, control_dt: float):
 
 
 def run_points(study_cfg, speed: float, pattern: str, points: list[dict], out: Path, workers: int,
-               start_phases: list[float] | None = None) -> tuple[pd.DataFrame, pd.DataFrame]:  # fmt: skip
+               start_phases: list[float] | None = None, quiet: bool = True):  # fmt: skip
     """The runs of ``points`` of ``pattern``'s space at ``speed`` (each at every one of ``start_phases`` if
-    given, point by point) through the sweep's pool and run folders: (runs, strides) as ``aggregate``."""
+    given, point by point) through the sweep's pool and run folders: (runs, strides) as ``aggregate``;
+    ``quiet=False`` shows the sweep's progress bar (for many points at once)."""
     from pipeline.study.sweep import aggregate, run_many
 
     base = study_cfg.run_spec()
@@ -57,7 +58,7 @@ def run_points(study_cfg, speed: float, pattern: str, points: list[dict], out: P
     specs = [dataclasses.replace(base, speed=speed, gait=gait_of(base.gait, pattern, p, base.sim.control_dt),
                                  protocol=dataclasses.replace(base.protocol, start_phase=phase))
              for p in points for phase in phases]  # fmt: skip
-    names = run_many(specs, out / "runs", workers=workers, log="none", quiet=True,
+    names = run_many(specs, out / "runs", workers=workers, log="none", quiet=quiet,
                      energy_settings=study_cfg.energetics)  # fmt: skip
     return aggregate(out / "runs", names, study_cfg.faithful)
 

@@ -54,7 +54,7 @@ def grid_check(study_cfg, out: Path) -> GridCheck:
     space = plane(study_cfg)
     points = grid_points(space)
     print(f"optimiser check: the {len(points)}-point grid at {speed:g} m/s")
-    runs, _ = run_points(study_cfg, speed, "bound", points, out, workers)
+    runs, _ = run_points(study_cfg, speed, "bound", points, out, workers, quiet=False)
     grid = pd.DataFrame(points).assign(status=runs["status"].to_numpy(), median_cot=runs["median_cot"].to_numpy())
     ok = grid[grid["status"] == "faithful"]
     best = float(ok["median_cot"].min())
