@@ -53,3 +53,25 @@ def test_a_resumed_study_does_not_repeat_its_random_start(tmp_path):
     again = minimise(open_study(path, "toy", seed=3), SPACE, evaluate, trials=8, batch=2)
     first, then = [t.params for t in again.trials[:4]], [t.params for t in again.trials[4:]]
     assert len(then) == 4 and not any(p in first for p in then)
+
+
+def test_a_point_asked_twice_in_a_batch_gets_a_result_each(monkeypatch, tmp_path):
+    # run_many runs a spec once however often it is given; the objective must still answer every point
+    import pandas as pd
+
+    import pipeline.study.sweep as sweep
+    from pipeline.optimise.gaits import run_points
+    from pipeline.study.config import StudyConfig
+    from pipeline.study.runs import run_name
+
+    def run_many(specs, *args, **kwargs):
+        return list(dict.fromkeys(run_name(s) for s in specs))
+
+    def aggregate(out, names, criteria):
+        return pd.DataFrame({"run": names, "status": "faithful", "median_cot": range(len(names))}), pd.DataFrame()
+
+    monkeypatch.setattr(sweep, "run_many", run_many)
+    monkeypatch.setattr(sweep, "aggregate", aggregate)
+    a, b = {"duty_factor": 0.3, "stride_ticks": 110}, {"duty_factor": 0.4, "stride_ticks": 110}
+    runs, _ = run_points(StudyConfig(), 1.0, "bound", [a, b, a], tmp_path, workers=1)
+    assert list(runs["median_cot"]) == [0, 1, 0]

@@ -51,6 +51,7 @@ def run_points(study_cfg, speed: float, pattern: str, points: list[dict], out: P
     """The runs of ``points`` of ``pattern``'s space at ``speed`` (each at every one of ``start_phases`` if
     given, point by point) through the sweep's pool and run folders: (runs, strides) as ``aggregate``;
     ``quiet=False`` shows the sweep's progress bar (for many points at once)."""
+    from pipeline.study.runs import run_name
     from pipeline.study.sweep import aggregate, run_many
 
     base = study_cfg.run_spec()
@@ -60,7 +61,10 @@ def run_points(study_cfg, speed: float, pattern: str, points: list[dict], out: P
              for p in points for phase in phases]  # fmt: skip
     names = run_many(specs, out / "runs", workers=workers, log="none", quiet=quiet,
                      energy_settings=study_cfg.energetics)  # fmt: skip
-    return aggregate(out / "runs", names, study_cfg.faithful)
+    runs, strides = aggregate(out / "runs", names, study_cfg.faithful)
+    # one row per spec, in order: run_many runs a point asked twice (a batch may) once
+    rows = runs.set_index("run").loc[[run_name(spec) for spec in specs]].reset_index()
+    return rows, strides
 
 
 def evaluator(study_cfg, speed: float, pattern: str, out: Path, workers: int):
