@@ -103,7 +103,7 @@ def report(
                      f"{_fmt(r['cot_positive'])} |{edges(r)}")  # fmt: skip
     none = sorted(set(optima["speed"]) - set(best["speed"]))
     if none:
-        lines += ["", f"No gait had a faithful run at {', '.join(f'{v:g}' for v in none)} m/s."]
+        lines += ["", f"No gait had a robust optimum at {', '.join(f'{v:g}' for v in none)} m/s."]
     lines += ["", "## Crossovers", ""]
     cross = crossovers(optima)
     if not cross:
@@ -158,12 +158,14 @@ def report(
                 where = f", lowest {low['cot']:.3f} at {at}"
                 o = optima[(optima["gait"] == "bound") & np.isclose(optima["speed"], v)]["cot"]
                 if len(o) and low["cot"] < 0.99 * o.iloc[0]:
-                    where += (f": {100 * (1 - low['cot'] / o.iloc[0]):.1f} % below the optimum found (a single run, "
-                              "not replicated: the optimiser's budget missed it)")  # fmt: skip
+                    where += (f": {100 * (1 - low['cot'] / o.iloc[0]):.1f} % below the confirmed optimum (a single "
+                              "run, not replicated: within the replicates' spread of a few per cent, or a point the "
+                              "search missed)")  # fmt: skip
             named = "-".join(SYMBOL[n] for n in plane.split("-"))
             lines.append(f"- {v:g} m/s, {named}: {len(ok)}/{len(t)} faithful{where}")
     lines += ["", "Not in this map: a gallop (the controller's contact groups pair feet scheduled together; a gallop's "
-              "four feet land apart), speeds between the ones listed, and a dense-grid check of the optimiser.",
+              "four feet land apart), speeds between the ones listed, a 3-D dense-grid check of the optimiser (the "
+              "(gamma, T) plane's: reports/optimiser_check.md).",
               ""]  # fmt: skip
     return "\n".join(lines)
 
@@ -171,7 +173,7 @@ def report(
 def figure_cot(optima: pd.DataFrame, sweep: pd.DataFrame, out: Path) -> None:
     """COT against speed per gait (the confirmed optima with their intervals), the sweep's best bound and
     the trajectory-optimisation anchor (positive work; our bound's positive-work COT beside it)."""
-    fig, ax = plt.subplots(figsize=(7.5, 4.6))
+    fig, ax = plt.subplots(figsize=(10.5, 4.6))
     ok = robust(optima)
     for g in dict.fromkeys(optima["gait"]):
         t = ok[ok["gait"] == g].sort_values("speed")
@@ -197,7 +199,7 @@ def figure_cot(optima: pd.DataFrame, sweep: pd.DataFrame, out: Path) -> None:
     ax.set_ylim(bottom=0)
     ax.plot([], [], "o", mfc="none", color="0.3", label="optimum with an unfaithful replicate (not robust)")
     ax.set_title("Energy-optimal timing of each gait per speed (reference controller, faithful runs)", fontsize=10)
-    ax.legend(fontsize=7, loc="upper right")
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))  # beside the axes, never on the data
     ax.grid(alpha=0.3)
     fig.tight_layout()
     fig.savefig(out, dpi=120)
