@@ -440,9 +440,16 @@ class BoundingController:
             self.mpc = PredictiveStance(params.mpc, rec)
             if params.mpc.rates == "momentum":
                 self._momentum = CentroidalView(build_pinocchio_model())
-        self._ring = np.zeros(TICK_RING, TICK)
-        self._ticks = [self._ring[k : k + 1] for k in range(TICK_RING)]
+        # the last TICK_RING ticks' records, each an array of its own (aligned floats: ``Plant``'s buffers)
+        self._ticks = [np.zeros(1, TICK) for _ in range(TICK_RING)]
         self._next = 0
+
+    def restart_solvers(self) -> None:
+        """The force QP's and the MPC's PIQP solvers start afresh at their next solve (at the end of a
+        run's hold, where a warm start continues: ``pipeline.sim.simulate``)."""
+        self.qp.restart_solvers()
+        if self.mpc is not None:
+            self.mpc.restart_solvers()
 
     # --- gait -----------------------------------------------------------------------------------
     def request_gait(self, gait: PeriodicGait | list[PeriodicGait], now: float) -> None:

@@ -260,5 +260,13 @@ class PredictiveStance:
         self.solve_time += time.perf_counter() - start
         return ok
 
+    def restart_solvers(self) -> None:
+        """Drop the PIQP solvers (``ForceQP.restart_solvers``)."""
+        self._solvers = {}
+
+    def __getstate__(self) -> dict:
+        """Picklable (a warm start): without the solvers, which the next plan sets up afresh."""
+        return {**self.__dict__, "_solvers": {}}
+
     def tick(self) -> None:
         self._since += 1

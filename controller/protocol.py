@@ -85,6 +85,10 @@ class Protocol:
     def _enter(self, phase: str, t: float) -> None:
         self.phase, self.phase_start = phase, t
 
+    def switch_due(self, t: float) -> bool:
+        """The hold ends at ``t``: this tick's ``update`` enters "switch"."""
+        return self.phase == "hold" and t - self.phase_start >= self.s.hold_time - 1e-9
+
     def update(self, t: float, stride_count: int, gait_switched: bool) -> str:
         """Advance the phase.  ``stride_count``: strides started since bounding began (the controller's
         running count); ``gait_switched``: the gait under test has taken over."""
@@ -93,7 +97,7 @@ class Protocol:
             self._enter("ramp", t)
         elif self.phase == "ramp" and t - self.phase_start >= self.ramp_duration - 1e-9:
             self._enter("hold", t)
-        elif self.phase == "hold" and t - self.phase_start >= s.hold_time - 1e-9:
+        elif self.switch_due(t):
             self._enter("switch", t)
         elif self.phase == "switch" and gait_switched:
             self._enter("settle", t)

@@ -188,6 +188,18 @@ class ForceQP:
         self.solve_time = 0.0  # s spent solving, for benchmarks
         self._bounds: dict[int, tuple[np.ndarray, np.ndarray]] = {}  # stance feet -> (x_l, x_u)
 
+    def restart_solvers(self) -> None:
+        """Drop the PIQP solvers: each stance set's next solve sets its solver up afresh (PIQP's state
+        after updates is not that of a fresh setup, and cannot be copied)."""
+        for entry in self._entries.values():
+            entry[2] = None
+
+    def __getstate__(self) -> dict:
+        """Picklable (a warm start): without the solvers, which the next solve sets up afresh."""
+        state = self.__dict__.copy()
+        state["_entries"] = {key: [*entry[:2], None, *entry[3:]] for key, entry in self._entries.items()}
+        return state
+
     def reset(self) -> None:
         """No stance feet: the next solve starts from lam_prev = 0."""
         if self._previous_set:

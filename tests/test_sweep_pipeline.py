@@ -201,10 +201,10 @@ def test_a_worker_killed_by_a_signal_is_a_failed_run_and_the_sweep_goes_on(tmp_p
 
     real = sweep_module.simulate
 
-    def deadly(spec):
+    def deadly(spec, **kwargs):
         if spec.gait.duty_factor == 0.24:
             os.kill(os.getpid(), signal.SIGKILL)
-        return real(spec)
+        return real(spec, **kwargs)
 
     monkeypatch.setattr(sweep_module, "simulate", deadly)  # the workers are forked: they see it
     protocol = ProtocolSettings(hold_time=0.2, transition_strides=1, settle_strides=1, record_strides=2)

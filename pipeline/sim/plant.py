@@ -212,14 +212,35 @@ class Plant:
         self.finite = True  # qpos and qvel finite after the last tick
         self.max_penetration = 0.0
         self.body_contact = ""  # a non-foot geom touching the ground at the last physics step
-        # two records each, written in turn: a tick's read-outs and state stay valid through the next tick
-        physics, states = np.zeros(2, PHYSICS), np.zeros(2, STATE)
-        self._buffers = ((physics[0:1], states[0:1]), (physics[1:2], states[1:2]))
+        # two records each, written in turn: a tick's read-outs and state stay valid through the next tick.
+        # Each record an array of its own: a view at an odd offset of a two-record array would put its
+        # floats off their 8-byte alignment, where BLAS takes other code paths (other roundings) than for
+        # the same numbers in an array of their own, such as a warm start's unpickled copy
+        self._buffers = tuple((np.zeros(1, PHYSICS), np.zeros(1, STATE)) for _ in range(2))
         self._turn = 0
         #: the last tick's read-outs (a ``PHYSICS`` record; valid until the tick after next)
         self.physics = np.zeros(1, PHYSICS)
         #: the controller's view of the state after the last tick (a ``STATE`` record), None before
         self.state: np.ndarray | None = None
+
+    def __getstate__(self) -> dict:
+        """Picklable (a warm start): MuJoCo's data as its full integration state (``mj_getState``), which
+        is all that its next step reads; the rest of MjData is scratch, recomputed by that step."""
+        state = self.__dict__.copy()
+        sig = mujoco.mjtState.mjSTATE_INTEGRATION
+        saved = np.empty(mujoco.mj_stateSize(self._model, sig))
+        mujoco.mj_getState(self._model, self._data, saved, sig)
+        state["_data"] = saved
+        del state["_joint_rates"]
+        return state
+
+    def __setstate__(self, state: dict) -> None:
+        """Unpickled: a new MjData set to the saved integration state, the joint-rate view into it."""
+        self.__dict__.update(state)
+        data = mujoco.MjData(self._model)
+        mujoco.mj_setState(self._model, data, state["_data"], mujoco.mjtState.mjSTATE_INTEGRATION)
+        self._data = data
+        self._joint_rates = data.qvel[6:18]
 
     @property
     def model(self) -> mujoco.MjModel:

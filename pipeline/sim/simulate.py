@@ -13,8 +13,9 @@ the physics rate -> measured contact forces -> failure checks -> log row.  A fai
 from __future__ import annotations
 
 import math
+import pickle
 import time as wallclock
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 
 import mujoco
 import numpy as np
@@ -121,144 +122,248 @@ def max_run_time(spec: RunSpec, ramp_duration: float) -> float:
     )
 
 
-def simulate(spec: RunSpec, progress=None, time_steps: bool = False) -> RunResult:
-    """Run ``spec`` to the end of its recording or to its first failure.  ``time_steps`` (benchmarks):
-    also time MuJoCo's steps alone (``meta["timing_s"]["MuJoCo steps"]``, part of "physics")."""
-    wall0 = wallclock.perf_counter()
-    dt = spec.sim.control_dt
-    default = spec.protocol.ramp_gait.periodic(dt)
-    model = build_mujoco_model(spec.scene.name, spec.sim.timestep, spec.scene.contact)
-    if spec.sim.mass_scale != 1.0:
-        model.body_mass[1:] *= spec.sim.mass_scale
-        model.body_inertia[1:] *= spec.sim.mass_scale
-        mujoco.mj_setConst(model, mujoco.MjData(model))
-    plant = Plant(
-        model, actuator=spec.actuator, belt_speed=spec.scene.belt_speed, contact_threshold=spec.sim.contact_threshold
+def prefix_spec(spec: RunSpec) -> RunSpec:
+    """The part of ``spec`` that decides a run up to the end of its hold, when the gait under test is
+    requested: ``spec`` with the gait under test and the stride counts after the hold at their defaults.
+    Runs whose prefix specs are equal share that part bitwise: one warm start (``snapshot``) serves them."""
+    d = ProtocolSettings()
+    protocol = replace(
+        spec.protocol,
+        transition_strides=d.transition_strides,
+        settle_strides=d.settle_strides,
+        record_strides=d.record_strides,
     )
-    plant.time_steps = time_steps
-    status, reason = "ok", ""
-    try:
-        reset_to_stand(model, plant.data, plant.index)
-    except mujoco.FatalError as err:
-        status, reason = "failed", f"MuJoCo error: {err} at t = 0 (setting up the stand)"
-    plant.start_belt()
-    protocol = Protocol(spec.protocol, spec.speed)
-    monitor = FailureMonitor(spec.protocol.failure, dt)
-    controller: BoundingController | None = None
-    stand = stand_command()  # the plant only reads commands: one serves every stand tick
-    pending = [stand] * spec.sim.latency_ticks
+    return replace(spec, gait=BoundingGait(), protocol=protocol)
 
-    n_max = int(math.ceil(max_run_time(spec, protocol.ramp_duration) / dt)) + 1
-    log = new_log(n_max)
-    n = 0
-    threshold = spec.sim.contact_threshold
-    perf = wallclock.perf_counter
-    t_physics = t_qp = t_mpc = t_controller = 0.0  # s, wall time per part of the loop
-    latency = spec.sim.latency_ticks
-    state = plant.read_state()
-    for n in range(n_max if status == "ok" else 0):
-        # the foot sensors: mean normal force over the physics steps of the last tick
-        before, body_contact = plant.physics, plant.body_contact
-        t, height, uprightness, forward_speed = sense(state, before, threshold)
-        stride_count = controller.stride_count if controller else 0
-        switched = controller.gait_switched if controller else False
-        phase = protocol.update(t, stride_count, switched)
-        if phase == "done":
-            # a short tail after the recording, so the last recorded stride's closing touchdown is seen
-            if t >= protocol.phase_start + TAIL_STRIDES * spec.gait.stride_duration:
-                break
-        v_cmd = protocol.speed(t)
-        if phase == "stand":
-            tick, decided = stand, False
-        else:
-            if controller is None:
-                start = t - spec.protocol.start_phase * default.stride_duration
-                controller = BoundingController(
-                    spec.controller, default, dt, start_time=start, foot_plane_height=FOOT_RADIUS
-                )
-            if phase == "switch" and not controller.gait_switch_pending and not controller.gait_switched:
-                steps = spec.protocol.ramp_gait.transition_to(spec.gait, spec.protocol.transition_strides, dt)
-                controller.request_gait(steps, t)
-            q0, m0 = controller.qp.solve_time, controller.plan_time
-            c2 = perf()
-            tick, decided = controller.step(state, t, v_cmd), True
-            dq, dm = controller.qp.solve_time - q0, controller.plan_time - m0
-            t_qp += dq
-            t_mpc += dm
-            t_controller += perf() - c2 - dq - dm
-        if latency:
-            pending.append(tick)
-            plant.apply(pending.pop(0))
-        else:
-            plant.apply(tick)
-        c3 = perf()
-        try:
-            plant.advance(dt)
-        except mujoco.FatalError as err:
-            status, reason = "failed", f"MuJoCo error: {err} at t = {t:.3f} s ({phase})"
-            break
-        t_physics += perf() - c3
-        log_tick(log, n, PHASE_INDEX[phase], state, plant.physics, tick, plant.belt_x, decided)
-        why = monitor.check(
-            height,
-            uprightness,
-            forward_speed,
-            plant.finite,
-            body_contact,
-            controller.qp_failures_in_a_row if controller else 0,
-            v_cmd,
-            phase in HELD,
+
+class _Run:
+    """One run's loop and everything it carries from tick to tick: the plant (MuJoCo's model and data),
+    the controller, the protocol, the failure monitor, the commands in flight and the log.  Picklable: a
+    run stopped at the end of its hold is a warm start (``snapshot``) that ``simulate`` continues."""
+
+    def __init__(self, spec: RunSpec, time_steps: bool = False) -> None:
+        self.spec = spec
+        self.prefix = prefix_spec(spec)
+        dt = spec.sim.control_dt
+        self.default = spec.protocol.ramp_gait.periodic(dt)
+        model = build_mujoco_model(spec.scene.name, spec.sim.timestep, spec.scene.contact)
+        if spec.sim.mass_scale != 1.0:
+            model.body_mass[1:] *= spec.sim.mass_scale
+            model.body_inertia[1:] *= spec.sim.mass_scale
+            mujoco.mj_setConst(model, mujoco.MjData(model))
+        self.plant = plant = Plant(
+            model,
+            actuator=spec.actuator,
+            belt_speed=spec.scene.belt_speed,
+            contact_threshold=spec.sim.contact_threshold,
         )
-        if why is None and n == n_max - 1:
-            why = "did not finish its strides in the time allowed"
-        if why is not None:
-            status, reason = "failed", f"{why} at t = {t:.3f} s ({phase})"
-            n += 1
-            break
-        if progress is not None and n % 500 == 0:
-            progress(t, phase)
-        state = plant.state
-    else:
-        n = n_max if status == "ok" else 0
-    log = log_frame(log[:n])
-    strides = recorded_strides(log, spec.sim, spec.gait.stride_duration, spec.gait.pattern)
-    stats = {}
-    if len(strides):
-        first, last = strides["t_start"].iloc[0], strides["t_end"].iloc[-1]
-        window = log[(log["t"] >= first) & (log["t"] <= last)]
-        stats = {
-            "mean_speed": float((window["x"].iloc[-1] - window["x"].iloc[0]) / (last - first)),
-            "height_mean_m": float(window["z"].mean()),
-            "height_pp_m": float(window["z"].max() - window["z"].min()),
-            "pitch_mean_rad": float(window["pitch"].mean()),
-            "pitch_pp_rad": float(window["pitch"].max() - window["pitch"].min()),
+        plant.time_steps = time_steps
+        self.status, self.reason = "ok", ""
+        try:
+            reset_to_stand(model, plant.data, plant.index)
+        except mujoco.FatalError as err:
+            self.status, self.reason = "failed", f"MuJoCo error: {err} at t = 0 (setting up the stand)"
+        plant.start_belt()
+        self.protocol = Protocol(spec.protocol, spec.speed)
+        self.monitor = FailureMonitor(spec.protocol.failure, dt)
+        self.controller: BoundingController | None = None
+        self.stand = stand_command()  # the plant only reads commands: one serves every stand tick
+        self.pending = [self.stand] * spec.sim.latency_ticks
+        self.n_max = int(math.ceil(max_run_time(spec, self.protocol.ramp_duration) / dt)) + 1
+        self.log = new_log(self.n_max)
+        self.n = 0  # the next tick
+        self.finished = self.status != "ok"
+        self.state = plant.read_state()
+        self.warm_start_s = 0.0  # simulated time this run was continued from (0: a cold start)
+        self.timing = dict.fromkeys(("physics", "qp", "mpc", "controller"), 0.0)  # s, wall time per part
+
+    def __getstate__(self) -> dict:
+        state = self.__dict__.copy()
+        state["log"] = self.log[: self.n].copy()
+        return state
+
+    def forget_clocks(self) -> None:
+        """Zero the wall-clock timers (of the loop, the plant, the QP and the MPC)."""
+        self.timing = dict.fromkeys(self.timing, 0.0)
+        self.plant.step_time = self.plant.state_time = 0.0
+        c = self.controller
+        if c is not None:
+            c.qp.solve_time = c.plan_time = 0.0
+            if c.mpc is not None:
+                c.mpc.solve_time = 0.0
+
+    def adopt(self, spec: RunSpec) -> None:
+        """Go on as ``spec`` (whose prefix spec must be this run's) from where this run stopped."""
+        if prefix_spec(spec) != self.prefix:
+            raise ValueError("a warm start serves only runs with its configuration up to the hold (prefix_spec)")
+        self.spec = spec
+        self.protocol.s = spec.protocol
+        self.n_max = int(math.ceil(max_run_time(spec, self.protocol.ramp_duration) / spec.sim.control_dt)) + 1
+        log = new_log(self.n_max)
+        log[: self.n] = self.log[: self.n]
+        self.log = log
+        self.warm_start_s = float(self.plant.data.time)
+
+    def advance(self, progress=None, stop_at_switch: bool = False) -> bool:
+        """Run ticks to the end of the run, or (``stop_at_switch``) to the tick at which the gait under
+        test is due; True when it stopped there.  At that tick the controller's QP solvers start afresh
+        (cold and warm runs alike: PIQP's warm state cannot be carried over bitwise)."""
+        if self.finished:
+            return False
+        spec, plant, protocol, monitor = self.spec, self.plant, self.protocol, self.monitor
+        dt, default, stand, pending = spec.sim.control_dt, self.default, self.stand, self.pending
+        log, n_max = self.log, self.n_max
+        controller, state, status, reason = self.controller, self.state, self.status, self.reason
+        threshold = spec.sim.contact_threshold
+        latency = spec.sim.latency_ticks
+        perf = wallclock.perf_counter
+        t_physics = t_qp = t_mpc = t_controller = 0.0
+        stopped = False
+        n = self.n
+        for n in range(self.n, n_max):
+            # the foot sensors: mean normal force over the physics steps of the last tick
+            before, body_contact = plant.physics, plant.body_contact
+            t, height, uprightness, forward_speed = sense(state, before, threshold)
+            if protocol.switch_due(t):
+                if stop_at_switch:
+                    stopped = True
+                    break
+                if controller is not None:
+                    controller.restart_solvers()
+            stride_count = controller.stride_count if controller else 0
+            switched = controller.gait_switched if controller else False
+            phase = protocol.update(t, stride_count, switched)
+            if phase == "done":
+                # a short tail after the recording, so the last recorded stride's closing touchdown is seen
+                if t >= protocol.phase_start + TAIL_STRIDES * spec.gait.stride_duration:
+                    break
+            v_cmd = protocol.speed(t)
+            if phase == "stand":
+                tick, decided = stand, False
+            else:
+                if controller is None:
+                    start = t - spec.protocol.start_phase * default.stride_duration
+                    controller = BoundingController(
+                        spec.controller, default, dt, start_time=start, foot_plane_height=FOOT_RADIUS
+                    )
+                if phase == "switch" and not controller.gait_switch_pending and not controller.gait_switched:
+                    steps = spec.protocol.ramp_gait.transition_to(spec.gait, spec.protocol.transition_strides, dt)
+                    controller.request_gait(steps, t)
+                q0, m0 = controller.qp.solve_time, controller.plan_time
+                c2 = perf()
+                tick, decided = controller.step(state, t, v_cmd), True
+                dq, dm = controller.qp.solve_time - q0, controller.plan_time - m0
+                t_qp += dq
+                t_mpc += dm
+                t_controller += perf() - c2 - dq - dm
+            if latency:
+                pending.append(tick)
+                plant.apply(pending.pop(0))
+            else:
+                plant.apply(tick)
+            c3 = perf()
+            try:
+                plant.advance(dt)
+            except mujoco.FatalError as err:
+                status, reason = "failed", f"MuJoCo error: {err} at t = {t:.3f} s ({phase})"
+                break
+            t_physics += perf() - c3
+            log_tick(log, n, PHASE_INDEX[phase], state, plant.physics, tick, plant.belt_x, decided)
+            why = monitor.check(
+                height,
+                uprightness,
+                forward_speed,
+                plant.finite,
+                body_contact,
+                controller.qp_failures_in_a_row if controller else 0,
+                v_cmd,
+                phase in HELD,
+            )
+            if why is None and n == n_max - 1:
+                why = "did not finish its strides in the time allowed"
+            if why is not None:
+                status, reason = "failed", f"{why} at t = {t:.3f} s ({phase})"
+                n += 1
+                break
+            if progress is not None and n % 500 == 0:
+                progress(t, phase)
+            state = plant.state
+        else:
+            n = n_max
+        self.n, self.controller, self.state, self.status, self.reason = n, controller, state, status, reason
+        self.finished = not stopped
+        for key, value in zip(self.timing, (t_physics, t_qp, t_mpc, t_controller), strict=True):
+            self.timing[key] += value
+        return stopped
+
+    def result(self, wall0: float) -> RunResult:
+        spec, plant, controller, timing = self.spec, self.plant, self.controller, self.timing
+        log = log_frame(self.log[: self.n])
+        strides = recorded_strides(log, spec.sim, spec.gait.stride_duration, spec.gait.pattern)
+        stats = {}
+        if len(strides):
+            first, last = strides["t_start"].iloc[0], strides["t_end"].iloc[-1]
+            window = log[(log["t"] >= first) & (log["t"] <= last)]
+            stats = {
+                "mean_speed": float((window["x"].iloc[-1] - window["x"].iloc[0]) / (last - first)),
+                "height_mean_m": float(window["z"].mean()),
+                "height_pp_m": float(window["z"].max() - window["z"].min()),
+                "pitch_mean_rad": float(window["pitch"].mean()),
+                "pitch_pp_rad": float(window["pitch"].max() - window["pitch"].min()),
+            }
+        meta = {
+            "status": self.status,
+            "reason": self.reason,
+            "model": MODEL_NAME,
+            "total_mass_kg": float(plant.model.body_subtreemass[plant.index.trunk_body]),
+            "sim_time_s": float(plant.data.time),
+            "wall_time_s": wallclock.perf_counter() - wall0,
+            # the simulated time this run continued from a warm start (0: simulated from the stand here)
+            "warm_start_s": self.warm_start_s,
+            "max_penetration_m": plant.max_penetration,
+            "qp_solves": controller.qp.solves if controller else 0,
+            "qp_failures": controller.qp.failures if controller else 0,
+            "mpc_solves": controller.mpc.solves if controller and controller.mpc else 0,
+            "mpc_failures": controller.mpc.failures if controller and controller.mpc else 0,
+            "timing_s": {
+                # the state after a tick is computed at the end of the plant's tick: timed there
+                "physics": timing["physics"] - plant.state_time,
+                "state and kinematics": plant.state_time,
+                "force QP": timing["qp"],
+                "MPC plans": timing["mpc"],
+                "controller, rest": timing["controller"],
+                **({"MuJoCo steps": plant.step_time} if plant.time_steps else {}),
+            },
+            "recorded_strides": len(strides),
+            **stats,
+            "spec": plain(asdict(spec)),
         }
-    meta = {
-        "status": status,
-        "reason": reason,
-        "model": MODEL_NAME,
-        "total_mass_kg": float(model.body_subtreemass[plant.index.trunk_body]),
-        "sim_time_s": float(plant.data.time),
-        "wall_time_s": wallclock.perf_counter() - wall0,
-        "max_penetration_m": plant.max_penetration,
-        "qp_solves": controller.qp.solves if controller else 0,
-        "qp_failures": controller.qp.failures if controller else 0,
-        "mpc_solves": controller.mpc.solves if controller and controller.mpc else 0,
-        "mpc_failures": controller.mpc.failures if controller and controller.mpc else 0,
-        "timing_s": {
-            # the state after a tick is computed at the end of the plant's tick: timed there
-            "physics": t_physics - plant.state_time,
-            "state and kinematics": plant.state_time,
-            "force QP": t_qp,
-            "MPC plans": t_mpc,
-            "controller, rest": t_controller,
-            **({"MuJoCo steps": plant.step_time} if time_steps else {}),
-        },
-        "recorded_strides": len(strides),
-        **stats,
-        "spec": plain(asdict(spec)),
-    }
-    return RunResult(log, meta, strides)
+        return RunResult(log, meta, strides)
+
+
+def snapshot(spec: RunSpec) -> bytes:
+    """A warm start for every run whose ``prefix_spec`` is ``spec``'s: the run simulated from the stand to
+    the tick at which its gait under test is due (or to its failure before that), pickled."""
+    run = _Run(prefix_spec(spec))
+    run.advance(stop_at_switch=True)
+    run.forget_clocks()  # the snapshot holds what was simulated, not how long it took: the same bytes each time
+    return pickle.dumps(run, protocol=pickle.HIGHEST_PROTOCOL)
+
+
+def simulate(spec: RunSpec, progress=None, time_steps: bool = False, start: bytes | None = None) -> RunResult:
+    """Run ``spec`` to the end of its recording or to its first failure, from the stand or, with
+    ``start`` (a ``snapshot`` of a run with the same ``prefix_spec``), from the end of its hold; the
+    result is the same bitwise.  ``time_steps`` (benchmarks): also time MuJoCo's steps alone
+    (``meta["timing_s"]["MuJoCo steps"]``, part of "physics")."""
+    wall0 = wallclock.perf_counter()
+    if start is None:
+        run = _Run(spec, time_steps)
+    else:
+        run = pickle.loads(start)
+        run.adopt(spec)
+        run.plant.time_steps = time_steps
+    run.advance(progress)
+    return run.result(wall0)
 
 
 def recorded_strides(

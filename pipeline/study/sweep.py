@@ -29,6 +29,7 @@ from controller.gait import BoundingGait
 from pipeline.analysis.energetics import EnergySettings
 from pipeline.analysis.faithful import FaithfulCriteria, judge
 from pipeline.sim.simulate import RunResult, RunSpec, simulate
+from pipeline.study import warmstart
 from pipeline.study.runs import (
     energy_of,
     incomplete,
@@ -40,6 +41,7 @@ from pipeline.study.runs import (
     write_run,
 )
 from pipeline.study.tables import write_tables
+from pipeline.study.warmstart import warm_start
 from robot.schema import plain
 
 
@@ -48,13 +50,16 @@ def _failed_result(spec: RunSpec, reason: str, **extra) -> RunResult:
     return RunResult(log=pd.DataFrame(), meta=meta, strides=pd.DataFrame())
 
 
-def _run_one(name: str, spec: RunSpec, out_dir: str, log: str, energy_settings) -> tuple[str, str, str]:
-    """Simulate and write one run (in a worker process).  While it runs, ``out_dir/.running-<name>``
-    holds the worker's pid: a run whose worker dies leaves it behind."""
+def _run_one(
+    name: str, spec: RunSpec, out_dir: str, log: str, energy_settings, warm: str | None = None
+) -> tuple[str, str, str]:
+    """Simulate and write one run (in a worker process), from the warm start in folder ``warm``
+    (``pipeline.study.warmstart``) or, without one, from the stand.  While it runs,
+    ``out_dir/.running-<name>`` holds the worker's pid: a run whose worker dies leaves it behind."""
     marker = Path(out_dir) / f".running-{name}"
     marker.write_text(str(os.getpid()))
     try:
-        result = simulate(spec)
+        result = simulate(spec, start=warm_start(spec, warm) if warm else None)
         energy = energy_of(result, energy_settings)
     except Exception as err:  # a crash of the simulation code is a failed run, not a failed sweep
         result, energy = _failed_result(spec, f"exception: {err!r}", traceback=traceback.format_exc()), None
@@ -93,15 +98,19 @@ def run_many(
     log: str | Callable[[RunSpec], str] = "record",
     quiet: bool = False,
     energy_settings: EnergySettings | None = None,
+    warm: str | Path | bool = True,
 ) -> list[str]:
     """Run every spec not already complete under ``out_dir``; returns the run names in input order.
     ``log``: what of the per-tick log to keep (``pipeline.study.runs.LOG_CHOICES``), or a function of the
-    spec.
+    spec.  ``warm``: the folder of the warm starts (``pipeline.study.warmstart``: runs that share a speed
+    and everything else up to the hold continue from one saved state, with the same results; True: its
+    ``WARM_DIR``); False: every run from the stand.
 
     A worker process that dies (killed by a signal, or a crash of native code) breaks the process pool:
     the runs that were running then are each run again alone, and one whose process dies again is
     written as a failed run with the reason; the runs not yet started go to a new pool.  The sweep goes on."""
     energy_settings = energy_settings or EnergySettings()
+    warm_folder = str(warmstart.WARM_DIR if warm is True else warm) if warm is not False and warm is not None else None
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     named = {}
@@ -126,7 +135,7 @@ def run_many(
                bar_format="{l_bar}{bar}| {n_fmt}/{total_fmt} [{elapsed}<{remaining}] {postfix}")  # fmt: skip
 
     def args_of(n: str) -> tuple:
-        return n, named[n], str(out_dir), log(named[n]) if callable(log) else log, energy_settings
+        return n, named[n], str(out_dir), log(named[n]) if callable(log) else log, energy_settings, warm_folder
 
     def finished(name: str, status: str, reason: str) -> None:
         counts["done"] += 1
