@@ -71,3 +71,79 @@ def test_run_command_rejects_before_simulating(tmp_path):
     assert proc.returncode == 2
     assert "gait.duty_factor must be in (0, 1)" in proc.stderr
     assert not any(tmp_path.iterdir())
+
+
+# --- the general rule: every number of the schema has a physical range, and every range is enforced -----
+
+
+def _numeric_leaves(obj, prefix=()):
+    """(path, pydantic FieldInfo or None, python type) of every number of the configuration section
+    ``obj`` (an instance: its values give the tuples' lengths), tuple elements included (path items:
+    field names and tuple indices)."""
+    import typing
+
+    hints = typing.get_type_hints(type(obj), include_extras=True)
+    for f in dataclasses.fields(obj):
+        yield from _leaves_of(hints[f.name], getattr(obj, f.name), prefix + (f.name,))
+
+
+def _leaves_of(hint, value, path):
+    import typing
+
+    from robot.schema import _annotated, _strip_optional
+
+    base, info = _annotated(hint)
+    base = _strip_optional(base)
+    if dataclasses.is_dataclass(base):
+        if value is not None:
+            yield from _numeric_leaves(value, path)
+    elif typing.get_origin(base) is tuple:
+        args = typing.get_args(base)
+        items = [args[0]] * len(value or ()) if len(args) == 2 and args[1] is Ellipsis else list(args)
+        for k, (item, v) in enumerate(zip(items, value or (), strict=False)):
+            yield from _leaves_of(item, v, path + (k,))
+    elif base in (int, float):
+        yield path, info, base
+
+
+def _bounds(info) -> dict:
+    return {k: getattr(m, k) for m in (info.metadata if info else []) for k in ("gt", "ge", "lt", "le")
+            if getattr(m, k, None) is not None}  # fmt: skip
+
+
+NUMBERS = list(_numeric_leaves(study_from_config(composed())))
+
+
+def test_every_number_of_the_schema_has_a_range():
+    assert len(NUMBERS) > 150
+    unbounded = [".".join(map(str, p)) for p, info, _ in NUMBERS if not _bounds(info)]
+    assert unbounded == []
+
+
+def _set(data: dict, path: tuple, value) -> None:
+    for key in path[:-1]:
+        data = data[key]
+    data[path[-1]] = value
+
+
+def _past(bounds: dict, kind: type) -> list:
+    """Values just outside each bound."""
+    step = 1 if kind is int else None
+    out = []
+    for k, b in bounds.items():
+        d = step or 1e-6 * max(1.0, abs(b))
+        out.append({"gt": b, "ge": b - d, "lt": b, "le": b + d}[k])
+    return out
+
+
+@pytest.mark.parametrize(
+    "path, info, kind", NUMBERS, ids=[".".join(map(str, p)) for p, _, _ in NUMBERS]
+)  # fmt: skip
+def test_every_range_is_enforced_with_the_parameters_name(path, info, kind):
+    name = ".".join(f"[{k}]" if isinstance(k, int) else k for k in path).replace(".[", "[")
+    for value in _past(_bounds(info), kind):
+        data = composed()
+        _set(data, path, value)
+        with pytest.raises(ConfigError) as err:
+            study_from_config(data)
+        assert name in str(err.value), (name, value, str(err.value))

@@ -230,3 +230,26 @@ def test_a_mujoco_error_is_a_failed_run(monkeypatch):
     monkeypatch.setattr(sim, "build_mujoco_model", starved)
     result = sim.simulate(sim.RunSpec(protocol=ProtocolSettings(hold_time=0.2, settle_strides=1, record_strides=1)))
     assert result.meta["status"] == "failed" and result.meta["reason"].startswith("MuJoCo error:")
+
+
+def test_the_sweep_summary_counts_each_line_and_names_its_cheapest_faithful_run():
+    import pandas as pd
+
+    from controller.gait import BoundingGait
+    from pipeline.study.sweep import summary_table
+
+    d = BoundingGait()  # the default gait: gamma 0.22, phi 0.5, T 0.22 s
+    rows = [
+        (0.5, d.duty_factor, 0.5, d.stride_duration, "faithful", 2.0),  # the default: in every line
+        (0.5, 0.30, 0.5, d.stride_duration, "faithful", 1.5),
+        (0.5, 0.40, 0.5, d.stride_duration, "unfaithful", 1.0),  # cheaper but not faithful: not the lowest
+        (0.5, 0.50, 0.5, d.stride_duration, "failed", None),
+        (0.5, d.duty_factor, 0.4, d.stride_duration, "faithful", 2.5),
+    ]
+    columns = ["speed", "duty_factor", "phase_shift", "stride_duration", "status", "median_cot"]
+    runs = pd.DataFrame(rows, columns=columns)
+    text = summary_table(runs, d)
+    lines = {line.split()[1]: line.split() for line in text.splitlines()[2:]}
+    assert lines["duty_factor"][3:] == ["4", "2", "1", "1", "1.500", "0.30"]
+    assert lines["phase_shift"][3:] == ["2", "2", "0", "0", "2.000", "0.50"]
+    assert "stride_duration" not in lines  # only the default run: no line

@@ -1,12 +1,16 @@
 """Benchmark: the closed loop against the physics alone, and the controller's cost per tick by part, as
 ratios measured within one run.
 
-    ./run bench            (python tools/bench.py [--runs N] [--calls N] [--sweep-runs N])
+    ./run bench            (python tools/bench.py [--runs N] [--calls N] [--sweep-runs N] [--warm-runs N]
+                            [--paper-sweep])
 
 Prints per-call costs (median of repeated batches: MuJoCo's step of the standing A1, the Pinocchio
 kinematics the compiled per-tick kinematics replaced, the leg FK/IK), then a few closed-loop runs (a
 short bound at 0.5 m/s, after one uncounted warm-up run) with MuJoCo's steps timed inside the loop, so
-that "physics alone" is the physics of the same bounding motion, and the ratios' median over the runs.
+that "physics alone" is the physics of the same bounding motion, and the ratios' median over the runs;
+then the sweep's throughput on 2 workers against 1 (cold runs), and a sample of the paper's grid run cold
+and from warm starts (``--paper-sweep``: the whole 186-run grid): wall times, simulated time per run, and
+whether the two give the same bytes.
 Machines are shared and noisy: compare ratios from one run, not absolute times across runs.
 """
 
@@ -45,7 +49,10 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--sweep-runs", type=int, default=16, help="runs of the 1-vs-2-worker sweep (0: skip)")
     parser.add_argument("--sweep-rounds", type=int, default=3, help="pairs of 1- and 2-worker sweeps")
     parser.add_argument("--controller", default=None, help="a conf/controller preset (default: the study's)")
-    parser.add_argument("--paper-sweep", action="store_true", help="also time the paper's 186-run grid, 2 workers")
+    parser.add_argument("--warm-runs", type=int, default=8, help="runs per speed of the cold-vs-warm sweep (0: skip)")
+    parser.add_argument(
+        "--paper-sweep", action="store_true", help="also time the paper's 186-run grid, 2 workers, cold and warm"
+    )
     args = parser.parse_args(argv)
 
     model = build_mujoco_model()
@@ -105,8 +112,14 @@ def main(argv: list[str] | None = None) -> None:
         print(f"  {text:74s} = {value:5.2f}" + (f"   (target: {target})" if target else ""))
     if args.sweep_runs:
         sweep_scaling(args.sweep_runs, args.sweep_rounds)
+    if args.warm_runs:
+        specs = paper_grid_specs()
+        per_speed = len(specs) // 3
+        step = max(1, per_speed // args.warm_runs)
+        sample = [sp for k in range(3) for sp in specs[k * per_speed : (k + 1) * per_speed : step][: args.warm_runs]]
+        cold_and_warm(sample, f"a sample of the paper's grid ({args.warm_runs} runs per speed)")
     if args.paper_sweep:
-        paper_grid_sweep()
+        cold_and_warm(paper_grid_specs(), "the paper's grid", target_min=4.0)
 
 
 def closed_loop(spec: RunSpec, run: int, standing_step: float) -> dict[str, float]:
@@ -166,7 +179,7 @@ def sweep_scaling(n: int, rounds: int = 3) -> None:
     def sweep(workers: int) -> float:
         with tempfile.TemporaryDirectory() as tmp:
             t0 = time.perf_counter()
-            run_many(specs, tmp, workers=workers, log="none", quiet=True)
+            run_many(specs, tmp, workers=workers, log="none", quiet=True, warm=False)
             return time.perf_counter() - t0
 
     ratios = []
@@ -183,28 +196,65 @@ def sweep_scaling(n: int, rounds: int = 3) -> None:
     )
 
 
-def paper_grid_sweep() -> None:
+def paper_grid_specs() -> list[RunSpec]:
     """The paper's own grid (gamma 0.14-0.70, phi 0.30-0.70, T 0.14-0.40 s, steps 0.02, at 0.5, 1.5 and
-    2.5 m/s: 186 runs) with the study's controller and protocol on 2 workers: wall time."""
-    import tempfile
-
+    2.5 m/s: 186 runs) with the study's controller and protocol, speed by speed."""
     from pipeline.study.config import GAIT_PARAMETERS, grid_specs, study_from_config
     from pipeline.study.design import Grid
     from pipeline.study.params import composed
-    from pipeline.study.sweep import run_many
 
     study = study_from_config(composed())
     grids = dict(
         zip(GAIT_PARAMETERS, (Grid(0.14, 0.70, 0.02), Grid(0.30, 0.70, 0.02), Grid(0.14, 0.40, 0.02)), strict=True)
     )
-    specs = grid_specs(study.run_spec(), grids, [0.5, 1.5, 2.5], "bench")
+    return grid_specs(study.run_spec(), grids, [0.5, 1.5, 2.5], "bench")
+
+
+def cold_and_warm(specs: list[RunSpec], what: str, target_min: float | None = None) -> None:
+    """``specs`` on 2 workers from the stand (cold) and from warm starts (``pipeline.study.warmstart``,
+    an empty snapshot folder: the snapshots' own cost counted), in one benchmark: wall times, simulated
+    time per run, and whether every run's strides and energy files are the same bytes."""
+    import tempfile
+    from pathlib import Path
+
+    from pipeline.study.runs import read_meta
+    from pipeline.study.sweep import run_many
+
     with tempfile.TemporaryDirectory() as tmp:
-        t0 = time.perf_counter()
-        run_many(specs, tmp, workers=2, log="none", quiet=True)
-        wall = time.perf_counter() - t0
-    print(
-        f"the paper's grid: {len(specs)} runs on 2 workers in {wall:.0f} s = {wall / 60:.1f} min   (target: <= 4 min)"
-    )
+        out = {}
+        walls = {}
+        for mode in ("cold", "warm"):
+            t0 = time.perf_counter()
+            warm = Path(tmp) / "snapshots" if mode == "warm" else False
+            names = run_many(specs, Path(tmp) / mode, workers=2, log="none", quiet=True, warm=warm)
+            walls[mode] = time.perf_counter() - t0
+            out[mode] = names
+        simulated = {}
+        for mode in ("cold", "warm"):
+            metas = [read_meta(Path(tmp) / mode / n) for n in out[mode]]
+            simulated[mode] = sum(m.get("sim_time_s", 0.0) - m.get("warm_start_s", 0.0) for m in metas) / len(metas)
+        snapshots = len(list((Path(tmp) / "snapshots").glob("*.snapshot")))
+        same, differ = 0, []
+        for n in out["cold"]:
+            a, b = Path(tmp) / "cold" / n, Path(tmp) / "warm" / n
+            files = [f for f in ("strides.csv", "energy.csv") if (a / f).exists() or (b / f).exists()]
+            status = read_meta(a)["status"], read_meta(b)["status"]
+            equal = status[0] == status[1] and all(
+                (a / f).exists() and (b / f).exists() and (a / f).read_bytes() == (b / f).read_bytes() for f in files
+            )
+            same += equal
+            if not equal:
+                differ.append(f"{n} ({status[0]} cold, {status[1]} warm)")
+    n = len(out["cold"])  # distinct runs (a grid's default gait is in each of its lines: one run)
+    print(f"{what}: {n} runs on 2 workers, cold (from the stand) and warm ({snapshots} snapshots made)")
+    target = f"   (target: <= {target_min} min)" if target_min else ""
+    print(f"  wall time        cold {walls['cold']:7.1f} s   warm {walls['warm']:7.1f} s   warm / cold = "
+          f"{walls['warm'] / walls['cold']:.2f}{target}")  # fmt: skip
+    print(f"  simulated / run  cold {simulated['cold']:7.2f} s   warm {simulated['warm']:7.2f} s   saving "
+          f"{1 - simulated['warm'] / simulated['cold']:.0%}   (target: >= 40 %)")  # fmt: skip
+    print(f"  runs with the same strides and energy bytes, cold and warm: {same} of {n}")
+    for d in differ:
+        print(f"    differs: {d}")
 
 
 if __name__ == "__main__":

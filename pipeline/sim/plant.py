@@ -27,7 +27,7 @@ from numba import njit
 from controller.kinematics import STATE, ChainKinematics, robot_state
 from robot.constants import JOINT_NAMES, TORQUE_LIMIT, VELOCITY_LIMIT
 from robot.model import MujocoIndex, build_pinocchio_model
-from robot.schema import number, section
+from robot.schema import integer, number, section
 
 _jit = njit(cache=True)
 
@@ -155,7 +155,7 @@ class ActuatorSettings:
     knee_speed: number(gt=0.0, unit="rad/s") | None = None
     max_speed: number(gt=0.0, le=100.0, unit="rad/s") = VELOCITY_LIMIT  # no-load speed of the line
     torque_noise: number(ge=0.0, le=10.0, unit="N m") = 0.0  # standard deviation of tauEst's noise
-    seed: int = 0  # of the tauEst noise (the same configuration gives the same numbers)
+    seed: integer(ge=0, le=2**63 - 1) = 0  # of the tauEst noise (the same configuration gives the same numbers)
 
     def __post_init__(self) -> None:
         if self.knee_speed is not None and not self.knee_speed < self.max_speed:

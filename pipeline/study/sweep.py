@@ -303,9 +303,41 @@ def paper_sweep(study, out: Path, specs: list | None = None) -> tuple[pd.DataFra
         print(f"sweep: removed {stale} run folders of an earlier code or configuration from {out / 'runs'}")
     size = sum(p.stat().st_size for n in names for p in (out / "runs" / n).rglob("*") if p.is_file())
     counts = runs["status"].value_counts()
+    print(summary_table(runs, base.gait))
     print(
         f"sweep: {len(runs)} runs, {counts.get('faithful', 0)} faithful, {counts.get('unfaithful', 0)} unfaithful, "
         f"{counts.get('failed', 0)} failed; {time.perf_counter() - t0:.0f} s; "
         f"{size / 1e6:.1f} MB in {out / 'runs'} ({size / max(len(runs), 1) / 1e3:.0f} kB per run)"
     )
     return runs, strides
+
+
+def summary_table(runs: pd.DataFrame, default: BoundingGait) -> str:
+    """The sweep at a glance: per speed and swept parameter (the default gait's run counted in each of its
+    lines), the runs by verdict and the lowest median COT of a faithful run, with its value."""
+    from pipeline.study.config import GAIT_PARAMETERS
+
+    rows = []
+    for speed, at in runs.groupby("speed", sort=True):
+        for param in GAIT_PARAMETERS:
+            others = [p for p in GAIT_PARAMETERS if p != param]
+            line = at[np.all([np.isclose(at[p], getattr(default, p)) for p in others], axis=0)]
+            if len(line) <= 1:
+                continue
+            counts = line["status"].value_counts()
+            faithful = line[line["status"] == "faithful"].dropna(subset=["median_cot"])
+            best = faithful.loc[faithful["median_cot"].idxmin()] if len(faithful) else None
+            rows.append({
+                "speed m/s": f"{speed:.2f}",
+                "parameter": param,
+                "values": f"{line[param].min():.2f}-{line[param].max():.2f}",
+                "runs": len(line),
+                "faithful": int(counts.get("faithful", 0)),
+                "unfaithful": int(counts.get("unfaithful", 0)),
+                "failed": int(counts.get("failed", 0)),
+                "lowest COT": f"{best['median_cot']:.3f}" if best is not None else "-",
+                "at": f"{best[param]:.2f}" if best is not None else "-",
+            })  # fmt: skip
+    if not rows:
+        return "sweep: no one-at-a-time lines"
+    return "sweep summary (faithful runs' median COT per stride):\n" + pd.DataFrame(rows).to_string(index=False)
