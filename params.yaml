@@ -246,6 +246,7 @@ sweep:
     stop: 0.44
     step: 0.02
   workers: 2
+  launcher: local
   keep_logs: figures
   power_speed: 0.5
   power_stride_durations:

@@ -110,6 +110,7 @@ sweep:
   phase_shift: {start: 0.2, stop: 0.8, step: 0.02}
   stride_duration: {start: 0.14, stop: 0.44, step: 0.02}
   workers: 2
+  launcher: local
   keep_logs: figures
   power_speed: 0.5
   power_stride_durations: [0.14, 0.24, 0.36]

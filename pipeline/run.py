@@ -94,5 +94,22 @@ def main(cfg: DictConfig) -> None:
             sys.exit(2)
 
 
-if __name__ == "__main__":
+def cli() -> None:
+    """``main``, after one check Hydra's SLURM launcher would otherwise end in a traceback: a multirun on
+    ``hydra/launcher=cluster`` needs SLURM's sbatch and srun here."""
+    import shutil
+
+    if any(a.replace(" ", "") == "hydra/launcher=cluster" for a in sys.argv[1:]) and not (
+        shutil.which("sbatch") and shutil.which("srun")
+    ):
+        print(
+            "configuration error: hydra/launcher=cluster needs a SLURM cluster, and this machine has no "
+            "sbatch/srun on PATH (hydra/launcher=local_submitit runs the same jobs here)",
+            file=sys.stderr,
+        )
+        sys.exit(2)
     main()
+
+
+if __name__ == "__main__":
+    cli()

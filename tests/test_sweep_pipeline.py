@@ -253,3 +253,51 @@ def test_the_sweep_summary_counts_each_line_and_names_its_cheapest_faithful_run(
     assert lines["duty_factor"][3:] == ["4", "2", "1", "1", "1.500", "0.30"]
     assert lines["phase_shift"][3:] == ["2", "2", "0", "0", "2.000", "0.50"]
     assert "stride_duration" not in lines  # only the default run: no line
+
+
+def test_a_sweep_through_submitit_is_the_same_sweep(tmp_path):
+    """The SLURM code path (a submitit job array) on this machine, with submitit's local executor: the same
+    run folders and numbers as the local worker pool; a finished sweep is read back, not submitted."""
+    from controller.gait import BoundingGait
+    from controller.protocol import ProtocolSettings
+    from pipeline.sim.simulate import RunSpec
+    from pipeline.study.runs import read_energy, read_meta
+    from pipeline.study.sweep import run_many
+
+    protocol = ProtocolSettings(hold_time=0.2, transition_strides=1, settle_strides=1, record_strides=2)
+    specs = [RunSpec(gait=BoundingGait(duty_factor=g), protocol=protocol) for g in (0.22, 0.26)]
+    local = run_many(specs, tmp_path / "local", workers=2, log="none", quiet=True)
+    cluster = run_many(specs, tmp_path / "cluster", log="none", quiet=True, launcher="submitit_local")
+    assert local == cluster
+    for n in local:
+        assert read_meta(tmp_path / "cluster" / n)["status"] == read_meta(tmp_path / "local" / n)["status"] == "ok"
+        assert read_energy(tmp_path / "cluster" / n).equals(read_energy(tmp_path / "local" / n))
+    assert list((tmp_path / "cluster" / ".submitit").iterdir())  # the jobs' logs
+    again = run_many(specs, tmp_path / "cluster", log="none", quiet=True, launcher="submitit_local")
+    assert again == cluster
+
+
+def test_slurm_without_a_cluster_is_a_one_line_error(tmp_path, monkeypatch):
+    import shutil
+    import subprocess
+    import sys
+
+    from pipeline.sim.simulate import RunSpec
+    from pipeline.study.config import ConfigError
+    from pipeline.study.sweep import run_many
+
+    monkeypatch.setattr(shutil, "which", lambda name: None)
+    with pytest.raises(ConfigError, match="sweep.launcher=slurm needs a SLURM cluster"):
+        run_many([RunSpec()], tmp_path, quiet=True, launcher="slurm")
+    monkeypatch.undo()
+    if shutil.which("srun"):
+        pytest.skip("this machine has SLURM")
+    proc = subprocess.run(
+        [sys.executable, "-m", "pipeline.run", "-m", "hydra/launcher=cluster", "gait.phase_shift=0.4,0.5"],
+        capture_output=True, text=True, cwd=ROOT, timeout=120,
+    )  # fmt: skip
+    assert proc.returncode == 2
+    assert proc.stderr.strip().splitlines() == [
+        "configuration error: hydra/launcher=cluster needs a SLURM cluster, and this machine has no sbatch/srun "
+        "on PATH (hydra/launcher=local_submitit runs the same jobs here)"
+    ]

@@ -26,7 +26,14 @@ def _body(args) -> None:
     specs = replicate_specs(study, picks, study.replicates)
     out = Path(args.out)
     print(f"replicates: {len(picks)} configurations, {len(specs)} runs beyond the sweep's")
-    names = run_many(specs, out / "runs", workers=study.sweep.workers, log="none", energy_settings=study.energetics)
+    names = run_many(
+        specs,
+        out / "runs",
+        workers=study.sweep.workers,
+        log="none",
+        energy_settings=study.energetics,
+        launcher=study.sweep.launcher,
+    )
     prune_runs(out / "runs", names)
     reps, _ = aggregate(out / "runs", names, study.faithful)
     keys = ["speed", "duty_factor", "phase_shift", "stride_duration"]

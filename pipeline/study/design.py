@@ -60,6 +60,10 @@ class SweepSpec:
     phase_shift: Grid | None = Grid(0.20, 0.80, 0.02)
     stride_duration: Grid | None = Grid(0.14, 0.44, 0.02)
     workers: integer(ge=1, le=512) = 2  # worker processes of the sweep stage
+    # where the sweeps' runs go: "local" (the worker processes here), "slurm" (a SLURM job array through
+    # submitit, with conf/hydra/launcher/cluster.yaml's settings: partition, account, time, memory), or
+    # "submitit_local" (that code path on this machine)
+    launcher: Literal["local", "slurm", "submitit_local"] = "local"
     # per-tick logs kept for: "figures" (the runs Figs. 1 and 4 read), "all", or "none"
     keep_logs: Literal["figures", "all", "none"] = "figures"
     # runs of Fig. 4 (absolute joint power over one stride): speed and stride durations

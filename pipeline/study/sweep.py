@@ -42,7 +42,7 @@ from pipeline.study.runs import (
 )
 from pipeline.study.tables import write_tables
 from pipeline.study.warmstart import warm_start
-from robot.schema import plain
+from robot.schema import ConfigError, plain
 
 
 def _failed_result(spec: RunSpec, reason: str, **extra) -> RunResult:
@@ -99,12 +99,17 @@ def run_many(
     quiet: bool = False,
     energy_settings: EnergySettings | None = None,
     warm: str | Path | bool = True,
+    launcher: str = "local",
 ) -> list[str]:
     """Run every spec not already complete under ``out_dir``; returns the run names in input order.
     ``log``: what of the per-tick log to keep (``pipeline.study.runs.LOG_CHOICES``), or a function of the
     spec.  ``warm``: the folder of the warm starts (``pipeline.study.warmstart``: runs that share a speed
     and everything else up to the hold continue from one saved state, with the same results; True: its
-    ``WARM_DIR``); False: every run from the stand.
+    ``WARM_DIR``); False: every run from the stand.  ``launcher`` (``SweepSpec.launcher``): "local" runs
+    them in ``workers`` processes here; "slurm" submits them as a SLURM job array through submitit with
+    the multirun launcher's settings (``conf/hydra/launcher/cluster.yaml``); "submitit_local" takes the
+    same code path on this machine (submitit's local executor, for tests).  A cluster job that dies or
+    runs out of time is a failed run with the reason.
 
     A worker process that dies (killed by a signal, or a crash of native code) breaks the process pool:
     the runs that were running then are each run again alone, and one whose process dies again is
@@ -147,6 +152,9 @@ def run_many(
             bar.update(1)
 
     pending = list(todo)
+    if launcher != "local" and pending:
+        _run_on_submitit(pending, args_of, finished, named, out_dir, launcher)
+        pending = []
     while pending:
         broken = False
         with ProcessPoolExecutor(max_workers=workers) as pool:
@@ -172,6 +180,59 @@ def run_many(
             pending.remove(n)
     bar.close()
     return names
+
+
+#: the multirun's SLURM launcher settings (hydra-submitit), which a sweep on SLURM takes as well
+CLUSTER_SETTINGS = Path(__file__).resolve().parents[2] / "conf" / "hydra" / "launcher" / "cluster.yaml"
+LAUNCHERS = ("local", "slurm", "submitit_local")
+
+
+def submitit_executor(folder: Path, launcher: str):
+    """A submitit executor for ``launcher`` ("slurm" or "submitit_local") with ``CLUSTER_SETTINGS``'s
+    time limit, CPUs, memory, array parallelism and (if set) partition, account, QOS and constraint."""
+    import shutil
+
+    import submitit
+    from omegaconf import OmegaConf
+
+    if launcher not in LAUNCHERS[1:]:
+        raise ConfigError(f"sweep.launcher must be one of {', '.join(LAUNCHERS)}, got {launcher!r}")
+    if launcher == "slurm" and not (shutil.which("sbatch") and shutil.which("srun")):
+        raise ConfigError(
+            "sweep.launcher=slurm needs a SLURM cluster, and this machine has no sbatch/srun on PATH "
+            "(sweep.launcher=local runs the sweep here)"
+        )
+    cfg = {k: v for k, v in OmegaConf.to_container(OmegaConf.load(CLUSTER_SETTINGS)).items() if k != "defaults"}
+    params = {k: cfg[k] for k in ("timeout_min", "cpus_per_task", "mem_gb", "tasks_per_node") if k in cfg}
+    if "array_parallelism" in cfg:
+        params["slurm_array_parallelism"] = cfg["array_parallelism"]
+    for key in ("partition", "account", "qos", "constraint"):
+        if cfg.get(key):
+            params[f"slurm_{key}"] = cfg[key]
+    executor = submitit.AutoExecutor(folder=folder, cluster="slurm" if launcher == "slurm" else "local")
+    executor.update_parameters(**params)
+    return executor
+
+
+def _run_on_submitit(pending, args_of, finished, named, out_dir: Path, launcher: str) -> None:
+    """The runs ``pending`` as one submitit job array (logs under ``out_dir/.submitit``)."""
+    import submitit
+
+    executor = submitit_executor(out_dir / ".submitit", launcher)
+    columns = list(zip(*(args_of(n) for n in pending), strict=True))
+    jobs = executor.map_array(_run_one, *columns)
+    name_of = {job.job_id: n for job, n in zip(jobs, pending, strict=True)}
+    for job in submitit.helpers.as_completed(jobs, poll_frequency=2.0):
+        n = name_of[job.job_id]
+        try:
+            outcome = job.result()
+        except Exception as err:  # the job died: killed, out of time, a node lost
+            first = str(err).strip().splitlines()[0] if str(err).strip() else type(err).__name__
+            reason = f"the {launcher} job {job.job_id} died: {first}"
+            write_run(_failed_result(named[n], reason), out_dir, n, log="none")
+            (out_dir / f".running-{n}").unlink(missing_ok=True)
+            outcome = (n, "failed", reason)
+        finished(*outcome)
 
 
 def _remove_stale_temporaries(out_dir: Path) -> None:
@@ -295,7 +356,9 @@ def paper_sweep(study, out: Path, specs: list | None = None) -> tuple[pd.DataFra
         return "record" if is_figure_run(spec.speed, asdict(spec.gait), defaults, sweep) else "none"
 
     t0 = time.perf_counter()
-    names = run_many(specs, out / "runs", workers=sweep.workers, log=keep, energy_settings=study.energetics)
+    names = run_many(
+        specs, out / "runs", workers=sweep.workers, log=keep, energy_settings=study.energetics, launcher=sweep.launcher
+    )
     runs, strides = aggregate(out / "runs", names, study.faithful)
     write_tables(runs, strides, out)
     stale = prune_runs(out / "runs", names)
