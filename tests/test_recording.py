@@ -61,3 +61,43 @@ def test_read_back_equals_the_log(recorded):
     strides_seen = read_back(out, "/plots/gait/stride")
     assert len({v[0] for v in strides_seen["/plots/gait/stride:Scalars:scalars"]}) >= len(strides)
     assert cost["bytes"] > 0 and cost["sim_seconds"] > 0
+
+
+def test_mujoco_pictures_of_a_saved_run(tmp_path):
+    """The offscreen pictures (pipeline.report.render, in a process of its own: MuJoCo's OpenGL platform
+    is chosen at its first import): a GIF with a frame per tick shown and a strip of frames, each frame
+    the logged state; a loaded foot is drawn in the foot colour of stance."""
+    import sys
+
+    from PIL import Image
+
+    from pipeline.report.render import feet_on_ground
+    from pipeline.study.runs import write_run
+
+    result = simulate(
+        RunSpec(speed=0.5, protocol=ProtocolSettings(hold_time=0.3, transition_strides=1, settle_strides=1,
+                                                     record_strides=4))
+    )  # fmt: skip
+    run = write_run(result, tmp_path, "run", log="record")
+    proc = subprocess.run(
+        [sys.executable, "-m", "pipeline.report.render", "--run", str(run), "--out", str(tmp_path / "bound")],
+        capture_output=True, text=True, cwd=Path(__file__).resolve().parents[1], timeout=300,
+    )  # fmt: skip
+    if proc.returncode == 2 and "needs EGL or OSMesa" in proc.stderr:
+        pytest.skip(proc.stderr.strip())
+    assert proc.returncode == 0, proc.stderr
+    gif = Image.open(tmp_path / "bound.gif")
+    assert gif.n_frames == 24  # 2 strides x 12 frames
+    frames = []
+    for k in (0, 6):
+        gif.seek(k)
+        frames.append(np.asarray(gif.convert("RGB"), dtype=int))
+    assert len(np.unique(frames[0].reshape(-1, 3), axis=0)) > 20  # a lit scene, not a blank
+    assert np.abs(frames[0] - frames[1]).sum() > 0  # the robot moves between the frames
+    assert (tmp_path / "bound_frames.png").stat().st_size > 10_000
+    row = result.log.iloc[-1].copy()
+    for leg in ("FR", "FL", "RR", "RL"):
+        row[f"grf_{leg}_z"] = 0.0
+    assert feet_on_ground(row) == "flight"
+    row["grf_RL_z"] = 50.0
+    assert feet_on_ground(row) == "RL"
