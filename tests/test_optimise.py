@@ -75,3 +75,25 @@ def test_a_point_asked_twice_in_a_batch_gets_a_result_each(monkeypatch, tmp_path
     a, b = {"duty_factor": 0.3, "stride_ticks": 110}, {"duty_factor": 0.4, "stride_ticks": 110}
     runs, _ = run_points(StudyConfig(), 1.0, "bound", [a, b, a], tmp_path, workers=1)
     assert list(runs["median_cot"]) == [0, 1, 0]
+
+
+def test_a_study_of_another_configuration_is_not_resumed_from_the_journal(monkeypatch):
+    """The journal's study name carries a hash of what decides the trials' values: another controller
+    setting, faithful-run criterion or version of the run code gives another study, the same gives the same."""
+    import dataclasses
+
+    import pipeline.study.runs as runs
+    from pipeline.optimise.gaits import study_name
+    from pipeline.study.config import study_from_config
+    from pipeline.study.params import composed
+
+    study = study_from_config(composed())
+    name = study_name("bound", study, 1.5, 0)
+    assert name.startswith("bound_v1.5_seed0_") and study_name("bound", study, 1.5, 0) == name
+    other = dataclasses.replace(study, controller=dataclasses.replace(study.controller, mass=13.4))
+    assert study_name("bound", other, 1.5, 0) != name
+    stricter = dataclasses.replace(study, faithful=dataclasses.replace(study.faithful, speed_tolerance=0.01))
+    assert study_name("bound", stricter, 1.5, 0) != name
+    assert study_name("bound", study, 2.5, 0) != name
+    monkeypatch.setattr(runs, "_CODE_DIGEST", "another version of the run code")
+    assert study_name("bound", study, 1.5, 0) != name

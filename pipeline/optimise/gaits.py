@@ -83,6 +83,23 @@ def evaluator(study_cfg, speed: float, pattern: str, out: Path, workers: int):
     return evaluate
 
 
+def study_name(kind: str, study_cfg, speed: float, seed: int) -> str:
+    """The journal's name of a study: ``kind``, speed and seed, and a hash of all that decides its
+    trials' values (the run configuration at that speed with the code that computes a run, the energetics
+    and the faithful-run criteria), so that a study of other code or another configuration is never
+    resumed from the journal (its trials would be stale)."""
+    import hashlib
+    import json
+
+    from pipeline.study.runs import spec_digest
+    from robot.schema import plain
+
+    text = spec_digest(study_cfg.run_spec(speed=speed)) + json.dumps(
+        plain([dataclasses.asdict(study_cfg.energetics), dataclasses.asdict(study_cfg.faithful)]), sort_keys=True
+    )
+    return f"{kind}_v{speed:g}_seed{seed}_{hashlib.sha256(text.encode()).hexdigest()[:8]}"
+
+
 def optimise(study_cfg, speed: float, pattern: str, out: Path, trials: int, seed: int, workers: int = 2,
              known: dict | None = None):  # fmt: skip
     """The optimisation of ``pattern`` at ``speed``; returns (the Optuna study, the best point or None).
@@ -94,7 +111,7 @@ def optimise(study_cfg, speed: float, pattern: str, out: Path, trials: int, seed
     g, dt = (others.get(pattern, study_cfg.gait) if pattern != "bound" else study_cfg.gait), study_cfg.sim.control_dt
     start = {"duty_factor": g.duty_factor, "phase_shift": g.phase_shift, "stride_ticks": round(g.stride_duration / dt)}
     start = {d.name: start[d.name] for d in space}
-    name = f"{pattern}_v{speed:g}_seed{seed}"
+    name = study_name(pattern, study_cfg, speed, seed)
     study = open_study(out / "studies.journal", name, seed)
     t0 = time.perf_counter()
 

@@ -18,7 +18,7 @@ import numpy as np
 import pandas as pd
 
 from pipeline.optimise.gaitmap import within
-from pipeline.optimise.gaits import evaluator, run_points
+from pipeline.optimise.gaits import evaluator, run_points, study_name
 from pipeline.optimise.search import Dimension, minimise, open_study, violation
 from pipeline.study.design import PAPER_RANGES
 
@@ -62,7 +62,7 @@ def grid_check(study_cfg, out: Path) -> GridCheck:
              "stride_ticks": round(study_cfg.gait.stride_duration / study_cfg.sim.control_dt)}  # fmt: skip
     seeds, trials = [], []
     for seed in range(design.check_seeds):
-        study = open_study(out / "check.journal", f"check_v{speed:g}_seed{seed}", seed)
+        study = open_study(out / "check.journal", study_name("check", study_cfg, speed, seed), seed)
         minimise(study, space, evaluator(study_cfg, speed, "bound", out, workers), design.check_budget,
                  batch=workers, starts=[start])  # fmt: skip
         done = [t for t in study.trials if t.state.name == "COMPLETE"][: design.check_budget]
