@@ -126,7 +126,7 @@ def write_pictures(run: Path, out: Path, strides: int = 2, frames_per_stride: in
     rows = stride_rows(log, recorded, strides, frames_per_stride)
     images = render_frames(log, rows)
     out.parent.mkdir(parents=True, exist_ok=True)
-    gif = out.with_suffix(".gif")
+    gif = out.with_name(out.name + ".gif")
     period_ms = 1000.0 * gait["stride_duration"] / frames_per_stride
     slow = 8  # slow motion
     Image.fromarray(images[0]).save(
