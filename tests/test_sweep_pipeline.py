@@ -102,9 +102,12 @@ def test_sweep_stage_removes_runs_of_an_earlier_code(tiny):
     current = sorted(p.name for p in (out / "runs").iterdir())
     stale = out / "runs" / (current[0][:-10] + "0123456789")
     shutil.copytree(out / "runs" / current[0], stale)
+    older = out / "runs" / (current[0][:-10] + "9876543210")  # a folder of a code that wrote no marker
+    shutil.copytree(out / "runs" / current[0], older)
+    (older / "complete.json").unlink()
     mtimes = {n: (out / "runs" / n / "meta.json").stat().st_mtime for n in current}
     stages(["sweep", "--params", str(params), "--out", str(out)])
-    assert not stale.exists()
+    assert not stale.exists() and not older.exists()
     assert sorted(p.name for p in (out / "runs").iterdir()) == current
     assert all((out / "runs" / n / "meta.json").stat().st_mtime == t for n, t in mtimes.items())
 

@@ -309,11 +309,13 @@ def _verdict(meta: dict, strides: pd.DataFrame, criteria: FaithfulCriteria) -> d
 
 
 def prune_runs(root: Path, keep: list[str]) -> int:
-    """Remove the complete run folders under ``root`` (the sweep stage's own output) that are not the
-    runs ``keep`` of the sweep just finished: runs of an earlier code or configuration (a run's name
-    carries its digest), which no table reads.  Returns how many were removed."""
+    """Remove the run folders under ``root`` (the sweep stage's own output) that are not the runs
+    ``keep`` of the sweep just finished: runs of an earlier code or configuration (a run's name carries
+    its digest), complete or not (folders of a code that wrote no completeness marker), which no table
+    reads.  Hidden entries (temporary folders, running markers, submitit's logs) are left to their owners.
+    Returns how many were removed."""
     wanted = set(keep)
-    stale = [p for p in root.iterdir() if p.name not in wanted and is_complete(p)]
+    stale = [p for p in root.iterdir() if p.is_dir() and not p.name.startswith(".") and p.name not in wanted]
     for p in stale:
         shutil.rmtree(p)
     return len(stale)
