@@ -97,11 +97,9 @@ def main(cfg: DictConfig) -> None:
 def cli() -> None:
     """``main``, after one check Hydra's SLURM launcher would otherwise end in a traceback: a multirun on
     ``hydra/launcher=cluster`` needs SLURM's sbatch and srun here."""
-    import shutil
+    from pipeline.study.sweep import slurm_available
 
-    if any(a.replace(" ", "") == "hydra/launcher=cluster" for a in sys.argv[1:]) and not (
-        shutil.which("sbatch") and shutil.which("srun")
-    ):
+    if any(a.replace(" ", "") == "hydra/launcher=cluster" for a in sys.argv[1:]) and not slurm_available():
         print(
             "configuration error: hydra/launcher=cluster needs a SLURM cluster, and this machine has no "
             "sbatch/srun on PATH (hydra/launcher=local_submitit runs the same jobs here)",

@@ -115,7 +115,7 @@ def run_many(
     the runs that were running then are each run again alone, and one whose process dies again is
     written as a failed run with the reason; the runs not yet started go to a new pool.  The sweep goes on."""
     energy_settings = energy_settings or EnergySettings()
-    warm_folder = str(warmstart.WARM_DIR if warm is True else warm) if warm is not False and warm is not None else None
+    warm_folder = str(warmstart.WARM_DIR if warm is True else warm) if warm else None
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     named = {}
@@ -187,17 +187,22 @@ CLUSTER_SETTINGS = Path(__file__).resolve().parents[2] / "conf" / "hydra" / "lau
 LAUNCHERS = ("local", "slurm", "submitit_local")
 
 
+def slurm_available() -> bool:
+    """Whether this machine can submit to SLURM (its sbatch and srun on PATH)."""
+    import shutil
+
+    return bool(shutil.which("sbatch") and shutil.which("srun"))
+
+
 def submitit_executor(folder: Path, launcher: str):
     """A submitit executor for ``launcher`` ("slurm" or "submitit_local") with ``CLUSTER_SETTINGS``'s
     time limit, CPUs, memory, array parallelism and (if set) partition, account, QOS and constraint."""
-    import shutil
-
     import submitit
     from omegaconf import OmegaConf
 
     if launcher not in LAUNCHERS[1:]:
         raise ConfigError(f"sweep.launcher must be one of {', '.join(LAUNCHERS)}, got {launcher!r}")
-    if launcher == "slurm" and not (shutil.which("sbatch") and shutil.which("srun")):
+    if launcher == "slurm" and not slurm_available():
         raise ConfigError(
             "sweep.launcher=slurm needs a SLURM cluster, and this machine has no sbatch/srun on PATH "
             "(sweep.launcher=local runs the sweep here)"

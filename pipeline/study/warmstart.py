@@ -18,7 +18,6 @@ from __future__ import annotations
 import fcntl
 import hashlib
 import os
-import pickle
 import zlib
 from collections import OrderedDict
 from pathlib import Path
@@ -44,11 +43,11 @@ def warm_key(spec: RunSpec) -> str:
 
 
 def _read(path: Path) -> bytes | None:
+    """The snapshot in ``path``, or None where the file cannot be read or fails zlib's checksum (a
+    truncated or corrupted file: computed again)."""
     try:
-        data = zlib.decompress(path.read_bytes())
-        pickle.loads(data)  # a truncated or foreign file is computed again
-        return data
-    except (OSError, zlib.error, pickle.UnpicklingError, EOFError, AttributeError, ValueError, TypeError):
+        return zlib.decompress(path.read_bytes())
+    except (OSError, zlib.error):
         return None
 
 
