@@ -67,7 +67,7 @@ def test_the_report_and_figures_of_a_small_map(tmp_path):
                            wall_s=60.0, search_s=50.0, stride_ticks=150)  # fmt: skip
     sweep = pd.DataFrame([{"speed": 0.5, "duty_factor": 0.3, "phase_shift": 0.5, "stride_duration": 0.22,
                            "median_cot": 1.4, "status": "faithful"}])  # fmt: skip
-    text = report.report(optima, pd.DataFrame(), sweep, GaitMapDesign(), 600.0)
+    text = report.report(optima, pd.DataFrame(), sweep, GaitMapDesign())
     assert "| 1.5 | bound |" in text and "pronk → bound between 1 and 1.5 m/s" in text
     assert "(not robust)" in text  # the fragile pronk at 2.0 m/s
     for name, draw in (("cot", lambda p: report.figure_cot(optima, sweep, p)),

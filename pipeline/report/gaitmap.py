@@ -74,7 +74,6 @@ def report(
     cut: pd.DataFrame,
     sweep: pd.DataFrame,
     design,
-    wall_s,
     design_dt: float = 0.002,
 ) -> str:
     """The markdown report (``design_dt``: the control period, s, of the stride ticks)."""
@@ -88,7 +87,7 @@ def report(
         "lowest mean, those whose replicates are all faithful first; an optimum with an unfaithful replicate is "
         "not robust and counts for no gait below. COT: paper eq. 3. Time on this machine (2 cores): the "
         f"searches {optima['search_s'].sum() / 60:.1f} min in all (from the study journal's timestamps, the same "
-        f"when a resumed map reads them back); this invocation {wall_s / 60:.1f} min.",
+        "when a resumed map reads them back).",
         "",
         "## Cheapest gait per speed",
         "",
