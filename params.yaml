@@ -508,7 +508,7 @@ gait_map:
   - 2.5
   slice_points: 5
   workers: 2
-  check_speed: 1.5
+  check_speed: 2.5
   check_seeds: 5
   check_budget: 120
 run:

@@ -219,7 +219,7 @@ gait_map:
   slice_speeds: [0.5, 1.5, 2.5]
   slice_points: 5
   workers: 2
-  check_speed: 1.5
+  check_speed: 2.5
   check_seeds: 5
   check_budget: 120
 run: {out_dir: data/sim/runs, save_log: true, record: false, rerun: false}

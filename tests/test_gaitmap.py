@@ -96,19 +96,30 @@ def test_the_optimiser_check_grid_and_report(tmp_path):
     from pipeline.study.config import study_from_config
 
     study = study_from_config(OmegaConf.create({"gait_map": {"check_speed": 1.5, "check_seeds": 2}}))
-    points = gridcheck.grid_points(gridcheck.plane(study))
-    # the paper's 1.5 m/s ranges: gamma 0.18-0.60 (22 values), T 0.14-0.34 s (11 values of 10 ticks)
-    assert len(points) == 22 * 11 and points[0] == {"duty_factor": 0.18, "stride_ticks": 70}
-    assert points[-1] == {"duty_factor": 0.6, "stride_ticks": 170}
-    grid = pd.DataFrame(points).assign(status="faithful", median_cot=lambda t: 1 + (t["duty_factor"] - 0.3) ** 2)
+    points = gridcheck.grid_points(gridcheck.box(study))
+    # the paper's 1.5 m/s ranges: gamma 0.18-0.60 (22 values), phi 0.36-0.68 (17), T 0.14-0.34 s (11 values
+    # of 10 ticks); every point once
+    assert len(points) == 22 * 17 * 11 == len({tuple(p.values()) for p in points})
+    assert points[0] == {"duty_factor": 0.18, "phase_shift": 0.36, "stride_ticks": 70}
+    assert points[1] == {"duty_factor": 0.18, "phase_shift": 0.36, "stride_ticks": 80}
+    assert points[-1] == {"duty_factor": 0.6, "phase_shift": 0.68, "stride_ticks": 170}
+    # the default check's box at 2.5 m/s: gamma 0.14-0.50, phi 0.44-0.52
+    default = study_from_config(OmegaConf.create({}))
+    assert len(gridcheck.grid_points(gridcheck.box(default))) == 19 * 5 * 11
+    cot = lambda t: 1 + (t["duty_factor"] - 0.3) ** 2 + (t["phase_shift"] - 0.5) ** 2  # noqa: E731
+    grid = pd.DataFrame(points).assign(status="faithful", median_cot=cot)
     grid.loc[0, "status"] = "failed"
+    grid.loc[(grid["phase_shift"] == 0.4), "status"] = "unfaithful"
     trials = pd.DataFrame({"seed": [0, 0, 0, 1, 1], "trial": [1, 2, 3, 1, 2], "value": [1.2, np.nan, 1.005, 1.3, 1.2]})
     seeds = pd.DataFrame({"seed": [0, 1], "runs_to_1pct": [3, None], "best": [1.005, 1.2], "grid_best": 1.0,
                           "distinct_points": [3, 2]})  # fmt: skip
     check = gridcheck.GridCheck(grid, seeds, trials)
     text = gridcheck.report(check, study)
     assert (
-        "per seed: 3, never" in text and "reached by 1 of 2 seeds" in text and "242 grid points, 241 faithful" in text
+        "per seed: 3, never" in text and "reached by 1 of 2 seeds" in text and "4114 grid points, 3871 faithful" in text
     )
+    # the grid's best (gamma 0.30, phi 0.50) and the per-phi table: none faithful at phi 0.40
+    assert "at gamma 0.30, phi 0.50" in text and "| 0.40 | 0/242 | - | - | - |" in text
+    assert "| 0.50 | 242/242 | 1.0000 | 0.30 |" in text
     gridcheck.figure(check, study, tmp_path / "check.png")
     assert (tmp_path / "check.png").stat().st_size > 10_000

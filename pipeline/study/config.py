@@ -117,8 +117,9 @@ class GaitMapDesign:
     slice_speeds: tuple[Speed, ...] = (0.5, 1.5, 2.5)
     slice_points: integer(ge=3, le=21) = 5
     workers: integer(ge=1, le=512) = 2
-    # the optimiser against the dense (gamma, T) grid at one of the paper's speeds (pipeline/optimise/gridcheck.py)
-    check_speed: Literal[0.5, 1.5, 2.5] = 1.5
+    # the optimiser against the dense (gamma, phi, T) grid at one of the paper's speeds (pipeline/optimise/gridcheck.py;
+    # 1,045 runs at 2.5 m/s, 4,114 at 1.5, 5,643 at 0.5)
+    check_speed: Literal[0.5, 1.5, 2.5] = 2.5
     check_seeds: integer(ge=1, le=100) = 5
     check_budget: integer(ge=2, le=10000) = 120
 
