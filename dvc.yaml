@@ -375,4 +375,5 @@ stages:
       - sweep.power_speed
       - sweep.power_stride_durations
     outs:
-      - reports/recordings
+      # the recordings' index; the .rrd files beside it are not hashed (the stage's docstring says why)
+      - reports/recordings/index.json

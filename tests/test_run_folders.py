@@ -7,12 +7,13 @@ from __future__ import annotations
 import pandas as pd
 
 from pipeline.sim.simulate import RunResult
-from pipeline.study.runs import MARKER, incomplete, is_complete, write_run
+from pipeline.study.runs import MARKER, TIMING, incomplete, is_complete, read_meta, write_run
 from pipeline.study.sweep import _remove_stale_temporaries
 
 
-def written(tmp_path):
-    result = RunResult(log=pd.DataFrame(), meta={"status": "ok", "reason": ""},
+def written(tmp_path, wall=1.25):
+    result = RunResult(log=pd.DataFrame(), meta={"status": "ok", "reason": "", "wall_time_s": wall,
+                                                 "timing_s": {"physics": wall / 2}},
                        strides=pd.DataFrame({"t_start": [0.0, 0.2], "t_end": [0.2, 0.4]}))  # fmt: skip
     energy = pd.DataFrame({"t_start": [0.0, 0.2], "cot": [1.5, 1.6]})
     return write_run(result, tmp_path, "run", log="none", energy=energy)
@@ -22,6 +23,22 @@ def test_a_written_run_is_complete(tmp_path):
     path = written(tmp_path)
     assert is_complete(path) and (path / MARKER).is_file()
     assert incomplete(tmp_path / "other") == "not run"
+
+
+def test_the_clocks_are_kept_apart_so_a_run_folder_is_the_same_bytes_every_time(tmp_path):
+    a, b = written(tmp_path / "a", wall=1.25), written(tmp_path / "b", wall=7.5)
+    files = sorted(p.name for p in a.iterdir())
+    assert files == sorted(p.name for p in b.iterdir()) and TIMING in files
+    for name in files:  # all but the clocks the same bytes whatever the wall time
+        assert ((a / name).read_bytes() == (b / name).read_bytes()) == (name != TIMING), name
+    assert "wall_time_s" not in (a / "meta.json").read_text() and TIMING not in (a / MARKER).read_text()
+    # read back with the clocks; without them (a DVC checkout: .dvcignore leaves them out) still complete
+    assert read_meta(b)["wall_time_s"] == 7.5 and read_meta(b)["timing_s"] == {"physics": 3.75}
+    (b / TIMING).unlink()
+    assert is_complete(b) and read_meta(b) == {"status": "ok", "reason": ""}
+    from pipeline.study.params import ROOT
+
+    assert TIMING in (ROOT / ".dvcignore").read_text().split()
 
 
 def test_truncated_emptied_or_missing_files_are_found(tmp_path):

@@ -1,9 +1,11 @@
 """One run on disk: a folder named after its configuration, written atomically.
 
-    <out_dir>/<name>/meta.json       status, reason, model and mass, timings, the full configuration
+    <out_dir>/<name>/meta.json       status, reason, model and mass, solver counts, the full configuration
+    <out_dir>/<name>/timing.json     wall-clock times, total and per part (not in DVC's hashes: .dvcignore)
     <out_dir>/<name>/strides.csv     the measured gait of each recorded stride
     <out_dir>/<name>/energy.csv      energetics of each recorded stride (pipeline/energetics.py)
     <out_dir>/<name>/log.parquet     the per-tick log (optional; all phases or the recording only)
+    <out_dir>/<name>/complete.json   the files above but timing.json, with their sizes: the folder is whole
 
 ``name`` is readable (speed and gait) plus a hash of the whole configuration and of the code that computes
 a run (``RESULT_CODE``), so two configurations never share a folder, the same configuration with the same
@@ -79,7 +81,9 @@ def write_run(
     if tmp.exists():
         shutil.rmtree(tmp)
     tmp.mkdir()
-    (tmp / "meta.json").write_text(json.dumps(result.meta, indent=2, sort_keys=True) + "\n")
+    meta = {k: v for k, v in result.meta.items() if k not in CLOCKS}
+    clocks = {k: v for k, v in result.meta.items() if k in CLOCKS}
+    (tmp / "meta.json").write_text(json.dumps(meta, indent=2, sort_keys=True) + "\n")
     result.strides.to_csv(tmp / "strides.csv", index=False)
     if energy is not None:
         energy.to_csv(tmp / "energy.csv", index=False)
@@ -88,17 +92,23 @@ def write_run(
         if log == "record":
             frame = frame[frame["phase"] >= PHASES.index("settle")]
         frame.reset_index(drop=True).to_parquet(tmp / "log.parquet", compression="zstd", index=False)
-    # the completeness marker last: every file's size, checked on resume
+    # the completeness marker: every file's size, checked on resume; then the clocks, which it leaves out
     files = {p.name: p.stat().st_size for p in sorted(tmp.iterdir())}
     (tmp / MARKER).write_text(json.dumps({"files": files}, sort_keys=True) + "\n")
+    (tmp / TIMING).write_text(json.dumps(clocks, indent=2, sort_keys=True) + "\n")
     if final.exists():
         shutil.rmtree(final)
     os.replace(tmp, final)
     return final
 
 
-#: written last into a run folder: the files and their sizes
+#: written into a run folder after its results: the files and their sizes
 MARKER = "complete.json"
+#: the run's wall-clock times (``CLOCKS``), apart from its results: they differ from machine to machine and
+#: run to run, so they are kept out of ``meta.json``, the completeness marker and DVC's hashes (.dvcignore):
+#: the same configuration gives the same run folder, byte for byte, everywhere
+TIMING = "timing.json"
+CLOCKS = ("wall_time_s", "timing_s")
 
 
 def incomplete(path: str | Path) -> str:
@@ -130,7 +140,16 @@ def is_complete(path: str | Path) -> bool:
 
 
 def read_meta(path: str | Path) -> dict:
-    return json.loads((Path(path) / "meta.json").read_text())
+    """The run's ``meta.json`` with its clocks (``timing.json``) where the folder has them (a folder that
+    DVC checked out has not: they are not in its hashes; a folder of an older code holds them in meta)."""
+    meta = json.loads((Path(path) / "meta.json").read_text())
+    timing = Path(path) / TIMING
+    if timing.is_file():
+        try:
+            meta.update(json.loads(timing.read_text()))
+        except ValueError:
+            pass  # clocks only: a broken timing file loses no result
+    return meta
 
 
 def read_strides(path: str | Path) -> pd.DataFrame:
@@ -195,9 +214,13 @@ def summary(result: RunResult, spec: RunSpec, criteria=None) -> str:
             f"trunk: height {m['height_mean_m']:.3f} m (peak to peak {m['height_pp_m'] * 1000:.1f} mm), "
             f"pitch {m['pitch_mean_rad']:+.3f} rad (peak to peak {m['pitch_pp_rad']:.3f} rad)",
         ]
+    wall = (
+        f" in {m['wall_time_s']:.2f} s wall ({m['sim_time_s'] / max(m['wall_time_s'], 1e-9):.1f}x real time)"
+        if "wall_time_s" in m
+        else ""
+    )
     lines.append(
-        f"simulated {m['sim_time_s']:.2f} s in {m['wall_time_s']:.2f} s wall "
-        f"({m['sim_time_s'] / max(m['wall_time_s'], 1e-9):.1f}x real time); "
+        f"simulated {m['sim_time_s']:.2f} s{wall}; "
         f"QP failures {m['qp_failures']}/{m['qp_solves']}"
         + (f", MPC failures {m['mpc_failures']}/{m['mpc_solves']}" if m.get("mpc_solves") else "")
     )
