@@ -97,3 +97,44 @@ def test_a_study_of_another_configuration_is_not_resumed_from_the_journal(monkey
     assert study_name("bound", study, 2.5, 0) != name
     monkeypatch.setattr(runs, "_CODE_DIGEST", "another version of the run code")
     assert study_name("bound", study, 1.5, 0) != name
+
+
+def test_the_trials_go_where_the_sweeps_runs_go(monkeypatch, tmp_path):
+    # sweep.launcher decides where an optimiser's runs go (SLURM job arrays, or this machine's processes)
+    import dataclasses
+
+    import pandas as pd
+
+    import pipeline.study.sweep as sweep
+    from pipeline.optimise.gaits import run_points
+    from pipeline.study.config import StudyConfig
+    from pipeline.study.runs import run_name
+
+    seen = []
+
+    def run_many(specs, *args, **kwargs):
+        seen.append((kwargs["launcher"], kwargs["workers"]))
+        return list(dict.fromkeys(run_name(s) for s in specs))
+
+    monkeypatch.setattr(sweep, "run_many", run_many)
+    monkeypatch.setattr(sweep, "aggregate", lambda out, names, c: (pd.DataFrame({"run": names}), pd.DataFrame()))
+    study = StudyConfig()
+    on_slurm = dataclasses.replace(study, sweep=dataclasses.replace(study.sweep, launcher="slurm"))
+    point = [{"duty_factor": 0.3, "stride_ticks": 110}]
+    run_points(study, 1.0, "bound", point, tmp_path, workers=2)
+    run_points(on_slurm, 1.0, "bound", point, tmp_path, workers=16)
+    assert seen == [("local", 2), ("slurm", 16)]
+
+
+def test_the_optimiser_command_refuses_slurm_where_there_is_none(capsys):
+    import shutil
+
+    import pytest
+
+    from pipeline.optimise.gaits import main
+
+    if shutil.which("sbatch"):
+        pytest.skip("this machine has SLURM")
+    with pytest.raises(SystemExit) as stop:
+        main(["--speed", "1.8", "sweep.launcher=slurm"])
+    assert stop.value.code == 2 and "sweep.launcher=slurm needs a SLURM cluster" in capsys.readouterr().err

@@ -6,6 +6,11 @@ read back, not simulated again.
 
     ./run py -m pipeline.optimise.gaits --speed 1.8                       # the bound's optimum at 1.8 m/s
     ./run py -m pipeline.optimise.gaits --speed 1.0 --gait trot --trials 40 controller.mpc.pitch_weight=50
+    ./run py -m pipeline.optimise.gaits --speed 1.8 sweep.launcher=slurm gait_map.workers=32   # on SLURM
+
+On a cluster (``sweep.launcher=slurm``, the settings of ``conf/hydra/launcher/cluster.yaml``) each batch of
+``gait_map.workers`` trials is one job array; several such processes, on one machine or several sharing
+the file system, may work on one study: they append to the same journal file.
 """
 
 from __future__ import annotations
@@ -59,8 +64,10 @@ def run_points(study_cfg, speed: float, pattern: str, points: list[dict], out: P
     specs = [dataclasses.replace(base, speed=speed, gait=gait_of(base.gait, pattern, p, base.sim.control_dt),
                                  protocol=dataclasses.replace(base.protocol, start_phase=phase))
              for p in points for phase in phases]  # fmt: skip
+    # where the runs go: the sweeps' launcher (``sweep.launcher``: this machine's processes, or a SLURM job
+    # array of each batch of trials, ``workers`` of them at a time)
     names = run_many(specs, out / "runs", workers=workers, log="none", quiet=quiet,
-                     energy_settings=study_cfg.energetics)  # fmt: skip
+                     energy_settings=study_cfg.energetics, launcher=study_cfg.sweep.launcher)  # fmt: skip
     runs, strides = aggregate(out / "runs", names, study_cfg.faithful)
     # one row per spec, in order: run_many runs a point asked twice (a batch may) once
     rows = runs.set_index("run").loc[[run_name(spec) for spec in specs]].reset_index()
@@ -159,21 +166,27 @@ def main(argv=None) -> None:
     from pipeline.study.config import ConfigError, study_from_config
     from pipeline.study.params import composed
 
+    from pipeline.study.sweep import slurm_available
+
     try:
         study_cfg = study_from_config(composed([f"speed={args.speed}", *args.overrides]))
         study_cfg.run_spec()
+        if study_cfg.sweep.launcher == "slurm" and not slurm_available():
+            raise ConfigError("sweep.launcher=slurm needs a SLURM cluster, and this machine has no sbatch/srun on "
+                              "PATH (sweep.launcher=local runs the trials here)")  # fmt: skip
     except ConfigError as err:
         print(f"configuration error: {err}", file=sys.stderr)
         sys.exit(2)
     out = Path(args.out)
     print(f"optimising the {args.gait}'s timing at {args.speed} m/s: {args.trials} trials (TPE, seed {args.seed}),"
           f" study in {out / 'studies.journal'}")  # fmt: skip
-    study, best = optimise(study_cfg, args.speed, args.gait, out, args.trials, args.seed)
+    workers = study_cfg.gait_map.workers
+    study, best = optimise(study_cfg, args.speed, args.gait, out, args.trials, args.seed, workers=workers)
     if best is None:
         print("no faithful run found")
         return
     top = [p for p, _ in best_feasible(study, k=args.confirm)]
-    table = confirm(study_cfg, args.speed, args.gait, top, out)
+    table = confirm(study_cfg, args.speed, args.gait, top, out, workers=workers)
     print(table.round(4).to_string(index=False))
     win = table.loc[table["mean"].idxmin()]
     print(
