@@ -119,7 +119,8 @@ def test_the_optimiser_check_grid_and_report(tmp_path):
         "per seed: 3, never" in text and "reached by 1 of 2 seeds" in text and "4114 grid points, 3871 faithful" in text
     )
     # the grid's best (gamma 0.30, phi 0.50) and the per-phi table: none faithful at phi 0.40
-    assert "at gamma 0.30, phi 0.50" in text and "| 0.40 | 0/242 | - | - | - |" in text
+    assert "at gamma 0.30, phi 0.50, T 0.14 s, on the box's edge in T (its lowest value):" in text
+    assert "| 0.40 | 0/242 | - | - | - |" in text
     assert "| 0.50 | 242/242 | 1.0000 | 0.30 |" in text
     gridcheck.figure(check, study, tmp_path / "check.png")
     assert (tmp_path / "check.png").stat().st_size > 10_000

@@ -165,7 +165,6 @@ def main(argv=None) -> None:
     args = parser.parse_args(argv)
     from pipeline.study.config import ConfigError, study_from_config
     from pipeline.study.params import composed
-
     from pipeline.study.sweep import slurm_available
 
     try:

@@ -81,6 +81,16 @@ def grid_check(study_cfg, out: Path) -> GridCheck:
     return GridCheck(grid, pd.DataFrame(seeds), pd.DataFrame(trials))
 
 
+def _at_edges(point, space) -> str:
+    """The clause ", on the box's edge in ...": the parameters of ``point`` at a bound of ``space`` ("" if none)."""
+    names = {"duty_factor": "gamma", "phase_shift": "phi", "stride_ticks": "T"}
+    edges = [f"{names[d.name]} (its {'lowest' if abs(point[d.name] - d.low) < 1e-9 else 'highest'} value)"
+             for d in space if min(abs(point[d.name] - d.low), abs(point[d.name] - d.high)) < 1e-9]  # fmt: skip
+    if not edges:
+        return ""
+    return f", on the box's edge in {' and '.join(edges)}: the optimum may lie outside the paper's range"
+
+
 def report(check: GridCheck, study_cfg) -> str:
     design, dt = study_cfg.gait_map, study_cfg.sim.control_dt
     g, s = check.grid, check.seeds
@@ -95,7 +105,7 @@ def report(check: GridCheck, study_cfg) -> str:
         f"The bound at {design.check_speed:g} m/s: gamma, phi and T over the paper's feasible ranges there in "
         f"steps of {STEP} ({len(g)} grid points, {len(ok)} faithful). The grid's lowest faithful median COT: "
         f"{low['median_cot']:.4f} at gamma {low['duty_factor']:.2f}, phi {low['phase_shift']:.2f}, "
-        f"T {low['stride_ticks'] * dt:.2f} s.",
+        f"T {low['stride_ticks'] * dt:.2f} s{_at_edges(low, box(study_cfg))}.",
         "",
         f"The optimiser (Optuna TPE, the gait map's settings, starting at the default gait) in the same box, "
         f"{design.check_budget} runs per seed at most, {len(s)} seeds: runs until its best faithful COT lies within "
@@ -110,7 +120,8 @@ def report(check: GridCheck, study_cfg) -> str:
         runs = "never" if pd.isna(r["runs_to_1pct"]) else f"{r['runs_to_1pct']:.0f}"
         lines.append(f"| {r['seed']:.0f} | {runs} | {r['best']:.4f} | {r['distinct_points']:.0f} |")
     lines += ["", "The grid's faithful runs per phase shift (of the gamma x T points at that phi) and the lowest "
-              "median COT among them:", "", "| phi | faithful | lowest COT | at gamma | at T (s) |", "|---|---|---|---|---|"]
+              "median COT among them:", "", "| phi | faithful | lowest COT | at gamma | at T (s) |",
+              "|---|---|---|---|---|"]  # fmt: skip
     for phi, part in g.groupby("phase_shift"):
         good = part[part["status"] == "faithful"]
         if len(good):
