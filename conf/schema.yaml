@@ -211,7 +211,7 @@ gait_check:
   - {duty_factor: 0.5, phase_shift: 0.5, stride_duration: 0.3, pattern: pace}
 replicates: {count: 5, phase_step: 0.02, near: 0.1}
 gait_map:
-  speeds: [0.5, 1.0, 1.5, 2.0, 2.5, 3.0]
+  speeds: [0.25, 0.5, 0.75, 1.0, 1.25, 1.5, 1.75, 2.0, 2.25, 2.5, 2.75, 3.0]
   gaits: [bound, pronk, trot, pace]
   trials_per_parameter: 15
   seed: 0

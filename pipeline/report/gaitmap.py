@@ -163,8 +163,8 @@ def report(
             named = "-".join(SYMBOL[n] for n in plane.split("-"))
             lines.append(f"- {v:g} m/s, {named}: {len(ok)}/{len(t)} faithful{where}")
     lines += ["", "Not in this map: a gallop (the controller's contact groups pair feet scheduled together; a gallop's "
-              "four feet land apart), speeds between the ones listed, a 3-D dense-grid check of the optimiser (the "
-              "(gamma, T) plane's: reports/optimiser_check.md).",
+              "four feet land apart) and speeds between the ones listed. The optimiser against the dense 3-D grid: "
+              "reports/optimiser_check.md.",
               ""]  # fmt: skip
     return "\n".join(lines)
 
