@@ -29,24 +29,29 @@ TINY = [
 ]
 
 
-@pytest.mark.slow
-def test_dvc_repro_tiny(tmp_path):
+def _tiny_copy(path: Path, env: dict) -> Path:
+    """A git repository at ``path`` with the project's tracked files and the tiny configuration."""
     files = subprocess.run(["git", "ls-files"], cwd=ROOT, capture_output=True, text=True, check=True).stdout.split()
-    copy = tmp_path / "repo"
     for name in files:
         src = ROOT / name
         if src.is_file():
-            (copy / name).parent.mkdir(parents=True, exist_ok=True)
-            shutil.copy2(src, copy / name)
-    OmegaConf.save(OmegaConf.create(composed(TINY)), copy / "params.yaml")
-    (copy / ".venv").symlink_to(ROOT / ".venv")  # the stages run the project's environment
-    env = {**os.environ, "PATH": f"{Path(sys.executable).parent}{os.pathsep}{os.environ['PATH']}"}
+            (path / name).parent.mkdir(parents=True, exist_ok=True)
+            shutil.copy2(src, path / name)
+    OmegaConf.save(OmegaConf.create(composed(TINY)), path / "params.yaml")
+    (path / ".venv").symlink_to(ROOT / ".venv")  # the stages run the project's environment
     for cmd in (
         ["git", "init", "-q"],
         ["git", "add", "-A"],
         ["git", "-c", "user.email=t@t", "-c", "user.name=t", "commit", "-qm", "copy"],
     ):
-        subprocess.run(cmd, cwd=copy, check=True, env=env)
+        subprocess.run(cmd, cwd=path, check=True, env=env)
+    return path
+
+
+@pytest.mark.slow
+def test_dvc_repro_tiny(tmp_path):
+    env = {**os.environ, "PATH": f"{Path(sys.executable).parent}{os.pathsep}{os.environ['PATH']}"}
+    copy = _tiny_copy(tmp_path / "repo", env)
     proc = subprocess.run(["dvc", "repro"], cwd=copy, capture_output=True, text=True, env=env, timeout=1500)
     assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
     for out in (
@@ -61,3 +66,9 @@ def test_dvc_repro_tiny(tmp_path):
     assert json.loads((copy / "reports/metrics.json").read_text())["runs"] == 3
     again = subprocess.run(["dvc", "repro"], cwd=copy, capture_output=True, text=True, env=env, timeout=600)
     assert again.returncode == 0 and "didn't change" in again.stdout + again.stderr
+    # deterministic outputs: a second copy, simulated from nothing, writes the same dvc.lock (every output's
+    # hash), though its runs' wall times and its recordings' bytes differ
+    other = _tiny_copy(tmp_path / "other", env)
+    proc = subprocess.run(["dvc", "repro"], cwd=other, capture_output=True, text=True, env=env, timeout=1500)
+    assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
+    assert (other / "dvc.lock").read_text() == (copy / "dvc.lock").read_text()

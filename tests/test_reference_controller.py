@@ -31,7 +31,7 @@ def run(gait: BoundingGait, speed: float = 0.5, record: int = 12):
     "gait, flights",
     [
         (BoundingGait(0.22, 0.5, 0.22), 2),  # the paper's default: two flights
-        (BoundingGait(0.22, 0.5, 0.32), 2),  # a long stride
+        (BoundingGait(0.22, 0.5, 0.34), 2),  # a long stride: the paper's longest feasible T
         (BoundingGait(0.60, 0.5, 0.22), 0),  # gamma > 0.5: no flight
     ],
     ids=["default", "long stride", "no flight"],

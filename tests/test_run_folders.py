@@ -62,8 +62,22 @@ def test_stale_temporaries_are_removed(tmp_path):
     stale = tmp_path / ".tmp-run-999999999"
     stale.mkdir()
     (stale / "meta.json").write_text("{}")
-    _remove_stale_temporaries(tmp_path)
-    assert not stale.exists()
+    import subprocess
+    import sys
+
+    done = written(tmp_path)
+    (tmp_path / ".running-run").write_text("999999999")  # a killed sweep's marker of a run finished since
+    (tmp_path / ".running-gone").write_text("999999999")  # ... of a run no sweep runs again
+    worker = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(30)"])
+    try:
+        (tmp_path / ".running-busy").write_text(str(worker.pid))  # a live worker's (another sweep's)
+        (tmp_path / f".tmp-busy-{worker.pid}").mkdir()
+        _remove_stale_temporaries(tmp_path)
+        left = sorted(p.name for p in tmp_path.iterdir() if p.name.startswith("."))
+        assert left == [".running-busy", f".tmp-busy-{worker.pid}"] and is_complete(done)
+    finally:
+        worker.kill()
+        worker.wait()
 
 
 def test_a_multirun_names_the_bad_job_runs_the_others_and_resumes(tmp_path):

@@ -241,12 +241,24 @@ def _run_on_submitit(pending, args_of, finished, named, out_dir: Path, launcher:
 
 
 def _remove_stale_temporaries(out_dir: Path) -> None:
-    """Temporary run folders (``.tmp-<run>-<pid>``) of processes that no longer run."""
+    """Temporary run folders (``.tmp-<run>-<pid>``) and running markers (``.running-<run>`` holding a pid,
+    ``_run_one``) of processes that no longer run (called before a sweep starts its workers).  A marker is
+    read only by the sweep whose worker wrote it, when its pool breaks; one left by a killed sweep whose
+    run a later sweep never runs (finished since, or of an older code) would stay for good."""
+
+    def alive(pid: str) -> bool:
+        return pid.isdigit() and Path(f"/proc/{pid}").exists() and int(pid) != os.getpid()
+
     for tmp in out_dir.glob(".tmp-*"):
-        pid = tmp.name.rsplit("-", 1)[-1]
-        alive = pid.isdigit() and Path(f"/proc/{pid}").exists() and int(pid) != os.getpid()
-        if not alive and tmp.is_dir():
+        if not alive(tmp.name.rsplit("-", 1)[-1]) and tmp.is_dir():
             shutil.rmtree(tmp, ignore_errors=True)
+    for marker in out_dir.glob(".running-*"):
+        try:
+            pid = marker.read_text().strip()
+        except OSError:
+            pid = ""
+        if not alive(pid):
+            marker.unlink(missing_ok=True)
 
 
 def aggregate(
