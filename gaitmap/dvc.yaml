@@ -1,4 +1,5 @@
-# The gait map (issue 14): outside the default pipeline, which it would make about 20-25 min longer.
+# The gait map (issue 14): outside the default pipeline, which it would make about an hour longer (and the
+# optimiser check 17 min more).
 #   .venv/bin/dvc repro gaitmap/dvc.yaml          (params: gait_map in conf/config.yaml / params.yaml)
 stages:
   gait_map:
