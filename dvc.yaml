@@ -1,6 +1,7 @@
 # The study: dvc repro regenerates every figure and table of the simulation part from params.yaml
 # (conf/ composed by ./run params).  Per-run folders are kept (persist) so an interrupted sweep resumes,
-# but not cached: the sweep's aggregated tables are the cached outputs.  Each stage's code dependencies
+# and cached like every output (about 85 MB): a sweep removes the folders its configuration does not use,
+# so after an experiment `dvc checkout` must bring the default's back from the cache.  Each stage's code dependencies
 # are what its entry point imports (tests/test_dvc_dependencies.py checks them).
 stages:
   smoke:
@@ -40,7 +41,6 @@ stages:
     outs:
       - data/sim/paper/runs:
           persist: true
-          cache: false
       - data/sim/paper/runs.csv
       - data/sim/paper/strides.csv
 
@@ -69,7 +69,6 @@ stages:
     outs:
       - data/sim/paper_law/runs:
           persist: true
-          cache: false
       - data/sim/paper_law/runs.csv
       - data/sim/paper_law/strides.csv
 
@@ -98,7 +97,6 @@ stages:
     outs:
       - data/sim/paper_law_changes:
           persist: true
-          cache: false
 
   gaits:
     cmd: .venv/bin/python -m pipeline.stages.gaits --params params.yaml --out data/sim/gaits
@@ -123,7 +121,6 @@ stages:
     outs:
       - data/sim/gaits/runs:
           persist: true
-          cache: false
       - data/sim/gaits/runs.csv
       - data/sim/gaits/strides.csv
 
@@ -307,7 +304,6 @@ stages:
     outs:
       - data/sim/replicates/runs:
           persist: true
-          cache: false
       - data/sim/replicates/replicates.csv
       - data/sim/replicates/intervals.csv
 
