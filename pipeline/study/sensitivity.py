@@ -1,7 +1,9 @@
 """Sensitivity of the per-speed optimum and of the default gait's COT to what the study assumed: the
 controller (the paper's law; the reference controller's pitch behaviour), the robot's mass (the plant's,
 +-10 %) and the controller's mass model (the authors' 13.4 kg), friction (0.4, 1.0), foot contact
-stiffness (x0.1, x10, damping ratio kept), command latency (0, 2 ticks), and the energy estimator (the
+stiffness (x0.1, x10, damping ratio kept), command latency (0, 2 ticks), the swing legs' step (half the
+height, 4 cm; or its peak vertical speed capped at 1.0 m/s instead of 1.5, which lowers the short swings'
+step), and the energy estimator (the
 paper's hardware would integrate |tau qd| from 500 Hz samples: the strides' ``cot_sampled``, no runs).
 
 Each factor level runs ``design``: at 0.5 m/s each parameter through the middle of the paper's feasible
@@ -30,6 +32,8 @@ FACTORS: dict[str, dict] = {
     "contact x10 stiffness": {"scene.contact.foot_solref": (-2.0e6, -3162.3)},
     "latency 0 ticks": {"sim.latency_ticks": 0},
     "latency 2 ticks": {"sim.latency_ticks": 2},
+    "swing step 4 cm": {"controller.swing.step_height": 0.04},
+    "swing step speed 1.0 m/s": {"controller.swing.step_speed": 1.0},
     "paper's law": {},
 }
 
