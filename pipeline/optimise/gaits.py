@@ -165,14 +165,12 @@ def main(argv=None) -> None:
     args = parser.parse_args(argv)
     from pipeline.study.config import ConfigError, study_from_config
     from pipeline.study.params import composed
-    from pipeline.study.sweep import slurm_available
+    from pipeline.study.sweep import check_launcher
 
     try:
         study_cfg = study_from_config(composed([f"speed={args.speed}", *args.overrides]))
         study_cfg.run_spec()
-        if study_cfg.sweep.launcher == "slurm" and not slurm_available():
-            raise ConfigError("sweep.launcher=slurm needs a SLURM cluster, and this machine has no sbatch/srun on "
-                              "PATH (sweep.launcher=local runs the trials here)")  # fmt: skip
+        check_launcher(study_cfg.sweep.launcher)
     except ConfigError as err:
         print(f"configuration error: {err}", file=sys.stderr)
         sys.exit(2)

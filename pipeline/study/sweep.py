@@ -194,6 +194,16 @@ def slurm_available() -> bool:
     return bool(shutil.which("sbatch") and shutil.which("srun"))
 
 
+def check_launcher(launcher: str) -> None:
+    """A ``ConfigError`` where ``sweep.launcher`` is "slurm" and this machine cannot submit to SLURM: one
+    line before anything runs, not submitit's traceback."""
+    if launcher == "slurm" and not slurm_available():
+        raise ConfigError(
+            "sweep.launcher=slurm needs a SLURM cluster, and this machine has no sbatch/srun on PATH "
+            "(sweep.launcher=local runs the runs here)"
+        )
+
+
 def submitit_executor(folder: Path, launcher: str):
     """A submitit executor for ``launcher`` ("slurm" or "submitit_local") with ``CLUSTER_SETTINGS``'s
     time limit, CPUs, memory, array parallelism and (if set) partition, account, QOS and constraint."""
@@ -202,11 +212,7 @@ def submitit_executor(folder: Path, launcher: str):
 
     if launcher not in LAUNCHERS[1:]:
         raise ConfigError(f"sweep.launcher must be one of {', '.join(LAUNCHERS)}, got {launcher!r}")
-    if launcher == "slurm" and not slurm_available():
-        raise ConfigError(
-            "sweep.launcher=slurm needs a SLURM cluster, and this machine has no sbatch/srun on PATH "
-            "(sweep.launcher=local runs the sweep here)"
-        )
+    check_launcher(launcher)
     cfg = {k: v for k, v in OmegaConf.to_container(OmegaConf.load(CLUSTER_SETTINGS)).items() if k != "defaults"}
     params = {k: cfg[k] for k in ("timeout_min", "cpus_per_task", "mem_gb", "tasks_per_node") if k in cfg}
     if "array_parallelism" in cfg:
