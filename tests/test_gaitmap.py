@@ -64,7 +64,7 @@ def test_the_report_and_figures_of_a_small_map(tmp_path):
         cot_low=lambda t: t["cot"] - 0.01, cot_high=lambda t: t["cot"] + 0.01, cot_positive=lambda t: 0.7 * t["cot"]
     )
     optima = optima.assign(faithful_replicates=5, replicates=5, trials=30, feasible_trials=20, runs_to_1pct=12,
-                           wall_s=60.0, search_s=50.0, stride_ticks=150)  # fmt: skip
+                           search_s=50.0, stride_ticks=150)  # fmt: skip
     sweep = pd.DataFrame([{"speed": 0.5, "duty_factor": 0.3, "phase_shift": 0.5, "stride_duration": 0.22,
                            "median_cot": 1.4, "status": "faithful"}])  # fmt: skip
     text = report.report(optima, pd.DataFrame(), sweep, GaitMapDesign())

@@ -63,7 +63,6 @@ def optimum_row(study_cfg, gait: str, speed: float, out: Path, trials: int, work
                 known: dict | None = None) -> tuple[dict, list[dict]]:  # fmt: skip
     """One (gait, speed) of the map: (its optimum row, its trials' rows); ``known``: a second start."""
     design = study_cfg.gait_map
-    t0 = time.perf_counter()
     study, best = optimise(study_cfg, speed, gait, out, trials, design.seed, workers=workers, known=known)
     done = [t for t in study.trials if t.state.name == "COMPLETE"][:trials]
     values = np.array([t.value if violation(t) <= 0 else np.nan for t in done])
@@ -94,7 +93,6 @@ def optimum_row(study_cfg, gait: str, speed: float, out: Path, trials: int, work
             "best_trial_cot": float(best[1]),
             "runs_to_1pct": within(float(np.nanmin(values)), values),
         }
-    row["wall_s"] = time.perf_counter() - t0
     return row, trial_rows
 
 
@@ -166,12 +164,15 @@ def gait_map(study_cfg, out: Path, sweep: pd.DataFrame | None = None, say: Calla
         at = dataclasses.replace(study_cfg, speed=speed)
         say(f"gait map {k}/{len(jobs)}: {gait} at {speed:g} m/s, {budget} trials")
         start = next((p for v, p in known.items() if np.isclose(v, speed)), None) if gait == "bound" else None
+        t_job = time.perf_counter()
         row, rows = optimum_row(at, gait, speed, out, budget, design.workers, known=start)
         optima.append(row)
         trials += rows
         left = (time.perf_counter() - t0) / k * (len(jobs) - k)
         cot = f"COT {row['cot']:.3f}" if np.isfinite(row.get("cot", np.nan)) else "no faithful run"
-        say(f"  {gait} at {speed:g} m/s: {cot} ({row['wall_s']:.0f} s; about {left / 60:.0f} min left)")
+        # this invocation's time, shown, not stored: a map read back takes seconds (the journal's search_s
+        # is the searches' own time)
+        say(f"  {gait} at {speed:g} m/s: {cot} ({time.perf_counter() - t_job:.0f} s; about {left / 60:.0f} min left)")
     optima = pd.DataFrame(optima)
     say("gait map: slices around the bound's optimum")
     cut = slices(study_cfg, optima, out, design.workers)

@@ -30,8 +30,7 @@ def _body(args) -> None:
     result.trials.to_csv(out / "trials.csv", index=False)
     result.slices.to_csv(out / "slices.csv", index=False)
     Path(args.report).parent.mkdir(parents=True, exist_ok=True)
-    # without the invocation's wall time per search (it differs when a map is read back): the same bytes
-    result.optima.drop(columns="wall_s").round(5).to_csv(Path(args.report).with_suffix(".csv"), index=False)
+    result.optima.round(5).to_csv(Path(args.report).with_suffix(".csv"), index=False)
     Path(args.report).write_text(
         report.report(result.optima, result.slices, sweep, study.gait_map, study.sim.control_dt)
     )
