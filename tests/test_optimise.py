@@ -46,6 +46,15 @@ def test_a_resumed_study_keeps_its_trials(tmp_path):
     assert len(done) == 16 and [(t.number, t.params, t.value) for t in done[:10]] == before
 
 
+def test_a_finished_study_read_back_leaves_its_journal_as_it_was(tmp_path):
+    # a map or check read back opens every study again: the journal (a DVC output) must not change
+    path = tmp_path / "s.journal"
+    minimise(open_study(path, "toy", seed=2), SPACE, evaluate, trials=6, batch=2)
+    written = path.read_bytes()
+    again = minimise(open_study(path, "toy", seed=2), SPACE, evaluate, trials=6, batch=2)
+    assert path.read_bytes() == written and len(again.trials) == 6
+
+
 def test_a_resumed_study_does_not_repeat_its_random_start(tmp_path):
     # within the sampler's random start-up trials a resumed study must draw new points, not the first ones again
     path = tmp_path / "s.journal"

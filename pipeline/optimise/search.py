@@ -46,7 +46,12 @@ def open_study(path: Path, name: str, seed: int, startup_trials: int = 10) -> op
     path.parent.mkdir(parents=True, exist_ok=True)
     storage = JournalStorage(JournalFileBackend(str(path)))
     optuna.logging.set_verbosity(logging.WARNING)
-    study = optuna.create_study(study_name=name, storage=storage, direction="minimize", load_if_exists=True)
+    # an existing study is loaded, not created with load_if_exists: that appends a creation record to the
+    # journal on every opening, so a study read back would change its journal file
+    if name in {s.study_name for s in storage.get_all_studies()}:
+        study = optuna.load_study(study_name=name, storage=storage)
+    else:
+        study = optuna.create_study(study_name=name, storage=storage, direction="minimize")
     # the violation is the trial's constraint (Trial.set_constraint): TPE ranks feasible trials first.  A
     # resumed study's sampler is seeded past the trials it holds, or its random start-up points would repeat
     # the first ones; the same journal and seed still give the same points.
