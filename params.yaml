@@ -7,6 +7,7 @@ gait:
   phase_shift: 0.5
   stride_duration: 0.22
   pattern: bound
+  lead: 0.0
 controller:
   mass: 12.777
   inertia:
@@ -42,7 +43,8 @@ controller:
     mean_pitch: 0.0
   swing:
     step_height: 0.08
-    step_speed: 1.5
+    step_speed: null
+    step_acceleration: 55.0
     k_forward_front: 0.005
     k_forward_rear: 0.001
     k_lateral: 0.005
@@ -220,6 +222,7 @@ protocol:
     phase_shift: 0.5
     stride_duration: 0.22
     pattern: bound
+    lead: 0.0
   failure:
     max_tilt_deg: 60.0
     min_height: 0.15
@@ -327,6 +330,7 @@ paper_law:
     swing:
       step_height: 0.08
       step_speed: null
+      step_acceleration: null
       k_forward_front: 0.005
       k_forward_rear: 0.001
       k_lateral: 0.005
@@ -466,6 +470,7 @@ paper_law:
     phase_shift: 0.5
     stride_duration: 0.26
     pattern: bound
+    lead: 0.0
   changes_step: 0.04
 gait_check:
   speed: 1.0
@@ -474,14 +479,22 @@ gait_check:
     phase_shift: 0.5
     stride_duration: 0.24
     pattern: pronk
+    lead: 0.0
   - duty_factor: 0.4
     phase_shift: 0.5
     stride_duration: 0.3
     pattern: trot
+    lead: 0.0
   - duty_factor: 0.5
     phase_shift: 0.5
     stride_duration: 0.3
     pattern: pace
+    lead: 0.0
+  - duty_factor: 0.22
+    phase_shift: 0.5
+    stride_duration: 0.22
+    pattern: gallop
+    lead: 0.08
 replicates:
   count: 5
   phase_step: 0.02
@@ -505,6 +518,7 @@ gait_map:
   - pronk
   - trot
   - pace
+  - gallop
   trials_per_parameter: 15
   seed: 0
   confirm: 2

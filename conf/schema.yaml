@@ -3,7 +3,7 @@
 # (speed=1.5, gait.duty_factor=0.3) changes a value; the dataclass says its meaning, range and unit.
 speed: 0.5
 robot: {name: a1_xacro_gazebo}
-gait: {duty_factor: 0.22, phase_shift: 0.5, stride_duration: 0.22, pattern: bound}
+gait: {duty_factor: 0.22, phase_shift: 0.5, stride_duration: 0.22, pattern: bound, lead: 0.0}
 controller:
   mass: 12.777
   inertia: [0.132, 0.3475, 0.3775]
@@ -21,6 +21,7 @@ controller:
   swing:
     step_height: 0.08
     step_speed: null
+    step_acceleration: null
     k_forward_front: 0.005
     k_forward_rear: 0.001
     k_lateral: 0.005
@@ -101,7 +102,7 @@ protocol:
   transition_strides: 5
   settle_strides: 10
   record_strides: 30
-  ramp_gait: {duty_factor: 0.22, phase_shift: 0.5, stride_duration: 0.22, pattern: bound}
+  ramp_gait: {duty_factor: 0.22, phase_shift: 0.5, stride_duration: 0.22, pattern: bound, lead: 0.0}
   failure: {max_tilt_deg: 60.0, min_height: 0.15, speed_window: 1.0, speed_tolerance: 0.3, speed_tolerance_abs: 0.2,
     max_qp_failures: 10, body_contact: true}
 sweep:
@@ -143,6 +144,7 @@ paper_law:
     swing:
       step_height: 0.08
       step_speed: null
+      step_acceleration: null
       k_forward_front: 0.005
       k_forward_rear: 0.001
       k_lateral: 0.005
@@ -201,18 +203,19 @@ paper_law:
     share_max: 0.3
     pitch_force_kp: 100.0
     pitch_force_kd: 10.0
-  ramp_gait: {duty_factor: 0.4, phase_shift: 0.5, stride_duration: 0.26, pattern: bound}
+  ramp_gait: {duty_factor: 0.4, phase_shift: 0.5, stride_duration: 0.26, pattern: bound, lead: 0.0}
   changes_step: 0.04
 gait_check:
   speed: 1.0
   gaits:
-  - {duty_factor: 0.35, phase_shift: 0.5, stride_duration: 0.24, pattern: pronk}
-  - {duty_factor: 0.4, phase_shift: 0.5, stride_duration: 0.3, pattern: trot}
-  - {duty_factor: 0.5, phase_shift: 0.5, stride_duration: 0.3, pattern: pace}
+  - {duty_factor: 0.35, phase_shift: 0.5, stride_duration: 0.24, pattern: pronk, lead: 0.0}
+  - {duty_factor: 0.4, phase_shift: 0.5, stride_duration: 0.3, pattern: trot, lead: 0.0}
+  - {duty_factor: 0.5, phase_shift: 0.5, stride_duration: 0.3, pattern: pace, lead: 0.0}
+  - {duty_factor: 0.22, phase_shift: 0.5, stride_duration: 0.22, pattern: gallop, lead: 0.08}
 replicates: {count: 5, phase_step: 0.02, near: 0.1}
 gait_map:
   speeds: [0.25, 0.5, 0.75, 1.0, 1.25, 1.5, 1.75, 2.0, 2.25, 2.5, 2.75, 3.0]
-  gaits: [bound, pronk, trot, pace]
+  gaits: [bound, pronk, trot, pace, gallop]
   trials_per_parameter: 15
   seed: 0
   confirm: 2

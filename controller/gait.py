@@ -180,12 +180,16 @@ class PeriodicGait:
         return f"T {self.stride_duration:g} s; duty@offset {legs}"
 
 
-#: the two-pair gaits: 1 for the legs (FR, FL, RR, RL) of the pair that lands (1 - phi) T after FR's
+#: the gaits of two leg pairs, per leg (FR, FL, RR, RL): (1 for a leg of the pair that lands (1 - phi) T
+#: after FR's, 1 for a leg that lands ``lead`` T after the first foot of its pair)
 PATTERNS = {
-    "bound": (0, 0, 1, 1),  # front pair, then rear pair
-    "trot": (0, 1, 1, 0),  # FR + RL, then FL + RR
-    "pace": (0, 1, 0, 1),  # right pair, then left pair
-    "pronk": (0, 0, 0, 0),  # all four together (phi unused)
+    "bound": ((0, 0, 1, 1), (0, 0, 0, 0)),  # front pair, then rear pair
+    "trot": ((0, 1, 1, 0), (0, 0, 0, 0)),  # FR + RL, then FL + RR
+    "pace": ((0, 1, 0, 1), (0, 0, 0, 0)),  # right pair, then left pair
+    "pronk": ((0, 0, 0, 0), (0, 0, 0, 0)),  # all four together (phi unused)
+    # a transverse gallop: the bound with each pair's feet landing apart, the left one ``lead`` T after
+    # the right one, front and rear (the left legs lead)
+    "gallop": ((0, 0, 1, 1), (0, 1, 0, 1)),
 }
 
 
@@ -196,18 +200,30 @@ class BoundingGait:
 
     ``pattern`` names other gaits of two leg pairs with the same parameters (``PATTERNS``): the second
     pair lands (1 - phi) T after the first (FR's) pair, every leg with duty factor gamma; a trot pairs the
-    diagonals, a pace the sides, a pronk lands all four together.  The study is of the bound."""
+    diagonals, a pace the sides, a pronk lands all four together, a gallop is a bound whose left feet land
+    ``lead`` T after the right ones (phi: RR's touchdown to FR's next).  The study is of the bound."""
 
     duty_factor: Fraction = 0.22
     phase_shift: Fraction = 0.50
     stride_duration: StrideDuration = 0.22
-    pattern: Literal["bound", "trot", "pace", "pronk"] = "bound"
+    pattern: Literal["bound", "trot", "pace", "pronk", "gallop"] = "bound"
+    # the gallop's lag of each pair's left foot behind its right one, a fraction of T (other patterns: 0)
+    lead: number(ge=0.0, le=0.3) = 0.0
+
+    def __post_init__(self) -> None:
+        if self.pattern != "gallop" and self.lead != 0.0:
+            raise GaitParameterError(f"gait.lead {self.lead} is the gallop's; a {self.pattern} needs lead 0")
+
+    def _offsets(self) -> tuple[float, ...]:
+        """Each leg's touchdown after FR's, a fraction of T, not yet wrapped to [0, 1)."""
+        second = 1.0 - self.phase_shift
+        pairs, leads = PATTERNS[self.pattern]
+        return tuple(second * k + self.lead * j for k, j in zip(pairs, leads, strict=True))
 
     def periodic(self, control_dt: float | None = None) -> PeriodicGait:
-        second = 1.0 - self.phase_shift
         return PeriodicGait(
             duty_factors=(self.duty_factor,) * 4,
-            offsets=tuple(second * k for k in PATTERNS[self.pattern]),
+            offsets=tuple(o % 1.0 for o in self._offsets()),
             stride_duration=self.stride_duration,
             control_dt=control_dt,
         )
@@ -224,9 +240,9 @@ class BoundingGait:
             T = (1 - w) * self.stride_duration + w * other.stride_duration
             T = max(round(T / control_dt), 1) * control_dt
             duty = (1 - w) * self.duty_factor + w * other.duty_factor
-            start, end = self.periodic().offsets, other.periodic().offsets
+            start, end = self._offsets(), other._offsets()
             # each leg's phase offset moves linearly (a bound to a trot: FL's from 0 to 1 - phi)
-            offsets = tuple((1 - w) * a + w * b for a, b in zip(start, end, strict=True))
+            offsets = tuple(((1 - w) * a + w * b) % 1.0 for a, b in zip(start, end, strict=True))
             T = T if k < strides else other.stride_duration
             out.append(PeriodicGait((duty,) * 4, offsets, T, control_dt))
         return out

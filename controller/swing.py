@@ -36,6 +36,7 @@ SWING = np.dtype(
         ("k_lateral", "f8"),
         ("step_height", "f8"),
         ("step_speed", "f8"),  # m/s: the bump's peak vertical speed at most (0: no limit)
+        ("step_acceleration", "f8"),  # m/s^2: the bump's peak vertical acceleration at most (0: no limit)
         ("touchdown_z", "f8"),  # world height of the swing's end point, m
         ("descent", "f8"),  # m/s, the foot's downward speed at the end of the swing
         ("servo", "f8"),  # the touchdown servo's gain (0: off)
@@ -64,6 +65,11 @@ class SwingParameters:
     # The bump's peak vertical speed (pi h / swing time) at most this, m/s: a shorter swing steps lower,
     # so its knee stays within the A1's 21 rad/s (not in the authors' code).  None: h at every swing.
     step_speed: number(gt=0.0, le=10.0, unit="m/s") | None = None
+    # The bump's peak vertical acceleration (2 pi^2 h / swing time^2) at most this, m/s^2: h is kept for
+    # the long swings and falls with the square of a short swing's time, so a short swing's knee stays
+    # within the A1's 21 rad/s without lowering the step of the longer ones (not in the authors' code).
+    # None: no such limit.  Both limits may apply; the lower step wins.
+    step_acceleration: number(gt=0.0, le=500.0, unit="m/s^2") | None = None
     # Raibert feedback gains on the speed error (authors': 0.005 front, 0.001 rear, 0.005 lateral), s
     k_forward_front: number(ge=0.0, le=0.5, unit="s") = 0.005
     k_forward_rear: number(ge=0.0, le=0.5, unit="s") = 0.001
@@ -120,6 +126,7 @@ class SwingParameters:
         r["k_lateral"] = self.k_lateral
         r["step_height"] = self.step_height
         r["step_speed"] = 0.0 if self.step_speed is None else self.step_speed
+        r["step_acceleration"] = 0.0 if self.step_acceleration is None else self.step_acceleration
         r["touchdown_z"] = foot_plane_height + self.touchdown_height
         r["descent"] = self.touchdown_speed
         r["cubic"] = self.profile == "cubic"
@@ -141,6 +148,19 @@ def nominal_feet_xy() -> np.ndarray:
 
 
 # --- the laws ---------------------------------------------------------------------------------------------
+
+
+@_jit
+def step_height(height: float, peak_speed: float, peak_acceleration: float, swing_duration: float) -> float:
+    """The bump's height (m) of a swing lasting ``swing_duration`` s: ``height`` at most, lowered so that the
+    bump h (1 - cos 2 pi s) / 2 peaks at ``peak_speed`` m/s at most (pi h / t) and ``peak_acceleration``
+    m/s^2 at most (2 pi^2 h / t^2); a limit of 0 or less is none."""
+    h = height
+    if peak_speed > 0.0:
+        h = min(h, peak_speed * swing_duration / math.pi)
+    if peak_acceleration > 0.0:
+        h = min(h, peak_acceleration * swing_duration * swing_duration / (2.0 * math.pi * math.pi))
+    return h
 
 
 @_jit
@@ -224,7 +244,7 @@ def swing_leg(state: np.ndarray, leg: int, start: np.ndarray, phase: float, stan
                      p.touchdown_z + trim, end)  # fmt: skip
     goal = np.empty(3)
     goal_vel = np.empty(3)
-    height = p.step_height if p.step_speed <= 0.0 else min(p.step_height, p.step_speed * swing_time / math.pi)
+    height = step_height(p.step_height, p.step_speed, p.step_acceleration, swing_time)
     cycloid_point(start, end, phase, swing_time, height, goal, goal_vel, p.descent, p.cubic != 0)
     f = np.empty(3)
     rel = np.empty(3)

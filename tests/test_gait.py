@@ -86,3 +86,31 @@ def test_periodic_rejects_bad_parameters():
         BoundingGait(0.22, 0.5, 0.2209).periodic(0.002)
     with pytest.raises(ConfigError, match="duty_factors\\[3\\] is missing"):
         validate(PeriodicGait, dict(duty_factors=(0.2,) * 3, offsets=(0.0,) * 4, stride_duration=0.22))
+
+
+def test_the_gallop_is_a_bound_whose_left_feet_land_later():
+    gallop = BoundingGait(0.22, 0.40, 0.22, "gallop", lead=0.08)
+    gait = gallop.periodic(0.002)
+    assert gait.offsets == pytest.approx((0.0, 0.08, 0.60, 0.68))
+    _, contact = sampled(gait)
+    np.testing.assert_allclose(contact.mean(axis=0), 0.22, atol=1e-3)
+    # two flights, each shortened by the lead: (1 - phi - gamma - lead) T and (phi - gamma - lead) T
+    assert [b - a for a, b in gait.flight_phases()] == pytest.approx([1 - 0.40 - 0.22 - 0.08, 0.40 - 0.22 - 0.08])
+    # lead 0 is the bound; a lead wrapping past the stride's end is taken modulo T
+    assert (
+        BoundingGait(0.22, 0.40, 0.22, "gallop").periodic().offsets == BoundingGait(0.22, 0.40, 0.22).periodic().offsets
+    )
+    assert BoundingGait(0.2, 0.25, 0.3, "gallop", lead=0.3).periodic().offsets[3] == pytest.approx(0.05)
+
+
+def test_a_transition_to_a_gallop_moves_each_offset_the_short_way():
+    # RL's offset goes 0.75 -> 1.05 (= 0.05): forward by 0.3, never back through the stride
+    steps = BoundingGait(0.2, 0.25, 0.3).transition_to(BoundingGait(0.2, 0.25, 0.3, "gallop", lead=0.3), 3, 0.002)
+    assert [round(s.offsets[3], 6) for s in steps] == pytest.approx([0.85, 0.95, 0.05])
+
+
+def test_only_the_gallop_takes_a_lead():
+    with pytest.raises(ConfigError, match="gait.lead 0.1 is the gallop's; a trot needs lead 0"):
+        validate(BoundingGait, dict(duty_factor=0.4, phase_shift=0.5, stride_duration=0.3, pattern="trot", lead=0.1))
+    with pytest.raises(ConfigError, match="lead must be in \\[0, 0.3\\]"):
+        validate(BoundingGait, dict(duty_factor=0.2, phase_shift=0.5, stride_duration=0.3, pattern="gallop", lead=0.4))

@@ -67,8 +67,13 @@ def test_the_report_and_figures_of_a_small_map(tmp_path):
                            search_s=50.0, stride_ticks=150)  # fmt: skip
     sweep = pd.DataFrame([{"speed": 0.5, "duty_factor": 0.3, "phase_shift": 0.5, "stride_duration": 0.22,
                            "median_cot": 1.4, "status": "faithful"}])  # fmt: skip
+    # a gallop, cheapest at 2.0 m/s, with its lead in the tables
+    gallop = optima.iloc[[0]].assign(gait="gallop", speed=2.0, cot=0.4, cot_low=0.39, cot_high=0.41, robust=True,
+                                     phase_shift=0.44, lead=0.07)  # fmt: skip
+    optima = pd.concat([optima, gallop], ignore_index=True)
     text = report.report(optima, pd.DataFrame(), sweep, GaitMapDesign())
     assert "| 1.5 | bound |" in text and "pronk → bound between 1 and 1.5 m/s" in text
+    assert "| 2 | gallop | 0.30 | 0.44 | 0.07 |" in text and "| gallop | 2 | 0.30 | 0.44 | 0.07 |" in text
     assert "(not robust)" in text  # the fragile pronk at 2.0 m/s
     for name, draw in (("cot", lambda p: report.figure_cot(optima, sweep, p)),
                        ("timing", lambda p: report.figure_timing(optima, p))):  # fmt: skip

@@ -144,10 +144,16 @@ def test_the_momentum_view_is_mujocos_momentum():
 
 @pytest.mark.parametrize(
     "pattern, groups",
-    [("bound", [(0, 1), (2, 3)]), ("pronk", [(0, 1), (2, 3)]), ("trot", [(0, 3), (1, 2)]), ("pace", [(0, 2), (1, 3)])],
+    [
+        ("bound", [(0, 1), (2, 3)]),
+        ("pronk", [(0, 1), (2, 3)]),
+        ("trot", [(0, 3), (1, 2)]),
+        ("pace", [(0, 2), (1, 3)]),
+        ("gallop", [(0,), (1,), (2,), (3,)]),
+    ],
 )
 def test_feet_scheduled_together_are_one_contact_group(pattern, groups):
-    gait = BoundingGait(0.4, 0.5, 0.3, pattern).periodic()
+    gait = BoundingGait(0.4, 0.5, 0.3, pattern, lead=0.08 if pattern == "gallop" else 0.0).periodic()
     r = contact_groups(gait.duty_factors, gait.offsets)[0]
     assert [tuple(int(x) for x in r["legs"][g] if x >= 0) for g in range(r["count"])] == groups
     lone = contact_groups((0.3, 0.3, 0.3, 0.3), (0.0, 0.1, 0.2, 0.3))[0]

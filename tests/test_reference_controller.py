@@ -51,6 +51,13 @@ def test_the_reference_controller_trots():
     assert verdict["status"] == "faithful", verdict["checks"]
 
 
+def test_the_reference_controller_gallops():
+    result, verdict = run(BoundingGait(0.22, 0.5, 0.22, "gallop", lead=0.08), speed=1.5)
+    assert verdict["status"] == "faithful", verdict["checks"]
+    # each foot lands on its own: the left ones lead by 0.08 T within the faithful test's phase tolerance
+    assert abs(verdict["measured_offset_FL"] - 0.08) <= 0.02 and abs(verdict["measured_offset_RL"] - 0.58) <= 0.02
+
+
 def test_another_gait_needs_the_reference_controller():
     from pipeline.sim.simulate import RunSpec
 

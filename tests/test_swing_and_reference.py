@@ -138,3 +138,28 @@ def test_touchdown_servo_trims_the_next_swing():
     touchdown_servo(mem, 0, False, False, 0.2, swing_time, stance_time, dt, sw)
     touchdown_servo(mem, 0, False, True, 0.6, swing_time, stance_time, dt, sw)
     assert mem.trim[0] == pytest.approx(0.02)
+
+
+@pytest.mark.parametrize("swing_time", [0.08, 0.12, 0.17, 0.30])
+def test_the_step_keeps_its_peak_speed_and_acceleration(swing_time):
+    """The bump's height obeys both caps, measured on the swing's own height profile by finite differences
+    (not from the height law's formula): peak vertical speed <= the speed cap, peak acceleration <= the
+    acceleration cap, the binding cap met, and the full step kept where neither binds."""
+    from controller.swing import step_height
+
+    start = end = np.zeros(3)
+    for speed_cap, accel_cap in ((0.0, 55.0), (1.5, 0.0), (1.5, 55.0), (0.0, 0.0)):
+        h = step_height(0.08, speed_cap, accel_cap, swing_time)
+        n = 4001
+        t = np.linspace(0.0, swing_time, n)
+        z = np.array([cycloid(start, end, ti / swing_time, swing_time, h)[0][2] for ti in t])
+        dt = t[1] - t[0]
+        v, a = np.gradient(z, dt), np.diff(z, 2) / dt**2
+        if speed_cap:
+            assert np.abs(v).max() <= speed_cap * (1 + 1e-4)
+        if accel_cap:
+            assert np.abs(a).max() <= accel_cap * (1 + 1e-4)
+        binding = [np.abs(v).max() / speed_cap if speed_cap else 0.0, np.abs(a).max() / accel_cap if accel_cap else 0.0]
+        assert h == pytest.approx(0.08) or max(binding) == pytest.approx(1.0, rel=1e-3)
+    # 55 m/s^2 keeps the 8 cm step for swings of 0.17 s and longer only
+    assert (step_height(0.08, 0.0, 55.0, swing_time) == 0.08) == (swing_time >= 0.17)

@@ -10,4 +10,4 @@ stance_joint_target: commanded
 max_pitch_amplitude: null
 qp: {wrench: [100.0, 100.0, 100.0, 100.0, 100.0, 100.0], alpha: 0.05, beta: 0.0, torque_limit: 32.8, min_normal_force: 15.0, friction: 0.5}
 mpc: {friction: 0.45, min_load: 40.0, hip_height_weight: 3.0e5}
-swing: {torque_budget: 24.0, gain_ramp: 0.02, foothold_offset_front: -0.03, touchdown_speed: 0.45, touchdown_servo: 0.5, profile: cubic, step_speed: 1.5}
+swing: {torque_budget: 24.0, gain_ramp: 0.02, foothold_offset_front: -0.03, touchdown_speed: 0.45, touchdown_servo: 0.5, profile: cubic, step_acceleration: 55.0}

@@ -80,6 +80,7 @@ def optimum_row(study_cfg, gait: str, speed: float, out: Path, trials: int, work
         row |= {
             "duty_factor": float(win["duty_factor"]),
             "phase_shift": float(win["phase_shift"]) if "phase_shift" in win else np.nan,
+            "lead": float(win["lead"]) if "lead" in win else np.nan,  # the gallop's
             "stride_duration": float(win["stride_duration"]),
             "stride_frequency": 1.0 / float(win["stride_duration"]),
             "stride_ticks": int(round(float(win["stride_duration"]) / dt)),

@@ -36,6 +36,12 @@ SPACES = {
     "pronk": (Dimension("duty_factor", 0.20, 0.60, 0.01), Dimension("stride_ticks", 70, 220, 1, integer=True)),
     "trot": (Dimension("duty_factor", 0.30, 0.70, 0.01), Dimension("stride_ticks", 70, 220, 1, integer=True)),
     "pace": (Dimension("duty_factor", 0.30, 0.70, 0.01), Dimension("stride_ticks", 70, 220, 1, integer=True)),
+    "gallop": (
+        Dimension("duty_factor", 0.14, 0.70, 0.01),
+        Dimension("phase_shift", 0.20, 0.80, 0.01),
+        Dimension("lead", 0.02, 0.20, 0.01),
+        Dimension("stride_ticks", 70, 220, 1, integer=True),
+    ),  # fmt: skip
 }
 INFEASIBLE_COST = 10.0  # the value told for a run without a COT (its violation decides)
 
@@ -48,7 +54,7 @@ def gait_of(base, pattern: str, point: dict, control_dt: float):
 
     T = round(point["stride_ticks"] * control_dt, 6)
     phase = point.get("phase_shift", base.phase_shift)
-    return BoundingGait(round(point["duty_factor"], 6), round(phase, 6), T, pattern)
+    return BoundingGait(round(point["duty_factor"], 6), round(phase, 6), T, pattern, round(point.get("lead", 0.0), 6))
 
 
 def run_points(study_cfg, speed: float, pattern: str, points: list[dict], out: Path, workers: int,
@@ -116,7 +122,8 @@ def optimise(study_cfg, speed: float, pattern: str, out: Path, trials: int, seed
     # the start: the study's gait for the bound, the gait check's (faithful at 1 m/s) for the others
     others = {g.pattern: g for g in study_cfg.gait_check.gaits}
     g, dt = (others.get(pattern, study_cfg.gait) if pattern != "bound" else study_cfg.gait), study_cfg.sim.control_dt
-    start = {"duty_factor": g.duty_factor, "phase_shift": g.phase_shift, "stride_ticks": round(g.stride_duration / dt)}
+    start = {"duty_factor": g.duty_factor, "phase_shift": g.phase_shift, "lead": g.lead,
+             "stride_ticks": round(g.stride_duration / dt)}  # fmt: skip
     start = {d.name: start[d.name] for d in space}
     name = study_name(pattern, study_cfg, speed, seed)
     study = open_study(out / "studies.journal", name, seed)

@@ -26,8 +26,8 @@ from pipeline.optimise.gaits import SPACES  # noqa: E402
 #: the same group's trajectory optimisation of the A1 (Alqaham, Cheng, Gan, RA-L 2024,
 #: DLARlab/EnergyOptimalGaitSelection): mechanical COT of the two-flight bound, speed m/s -> COT
 TRAJECTORY_OPTIMISATION = {0.5: 0.73, 1.5: 0.44, 2.5: 0.40}
-SYMBOL = {"duty_factor": "γ", "phase_shift": "φ", "stride_ticks": "T"}
-COLORS = {"bound": "tab:red", "pronk": "tab:purple", "trot": "tab:blue", "pace": "tab:green"}
+SYMBOL = {"duty_factor": "γ", "phase_shift": "φ", "lead": "lead", "stride_ticks": "T"}
+COLORS = {"bound": "tab:red", "pronk": "tab:purple", "trot": "tab:blue", "pace": "tab:green", "gallop": "tab:orange"}
 LABEL = {"duty_factor": "duty factor $\\gamma$", "phase_shift": "phase shift $\\phi$",
          "stride_ticks": "stride duration $T$ (s)", "stride_duration": "stride duration $T$ (s)"}  # fmt: skip
 
@@ -91,13 +91,16 @@ def report(
         "",
         "## Cheapest gait per speed",
         "",
-        "| speed (m/s) | gait | γ | φ | T (s) | f (Hz) | COT (95 %) | positive-work COT | at the search space's edge |",
-        "|---|---|---|---|---|---|---|---|---|",
+        "| speed (m/s) | gait | γ | φ | lead | T (s) | f (Hz) | COT (95 %) | positive-work COT | "
+        "at the search space's edge |",
+        "|---|---|---|---|---|---|---|---|---|---|",
     ]
     best = cheapest(optima)
     for _, r in best.iterrows():
-        phi = _fmt(r["phase_shift"], 2) if r["gait"] == "bound" else "—"
-        lines.append(f"| {r['speed']:g} | {r['gait']} | {r['duty_factor']:.2f} | {phi} | {r['stride_duration']:.3f} | "
+        phi = _fmt(r["phase_shift"], 2) if r["gait"] in ("bound", "gallop") else "—"
+        lead = _fmt(r["lead"], 2) if r["gait"] == "gallop" and "lead" in r else "—"
+        lines.append(f"| {r['speed']:g} | {r['gait']} | {r['duty_factor']:.2f} | {phi} | {lead} | "
+                     f"{r['stride_duration']:.3f} | "
                      f"{r['stride_frequency']:.2f} | {r['cot']:.3f} ({_fmt(r['cot_low'])}-{_fmt(r['cot_high'])}) | "
                      f"{_fmt(r['cot_positive'])} |{edges(r)}")  # fmt: skip
     none = sorted(set(optima["speed"]) - set(best["speed"]))
@@ -129,20 +132,21 @@ def report(
                      f"{_fmt(r.get('sweep_best_cot'))} | {_fmt(r.get('optimum_vs_sweep_pct'), 1)} % | "
                      f"{r['trajectory_optimisation_cot']:.2f} |")  # fmt: skip
     lines += ["", "## Every optimum", "",
-              "| gait | speed | γ | φ | T (s) | COT (95 %) | replicates faithful | trials (feasible) | "
+              "| gait | speed | γ | φ | lead | T (s) | COT (95 %) | replicates faithful | trials (feasible) | "
               "runs to 1 % of best | search time (s) | at the search space's edge |",
-              "|---|---|---|---|---|---|---|---|---|---|---|"]  # fmt: skip
+              "|---|---|---|---|---|---|---|---|---|---|---|---|"]  # fmt: skip
     for _, r in optima.iterrows():
         if np.isfinite(r.get("cot", np.nan)):
-            phi = _fmt(r["phase_shift"], 2) if r["gait"] == "bound" else "—"
-            lines.append(f"| {r['gait']} | {r['speed']:g} | {r['duty_factor']:.2f} | {phi} | "
+            phi = _fmt(r["phase_shift"], 2) if r["gait"] in ("bound", "gallop") else "—"
+            lead = _fmt(r["lead"], 2) if r["gait"] == "gallop" and "lead" in r else "—"
+            lines.append(f"| {r['gait']} | {r['speed']:g} | {r['duty_factor']:.2f} | {phi} | {lead} | "
                          f"{r['stride_duration']:.3f} | "
                          f"{r['cot']:.3f} ({_fmt(r['cot_low'])}-{_fmt(r['cot_high'])}) | "
                          f"{r['faithful_replicates']:.0f}/{r['replicates']:.0f}"
                          f"{'' if r['robust'] else ' (not robust)'} | {r['trials']:.0f} ({r['feasible_trials']:.0f}) | "
                          f"{r['runs_to_1pct']:.0f} | {r['search_s']:.0f} |{edges(r)}")  # fmt: skip
         else:
-            lines.append(f"| {r['gait']} | {r['speed']:g} | no faithful run | | | | | {r['trials']:.0f} (0) | | "
+            lines.append(f"| {r['gait']} | {r['speed']:g} | no faithful run | | | | | | {r['trials']:.0f} (0) | | "
                          f"{r['search_s']:.0f} | |")  # fmt: skip
     if len(cut):
         lines += ["", "## Slices around the bound's optimum", "",
@@ -162,9 +166,9 @@ def report(
                               "search missed)")  # fmt: skip
             named = "-".join(SYMBOL[n] for n in plane.split("-"))
             lines.append(f"- {v:g} m/s, {named}: {len(ok)}/{len(t)} faithful{where}")
-    lines += ["", "Not in this map: a gallop (the controller's contact groups pair feet scheduled together; a gallop's "
-              "four feet land apart) and speeds between the ones listed. The optimiser against the dense 3-D grid: "
-              "reports/optimiser_check.md.",
+    lines += ["", "The gallop is a transverse one: the bound with each pair's left foot landing `lead` T after its "
+              "right one; the controller plans each of its feet as its own contact group. Not in this map: speeds "
+              "between the ones listed. The optimiser against the dense 3-D grid: reports/optimiser_check.md.",
               ""]  # fmt: skip
     return "\n".join(lines)
 
@@ -209,13 +213,13 @@ def figure_timing(optima: pd.DataFrame, out: Path) -> None:
     """The optimal gamma, phi (the bound's), T and stride frequency against speed per gait."""
     fig, axes = plt.subplots(1, 4, figsize=(13, 3.4))
     for (col, label), ax in zip((("duty_factor", "duty factor $\\gamma$"),
-                                 ("phase_shift", "phase shift $\\phi$ (bound)"),
+                                 ("phase_shift", "phase shift $\\phi$ (bound, gallop)"),
                                  ("stride_duration", "stride duration $T$ (s)"),
                                  ("stride_frequency", "stride frequency (Hz)")), axes, strict=True):  # fmt: skip
         ok = robust(optima)
         for g in dict.fromkeys(optima["gait"]):
             t = ok[ok["gait"] == g].sort_values("speed")
-            if col == "phase_shift" and g != "bound":
+            if col == "phase_shift" and g not in ("bound", "gallop"):
                 continue
             ax.plot(t["speed"], t[col], marker="o", color=COLORS.get(g), label=g)
         ax.set_xlabel("speed (m/s)")

@@ -1,5 +1,5 @@
-"""Stage gaits: other gaits on the study's controller (params.yaml's gait_check: a pronk, a trot and a
-pace at 1.0 m/s), run folders under OUT/runs, tables OUT/{runs,strides}.csv."""
+"""Stage gaits: other gaits on the study's controller (params.yaml's gait_check: a pronk, a trot, a
+pace and a gallop at 1.0 m/s), run folders under OUT/runs, tables OUT/{runs,strides}.csv."""
 
 from __future__ import annotations
 

@@ -97,6 +97,7 @@ class GaitCheck:
         BoundingGait(0.35, 0.50, 0.24, "pronk"),
         BoundingGait(0.40, 0.50, 0.30, "trot"),
         BoundingGait(0.50, 0.50, 0.30, "pace"),
+        BoundingGait(0.22, 0.50, 0.22, "gallop", 0.08),
     )
 
 
@@ -109,7 +110,13 @@ class GaitMapDesign:
     to 3 m/s in steps of 0.25 (about an hour on 2 cores; ``gait_map.speeds=[0.5,1.0,...]`` half of it)."""
 
     speeds: tuple[Speed, ...] = (0.25, 0.5, 0.75, 1.0, 1.25, 1.5, 1.75, 2.0, 2.25, 2.5, 2.75, 3.0)
-    gaits: tuple[Literal["bound", "pronk", "trot", "pace"], ...] = ("bound", "pronk", "trot", "pace")
+    gaits: tuple[Literal["bound", "pronk", "trot", "pace", "gallop"], ...] = (
+        "bound",
+        "pronk",
+        "trot",
+        "pace",
+        "gallop",
+    )
     trials_per_parameter: integer(ge=2, le=1000) = 15
     seed: integer(ge=0, le=2**31 - 1) = 0
     confirm: integer(ge=1, le=10) = 2

@@ -33,7 +33,7 @@ FACTORS: dict[str, dict] = {
     "latency 0 ticks": {"sim.latency_ticks": 0},
     "latency 2 ticks": {"sim.latency_ticks": 2},
     "swing step 4 cm": {"controller.swing.step_height": 0.04},
-    "swing step speed 1.0 m/s": {"controller.swing.step_speed": 1.0},
+    "swing step acceleration 30 m/s^2": {"controller.swing.step_acceleration": 30.0},
     "paper's law": {},
 }
 

@@ -291,6 +291,7 @@ def aggregate(
             "phase_shift": gait.get("phase_shift"),
             "stride_duration": gait.get("stride_duration"),
             "pattern": gait.get("pattern", "bound"),
+            "lead": gait.get("lead", 0.0),
             "controller": spec.get("controller", {}).get("stance_law"),
             "status": verdict["status"],
             "reason": meta.get("reason", "") if verdict["status"] == "failed" else verdict["checks"],
