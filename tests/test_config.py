@@ -147,3 +147,17 @@ def test_every_range_is_enforced_with_the_parameters_name(path, info, kind):
         with pytest.raises(ConfigError) as err:
             study_from_config(data)
         assert name in str(err.value), (name, value, str(err.value))
+
+
+def test_the_report_stages_read_the_three_gait_parameters(tmp_path):
+    """The reports compare runs by gamma, phi and T only: the pattern and the gallop's lead are not a
+    parameter a one-at-a-time sweep varies."""
+    from omegaconf import OmegaConf
+
+    from pipeline.stages import report_config
+    from pipeline.study.params import composed
+
+    path = tmp_path / "params.yaml"
+    OmegaConf.save(OmegaConf.create(composed()), path)
+    numbers, _ = report_config(str(path))
+    assert numbers == {"duty_factor": 0.22, "phase_shift": 0.5, "stride_duration": 0.22}

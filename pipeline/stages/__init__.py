@@ -16,13 +16,13 @@ dependencies dvc.yaml lists for it can be checked (``tests/test_dvc_dependencies
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import sys
 from collections.abc import Callable
 
 from omegaconf import OmegaConf
 
 from controller.gait import BoundingGait
+from pipeline.analysis.sweeps import GAIT_PARAMETERS
 from pipeline.study.design import SweepSpec
 from robot.schema import ConfigError, validate
 
@@ -60,5 +60,5 @@ def report_config(path: str) -> tuple[dict[str, float], SweepSpec]:
         raise ConfigError(f"{path}: not a mapping of configuration sections")
     gait = validate(BoundingGait, data.get("gait", {}), prefix="gait.")
     sweep = validate(SweepSpec, data.get("sweep", {}), prefix="sweep.")
-    numbers = {k: v for k, v in dataclasses.asdict(gait).items() if k != "pattern"}
+    numbers = {k: getattr(gait, k) for k in GAIT_PARAMETERS}
     return numbers, sweep
