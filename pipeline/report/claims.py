@@ -368,8 +368,8 @@ def hardware_report(
         verdict = "match" if r >= SIGNIFICANT else "differs"
         lines.append(
             f"| gamma | two flight phases (gamma < 0.5) cheaper than none (gamma > 0.5) | median COT "
-            f"{np.median(two):.2f} against {np.median(none):.2f} (+{r:.0%}; significant: >= {SIGNIFICANT:.0%}) "
-            f"| {verdict} |"
+            f"{np.median(two):.2f} against {np.median(none):.2f} (no flight {r:+.0%}; the claim needs "
+            f">= +{SIGNIFICANT:.0%}) | {verdict} |"
         )
     lines += [
         "",

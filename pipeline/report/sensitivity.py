@@ -37,6 +37,14 @@ def estimator_row(runs: pd.DataFrame, strides: pd.DataFrame, defaults: dict[str,
     return summarise({"energy from 500 Hz samples": (runs, s)}, defaults).iloc[0].to_dict()
 
 
+def _lines() -> str:
+    """The coarse lines' ranges, from ``pipeline.study.sensitivity.LINES``."""
+    from pipeline.study.sensitivity import LINES
+
+    g, p, t = (LINES[k] for k in ("duty_factor", "phase_shift", "stride_duration"))
+    return f"gamma {g[0]:.2f}-{g[-1]:.2f}, phi {p[0]:.2f}-{p[-1]:.2f}, T {t[0]:.2f}-{t[-1]:.2f} s"
+
+
 def report(table: pd.DataFrame) -> str:
     base = table[table["level"] == "baseline"].iloc[0]
     lines = [
@@ -44,7 +52,7 @@ def report(table: pd.DataFrame) -> str:
         "",
         "One factor at a time (pipeline/study/sensitivity.py), the study's configuration otherwise: the default",
         "gait's median COT at each speed (change against the baseline), and at 0.5 m/s the lowest-COT value of",
-        "each parameter on a coarse line (gamma 0.18-0.66, phi 0.40-0.60, T 0.18-0.30 s) among its faithful",
+        f"each parameter on a coarse line ({_lines()}) among its faithful",
         "runs, with its shift from the baseline's.  Faithful: of the level's runs.",
         "",
         "| level | faithful | COT 0.5 m/s | COT 1.5 m/s | COT 2.5 m/s | best gamma | best phi | best T (s) |",

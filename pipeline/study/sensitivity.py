@@ -39,7 +39,7 @@ FACTORS: dict[str, dict] = {
 
 #: the coarse one-at-a-time lines at 0.5 m/s (around the paper's optima) and the speeds of the default
 LINES = {
-    "duty_factor": (0.18, 0.22, 0.26, 0.34, 0.42, 0.50, 0.58, 0.66),
+    "duty_factor": (0.18, 0.22, 0.26, 0.34, 0.42, 0.50, 0.58, 0.66, 0.74),
     "phase_shift": (0.40, 0.44, 0.48, 0.50, 0.52, 0.56, 0.60),
     "stride_duration": (0.18, 0.22, 0.26, 0.30),
 }
