@@ -69,11 +69,18 @@ def test_the_report_and_figures_of_a_small_map(tmp_path):
                            "median_cot": 1.4, "status": "faithful"}])  # fmt: skip
     # a gallop, cheapest at 2.0 m/s, with its lead in the tables
     gallop = optima.iloc[[0]].assign(gait="gallop", speed=2.0, cot=0.4, cot_low=0.39, cot_high=0.41, robust=True,
-                                     phase_shift=0.44, lead=0.07)  # fmt: skip
+                                     phase_shift=0.44, lead=0.07, stride_duration=0.15,
+                                     stride_frequency=1 / 0.15)  # fmt: skip
     optima = pd.concat([optima, gallop], ignore_index=True)
-    text = report.report(optima, pd.DataFrame(), sweep, GaitMapDesign())
+    from controller.swing import SwingParameters
+
+    text = report.report(optima, pd.DataFrame(), sweep, GaitMapDesign(), swing=SwingParameters(step_acceleration=55.0))
     assert "| 1.5 | bound |" in text and "pronk → bound between 1 and 1.5 m/s" in text
     assert "| 2 | gallop | 0.30 | 0.44 | 0.07 |" in text and "| gallop | 2 | 0.30 | 0.44 | 0.07 |" in text
+    # the swing step at each cheapest optimum: 8 cm for the bound's 0.21 s swings; the gallop's 0.105 s swing
+    # lowered to 55 m/s^2 peak vertical acceleration, h = a t^2 / (2 pi^2)
+    assert "| 1.5 | bound | 0.30 | 0.50 | — | 0.300 | 3.33 | 8.0 |" in text
+    assert f"| 0.150 | 6.67 | {100 * 55.0 * 0.105**2 / (2 * np.pi**2):.1f} |" in text
     assert "(not robust)" in text  # the fragile pronk at 2.0 m/s
     for name, draw in (("cot", lambda p: report.figure_cot(optima, sweep, p)),
                        ("timing", lambda p: report.figure_timing(optima, p))):  # fmt: skip

@@ -160,8 +160,9 @@ def gait_map(study_cfg, out: Path, sweep: pd.DataFrame | None = None, say: Calla
     t0 = time.perf_counter()
     optima, trials = [], []
     jobs = [(g, v) for g in design.gaits for v in design.speeds]
+    budgets = [design.trials_per_parameter * len(SPACES[g]) for g, _ in jobs]
     for k, (gait, speed) in enumerate(jobs, 1):
-        budget = design.trials_per_parameter * len(SPACES[gait])
+        budget = budgets[k - 1]
         at = dataclasses.replace(study_cfg, speed=speed)
         say(f"gait map {k}/{len(jobs)}: {gait} at {speed:g} m/s, {budget} trials")
         start = next((p for v, p in known.items() if np.isclose(v, speed)), None) if gait == "bound" else None
@@ -169,7 +170,8 @@ def gait_map(study_cfg, out: Path, sweep: pd.DataFrame | None = None, say: Calla
         row, rows = optimum_row(at, gait, speed, out, budget, design.workers, known=start)
         optima.append(row)
         trials += rows
-        left = (time.perf_counter() - t0) / k * (len(jobs) - k)
+        # the time to go at this invocation's mean time per trial so far (a gait's budget: its trials)
+        left = (time.perf_counter() - t0) / sum(budgets[:k]) * sum(budgets[k:])
         cot = f"COT {row['cot']:.3f}" if np.isfinite(row.get("cot", np.nan)) else "no faithful run"
         # this invocation's time, shown, not stored: a map read back takes seconds (the journal's search_s
         # is the searches' own time)

@@ -65,6 +65,14 @@ def edges(r) -> str:
     return f" {', '.join(out)} |"
 
 
+def step_of(r, swing) -> float:
+    """The swing step (m) of an optimum's row ``r`` by the swing law of ``swing`` (``SwingParameters``)."""
+    from controller.swing import step_height
+
+    swing_time = (1.0 - float(r["duty_factor"])) * float(r["stride_duration"])
+    return float(step_height(swing.step_height, swing.step_speed or 0.0, swing.step_acceleration or 0.0, swing_time))
+
+
 def _fmt(x, digits=3) -> str:
     return "—" if x is None or (isinstance(x, float) and not np.isfinite(x)) else f"{x:.{digits}f}"
 
@@ -75,8 +83,10 @@ def report(
     sweep: pd.DataFrame,
     design,
     design_dt: float = 0.002,
+    swing=None,
 ) -> str:
-    """The markdown report (``design_dt``: the control period, s, of the stride ticks)."""
+    """The markdown report (``design_dt``: the control period, s, of the stride ticks; ``swing``: the swing
+    legs' parameters, ``controller.swing.SwingParameters``, for each optimum's step height)."""
     lines = ["# The gait map: the energy-optimal gait and timing per speed", ""]
     lines += [
         f"Each gait's timing optimised at each speed on the reference controller (Optuna TPE, "
@@ -91,18 +101,27 @@ def report(
         "",
         "## Cheapest gait per speed",
         "",
-        "| speed (m/s) | gait | γ | φ | lead | T (s) | f (Hz) | COT (95 %) | positive-work COT | "
+        "| speed (m/s) | gait | γ | φ | lead | T (s) | f (Hz) | swing step (cm) | COT (95 %) | positive-work COT | "
         "at the search space's edge |",
-        "|---|---|---|---|---|---|---|---|---|---|",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     best = cheapest(optima)
     for _, r in best.iterrows():
         phi = _fmt(r["phase_shift"], 2) if r["gait"] in ("bound", "gallop") else "—"
         lead = _fmt(r["lead"], 2) if r["gait"] == "gallop" and "lead" in r else "—"
+        step = _fmt(100 * step_of(r, swing), 1) if swing is not None else "—"
         lines.append(f"| {r['speed']:g} | {r['gait']} | {r['duty_factor']:.2f} | {phi} | {lead} | "
-                     f"{r['stride_duration']:.3f} | "
-                     f"{r['stride_frequency']:.2f} | {r['cot']:.3f} ({_fmt(r['cot_low'])}-{_fmt(r['cot_high'])}) | "
+                     f"{r['stride_duration']:.3f} | {r['stride_frequency']:.2f} | {step} | "
+                     f"{r['cot']:.3f} ({_fmt(r['cot_low'])}-{_fmt(r['cot_high'])}) | "
                      f"{_fmt(r['cot_positive'])} |{edges(r)}")  # fmt: skip
+    if swing is not None:
+        lines += ["", "Swing step: the height of each swing's bump at the optimum's swing time (1 - γ) T by the "
+                  "swing law (`controller.swing.step_height`: at most "
+                  f"{100 * swing.step_height:g} cm, its peak vertical acceleration at most "
+                  f"{_fmt(swing.step_acceleration, 0)} m/s², its peak vertical speed at most "
+                  f"{_fmt(swing.step_speed, 1)} m/s). Short swings step low, and a low step costs little: the "
+                  "optima at the lower speeds are short swings with steps of 1-2 cm, so their COT is conditional "
+                  "on that clearance (docs/reference_controller.md measures how much)."]  # fmt: skip
     none = sorted(set(optima["speed"]) - set(best["speed"]))
     if none:
         lines += ["", f"No gait had a robust optimum at {', '.join(f'{v:g}' for v in none)} m/s."]
@@ -210,16 +229,20 @@ def figure_cot(optima: pd.DataFrame, sweep: pd.DataFrame, out: Path) -> None:
 
 
 def figure_timing(optima: pd.DataFrame, out: Path) -> None:
-    """The optimal gamma, phi (the bound's), T and stride frequency against speed per gait."""
-    fig, axes = plt.subplots(1, 4, figsize=(13, 3.4))
+    """The optimal gamma, phi (the bound's and the gallop's), the gallop's lead, T and stride frequency
+    against speed per gait."""
+    fig, axes = plt.subplots(1, 5, figsize=(16, 3.4))
     for (col, label), ax in zip((("duty_factor", "duty factor $\\gamma$"),
                                  ("phase_shift", "phase shift $\\phi$ (bound, gallop)"),
+                                 ("lead", "lead of the left feet (gallop), / T"),
                                  ("stride_duration", "stride duration $T$ (s)"),
                                  ("stride_frequency", "stride frequency (Hz)")), axes, strict=True):  # fmt: skip
         ok = robust(optima)
         for g in dict.fromkeys(optima["gait"]):
             t = ok[ok["gait"] == g].sort_values("speed")
-            if col == "phase_shift" and g not in ("bound", "gallop"):
+            if col == "phase_shift" and g not in ("bound", "gallop") or col == "lead" and g != "gallop":
+                continue
+            if col not in t:
                 continue
             ax.plot(t["speed"], t[col], marker="o", color=COLORS.get(g), label=g)
         ax.set_xlabel("speed (m/s)")

@@ -32,7 +32,7 @@ def _body(args) -> None:
     Path(args.report).parent.mkdir(parents=True, exist_ok=True)
     result.optima.round(5).to_csv(Path(args.report).with_suffix(".csv"), index=False)
     Path(args.report).write_text(
-        report.report(result.optima, result.slices, sweep, study.gait_map, study.sim.control_dt)
+        report.report(result.optima, result.slices, sweep, study.gait_map, study.sim.control_dt, study.controller.swing)
     )
     figures.mkdir(parents=True, exist_ok=True)
     report.figure_cot(result.optima, sweep, figures / "fig_gait_map.png")
