@@ -115,11 +115,14 @@ def report(
                      f"{r['cot']:.3f} ({_fmt(r['cot_low'])}-{_fmt(r['cot_high'])}) | "
                      f"{_fmt(r['cot_positive'])} |{edges(r)}")  # fmt: skip
     if swing is not None:
+        limits = [f"at most {100 * swing.step_height:g} cm"]
+        if swing.step_acceleration is not None:
+            limits.append(f"its peak vertical acceleration at most {swing.step_acceleration:g} m/s²")
+        if swing.step_speed is not None:
+            limits.append(f"its peak vertical speed at most {swing.step_speed:g} m/s")
         lines += ["", "Swing step: the height of each swing's bump at the optimum's swing time (1 - γ) T by the "
-                  "swing law (`controller.swing.step_height`: at most "
-                  f"{100 * swing.step_height:g} cm, its peak vertical acceleration at most "
-                  f"{_fmt(swing.step_acceleration, 0)} m/s², its peak vertical speed at most "
-                  f"{_fmt(swing.step_speed, 1)} m/s). Short swings step low, and a low step costs little: the "
+                  f"swing law (`controller.swing.step_height`: {', '.join(limits)}). "
+                  "Short swings step low, and a low step costs little: the "
                   "optima at the lower speeds are short swings with steps of 1-2 cm, so their COT is conditional "
                   "on that clearance (docs/reference_controller.md measures how much)."]  # fmt: skip
     none = sorted(set(optima["speed"]) - set(best["speed"]))
