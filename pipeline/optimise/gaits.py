@@ -39,7 +39,7 @@ SPACES = {
     "gallop": (
         Dimension("duty_factor", 0.14, 0.70, 0.01),
         Dimension("phase_shift", 0.20, 0.80, 0.01),
-        Dimension("lead", 0.02, 0.20, 0.01),
+        Dimension("lead", 0.02, 0.30, 0.01),
         Dimension("stride_ticks", 70, 220, 1, integer=True),
     ),  # fmt: skip
 }
@@ -96,11 +96,12 @@ def evaluator(study_cfg, speed: float, pattern: str, out: Path, workers: int):
     return evaluate
 
 
-def study_name(kind: str, study_cfg, speed: float, seed: int) -> str:
+def study_name(kind: str, study_cfg, speed: float, seed: int, space=()) -> str:
     """The journal's name of a study: ``kind``, speed and seed, and a hash of all that decides its
     trials' values (the run configuration at that speed with the code that computes a run, the energetics
-    and the faithful-run criteria), so that a study of other code or another configuration is never
-    resumed from the journal (its trials would be stale)."""
+    and the faithful-run criteria) and its points (``space``: its ``Dimension``s), so that a study of
+    other code, another configuration or another search space is never resumed from the journal (its
+    trials would be stale, or outside the space)."""
     import hashlib
     import json
 
@@ -110,6 +111,8 @@ def study_name(kind: str, study_cfg, speed: float, seed: int) -> str:
     text = spec_digest(study_cfg.run_spec(speed=speed)) + json.dumps(
         plain([dataclasses.asdict(study_cfg.energetics), dataclasses.asdict(study_cfg.faithful)]), sort_keys=True
     )
+    if space:
+        text += json.dumps([dataclasses.asdict(d) for d in space], sort_keys=True)
     return f"{kind}_v{speed:g}_seed{seed}_{hashlib.sha256(text.encode()).hexdigest()[:8]}"
 
 
@@ -125,7 +128,7 @@ def optimise(study_cfg, speed: float, pattern: str, out: Path, trials: int, seed
     start = {"duty_factor": g.duty_factor, "phase_shift": g.phase_shift, "lead": g.lead,
              "stride_ticks": round(g.stride_duration / dt)}  # fmt: skip
     start = {d.name: start[d.name] for d in space}
-    name = study_name(pattern, study_cfg, speed, seed)
+    name = study_name(pattern, study_cfg, speed, seed, space)
     study = open_study(out / "studies.journal", name, seed)
     t0 = time.perf_counter()
 

@@ -69,7 +69,7 @@ def grid_check(study_cfg, out: Path) -> GridCheck:
              "stride_ticks": round(study_cfg.gait.stride_duration / study_cfg.sim.control_dt)}  # fmt: skip
     seeds, trials = [], []
     for seed in range(design.check_seeds):
-        study = open_study(out / "check.journal", study_name("check_box", study_cfg, speed, seed), seed)
+        study = open_study(out / "check.journal", study_name("check_box", study_cfg, speed, seed, space), seed)
         minimise(study, space, evaluator(study_cfg, speed, "bound", out, workers), design.check_budget,
                  batch=workers, starts=[start])  # fmt: skip
         done = [t for t in study.trials if t.state.name == "COMPLETE"][: design.check_budget]
