@@ -80,7 +80,9 @@ def test_the_report_and_figures_of_a_small_map(tmp_path):
     # the swing step at each cheapest optimum: 8 cm for the bound's 0.21 s swings; the gallop's 0.105 s swing
     # lowered to 55 m/s^2 peak vertical acceleration, h = a t^2 / (2 pi^2)
     assert "| 1.5 | bound | 0.30 | 0.50 | — | 0.300 | 3.33 | 8.0 |" in text
-    assert f"| 0.150 | 6.67 | {100 * 55.0 * 0.105**2 / (2 * np.pi**2):.1f} |" in text
+    low = f"{100 * 55.0 * 0.105**2 / (2 * np.pi**2):.1f}"
+    assert f"| 0.150 | 6.67 | {low} |" in text
+    assert f"The cheapest optima at 2 m/s are short swings stepping {low}-{low} cm" in text  # only the gallop's
     assert "(not robust)" in text  # the fragile pronk at 2.0 m/s
     for name, draw in (("cot", lambda p: report.figure_cot(optima, sweep, p)),
                        ("timing", lambda p: report.figure_timing(optima, p))):  # fmt: skip

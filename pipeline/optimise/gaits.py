@@ -36,10 +36,12 @@ SPACES = {
     "pronk": (Dimension("duty_factor", 0.20, 0.60, 0.01), Dimension("stride_ticks", 70, 220, 1, integer=True)),
     "trot": (Dimension("duty_factor", 0.30, 0.70, 0.01), Dimension("stride_ticks", 70, 220, 1, integer=True)),
     "pace": (Dimension("duty_factor", 0.30, 0.70, 0.01), Dimension("stride_ticks", 70, 220, 1, integer=True)),
+    # the gallop's lead from 0.04 of T: twice the faithful test's phase tolerance, so that a faithful
+    # gallop's left feet measurably land apart from its right ones (a lead of 0.02 passes as a bound)
     "gallop": (
         Dimension("duty_factor", 0.14, 0.70, 0.01),
         Dimension("phase_shift", 0.20, 0.80, 0.01),
-        Dimension("lead", 0.02, 0.30, 0.01),
+        Dimension("lead", 0.04, 0.30, 0.01),
         Dimension("stride_ticks", 70, 220, 1, integer=True),
     ),  # fmt: skip
 }

@@ -120,11 +120,17 @@ def report(
             limits.append(f"its peak vertical acceleration at most {swing.step_acceleration:g} m/s²")
         if swing.step_speed is not None:
             limits.append(f"its peak vertical speed at most {swing.step_speed:g} m/s")
+        steps = best.apply(lambda r: 100 * step_of(r, swing), axis=1) if len(best) else pd.Series(dtype=float)
+        low = best[steps < 0.5 * 100 * swing.step_height]
+        note = ""
+        if len(low):
+            s_low = steps[low.index]
+            note = (f" The cheapest optima at {', '.join(f'{v:g}' for v in low['speed'])} m/s are short swings "
+                    f"stepping {s_low.min():.1f}-{s_low.max():.1f} cm, under half the full step, so their COT "
+                    "holds for that foot clearance (docs/reference_controller.md measures what a higher step "
+                    "costs at the 0.5 m/s optimum).")  # fmt: skip
         lines += ["", "Swing step: the height of each swing's bump at the optimum's swing time (1 - γ) T by the "
-                  f"swing law (`controller.swing.step_height`: {', '.join(limits)}). "
-                  "Short swings step low, and a low step costs little: the "
-                  "optima at the lower speeds are short swings with steps of 1-2 cm, so their COT is conditional "
-                  "on that clearance (docs/reference_controller.md measures how much)."]  # fmt: skip
+                  f"swing law (`controller.swing.step_height`: {', '.join(limits)})." + note]  # fmt: skip
     none = sorted(set(optima["speed"]) - set(best["speed"]))
     if none:
         lines += ["", f"No gait had a robust optimum at {', '.join(f'{v:g}' for v in none)} m/s."]
