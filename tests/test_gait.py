@@ -103,8 +103,9 @@ def test_the_gallop_is_a_bound_whose_left_feet_land_later():
     assert BoundingGait(0.2, 0.25, 0.3, "gallop", lead=0.3).periodic().offsets[3] == pytest.approx(0.05)
 
 
-def test_a_transition_to_a_gallop_moves_each_offset_the_short_way():
-    # RL's offset goes 0.75 -> 1.05 (= 0.05): forward by 0.3, never back through the stride
+def test_a_transition_from_the_bound_to_a_gallop_moves_the_left_feet_forward_by_the_lead():
+    # RL's offset goes 0.75 -> 1.05 (= 0.05): forward by the lead, 0.3, not back through the stride (the
+    # offsets are interpolated unwrapped; the study's transitions all start from the bound)
     steps = BoundingGait(0.2, 0.25, 0.3).transition_to(BoundingGait(0.2, 0.25, 0.3, "gallop", lead=0.3), 3, 0.002)
     assert [round(s.offsets[3], 6) for s in steps] == pytest.approx([0.85, 0.95, 0.05])
 

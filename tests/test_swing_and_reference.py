@@ -142,9 +142,10 @@ def test_touchdown_servo_trims_the_next_swing():
 
 @pytest.mark.parametrize("swing_time", [0.08, 0.12, 0.17, 0.30])
 def test_the_step_keeps_its_peak_speed_and_acceleration(swing_time):
-    """The bump's height obeys both caps, measured on the swing's own height profile by finite differences
-    (not from the height law's formula): peak vertical speed <= the speed cap, peak acceleration <= the
-    acceleration cap, the binding cap met, and the full step kept where neither binds."""
+    """The bump's height obeys both caps, measured by finite differences on the bump that ``cycloid`` draws
+    with that height (a swing from a point to itself, no descent term: the bump alone, which is what the
+    caps bound): peak vertical speed <= the speed cap, peak acceleration <= the acceleration cap, the
+    binding cap met, and the full step kept where neither binds."""
     from controller.swing import step_height
 
     start = end = np.zeros(3)
