@@ -106,10 +106,12 @@ def report(
         "|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     best = cheapest(optima)
-    for _, r in best.iterrows():
+    # each cheapest optimum's swing step, cm (the swing law at its swing time)
+    steps = best.apply(lambda r: 100 * step_of(r, swing), axis=1) if swing is not None and len(best) else None
+    for i, r in best.iterrows():
         phi = _fmt(r["phase_shift"], 2) if r["gait"] in ("bound", "gallop") else "—"
         lead = _fmt(r["lead"], 2) if r["gait"] == "gallop" and "lead" in r else "—"
-        step = _fmt(100 * step_of(r, swing), 1) if swing is not None else "—"
+        step = _fmt(steps[i], 1) if steps is not None else "—"
         lines.append(f"| {r['speed']:g} | {r['gait']} | {r['duty_factor']:.2f} | {phi} | {lead} | "
                      f"{r['stride_duration']:.3f} | {r['stride_frequency']:.2f} | {step} | "
                      f"{r['cot']:.3f} ({_fmt(r['cot_low'])}-{_fmt(r['cot_high'])}) | "
@@ -120,8 +122,7 @@ def report(
             limits.append(f"its peak vertical acceleration at most {swing.step_acceleration:g} m/s²")
         if swing.step_speed is not None:
             limits.append(f"its peak vertical speed at most {swing.step_speed:g} m/s")
-        steps = best.apply(lambda r: 100 * step_of(r, swing), axis=1) if len(best) else pd.Series(dtype=float)
-        low = best[steps < 0.5 * 100 * swing.step_height]
+        low = best[steps < 0.5 * 100 * swing.step_height] if steps is not None else best.iloc[:0]
         note = ""
         if len(low):
             s_low = steps[low.index]
