@@ -39,7 +39,7 @@ controller:
     a4: 0.01
   pitch:
     law: impulse
-    scale: 0.5
+    scale: 0.0
     mean_pitch: 0.0
   swing:
     step_height: 0.08
@@ -85,7 +85,7 @@ controller:
     vertical_speed_weight: 1.0
     position_weight: 300.0
     lateral_position_weight: 300.0
-    force_weight: 2.0e-05
+    force_weight: 0.0005
     friction: 0.45
     max_normal_force: 400.0
     min_load: 40.0

@@ -213,6 +213,8 @@ class BoundingGait:
     def __post_init__(self) -> None:
         if self.pattern != "gallop" and self.lead != 0.0:
             raise GaitParameterError(f"gait.lead {self.lead} is the gallop's; a {self.pattern} needs lead 0")
+        if self.pattern == "gallop" and self.lead == 0.0:
+            raise GaitParameterError("gait.lead 0 makes the gallop a bound; a gallop needs a lead in (0, 0.3]")
 
     def _offsets(self) -> tuple[float, ...]:
         """Each leg's touchdown after FR's, a fraction of T, not yet wrapped to [0, 1)."""

@@ -416,9 +416,16 @@ def mpc_problem(state: np.ndarray, groups: np.ndarray, settings: np.ndarray, str
     s, heading = state[0], _heading(heading_yaw)
     mu = c.friction
     ns = c.samples
-    per_sample = 6 + 8
-    G = np.zeros((per_sample * ns * n_st, n_var))
-    h_u = np.zeros(per_sample * ns * n_st)
+    # rows per sample: the friction pyramid (4), the normal force's floor and ceiling (2), and the thigh and
+    # knee torque of each of the group's legs, both signs (4 per leg).  A single-foot group (the gallop's)
+    # has no second leg's rows: an all-zero row bounded by 0 leaves an interior-point solver no strictly
+    # feasible point, and PIQP called 5.7 % of the gallop's feasible plans infeasible.
+    first_row = np.zeros(n_st + 1, np.int64)
+    for j in range(n_st):
+        legs = 2 if gr.legs[st_group[j], 1] >= 0 else 1
+        first_row[j + 1] = first_row[j] + ns * (6 + 4 * legs)
+    G = np.zeros((first_row[n_st], n_var))
+    h_u = np.zeros(first_row[n_st])
     jac = np.empty((2, 3, 3))
     jb = np.empty((3, 3))
     a1, a2, a3, a4 = c.slip[0], c.slip[1], c.slip[2], c.slip[3]
@@ -448,7 +455,7 @@ def mpc_problem(state: np.ndarray, groups: np.ndarray, settings: np.ndarray, str
         s_start = max(0.0, (t0 - st_td[j]) / st_dur[j])
         for i in range(ns):
             sp = s_start + (1.0 - s_start) * (i + 0.5) / ns
-            row0 = per_sample * (ns * j + i)
+            row0 = first_row[j] + (6 + 4 * size_i) * i
             for qi in range(size_i):
                 for joint in range(1, 3):
                     r_t = row0 + 6 + 4 * qi + 2 * (joint - 1)

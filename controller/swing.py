@@ -68,6 +68,8 @@ class SwingParameters:
     # The bump's peak vertical acceleration (2 pi^2 h / swing time^2) at most this, m/s^2: h is kept for
     # the long swings and falls with the square of a short swing's time, so a short swing's knee stays
     # within the A1's 21 rad/s without lowering the step of the longer ones (not in the authors' code).
+    # Short swings step far lower than under the speed cap: at 55 m/s^2, 8 cm from 0.17 s, 2.8 cm at
+    # 0.10 s and 1.4 cm at 0.07 s (a 1.5 m/s speed cap: 4.8 and 3.3 cm).
     # None: no such limit.  Both limits may apply; the lower step wins.
     step_acceleration: number(gt=0.0, le=500.0, unit="m/s^2") | None = None
     # Raibert feedback gains on the speed error (authors': 0.005 front, 0.001 rear, 0.005 lateral), s

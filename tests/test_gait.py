@@ -96,10 +96,7 @@ def test_the_gallop_is_a_bound_whose_left_feet_land_later():
     np.testing.assert_allclose(contact.mean(axis=0), 0.22, atol=1e-3)
     # two flights, each shortened by the lead: (1 - phi - gamma - lead) T and (phi - gamma - lead) T
     assert [b - a for a, b in gait.flight_phases()] == pytest.approx([1 - 0.40 - 0.22 - 0.08, 0.40 - 0.22 - 0.08])
-    # lead 0 is the bound; a lead wrapping past the stride's end is taken modulo T
-    assert (
-        BoundingGait(0.22, 0.40, 0.22, "gallop").periodic().offsets == BoundingGait(0.22, 0.40, 0.22).periodic().offsets
-    )
+    # a lead wrapping past the stride's end is taken modulo T
     assert BoundingGait(0.2, 0.25, 0.3, "gallop", lead=0.3).periodic().offsets[3] == pytest.approx(0.05)
 
 
@@ -113,5 +110,10 @@ def test_a_transition_from_the_bound_to_a_gallop_moves_the_left_feet_forward_by_
 def test_only_the_gallop_takes_a_lead():
     with pytest.raises(ConfigError, match="gait.lead 0.1 is the gallop's; a trot needs lead 0"):
         validate(BoundingGait, dict(duty_factor=0.4, phase_shift=0.5, stride_duration=0.3, pattern="trot", lead=0.1))
+    # a gallop without a lead would be a bound run under the gallop's name
+    with pytest.raises(
+        ConfigError, match="gait.lead 0 makes the gallop a bound; a gallop needs a lead in \\(0, 0.3\\]"
+    ):
+        validate(BoundingGait, dict(duty_factor=0.2, phase_shift=0.5, stride_duration=0.3, pattern="gallop"))
     with pytest.raises(ConfigError, match="lead must be in \\[0, 0.3\\]"):
         validate(BoundingGait, dict(duty_factor=0.2, phase_shift=0.5, stride_duration=0.3, pattern="gallop", lead=0.4))

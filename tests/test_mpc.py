@@ -25,7 +25,7 @@ MASS, INERTIA = 12.777, (0.132, 0.3475, 0.3775)
 GAIT = BoundingGait(0.22, 0.5, 0.22).periodic()
 
 
-def model_inputs(params: MPCParameters | None = None):
+def model_inputs(params: MPCParameters | None = None, gait=GAIT):
     chain = ChainKinematics(build_pinocchio_model())
     qpos = np.zeros(19)
     qpos[2] = 0.30
@@ -38,7 +38,7 @@ def model_inputs(params: MPCParameters | None = None):
     neutral = np.column_stack([xy[:, 0] + [0, 0, -0.04, -0.04], xy[:, 1], np.zeros(4)])
     rec = settings_record(params or MPCParameters(), MASS, INERTIA, (0.01, 0.0025, 0.3, 0.01), FOOT_RADIUS, HIP_X,
                           neutral, 0.0)  # fmt: skip
-    return state, rec, contact_groups(GAIT.duty_factors, GAIT.offsets)
+    return state, rec, contact_groups(gait.duty_factors, gait.offsets)
 
 
 def test_the_condensed_prediction_is_the_rigid_body_integrated():
@@ -111,6 +111,27 @@ def test_a_solved_plan_keeps_its_constraints():
             f = coef @ np.array([math.sin((b + 1) * math.pi * sp) for b in range(BASES)])
             assert f[2] >= 2 * 40.0 * math.sin(math.pi * sp) - 1e-6  # a pair: two feet's floor
             assert abs(f[0]) <= 0.45 * f[2] + 1e-6 and abs(f[1]) <= 0.45 * f[2] + 1e-6
+
+
+def test_every_constraint_row_of_a_single_foot_stance_constrains_it():
+    """A gallop's stances are single feet: their plan has each foot's torque rows, none for a second leg.
+    An all-zero row bounded by 0 leaves an interior-point solver no strictly feasible point: PIQP called
+    5.7 % of the gallop's plans infeasible (x = 0 is feasible for them: min_load 0 here) until those rows
+    went."""
+    gallop = BoundingGait(0.22, 0.5, 0.22, "gallop", lead=0.08).periodic()
+    state, rec, groups = model_inputs(MPCParameters(min_load=0.0), gallop)
+    previous = np.zeros(1, MPC_PLAN)
+    for t0 in np.arange(0.0, 0.22, 0.012):
+        P, q, G, h_u, n, grp, td, dur = mpc_problem(state, groups, rec, 0.22, t0, 0.5, 0.0, np.zeros(1, PLAN), 0.0,
+                                                    previous)  # fmt: skip
+        assert np.all(np.abs(G).sum(axis=1) > 0), f"an all-zero constraint row at t0 = {t0}"
+        # 4 samples per stance, each with 4 friction rows, 2 normal-force rows and 4 torque rows per foot
+        assert G.shape[0] == n * 4 * (6 + 4) and np.all(h_u[np.abs(G).sum(axis=1) > 0] >= 0)
+        solver = piqp.DenseSolver()
+        solver.settings.verbose = False
+        solver.setup(np.asfortranarray(P), q, None, None, np.asfortranarray(G), None, h_u)
+        assert solver.solve() == piqp.PIQP_SOLVED, f"t0 = {t0}"
+        assert np.all(G @ solver.result.x <= h_u + 1e-6)
 
 
 def test_the_momentum_view_is_mujocos_momentum():

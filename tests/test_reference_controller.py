@@ -56,6 +56,8 @@ def test_the_reference_controller_gallops():
     assert verdict["status"] == "faithful", verdict["checks"]
     # each foot lands on its own: the left ones lead by 0.08 T within the faithful test's phase tolerance
     assert abs(verdict["measured_offset_FL"] - 0.08) <= 0.02 and abs(verdict["measured_offset_RL"] - 0.58) <= 0.02
+    # every plan of the single-foot stances solved (tests/test_mpc.py: no all-zero constraint rows)
+    assert result.meta["mpc_failures"] == 0 and result.meta["mpc_solves"] > 0
 
 
 def test_another_gait_needs_the_reference_controller():
