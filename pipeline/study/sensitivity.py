@@ -1,9 +1,10 @@
 """Sensitivity of the per-speed optimum and of the default gait's COT to what the study assumed: the
-controller (the paper's law; the reference controller's pitch behaviour), the robot's mass (the plant's,
+controller (the paper's law; the reference controller's pitch behaviour and the weight its MPC puts on
+the planned forces, a fifth and five times the study's), the robot's mass (the plant's,
 +-10 %) and the controller's mass model (the authors' 13.4 kg), friction (0.4, 1.0), foot contact
 stiffness (x0.1, x10, damping ratio kept), command latency (0, 2 ticks), the swing legs' step (half the
-height, 4 cm; or its peak vertical speed capped at 1.0 m/s instead of 1.5, which lowers the short swings'
-step), and the energy estimator (the
+height, 4 cm; or its peak vertical acceleration capped at 30 m/s^2 instead of 55, which lowers the short
+swings' step), and the energy estimator (the
 paper's hardware would integrate |tau qd| from 500 Hz samples: the strides' ``cot_sampled``, no runs).
 
 Each factor level runs ``design``: at 0.5 m/s each parameter through the middle of the paper's feasible
@@ -22,7 +23,9 @@ from pipeline.study.config import replace_path
 FACTORS: dict[str, dict] = {
     "baseline": {},
     "pitch scale 0.25": {"controller.pitch.scale": 0.25},
-    "pitch scale 0.75": {"controller.pitch.scale": 0.75},
+    "pitch scale 0.5": {"controller.pitch.scale": 0.5},
+    "MPC force weight 1e-4": {"controller.mpc.force_weight": 1.0e-4},
+    "MPC force weight 2.5e-3": {"controller.mpc.force_weight": 2.5e-3},
     "robot mass -10 %": {"sim.mass_scale": 0.9},
     "robot mass +10 %": {"sim.mass_scale": 1.1},
     "controller mass 13.4 kg": {"controller.mass": 13.4},
