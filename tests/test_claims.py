@@ -67,11 +67,13 @@ def test_an_optimum_must_be_resolved():
     runs, strides = tables({0.18: 2.0, 0.22: 1.8, 0.26: 1.6, 0.30: 1.7, 0.34: 1.62})
     assert evaluate(claim, runs, strides, DEFAULTS)[1] == "not resolved"  # no intervals
     iv = pd.DataFrame(
-        [{"speed": 0.5, "param": "duty_factor", "value": v, "low": m * 0.99, "high": m * 1.01}
-         for v, m in ((0.18, 2.0), (0.22, 1.8), (0.26, 1.6), (0.30, 1.7), (0.34, 1.62))]
+        [{"speed": 0.5, "param": "duty_factor", "value": v, "n": 5, "mean": m * 1.005, "low": m * 0.99,
+          "high": m * 1.01} for v, m in ((0.18, 2.0), (0.22, 1.8), (0.26, 1.6), (0.30, 1.7), (0.34, 1.62))]
     )  # fmt: skip
     text, verdict = evaluate(claim, runs, strides, DEFAULTS, iv)
     assert verdict == "not resolved" and "0.34" in text  # 1.62 +- 1 % overlaps 1.6 +- 1 %
+    # the interval is the replicates' mean's, and says so
+    assert "lowest median COT 1.60 at 0.26 (its 5 replicates' mean 1.61, 95 % interval 1.58-1.62)" in text
     iv.loc[iv["value"] == 0.34, ["low", "high"]] = (1.70, 1.75)
     assert evaluate(claim, runs, strides, DEFAULTS, iv)[1] == "match"
     runs, strides = tables({0.18: 2.0, 0.26: 1.7, 0.40: 1.5})

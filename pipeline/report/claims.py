@@ -229,7 +229,10 @@ def _optimum(claim: Claim, med: pd.Series, intervals: pd.DataFrame | None) -> tu
     top = float(iv.loc[round(best, 6), "high"])
     outside = iv[(iv.index < low - 1e-9) | (iv.index > high + 1e-9)]
     overlapping = outside[outside["low"] <= top]
-    text += f" (95 % interval {iv.loc[round(best, 6), 'low']:.2f}-{top:.2f})"
+    row = iv.loc[round(best, 6)]
+    # the interval is of the replicates' mean (the sweep's run one of them), so the sweep's own median
+    # may lie outside it
+    text += f" (its {int(row['n'])} replicates' mean {row['mean']:.2f}, 95 % interval {row['low']:.2f}-{top:.2f})"
     if len(overlapping):
         vals = ", ".join(f"{v:.2f}" for v in overlapping.index)
         return text + f"; overlaps values outside the window: {vals}", "not resolved"
