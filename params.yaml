@@ -238,7 +238,7 @@ sweep:
   - 2.5
   duty_factor:
     start: 0.14
-    stop: 0.8
+    stop: 0.84
     step: 0.02
   phase_shift:
     start: 0.2

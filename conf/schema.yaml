@@ -107,7 +107,7 @@ protocol:
     max_qp_failures: 10, body_contact: true}
 sweep:
   speeds: [0.5, 1.5, 2.5]
-  duty_factor: {start: 0.14, stop: 0.8, step: 0.02}
+  duty_factor: {start: 0.14, stop: 0.84, step: 0.02}
   phase_shift: {start: 0.2, stop: 0.8, step: 0.02}
   stride_duration: {start: 0.14, stop: 0.44, step: 0.02}
   workers: 2

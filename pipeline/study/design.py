@@ -56,7 +56,7 @@ class SweepSpec:
     speeds: tuple[Speed, ...] = (0.5, 1.5, 2.5)
     # the paper's ranges (gamma 0.14-0.70, phi 0.30-0.70, T 0.14-0.40 s) extended so that an observed
     # failure closes each boundary of the faithful region
-    duty_factor: Grid | None = Grid(0.14, 0.80, 0.02)
+    duty_factor: Grid | None = Grid(0.14, 0.84, 0.02)
     phase_shift: Grid | None = Grid(0.20, 0.80, 0.02)
     stride_duration: Grid | None = Grid(0.14, 0.44, 0.02)
     workers: integer(ge=1, le=512) = 2  # worker processes of the sweep stage
