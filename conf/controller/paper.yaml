@@ -3,7 +3,7 @@
 # their gain schedule, QP weights W1, W2, W3, alpha, beta and 13.4 kg model, their pitch reference, the
 # tanh force ramp (c = 5), the swing law without this project's additions (no early-touchdown hold, no
 # foothold offsets, the swing aimed at the ground).  Friction 0.6 on every foot (the paper's; the code has
-# 0.4 front, 0.6 rear: decision 4).  docs/authors_law.md reports where it is faithful and why it fails.
+# 0.4 front, 0.6 rear: decision 4).  reports/faithful.md reports where it is faithful and why it fails.
 stance_law: authors
 mass: 13.4
 force_ramp: 5.0
