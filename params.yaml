@@ -51,7 +51,7 @@ controller:
     touchdown_height: 0.003
     touchdown_speed: 0.45
     touchdown_servo: 0.5
-    profile: cubic
+    profile: trapezoid
     gain_ramp: 0.02
     trim_limit: 0.02
     foothold_offset_front: -0.03
@@ -89,7 +89,7 @@ controller:
     friction: 0.45
     max_normal_force: 400.0
     min_load: 40.0
-    touchdown_rate_weight: 0.0
+    touchdown_rate_weight: 1.0
     roll_kp: 300.0
     roll_kd: 20.0
     replan_weight: 0.001
@@ -97,6 +97,8 @@ controller:
     torque_limit: 33.0
     speed_integral_gain: 2.0
     speed_integral_limit: 0.5
+    hip_integral_gain: 10.0
+    hip_integral_limit: 0.03
     rates: momentum
   stance_law: mpc
   early_stance:
@@ -383,6 +385,8 @@ paper_law:
       torque_limit: 33.0
       speed_integral_gain: 2.0
       speed_integral_limit: 0.5
+      hip_integral_gain: 0.0
+      hip_integral_limit: 0.03
       rates: momentum
     stance_law: authors
     early_stance:

@@ -531,8 +531,10 @@ class BoundingController:
             if mpc.due(stride_tick):
                 t0 = wallclock.perf_counter()
                 seen = state if self._momentum is None else self._momentum.view(state)
-                speed_ref = mpc.speed_reference(speed, seen, self.dt * max(mpc.ticks_since_solve, 1), yaw)
-                mpc.solve(seen, gait, tg, speed_ref, self._speed_rate, self._plan, yaw)
+                since = self.dt * max(mpc.ticks_since_solve, 1)
+                speed_ref = mpc.speed_reference(speed, seen, since, yaw)
+                bias = mpc.hip_bias(state, gait, tg, speed, since)
+                mpc.solve(seen, gait, tg, speed_ref, self._speed_rate, self._plan, yaw, bias)
                 self.plan_time += wallclock.perf_counter() - t0
             mpc.tick()
         if mpc is not None and pair:

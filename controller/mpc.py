@@ -24,6 +24,7 @@ from numba import njit
 
 from controller.linalg import cross
 from controller.srb import BASES, GROUPS, MAX_STEPS, PLAN, SETTINGS, contact_groups, euler_zyx, mpc_problem
+from controller.stance import slip_height
 from robot.constants import ABDUCTION_OFFSET, CALF_LENGTH, HIP_OFFSETS, LEG_SIDE, THIGH_LENGTH
 from robot.schema import Gain, integer, number, section
 
@@ -71,6 +72,12 @@ class MPCParameters:
     # (the model's forces are not exactly the robot's: without it the mean speed falls short)
     speed_integral_gain: Gain = 2.0
     speed_integral_limit: number(ge=0.0, le=2.0, unit="m/s") = 0.5
+    # 1/s: each end of the trunk's hip height reference is eq. 2 minus this times the integral of that end's
+    # measured stance-hip error against eq. 2 (m s, sampled at the solves; ``PredictiveStance.hip_bias``):
+    # the model's prediction of a hip's height is not the robot's (at 2.5 m/s and T 0.30 s it predicts the
+    # rear hip at its touchdown 0.8-1.6 cm higher than it lands), so without it a long stance sags
+    hip_integral_gain: Gain = 0.0
+    hip_integral_limit: number(ge=0.0, le=0.1, unit="m") = 0.03
     # the model's initial rates: "momentum" (the whole body's, ``controller.kinematics.CentroidalView``:
     # what the ground forces change) or "trunk" (the trunk's, which the swinging legs also turn)
     rates: Literal["momentum", "trunk"] = "momentum"
@@ -182,6 +189,7 @@ class PredictiveStance:
         self._since = 0
         self._solvers: dict = {}  # (rows, variables) -> PIQP dense solver
         self._speed_integral = 0.0  # m
+        self._hip_integral = np.zeros(2)  # m s, front and rear hips: the stance-hip error against eq. 2
 
     def speed_reference(self, speed: float, state: np.ndarray, dt: float, yaw: float) -> float:
         """The forward speed the plan asks for this tick (m/s): ``speed`` plus the integral term of the
@@ -195,6 +203,36 @@ class PredictiveStance:
         limit = p.speed_integral_limit / p.speed_integral_gain if p.speed_integral_gain > 0 else 0.0
         self._speed_integral = min(max(self._speed_integral + (speed - forward) * dt, -limit), limit)
         return speed + p.speed_integral_gain * self._speed_integral
+
+    def hip_bias(self, state: np.ndarray, gait, t0: float, speed: float, dt: float) -> np.ndarray:
+        """The offsets (m) of the front and rear hip height references from eq. 2 for the solve at gait time
+        ``t0`` (s) with the commanded ``speed`` (m/s), ``dt`` s after the last: each end's stance-hip error
+        now (its hip centre's height above the foot plane against eq. 2, while a group standing on that end
+        is in its scheduled stance: what the faithful check measures) joins its integral, and the offset is
+        minus ``hip_integral_gain`` times the integral, within +-``hip_integral_limit``."""
+        p = self.params
+        if p.hip_integral_gain <= 0.0:
+            return np.zeros(2)
+        c, s, gr = self.settings[0], state[0], self.groups[0]
+        if gait is not self._groups_for:
+            gr = contact_groups(gait.duty_factors, gait.offsets)[0]
+        pitch_height = c["hip_x"] * s["rotation"][2, 0]  # the hip centres' height from the trunk origin, +-
+        limit = p.hip_integral_limit / p.hip_integral_gain
+        T = gait.stride_duration
+        for end, sign in ((0, 1.0), (1, -1.0)):
+            for g in range(gr["count"]):
+                legs = [leg for leg in gr["legs"][g] if leg >= 0]
+                if not any((leg < 2) == (end == 0) for leg in legs):
+                    continue
+                t_st = gr["duty"][g] * T
+                t_in = ((t0 / T - gr["offset"][g]) % 1.0) * T
+                if t_in >= t_st:
+                    continue
+                z, _ = slip_height(t_in, t_st, speed, *c["slip"])
+                error = s["position"][2] + sign * pitch_height - c["foot_plane"] - z
+                self._hip_integral[end] = min(max(self._hip_integral[end] + error * dt, -limit), limit)
+                break
+        return -p.hip_integral_gain * self._hip_integral
 
     @property
     def ticks_since_solve(self) -> int:
@@ -213,10 +251,11 @@ class PredictiveStance:
         return stride_tick % self.params.period_ticks == 0 and self._since > 0
 
     def solve(self, state: np.ndarray, gait, t0: float, speed: float, speed_rate: float, pitch_plan,
-              heading_yaw: float) -> bool:  # fmt: skip
+              heading_yaw: float, hip_bias: np.ndarray | None = None) -> bool:  # fmt: skip
         """A new plan from the robot-state record ``state`` at gait time ``t0`` (s) of ``gait``
         (``PeriodicGait``) with the gait's pitch reference ``pitch_plan`` (a ``controller.stance.PLAN``
-        record); False (the old plan kept) when the QP fails."""
+        record) and the hip references ``hip_bias`` (m, front and rear; ``hip_bias``) above eq. 2; False
+        (the old plan kept) when the QP fails."""
         import time
 
         start = time.perf_counter()
@@ -235,6 +274,7 @@ class PredictiveStance:
             pitch_plan,
             heading_yaw,
             self.plan,
+            np.zeros(2) if hip_bias is None else hip_bias,
         )
         self._since = 0
         self.solves += 1

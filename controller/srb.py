@@ -169,14 +169,16 @@ def _basis_integral(b: int, t_st: float, s_a: float, s_b: float) -> float:
 
 @_jit
 def mpc_model(state: np.ndarray, groups: np.ndarray, settings: np.ndarray, stride_duration: float, t0: float,
-              speed: float, speed_rate: float, pitch_plan: np.ndarray, heading_yaw: float):  # fmt: skip
+              speed: float, speed_rate: float, pitch_plan: np.ndarray, heading_yaw: float,
+              hip_bias: np.ndarray):  # fmt: skip
     """The prediction of one solve at gait time ``t0`` (s) with the commanded forward ``speed`` (m/s)
     changing at ``speed_rate`` (m/s^2), for the force profile coefficients of every stance in the horizon
     (3 components x ``BASES``): (outputs without forces (steps, 13), their response to the coefficients
     (steps, 13, variables), references, weights, count, group, touchdown, duration, contact points).
     Outputs after each step: roll, pitch, yaw, x, y, hip front, hip rear, wx, wy, wz, vx, vy, vz.
     ``pitch_plan``: the gait's free pitch oscillation (a ``controller.stance.PLAN`` record: its ``angle``
-    and ``rate`` over the stride from the front touchdown), of which the reference is ``pitch_scale``."""
+    and ``rate`` over the stride from the front touchdown), of which the reference is ``pitch_scale``;
+    ``hip_bias`` (2,): the front and rear hip height references above eq. 2, m."""
     s, gr, c = state[0], groups[0], settings[0]
     n_steps = c.steps
     horizon = c.horizon_strides * stride_duration
@@ -348,7 +350,7 @@ def mpc_model(state: np.ndarray, groups: np.ndarray, settings: np.ndarray, strid
             z, _ = slip_height(t_in, t_st, v_k, a1, a2, a3, a4)
             for side in range(2):
                 if ends[g, side] and w[k, 5 + side] == 0.0:
-                    y_ref[k, 5 + side] = z + c.foot_plane
+                    y_ref[k, 5 + side] = z + c.foot_plane + hip_bias[side]
                     w[k, 5 + side] = c.weights[5 + side]
         if c.touchdown_rate_weight > 0.0:
             # a group landing within this step: the trunk's pitch rate then (it turns the landing legs'
@@ -367,12 +369,13 @@ def mpc_model(state: np.ndarray, groups: np.ndarray, settings: np.ndarray, strid
 @_jit
 def mpc_problem(state: np.ndarray, groups: np.ndarray, settings: np.ndarray, stride_duration: float, t0: float,
                 speed: float, speed_rate: float, pitch_plan: np.ndarray, heading_yaw: float,
-                previous: np.ndarray):  # fmt: skip
+                previous: np.ndarray, hip_bias: np.ndarray):  # fmt: skip
     """The condensed QP of one solve (``mpc_model``): (P, c, G, h_u, count, group, touchdown, duration).
-    ``previous``: the last plan (a ``PLAN`` record), whose force now a new plan should not jump from."""
+    ``previous``: the last plan (a ``PLAN`` record), whose force now a new plan should not jump from;
+    ``hip_bias``: ``mpc_model``'s."""
     gr, c = groups[0], settings[0]
     y_free, resp, y_ref, w, n_st, st_group, st_td, st_dur, _ = mpc_model(
-        state, groups, settings, stride_duration, t0, speed, speed_rate, pitch_plan, heading_yaw
+        state, groups, settings, stride_duration, t0, speed, speed_rate, pitch_plan, heading_yaw, hip_bias
     )
     n_steps, n_out, n_var = resp.shape
     nb = BASES

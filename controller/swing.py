@@ -23,6 +23,7 @@ from robot.legs import ik
 from robot.schema import Gain, number, section
 
 _jit = njit(cache=True)
+PROFILES = ("cycloid", "cubic", "trapezoid")  # the swing's horizontal profiles, by their record index
 
 #: the swing parameters as the compiled legs read them (``SwingParameters.record``): per leg the
 #: foothold's neutral point (heading frame, from the trunk origin), the hip joint (trunk frame), the
@@ -40,7 +41,7 @@ SWING = np.dtype(
         ("touchdown_z", "f8"),  # world height of the swing's end point, m
         ("descent", "f8"),  # m/s, the foot's downward speed at the end of the swing
         ("servo", "f8"),  # the touchdown servo's gain (0: off)
-        ("cubic", "u1"),  # the horizontal profile: 1 cubic, 0 cycloid
+        ("profile", "u1"),  # the horizontal profile: 0 cycloid, 1 cubic, 2 trapezoid (``PROFILES``)
         ("gain_ramp", "f8"),  # s: the joint PD's gains grow over the swing's first gain_ramp s (0: off)
         ("servo_speed", "f8"),  # m/s: its height per second of timing error without a descent speed
         ("trim_limit", "f8"),  # m
@@ -87,8 +88,10 @@ class SwingParameters:
     # or lower (late), the error times the descent speed (or 0.3 m/s), within +-trim_limit.  0: off.
     touchdown_servo: number(ge=0.0, le=1.0) = 0.0
     # The foot's progress along the swing (x, y, and the base height under the bump): "cycloid" (the
-    # authors') or "cubic" (3 s^2 - 2 s^3: a lower peak speed, so the swing's joints stay slower).
-    profile: Literal["cycloid", "cubic"] = "cycloid"
+    # authors'), "cubic" (3 s^2 - 2 s^3: a lower peak speed, so the swing's joints stay slower) or
+    # "trapezoid" (the speed rising linearly over the first quarter, held, falling over the last: peak speed
+    # 4/3 of the mean and peak acceleration 16/3 mean/T, the cubic's 1.5 and 6).
+    profile: Literal["cycloid", "cubic", "trapezoid"] = "cycloid"
     # The swing joint PD's gains grow linearly over the swing's first gain_ramp s (from a tenth): at
     # lift-off the unloaded leg moves fast while the command of a tick ago applies, and the full gains
     # asked for more than 33.5 N m at the knee (not in the authors' code).  0: full gains at once.
@@ -131,7 +134,7 @@ class SwingParameters:
         r["step_acceleration"] = 0.0 if self.step_acceleration is None else self.step_acceleration
         r["touchdown_z"] = foot_plane_height + self.touchdown_height
         r["descent"] = self.touchdown_speed
-        r["cubic"] = self.profile == "cubic"
+        r["profile"] = PROFILES.index(self.profile)
         r["gain_ramp"] = self.gain_ramp
         r["servo"], r["servo_speed"], r["trim_limit"] = self.touchdown_servo, 0.3, self.trim_limit
         r["kp_cartesian"], r["kd_cartesian"] = self.kp_cartesian, self.kd_cartesian
@@ -175,19 +178,30 @@ def cycloid_point(
     goal: np.ndarray,
     goal_velocity: np.ndarray,
     descent: float = 0.0,
-    cubic: bool = False,
+    profile: int = 0,
 ) -> None:
     """Foot position and velocity on the cycloid at ``phase`` in [0, 1] of a swing lasting
     ``swing_duration`` s into ``goal`` and ``goal_velocity``: x, y and the base height go from ``start``
     to ``end`` with the cycloid's weight, z adds a bump of ``step_height`` m and, for a ``descent`` speed
-    (m/s), the bump that makes the foot end the swing falling at that speed.  ``cubic``: x, y and the
-    base height with the weight 3 s^2 - 2 s^3 instead (its peak speed 1.5 times the mean, the cycloid's 2:
-    the swing's joints turn slower at the same stride)."""
+    (m/s), the bump that makes the foot end the swing falling at that speed.  ``profile`` (an index of
+    ``PROFILES``) 1: x, y and the base height with the weight 3 s^2 - 2 s^3 instead (its peak speed 1.5
+    times the mean, the cycloid's 2: the swing's joints turn slower at the same stride); 2: the trapezoid,
+    its speed rising linearly over the first quarter of the swing, held at 4/3 of the mean, falling over
+    the last quarter."""
     ph = min(max(phase, 0.0), 1.0)
     s = 2.0 * math.pi * ph
-    if cubic:
+    if profile == 1:
         w = ph * ph * (3.0 - 2.0 * ph)
         dw = 6.0 * ph * (1.0 - ph) / swing_duration
+    elif profile == 2:
+        ramp, peak = 0.25, 4.0 / 3.0  # the ramps' share of the swing, the held speed over the mean
+        if ph < ramp:
+            w, dw = peak * ph * ph / (2.0 * ramp), peak * ph / ramp
+        elif ph <= 1.0 - ramp:
+            w, dw = peak * (ph - 0.5 * ramp), peak
+        else:
+            w, dw = 1.0 - peak * (1.0 - ph) ** 2 / (2.0 * ramp), peak * (1.0 - ph) / ramp
+        dw /= swing_duration
     else:
         w = (s - math.sin(s)) / (2.0 * math.pi)
         dw = (1.0 - math.cos(s)) / swing_duration
@@ -247,7 +261,7 @@ def swing_leg(state: np.ndarray, leg: int, start: np.ndarray, phase: float, stan
     goal = np.empty(3)
     goal_vel = np.empty(3)
     height = step_height(p.step_height, p.step_speed, p.step_acceleration, swing_time)
-    cycloid_point(start, end, phase, swing_time, height, goal, goal_vel, p.descent, p.cubic != 0)
+    cycloid_point(start, end, phase, swing_time, height, goal, goal_vel, p.descent, p.profile)
     f = np.empty(3)
     rel = np.empty(3)
     for i in range(3):

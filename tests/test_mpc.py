@@ -48,7 +48,7 @@ def test_the_condensed_prediction_is_the_rigid_body_integrated():
     state, rec, groups = model_inputs()
     t0, v = 0.03, 0.5
     plan = np.zeros(1, PLAN)
-    y_free, resp, _, _, n, _, td, dur, pts = mpc_model(state, groups, rec, 0.22, t0, v, 0.0, plan, 0.0)
+    y_free, resp, _, _, n, _, td, dur, pts = mpc_model(state, groups, rec, 0.22, t0, v, 0.0, plan, 0.0, np.zeros(2))
     x = np.random.default_rng(1).normal(scale=40, size=resp.shape[2])
     pred = y_free + resp @ x
     s = state[0]
@@ -95,7 +95,9 @@ def test_a_solved_plan_keeps_its_constraints():
     state, rec, groups = model_inputs(params)
     plan = np.zeros(1, PLAN)
     previous = np.zeros(1, MPC_PLAN)
-    P, q, G, h_u, n, grp, td, dur = mpc_problem(state, groups, rec, 0.22, 0.03, 0.5, 0.0, plan, 0.0, previous)
+    P, q, G, h_u, n, grp, td, dur = mpc_problem(
+        state, groups, rec, 0.22, 0.03, 0.5, 0.0, plan, 0.0, previous, np.zeros(2)
+    )
     solver = piqp.DenseSolver()
     solver.settings.verbose = False
     solver.setup(np.asfortranarray(P), q, None, None, np.asfortranarray(G), None, h_u)
@@ -123,7 +125,7 @@ def test_every_constraint_row_of_a_single_foot_stance_constrains_it():
     previous = np.zeros(1, MPC_PLAN)
     for t0 in np.arange(0.0, 0.22, 0.012):
         P, q, G, h_u, n, grp, td, dur = mpc_problem(state, groups, rec, 0.22, t0, 0.5, 0.0, np.zeros(1, PLAN), 0.0,
-                                                    previous)  # fmt: skip
+                                                    previous, np.zeros(2))  # fmt: skip
         assert np.all(np.abs(G).sum(axis=1) > 0), f"an all-zero constraint row at t0 = {t0}"
         # 4 samples per stance, each with 4 friction rows, 2 normal-force rows and 4 torque rows per foot
         assert G.shape[0] == n * 4 * (6 + 4) and np.all(h_u[np.abs(G).sum(axis=1) > 0] >= 0)
@@ -179,3 +181,51 @@ def test_feet_scheduled_together_are_one_contact_group(pattern, groups):
     assert [tuple(int(x) for x in r["legs"][g] if x >= 0) for g in range(r["count"])] == groups
     lone = contact_groups((0.3, 0.3, 0.3, 0.3), (0.0, 0.1, 0.2, 0.3))[0]
     assert lone["count"] == 4
+
+
+def test_the_hip_integral_raises_a_sagging_ends_reference():
+    """``PredictiveStance.hip_bias``: the end in stance (the front pair at 0.03 s of the default gait) adds
+    its hip's error against eq. 2, computed here from the trunk's pose, times the time since the last solve;
+    the offset is minus the gain times the integral, within the limit; the other end and flight add
+    nothing; gain 0 gives none."""
+    from controller.mpc import PredictiveStance
+
+    params = MPCParameters(hip_integral_gain=10.0, hip_integral_limit=0.03)
+    state, rec, _ = model_inputs(params)
+    s = state[0]
+    mpc = PredictiveStance(params, rec)
+    # the front hips' centre: the trunk origin plus HIP_X along the trunk's x axis (0.1 rad nose down)
+    hip = s["position"][2] - HIP_X * math.sin(0.1) - FOOT_RADIUS
+    t_st = 0.22 * 0.22
+    v = 0.5
+    ref = -(0.01 + 0.0025 * v) * math.sin(math.pi * 0.03 / t_st) + (0.3 - 0.01 * v)
+    bias = mpc.hip_bias(state, GAIT, 0.03, v, 0.012)
+    assert bias[0] == pytest.approx(-10.0 * (hip - ref) * 0.012, rel=1e-9)
+    assert bias[1] == 0.0  # the rear pair is in its swing (its stance: 0.11-0.158 s)
+    # the flight between the stances (0.07 s) adds nothing
+    assert np.array_equal(mpc.hip_bias(state, GAIT, 0.07, v, 0.012), bias)
+    # the integral saturates at the limit, with the sign that lifts a low hip (this one is 0.3 cm below)
+    assert hip < ref
+    for _ in range(2000):
+        bias = mpc.hip_bias(state, GAIT, 0.03, v, 0.012)
+    assert bias[0] == pytest.approx(0.03) and bias[1] == 0.0
+    off = PredictiveStance(MPCParameters(hip_integral_gain=0.0), rec)
+    assert np.array_equal(off.hip_bias(state, GAIT, 0.03, v, 0.012), np.zeros(2))
+
+
+def test_a_hip_bias_moves_only_the_hip_references():
+    """``mpc_model``'s ``hip_bias``: the front and rear hip height references move by it where they are
+    weighed; the predictions, weights and every other reference stay as they were."""
+    state, rec, groups = model_inputs()
+    plan = np.zeros(1, PLAN)
+    base = mpc_model(state, groups, rec, 0.22, 0.03, 0.5, 0.0, plan, 0.0, np.zeros(2))
+    moved = mpc_model(state, groups, rec, 0.22, 0.03, 0.5, 0.0, plan, 0.0, np.array([0.01, -0.02]))
+    for a, b in zip(base[:2], moved[:2], strict=True):  # y_free, resp
+        assert np.array_equal(a, b)
+    ref0, w0, ref1, w1 = base[2], base[3], moved[2], moved[3]
+    assert np.array_equal(w0, w1)
+    assert (w0[:, 5] > 0).any() and (w0[:, 6] > 0).any()
+    expected = ref0.copy()
+    expected[:, 5] += np.where(w0[:, 5] > 0, 0.01, 0.0)
+    expected[:, 6] += np.where(w0[:, 6] > 0, -0.02, 0.0)
+    assert np.allclose(ref1, expected, atol=1e-15)

@@ -16,8 +16,8 @@ from pipeline.study.config import study_from_config
 from pipeline.study.params import composed
 
 
-def run(gait: BoundingGait, speed: float = 0.5, record: int = 12):
-    study = study_from_config(composed())
+def run(gait: BoundingGait, speed: float = 0.5, record: int = 12, overrides: list[str] | None = None):
+    study = study_from_config(composed(overrides))
     assert study.controller.stance_law == "mpc"
     protocol = dataclasses.replace(study.protocol, settle_strides=6, record_strides=record)
     spec = study.run_spec(speed=speed, gait=gait, protocol=protocol)
@@ -65,3 +65,18 @@ def test_another_gait_needs_the_reference_controller():
 
     with pytest.raises(ValueError, match="gait.pattern 'trot' needs controller.stance_law 'mpc'"):
         RunSpec(gait=BoundingGait(0.4, 0.5, 0.3, "trot"), protocol=ProtocolSettings())
+
+
+def test_the_hip_integral_holds_a_long_strides_posture_at_speed():
+    """At 2.5 m/s and T 0.30 s the MPC's model predicts the rear hip higher than it lands, so without the
+    hip-height integral (``mpc.hip_integral_gain`` 0) the stance hip sags below eq. 2; with the study's
+    integral the same run is faithful, its hip closer to eq. 2 than without."""
+    gait = BoundingGait(0.22, 0.5, 0.30)
+    _, held = run(gait, speed=2.5)
+    _, sagged = run(gait, speed=2.5, overrides=["controller.mpc.hip_integral_gain=0"])
+    assert held["status"] == "faithful", held["checks"]
+    assert held["measured_hip_height_rms"] < 0.6 * sagged["measured_hip_height_rms"]
+    # the integral lifts the sagging hip: its mean error against eq. 2 (here -0.44 cm without it) moves up,
+    # to a quarter of that or less
+    assert sagged["measured_hip_height_mean"] < 0.0
+    assert abs(held["measured_hip_height_mean"]) < 0.25 * abs(sagged["measured_hip_height_mean"])

@@ -83,18 +83,18 @@ def test_impulse_plan_carries_the_weight_and_balances_pitch(exponent, gamma, rea
     assert math.isfinite(plan.pitch_amplitude) and plan.pitch_amplitude > 0
 
 
-@pytest.mark.parametrize("cubic", [False, True])
-def test_swing_profiles_with_a_touchdown_speed(cubic):
-    """The cubic profile and the descent term: the ends as the cycloid's but the foot falling at the
-    touchdown speed as the swing ends; velocity the derivative of position; the cubic's horizontal peak
-    speed 1.5 times the mean (the cycloid's 2)."""
+@pytest.mark.parametrize("profile", [0, 1, 2], ids=["cycloid", "cubic", "trapezoid"])
+def test_swing_profiles_with_a_touchdown_speed(profile):
+    """The profiles and the descent term: the ends as the cycloid's but the foot falling at the touchdown
+    speed as the swing ends; velocity the derivative of position; the horizontal peak speed 2 (cycloid),
+    1.5 (cubic) and 4/3 (trapezoid) times the mean, and the peak acceleration 2 pi, 6 and 16/3 mean/T."""
     from controller.swing import cycloid_point
 
     start, end, T, h, descent = np.array([0.1, -0.13, 0.02]), np.array([0.4, -0.12, 0.02]), 0.17, 0.08, 0.45
 
     def at(ph):
         p, v = np.empty(3), np.empty(3)
-        cycloid_point(start, end, ph, T, h, p, v, descent, cubic)
+        cycloid_point(start, end, ph, T, h, p, v, descent, profile)
         return p, v
 
     p0, v0 = at(0.0)
@@ -109,7 +109,10 @@ def test_swing_profiles_with_a_touchdown_speed(cubic):
         np.testing.assert_allclose(at(ph)[1], dp, rtol=1e-5, atol=1e-7)
     peak = max(abs(at(ph)[1][0]) for ph in np.linspace(0, 1, 201))
     mean = (end[0] - start[0]) / T
-    assert peak / mean == pytest.approx(1.5 if cubic else 2.0, rel=1e-3)
+    assert peak / mean == pytest.approx((2.0, 1.5, 4.0 / 3.0)[profile], rel=1e-3)
+    phases = np.linspace(0.001, 0.999, 999)
+    acceleration = max(abs(at(ph + 1e-6)[1][0] - at(ph - 1e-6)[1][0]) / (2e-6 * T) for ph in phases)
+    assert acceleration / (mean / T) == pytest.approx((2 * math.pi, 6.0, 16.0 / 3.0)[profile], rel=1e-2)
 
 
 def test_touchdown_servo_trims_the_next_swing():
