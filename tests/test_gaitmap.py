@@ -4,11 +4,13 @@ the runs-to-1 % count, the slices' grids, and the report and figures from a smal
 
 from __future__ import annotations
 
+import datetime
+
 import numpy as np
 import pandas as pd
 import pytest
 
-from pipeline.optimise.gaitmap import cheapest, crossovers, feasible_ranges, slice_points, within
+from pipeline.optimise.gaitmap import busy_seconds, cheapest, crossovers, feasible_ranges, slice_points, within
 from pipeline.optimise.gaits import SPACES
 from pipeline.study.config import GaitMapDesign
 
@@ -43,6 +45,18 @@ def test_runs_to_within_one_percent():
     assert within(1.0, values) == 5  # 1.01 is within 1 % of 1.0
     assert within(1.0, values, tolerance=0.0) == 6
     assert within(0.5, values) is None
+
+
+def test_search_time_leaves_out_the_pause_of_a_resumed_map():
+    # two batches of two overlapping trials, then a 1,000 s stop, then a batch on resuming
+    t = datetime.datetime(2026, 1, 1)
+    s = datetime.timedelta(seconds=1)
+    trials = [(t, t + 3 * s), (t + s, t + 4 * s), (t + 4 * s, t + 6 * s), (t + 5 * s, t + 7 * s),
+              (t + 1007 * s, t + 1010 * s), (t + 1008 * s, t + 1009 * s)]  # fmt: skip
+    assert busy_seconds(trials) == 7.0 + 3.0
+    assert busy_seconds(reversed(trials)) == 10.0  # the order of the trials does not matter
+    assert busy_seconds([(0.0, 2.0), (1.0, 1.5)]) == 2.0  # seconds work as well as datetimes
+    assert busy_seconds([]) == 0.0
 
 
 def test_slices_are_centred_clipped_and_on_the_grid():

@@ -51,6 +51,20 @@ def within(best: float, values: np.ndarray, tolerance: float = 0.01) -> int | No
     return int(hit[0]) + 1 if len(hit) else None
 
 
+def busy_seconds(intervals) -> float:
+    """The time (s) covered by the union of the (start, end) ``intervals`` (datetimes or seconds): a search's
+    own time from its trials' timestamps, without the pauses of a map that was stopped and resumed (a batch's
+    trials run at once and overlap; the time between a stop and the resume is in no trial)."""
+    merged: list[list] = []
+    for a, b in sorted(intervals):
+        if merged and a <= merged[-1][1]:
+            merged[-1][1] = max(merged[-1][1], b)
+        else:
+            merged.append([a, b])
+    spans = (b - a for a, b in merged)
+    return float(sum(d.total_seconds() if hasattr(d, "total_seconds") else d for d in spans))
+
+
 def confirmed(study_cfg, speed: float, pattern: str, top: list[dict], out: Path, workers: int) -> pd.DataFrame:
     """The ``top`` points re-run with the replicates' start-phase perturbation (``gaits.confirm``), the
     one to keep first: all replicates faithful, then the lowest mean."""
@@ -69,7 +83,7 @@ def optimum_row(study_cfg, gait: str, speed: float, out: Path, trials: int, work
     trial_rows = [{"gait": gait, "speed": speed, "trial": t.number, **t.params, "value": t.value,
                    "violation": violation(t)} for t in done]  # fmt: skip
     # the search's own time, from the journal's timestamps: the same when a resumed map reads its trials back
-    search_s = (max(t.datetime_complete for t in done) - min(t.datetime_start for t in done)).total_seconds()
+    search_s = busy_seconds([(t.datetime_start, t.datetime_complete) for t in done])
     row = {"gait": gait, "speed": speed, "trials": len(done), "feasible_trials": int(np.isfinite(values).sum()),
            "search_s": search_s}  # fmt: skip
     if best is not None:

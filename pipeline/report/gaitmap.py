@@ -96,8 +96,8 @@ def report(
         "start-phase perturbation (95 % t-interval of the replicates' median COT); the optimum kept is the "
         "lowest mean, those whose replicates are all faithful first; an optimum with an unfaithful replicate is "
         "not robust and counts for no gait below. COT: paper eq. 3. Time on this machine (2 cores): the "
-        f"searches {optima['search_s'].sum() / 60:.1f} min in all (from the study journal's timestamps, the same "
-        "when a resumed map reads them back).",
+        f"searches {optima['search_s'].sum() / 60:.1f} min in all (the time the trials ran, from the study journal's "
+        "timestamps: the same when a resumed map reads them back, without the pauses of a map that was stopped).",
         "",
         "## Cheapest gait per speed",
         "",
