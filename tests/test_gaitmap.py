@@ -10,7 +10,15 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from pipeline.optimise.gaitmap import busy_seconds, cheapest, crossovers, feasible_ranges, slice_points, within
+from pipeline.optimise.gaitmap import (
+    busy_seconds,
+    cheapest,
+    crossovers,
+    feasible_ranges,
+    runners_up,
+    slice_points,
+    within,
+)
 from pipeline.optimise.gaits import SPACES
 from pipeline.study.config import GaitMapDesign
 
@@ -38,6 +46,22 @@ def test_a_crossover_is_where_the_lines_cross():
     assert (c["from"], c["to"], c["between"]) == ("pronk", "bound", (1.0, 1.5))
     # between 1.0 and 1.5 the difference pronk - bound goes -0.001 -> +0.4: zero at 1.0 + 0.5 * 0.001/0.401
     assert c["speed"] == pytest.approx(1.0 + 0.5 * 0.001 / 0.401)
+
+
+def test_the_runner_up_and_whether_the_intervals_part():
+    t = optima_table()
+    # intervals of +-0.05 around each COT: at 0.5 m/s 0.8 (0.75-0.85) against 1.2 (1.15-1.25) part; at 1.0
+    # m/s 0.999 against 1.0 overlap; at 1.5 m/s the bound is cheapest and the pronk is the runner-up
+    t["cot_low"], t["cot_high"] = t["cot"] - 0.05, t["cot"] + 0.05
+    u = runners_up(t).set_index("speed")
+    assert list(u["gait"]) == ["pronk", "pronk", "bound"]
+    assert list(u["runner_up"]) == ["bound", "bound", "pronk"]
+    assert list(u["separated"]) == [True, False, True]
+    assert u.loc[1.0, "runner_up_cot"] == 1.0 and u.loc[1.5, "runner_up_low"] == pytest.approx(1.15)
+    # a speed where only one gait is robust has no runner-up, and nothing is apart there
+    one = t[~((t["gait"] == "bound") & (t["speed"] == 1.0))]
+    u = runners_up(one).set_index("speed")
+    assert pd.isna(u.loc[1.0, "runner_up"]) and not u.loc[1.0, "separated"]
 
 
 def test_runs_to_within_one_percent():

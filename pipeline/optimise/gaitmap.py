@@ -210,6 +210,26 @@ def cheapest(optima: pd.DataFrame) -> pd.DataFrame:
     return ok.loc[ok.groupby("speed")["cot"].idxmin()].sort_values("speed").reset_index(drop=True)
 
 
+def runners_up(optima: pd.DataFrame) -> pd.DataFrame:
+    """Per speed with a cheapest gait, the next cheapest robust optimum of another gait (``runner_up``,
+    ``runner_up_cot``, ``runner_up_low``, ``runner_up_high``; NaN where no other gait was robust) and
+    whether the two are ``separated``: the cheapest one's 95 % interval lies wholly below the runner-up's.
+    Where they overlap, the replicates do not tell the two gaits apart."""
+    ok = robust(optima)
+    rows = []
+    for _, best in cheapest(optima).iterrows():
+        others = ok[np.isclose(ok["speed"], best["speed"]) & (ok["gait"] != best["gait"])].sort_values("cot")
+        row = {"speed": best["speed"], "gait": best["gait"], "runner_up": None, "runner_up_cot": np.nan,
+               "runner_up_low": np.nan, "runner_up_high": np.nan, "separated": False}  # fmt: skip
+        if len(others):
+            o = others.iloc[0]
+            row |= {"runner_up": o["gait"], "runner_up_cot": float(o["cot"]), "runner_up_low": float(o["cot_low"]),
+                    "runner_up_high": float(o["cot_high"]),
+                    "separated": bool(float(best["cot_high"]) < float(o["cot_low"]))}  # fmt: skip
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
 def crossovers(optima: pd.DataFrame) -> list[dict]:
     """Where the cheapest gait changes between two neighbouring speeds: the speeds, the gaits, and the speed
     at which their COT lines cross (linear between the two speeds; NaN when a gait lacks one of them)."""

@@ -20,7 +20,15 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
-from pipeline.optimise.gaitmap import PLANES, cheapest, crossovers, feasible_ranges, one_at_a_time, robust  # noqa: E402
+from pipeline.optimise.gaitmap import (  # noqa: E402
+    PLANES,
+    cheapest,
+    crossovers,
+    feasible_ranges,
+    one_at_a_time,
+    robust,
+    runners_up,
+)
 from pipeline.optimise.gaits import SPACES  # noqa: E402
 
 #: the same group's trajectory optimisation of the A1 (Alqaham, Cheng, Gan, RA-L 2024,
@@ -102,20 +110,33 @@ def report(
         "## Cheapest gait per speed",
         "",
         "| speed (m/s) | gait | γ | φ | lead | T (s) | f (Hz) | swing step (cm) | COT (95 %) | positive-work COT | "
-        "at the search space's edge |",
-        "|---|---|---|---|---|---|---|---|---|---|---|",
+        "runner-up (COT 95 %) | apart | at the search space's edge |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     best = cheapest(optima)
+    second = runners_up(optima).set_index("speed")
     # each cheapest optimum's swing step, cm (the swing law at its swing time)
     steps = best.apply(lambda r: 100 * step_of(r, swing), axis=1) if swing is not None and len(best) else None
     for i, r in best.iterrows():
         phi = _fmt(r["phase_shift"], 2) if r["gait"] in ("bound", "gallop") else "—"
         lead = _fmt(r["lead"], 2) if r["gait"] == "gallop" and "lead" in r else "—"
         step = _fmt(steps[i], 1) if steps is not None else "—"
+        two = second.loc[r["speed"]]
+        has = isinstance(two["runner_up"], str)  # a gait's name, else no other gait was robust here
+        other = (f"{two['runner_up']} {two['runner_up_cot']:.3f} ({_fmt(two['runner_up_low'])}-"
+                 f"{_fmt(two['runner_up_high'])})" if has else "none")  # fmt: skip
+        apart = ("yes" if two["separated"] else "no") if has else "—"
         lines.append(f"| {r['speed']:g} | {r['gait']} | {r['duty_factor']:.2f} | {phi} | {lead} | "
                      f"{r['stride_duration']:.3f} | {r['stride_frequency']:.2f} | {step} | "
                      f"{r['cot']:.3f} ({_fmt(r['cot_low'])}-{_fmt(r['cot_high'])}) | "
-                     f"{_fmt(r['cot_positive'])} |{edges(r)}")  # fmt: skip
+                     f"{_fmt(r['cot_positive'])} | {other} | {apart} |{edges(r)}")  # fmt: skip
+    if len(second):
+        apart = second[second["separated"]]
+        lines += ["", f"Apart: the cheapest optimum's 95 % interval lies wholly below the runner-up's (the next "
+                  f"cheapest robust optimum of another gait at that speed). That holds at {len(apart)} of "
+                  f"{len(second)} speeds" + (f" ({', '.join(f'{v:g}' for v in apart.index)} m/s)" if len(apart) else "")
+                  + "; at the others the replicates do not tell the two gaits apart, and the crossovers below "
+                  "between such speeds are not resolved."]  # fmt: skip
     if swing is not None:
         limits = [f"at most {100 * swing.step_height:g} cm"]
         if swing.step_acceleration is not None:
@@ -319,8 +340,10 @@ def metrics(optima: pd.DataFrame, sweep: pd.DataFrame) -> dict:
     best = cheapest(optima)
     out = {"search_min": round(float(optima["search_s"].sum()) / 60, 2),
            "runs_per_optimisation": int(optima["trials"].median()),
-           "cheapest": {f"{r['speed']:g}": {"gait": r["gait"], "cot": round(float(r["cot"]), 4)}
-                        for _, r in best.iterrows()},
+           "cheapest": {f"{r['speed']:g}": {"gait": r["gait"], "cot": round(float(r["cot"]), 4),
+                                            "runner_up": u["runner_up"] if isinstance(u["runner_up"], str) else None,
+                                            "separated": bool(u["separated"])}
+                        for (_, r), (_, u) in zip(best.iterrows(), runners_up(optima).iterrows(), strict=True)},
            "crossovers": [{k: v for k, v in c.items()} for c in crossovers(optima)],
            "feasible_speeds": feasible_ranges(optima)}  # fmt: skip
     comp = comparison(optima, sweep)
