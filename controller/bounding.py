@@ -36,7 +36,7 @@ from numba import njit
 
 from controller.gait import PeriodicGait, gait_phase, stride_index
 from controller.kinematics import CentroidalView
-from controller.linalg import solve3
+from controller.linalg import mat_mul, mat_tvec, solve3
 from controller.mpc import MPCParameters, PredictiveStance, plan_wrench, settings_record
 from controller.qp import ForceQP, QPWeights
 from controller.stance import (
@@ -270,10 +270,10 @@ SLIP_DAMPING = 0.01
 def foot_slip_rates(jacobian: np.ndarray, foot_velocity: np.ndarray) -> np.ndarray:
     """The leg's joint rates (rad/s) that account for its foot's velocity (m/s, world-aligned, the trunk's
     motion included), by damped least squares: the measured rates less these keep the foot where it is."""
-    a = jacobian.T @ jacobian
+    a = mat_mul(jacobian.T, jacobian)
     for i in range(3):
         a[i, i] += SLIP_DAMPING**2
-    return solve3(a, jacobian.T @ foot_velocity)
+    return solve3(a, mat_tvec(jacobian, foot_velocity))
 
 
 @njit(cache=True)

@@ -19,10 +19,10 @@ import math
 from typing import Literal
 
 import numpy as np
-import piqp
 from numba import njit
 
 from controller.linalg import cross
+from controller.piqp_build import piqp
 from controller.srb import BASES, GROUPS, MAX_STEPS, PLAN, SETTINGS, contact_groups, euler_zyx, mpc_problem
 from controller.stance import slip_height
 from robot.constants import ABDUCTION_OFFSET, CALF_LENGTH, HIP_OFFSETS, LEG_SIDE, THIGH_LENGTH

@@ -24,9 +24,9 @@ import time
 from dataclasses import dataclass
 
 import numpy as np
-import piqp
 from numba import njit
 
+from controller.piqp_build import piqp
 from robot.schema import Gain, number, section
 
 _ORIGIN = np.zeros(3)

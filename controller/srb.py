@@ -32,6 +32,7 @@ import math
 import numpy as np
 from numba import njit
 
+from controller.linalg import mat_vec
 from controller.stance import plan_pitch, slip_height
 from robot.legs import ik, jacobian
 
@@ -252,7 +253,7 @@ def mpc_model(state: np.ndarray, groups: np.ndarray, settings: np.ndarray, strid
         x[6 + i] = omega[i]
         x[9 + i] = vcom[i]
     for k in range(n_steps):
-        ang_rate = rzt @ x[6:9]
+        ang_rate = mat_vec(rzt, x[6:9])
         for i in range(3):
             x[i] += ang_rate[i] * dt
             x[3 + i] += x[9 + i] * dt
@@ -292,9 +293,9 @@ def mpc_model(state: np.ndarray, groups: np.ndarray, settings: np.ndarray, strid
                     f = np.zeros(3)
                     f[a] = impulse
                     torque = np.array([r[1] * f[2] - r[2] * f[1], r[2] * f[0] - r[0] * f[2], r[0] * f[1] - r[1] * f[0]])
-                    dw = inv_iw @ torque
+                    dw = mat_vec(inv_iw, torque)
                     dv = f / m
-                    rdw = rzt @ dw
+                    rdw = mat_vec(rzt, dw)
                     for kk in range(k, n_steps):
                         elapsed = t_left + (kk - k) * dt
                         resp[kk, 0, col] += rdw[0] * elapsed
@@ -367,6 +368,30 @@ def mpc_model(state: np.ndarray, groups: np.ndarray, settings: np.ndarray, strid
 
 
 @_jit
+def weighted_gram(rows: np.ndarray, weights: np.ndarray, error: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(R^T W R, R^T W e) for the rows R (n x m), their weights W = diag(``weights``) and errors e: the upper
+    triangle of the first (the caller mirrors it) and the second, each entry summed over the rows in their
+    order.  Written out instead of a BLAS product: OpenBLAS picks its kernel, its blocking and its threads
+    by the machine, and each rounds the sums its own way (the trot's and gallop's runs differed in their
+    last bits between machines and core counts, docs/reference_controller.md)."""
+    n, m = rows.shape
+    P = np.zeros((m, m))
+    q = np.zeros(m)
+    for r in range(n):
+        w = weights[r]
+        if w == 0.0:
+            continue
+        for a in range(m):
+            wa = w * rows[r, a]
+            if wa == 0.0:
+                continue
+            q[a] += wa * error[r]
+            for b in range(a, m):
+                P[a, b] += wa * rows[r, b]
+    return P, q
+
+
+@_jit
 def mpc_problem(state: np.ndarray, groups: np.ndarray, settings: np.ndarray, stride_duration: float, t0: float,
                 speed: float, speed_rate: float, pitch_plan: np.ndarray, heading_yaw: float,
                 previous: np.ndarray, hip_bias: np.ndarray):  # fmt: skip
@@ -383,9 +408,7 @@ def mpc_problem(state: np.ndarray, groups: np.ndarray, settings: np.ndarray, str
     flat = np.ascontiguousarray(resp).reshape(n_steps * n_out, n_var)
     weights = np.ascontiguousarray(w).reshape(n_steps * n_out)
     error = np.ascontiguousarray(y_free - y_ref).reshape(n_steps * n_out)
-    weighted = flat * weights.reshape(-1, 1)
-    P = weighted.T @ flat
-    q = weighted.T @ error
+    P, q = weighted_gram(flat, weights, error)
     # the force now of the stances under way against the previous plan's
     p_prev = previous[0]
     for j in range(n_st):

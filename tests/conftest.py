@@ -3,6 +3,7 @@ from __future__ import annotations
 import mujoco
 import pytest
 
+import pipeline  # noqa: F401  (first: it pins the BLAS before anything loads numpy)
 from controller.kinematics import FootKinematics
 from robot.model import MujocoIndex, build_mujoco_model, build_pinocchio_model
 

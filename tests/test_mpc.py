@@ -8,12 +8,12 @@ import math
 
 import mujoco
 import numpy as np
-import piqp
 import pytest
 
 from controller.gait import BoundingGait
 from controller.kinematics import CentroidalView, ChainKinematics
 from controller.mpc import MPCParameters, settings_record
+from controller.piqp_build import piqp
 from controller.srb import BASES, contact_groups, mpc_model, mpc_problem
 from controller.srb import PLAN as MPC_PLAN
 from controller.stance import PLAN

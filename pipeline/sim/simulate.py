@@ -27,6 +27,7 @@ from controller.gait import BoundingGait
 from controller.protocol import PHASES, FailureMonitor, Protocol, ProtocolSettings
 from pipeline.analysis.gait import CHECK_COLUMNS, STRIDE_COLUMNS, measure_gait, step_contacts, stride_checks
 from pipeline.sim.log import log_frame, log_tick, new_log
+from pipeline.sim.numerics import numerics
 from pipeline.sim.plant import ActuatorSettings, Plant
 from robot.constants import FOOT_RADIUS, MODEL_NAME, STAND_KD_LEG, STAND_KP_LEG, STAND_POSE
 from robot.model import SceneSettings, build_mujoco_model, reset_to_stand
@@ -315,6 +316,7 @@ class _Run:
             "status": self.status,
             "reason": self.reason,
             "model": MODEL_NAME,
+            "numerics": numerics(),
             "total_mass_kg": float(plant.model.body_subtreemass[plant.index.trunk_body]),
             "sim_time_s": float(plant.data.time),
             "wall_time_s": wallclock.perf_counter() - wall0,

@@ -36,7 +36,7 @@ LOG_CHOICES = ("all", "record", "none")
 ROOT = Path(__file__).resolve().parents[2]
 #: The code that decides a run's numbers: a change here gives every run a new name, so a resumed sweep
 #: never reuses results of older code.
-RESULT_CODE = ["robot", "controller", "pipeline/sim", "pipeline/analysis"]
+RESULT_CODE = ["robot", "controller", "pipeline/__init__.py", "pipeline/sim", "pipeline/analysis"]
 _CODE_DIGEST: str | None = None
 
 
