@@ -68,6 +68,7 @@ controller:
     - 5.0
     early_contact_phase: 0.75
     torque_budget: 24.0
+    joint_speed_limit: null
   mpc:
     horizon_strides: 1.0
     steps: 20
@@ -356,6 +357,7 @@ paper_law:
       - 5.0
       early_contact_phase: null
       torque_budget: null
+      joint_speed_limit: null
     mpc:
       horizon_strides: 1.0
       steps: 20

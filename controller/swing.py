@@ -54,6 +54,7 @@ SWING = np.dtype(
         ("thigh", "f8"),
         ("calf", "f8"),
         ("torque_budget", "f8"),  # N m: the joint PD's gains shrink to keep the torque asked within it (0: off)
+        ("joint_speed_limit", "f8"),  # rad/s: a swing joint's rate target and push stop at it (0: off)
     ]
 )
 
@@ -115,6 +116,12 @@ class SwingParameters:
     # would exceed it, the PD's gains shrink for that joint and tick (the controller respects the A1's
     # 33.5 N m instead of leaning on the clamp).  None: no budget (the authors').
     torque_budget: number(gt=0.0, le=100.0, unit="N m") | None = None
+    # A swing joint's speed governor, rad/s (not in the authors' code): its rate target is held within
+    # +-limit, and a joint already moving faster than the limit gets none of the Cartesian force's torque
+    # that would speed it up further.  Late in a fast swing the thigh retracts while the trunk pitches,
+    # and the joint, relative to the trunk, overshot the A1's 21 rad/s at touchdown (2.5 m/s, gamma 0.18:
+    # 22.2 rad/s; at 17: 20.6, docs/reference_controller.md).  None: no governor.
+    joint_speed_limit: number(gt=0.0, le=30.0, unit="rad/s") | None = None
 
     def record(self, foot_plane_height: float) -> np.ndarray:
         """The ``SWING`` record of these parameters (``foot_plane_height``: the foot-centre plane, m)."""
@@ -142,6 +149,7 @@ class SwingParameters:
         r["early_contact"] = math.nan if self.early_contact_phase is None else self.early_contact_phase
         r["abduction"], r["thigh"], r["calf"] = ABDUCTION_OFFSET, THIGH_LENGTH, CALF_LENGTH
         r["torque_budget"] = 0.0 if self.torque_budget is None else self.torque_budget
+        r["joint_speed_limit"] = 0.0 if self.joint_speed_limit is None else self.joint_speed_limit
         return rec
 
 
@@ -302,7 +310,14 @@ def swing_leg(state: np.ndarray, leg: int, start: np.ndarray, phase: float, stan
         )
     q1, q2, q3, _ = ik(gb[0], gb[1], gb[2], p.abduction * p.side[leg], p.thigh, p.calf)
     out.q_des[j0], out.q_des[j0 + 1], out.q_des[j0 + 2] = q1, q2, q3
+    limit = p.joint_speed_limit
     for i in range(3):
+        if limit > 0.0:
+            # the speed governor: the rate target within +-limit, and no push on a joint beyond it
+            rates[i] = min(max(rates[i], -limit), limit)
+            v = s.joint_velocity[j0 + i]
+            if abs(v) > limit and out.tau_ff[j0 + i] * v > 0.0:
+                out.tau_ff[j0 + i] = 0.0
         out.qd_des[j0 + i] = rates[i]
         kp, kd = p.joint_kp[i], p.joint_kd[i]
         if p.gain_ramp > 0.0:

@@ -2,7 +2,31 @@
 (``analysis``), hardware logs (``hardware``), what a person reads (``report``), the DVC stages' command
 lines (``stages``), and ``run`` (a single run or a Hydra multirun)."""
 
+import hashlib as _hashlib
 import os as _os
+from pathlib import Path as _Path
+
+ROOT = _Path(__file__).resolve().parents[1]
+#: The code that decides a run's numbers: a change here gives every run a new name (``pipeline.study.runs``),
+#: so a resumed sweep never reuses results of older code, and a new numba cache (``_key_numba_cache``).
+#: Every module that compiles with numba lies in it (``tests/test_numerics.py``).
+RESULT_CODE = ("robot", "controller", "pipeline/__init__.py", "pipeline/sim", "pipeline/analysis")
+_CODE_DIGEST: str | None = None
+
+
+def code_digest() -> str:
+    """SHA-256 (hex) of the paths and bytes of ``RESULT_CODE``'s Python and URDF files, in sorted order."""
+    global _CODE_DIGEST
+    if _CODE_DIGEST is None:
+        h = _hashlib.sha256()
+        for entry in RESULT_CODE:
+            path = ROOT / entry
+            files = sorted(path.rglob("*.py")) + sorted(path.rglob("*.urdf")) if path.is_dir() else [path]
+            for f in files:
+                h.update(str(f.relative_to(ROOT)).encode())
+                h.update(f.read_bytes())
+        _CODE_DIGEST = h.hexdigest()
+    return _CODE_DIGEST
 
 
 def _pin_blas() -> None:
@@ -22,4 +46,16 @@ def _pin_blas() -> None:
         _os.environ["OPENBLAS_CORETYPE"] = "Haswell"
 
 
+def _key_numba_cache() -> None:
+    """numba's on-disk cache (``njit(cache=True)``) in ``.cache/numba/<code digest>/``, one folder per
+    version of ``RESULT_CODE``.  numba's own cache, beside each source file, checks only that file's
+    timestamp: a kernel keeps the callees from other files that it was compiled with.  An edit to
+    ``controller/swing.py`` left the closed loop's swing as it was (``controller.bounding``'s cached tick
+    had the old ``swing_leg`` compiled in) while the run's name said new code.  A folder per code digest
+    cannot serve another version's machine code.  Set before anything imports numba; the first run of new
+    code compiles afresh (about 1.5 min per process).  The folder is a cache, safe to delete."""
+    _os.environ["NUMBA_CACHE_DIR"] = str(ROOT / ".cache" / "numba" / code_digest()[:16])
+
+
 _pin_blas()
+_key_numba_cache()

@@ -1,12 +1,13 @@
 """The machine-dependent choices of the numerical libraries are pinned: the MPC's Gram product against an
 independent computation, PIQP's build, OpenBLAS's kernel and threads in a pipeline process, and a run's
-bits independent of the BLAS thread count (controller.piqp_build, pipeline._pin_blas,
-pipeline.sim.numerics)."""
+bits independent of the BLAS thread count, numba's compiled code kept per version of the code
+(controller.piqp_build, pipeline._pin_blas, pipeline._key_numba_cache, pipeline.sim.numerics)."""
 
 from __future__ import annotations
 
 import json
 import os
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -103,3 +104,57 @@ def test_a_trots_bits_do_not_depend_on_the_blas_threads():
     assert pinned["numerics"]["blas"].endswith(", 1 thread")
     assert threaded["numerics"]["blas"].endswith(", 2 threads")
     assert pinned["digest"] == threaded["digest"]
+
+
+def test_numba_compiles_into_a_folder_per_version_of_the_result_code():
+    """numba's own cache checks only the caller's file: an edit to controller/swing.py did not reach the
+    closed loop's cached tick (controller.bounding) until the cache went.  A pipeline process keys it by the
+    digest of the code that computes a run, whatever NUMBA_CACHE_DIR the environment had."""
+    import pipeline
+
+    code = (
+        "import pipeline, numba; from pipeline.sim.numerics import numerics; "
+        "print(numba.config.CACHE_DIR, numerics()['numba_cache'])"
+    )
+    folder, origin = _python(code, NUMBA_CACHE_DIR="/tmp/elsewhere").split(" ", 1)
+    assert Path(folder) == ROOT / ".cache" / "numba" / pipeline.code_digest()[:16]
+    assert origin == "per code digest"
+    # a process that loaded numba first keeps numba's choice, and says so
+    code = "import numba, pipeline; from pipeline.sim.numerics import numerics; print(numerics()['numba_cache'])"
+    assert _python(code, NUMBA_CACHE_DIR="/tmp/elsewhere") == "/tmp/elsewhere"
+
+
+def test_every_module_that_numba_compiles_is_in_the_result_code():
+    """So a change to any compiled law renames the runs and gets its own numba cache."""
+    import pipeline
+
+    covered = [ROOT / entry for entry in pipeline.RESULT_CODE]
+    compiled = []
+    for folder in ("robot", "controller", "pipeline", "tools"):
+        for f in sorted((ROOT / folder).rglob("*.py")):
+            if re.search(r"^\s*(from numba import|import numba)", f.read_text(), re.MULTILINE):
+                compiled.append(f)
+    assert len(compiled) >= 10, compiled
+    outside = [str(f.relative_to(ROOT)) for f in compiled if not any(f == c or c in f.parents for c in covered)]
+    assert outside == []
+
+
+def test_the_code_digest_follows_every_file_of_the_result_code(tmp_path, monkeypatch):
+    """The digest (run names, warm starts, numba's folder) changes with a file's bytes and with a new file."""
+    import pipeline
+
+    for entry in ("controller", "pipeline/sim", "robot"):
+        (tmp_path / entry).mkdir(parents=True)
+    (tmp_path / "pipeline" / "analysis").mkdir()
+    (tmp_path / "pipeline" / "__init__.py").write_text("")
+    (tmp_path / "controller" / "swing.py").write_text("a = 1\n")
+    monkeypatch.setattr(pipeline, "ROOT", tmp_path)
+    digests = []
+    for change in (None, "a = 2\n", "new"):
+        if change == "new":
+            (tmp_path / "controller" / "extra.py").write_text("")
+        elif change:
+            (tmp_path / "controller" / "swing.py").write_text(change)
+        monkeypatch.setattr(pipeline, "_CODE_DIGEST", None)
+        digests.append(pipeline.code_digest())
+    assert len(set(digests)) == 3

@@ -167,3 +167,49 @@ def test_the_step_keeps_its_peak_speed_and_acceleration(swing_time):
         assert h == pytest.approx(0.08) or max(binding) == pytest.approx(1.0, rel=1e-3)
     # 55 m/s^2 keeps the 8 cm step for swings of 0.17 s and longer only
     assert (step_height(0.08, 0.0, 55.0, swing_time) == 0.08) == (swing_time >= 0.17)
+
+
+def test_the_swing_speed_governor_keeps_rate_targets_and_pushes_within_the_limit():
+    """``swing.joint_speed_limit``: every rate target of a swing leg within +-limit, and a joint already faster
+    than the limit gets none of the Cartesian force's torque that would speed it up; a joint below the limit
+    keeps its torque.  Without the governor the same state asks for rates beyond the limit and pushes the
+    fast joint further (so the check can fail)."""
+    from controller.bounding import TICK
+    from controller.kinematics import new_state
+    from controller.swing import SwingParameters, swing_leg
+    from robot.constants import HIP_OFFSETS
+
+    leg, limit = 2, 17.0  # RR
+    state = new_state()
+    s = state[0]
+    s["rotation"] = np.eye(3)
+    s["position"] = [0.0, 0.0, 0.30]
+    s["velocity"] = [-6.0, 0.0, 0.0]  # the trunk running back under a still goal: large rate targets
+    s["omega"] = [0.0, -6.0, 0.0]  # pitching, as at a fast bound's rear touchdown
+    foot = np.array(s["position"]) + HIP_OFFSETS[leg] + [0.05, -0.08, -0.25]
+    s["foot_position"][leg] = foot
+    s["foot_velocity"][leg] = [-3.0, 0.0, 1.0]
+    s["leg_jacobian"][leg] = [[0.0, -0.25, -0.12], [0.25, 0.0, 0.0], [0.05, 0.1, 0.18]]
+
+    def command(joint_speed_limit, joint_velocity):
+        s["joint_velocity"][3 * leg : 3 * leg + 3] = joint_velocity
+        swing = SwingParameters(joint_speed_limit=joint_speed_limit).record(0.02)
+        tick = np.zeros(1, TICK)
+        start = foot - [0.05, 0.0, 0.0]
+        swing_leg(state, leg, start, 0.9, 0.05, 0.17, np.eye(3), np.array([2.5, 0.0, 0.0]), swing, tick)
+        j = slice(3 * leg, 3 * leg + 3)
+        return tick[0]["tau_ff"][j].copy(), tick[0]["qd_des"][j].copy()
+
+    tau, rates = command(None, np.zeros(3))
+    assert np.abs(rates).max() > limit and np.abs(tau).min() > 0.0
+    fast = np.array([25.0 * math.copysign(1.0, tau[0]), 5.0 * math.copysign(1.0, tau[1]), 0.0])
+    tau_free, _ = command(None, fast)
+    assert tau_free[0] * fast[0] > 0.0  # ungoverned, the fast joint is pushed faster
+    tau_gov, rates_gov = command(limit, fast)
+    assert np.abs(rates_gov).max() <= limit
+    np.testing.assert_allclose(rates_gov, np.clip(rates, -limit, limit))
+    assert tau_gov[0] == 0.0  # beyond the limit: no push
+    np.testing.assert_array_equal(tau_gov[1:], tau_free[1:])  # below it: the torque as without the governor
+    # slowing a fast joint is kept: the same joint moving the other way
+    tau_back, _ = command(limit, -fast)
+    assert tau_back[0] == tau_free[0]

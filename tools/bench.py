@@ -23,6 +23,7 @@ from collections.abc import Callable
 
 import mujoco
 
+import pipeline  # noqa: F401  (first: it pins OpenBLAS and keys numba's cache by the code's digest)
 from controller.kinematics import ChainKinematics, FootKinematics
 from controller.protocol import ProtocolSettings
 from pipeline.sim.simulate import RunSpec, simulate

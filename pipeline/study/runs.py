@@ -8,7 +8,7 @@
     <out_dir>/<name>/complete.json   the files above but timing.json, with their sizes: the folder is whole
 
 ``name`` is readable (speed and gait) plus a hash of the whole configuration and of the code that computes
-a run (``RESULT_CODE``), so two configurations never share a folder, the same configuration with the same
+a run (``pipeline.RESULT_CODE``), so two configurations never share a folder, the same configuration with the same
 code always finds its folder again (sweeps resume by it), and changed code never reuses old results.
 """
 
@@ -25,33 +25,13 @@ from typing import TYPE_CHECKING
 import pandas as pd
 
 from controller.protocol import PHASES
+from pipeline import code_digest
 from robot.schema import plain
 
 if TYPE_CHECKING:
     from pipeline.sim.simulate import RunResult, RunSpec
 
 LOG_CHOICES = ("all", "record", "none")
-
-
-ROOT = Path(__file__).resolve().parents[2]
-#: The code that decides a run's numbers: a change here gives every run a new name, so a resumed sweep
-#: never reuses results of older code.
-RESULT_CODE = ["robot", "controller", "pipeline/__init__.py", "pipeline/sim", "pipeline/analysis"]
-_CODE_DIGEST: str | None = None
-
-
-def code_digest() -> str:
-    global _CODE_DIGEST
-    if _CODE_DIGEST is None:
-        h = hashlib.sha256()
-        for entry in RESULT_CODE:
-            path = ROOT / entry
-            files = sorted(path.rglob("*.py")) + sorted(path.rglob("*.urdf")) if path.is_dir() else [path]
-            for f in files:
-                h.update(str(f.relative_to(ROOT)).encode())
-                h.update(f.read_bytes())
-        _CODE_DIGEST = h.hexdigest()
-    return _CODE_DIGEST
 
 
 def spec_digest(spec: RunSpec) -> str:

@@ -26,8 +26,9 @@ import mujoco
 import numpy as np
 import piqp
 
+from pipeline import ROOT
 from pipeline.sim.simulate import RunSpec, prefix_spec, snapshot
-from pipeline.study.runs import ROOT, spec_digest
+from pipeline.study.runs import spec_digest
 
 #: the default cache folder (git-ignored; not a DVC output)
 WARM_DIR = ROOT / "data" / "sim" / "warm_start"
