@@ -91,7 +91,7 @@ def test_a_study_of_another_configuration_is_not_resumed_from_the_journal(monkey
     setting, faithful-run criterion or version of the run code gives another study, the same gives the same."""
     import dataclasses
 
-    import pipeline.study.runs as runs
+    import pipeline
     from pipeline.optimise.gaits import study_name
     from pipeline.study.config import study_from_config
     from pipeline.study.params import composed
@@ -112,7 +112,7 @@ def test_a_study_of_another_configuration_is_not_resumed_from_the_journal(monkey
     assert study_name("bound", study, 1.5, 0, space) == study_name("bound", study, 1.5, 0, space) != name
     wider = (*space[:2], Dimension("stride_ticks", 70, 240, 1, integer=True))
     assert study_name("bound", study, 1.5, 0, wider) != study_name("bound", study, 1.5, 0, space)
-    monkeypatch.setattr(runs, "_CODE_DIGEST", "another version of the run code")
+    monkeypatch.setattr(pipeline, "_CODE_DIGEST", "another version of the run code")
     assert study_name("bound", study, 1.5, 0) != name
 
 
