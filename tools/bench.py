@@ -21,9 +21,12 @@ import statistics
 import time
 from collections.abc import Callable
 
+# before mujoco (which loads numpy) and the controller (numba): pipeline pins OpenBLAS and keys numba's cache
+import pipeline  # noqa: F401
+
+# isort: split
 import mujoco
 
-import pipeline  # noqa: F401  (first: it pins OpenBLAS and keys numba's cache by the code's digest)
 from controller.kinematics import ChainKinematics, FootKinematics
 from controller.protocol import ProtocolSettings
 from pipeline.sim.simulate import RunSpec, simulate
