@@ -68,7 +68,7 @@ controller:
     - 5.0
     early_contact_phase: 0.75
     torque_budget: 24.0
-    joint_speed_limit: null
+    joint_speed_limit: 18.0
   mpc:
     horizon_strides: 1.0
     steps: 20
@@ -97,10 +97,11 @@ controller:
     constraint_samples: 4
     torque_limit: 33.0
     speed_integral_gain: 2.0
-    speed_integral_limit: 0.5
+    speed_integral_limit: 1.0
     hip_integral_gain: 10.0
     hip_integral_limit: 0.03
     rates: momentum
+    groups: feet
   stance_law: mpc
   early_stance:
     kp_position:
@@ -390,6 +391,7 @@ paper_law:
       hip_integral_gain: 0.0
       hip_integral_limit: 0.03
       rates: momentum
+      groups: pairs
     stance_law: authors
     early_stance:
       kp_position:

@@ -45,7 +45,7 @@ controller:
     speed_weight: 300.0, lateral_speed_weight: 300.0, vertical_speed_weight: 1.0, position_weight: 300.0, lateral_position_weight: 300.0,
     force_weight: 2.0e-05, friction: 0.6, max_normal_force: 400.0, min_load: 0.0, touchdown_rate_weight: 0.0, roll_kp: 300.0,
     roll_kd: 20.0, replan_weight: 0.001, constraint_samples: 4, torque_limit: 33.0, speed_integral_gain: 2.0, speed_integral_limit: 0.5,
-    hip_integral_gain: 0.0, hip_integral_limit: 0.03, rates: momentum}
+    hip_integral_gain: 0.0, hip_integral_limit: 0.03, rates: momentum, groups: pairs}
   stance_law: impulse
   early_stance:
     kp_position: [70.0, 70.0, 70.0]
@@ -169,7 +169,7 @@ paper_law:
       speed_weight: 300.0, lateral_speed_weight: 300.0, vertical_speed_weight: 1.0, position_weight: 300.0, lateral_position_weight: 300.0,
       force_weight: 2.0e-05, friction: 0.6, max_normal_force: 400.0, min_load: 0.0, touchdown_rate_weight: 0.0,
       roll_kp: 300.0, roll_kd: 20.0, replan_weight: 0.001, constraint_samples: 4, torque_limit: 33.0, speed_integral_gain: 2.0,
-      speed_integral_limit: 0.5, hip_integral_gain: 0.0, hip_integral_limit: 0.03, rates: momentum}
+      speed_integral_limit: 0.5, hip_integral_gain: 0.0, hip_integral_limit: 0.03, rates: momentum, groups: pairs}
     stance_law: impulse
     early_stance:
       kp_position: [70.0, 70.0, 70.0]

@@ -81,6 +81,9 @@ class MPCParameters:
     # the model's initial rates: "momentum" (the whole body's, ``controller.kinematics.CentroidalView``:
     # what the ground forces change) or "trunk" (the trunk's, which the swinging legs also turn)
     rates: Literal["momentum", "trunk"] = "momentum"
+    # the plan's contact groups: "pairs" (two feet the gait schedules together share one force, at their
+    # midpoint; roll is the per-tick roll PD's) or "feet" (a force per foot: the plan rolls the trunk too)
+    groups: Literal["pairs", "feet"] = "pairs"
 
 
 def settings_record(p: MPCParameters, mass: float, inertia, slip, foot_plane: float, hip_x: float,
@@ -215,7 +218,7 @@ class PredictiveStance:
             return np.zeros(2)
         c, s, gr = self.settings[0], state[0], self.groups[0]
         if gait is not self._groups_for:
-            gr = contact_groups(gait.duty_factors, gait.offsets)[0]
+            gr = contact_groups(gait.duty_factors, gait.offsets, p.groups == "feet")[0]
         pitch_height = c["hip_x"] * s["rotation"][2, 0]  # the hip centres' height from the trunk origin, +-
         limit = p.hip_integral_limit / p.hip_integral_gain
         T = gait.stride_duration
@@ -260,7 +263,7 @@ class PredictiveStance:
 
         start = time.perf_counter()
         if gait is not self._groups_for:
-            self.groups = contact_groups(gait.duty_factors, gait.offsets)
+            self.groups = contact_groups(gait.duty_factors, gait.offsets, self.params.groups == "feet")
             self._groups_for = gait
             self.plan[0]["valid"] = 0
         P, q, G, h_u, count, group, touchdown, duration = mpc_problem(

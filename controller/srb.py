@@ -92,17 +92,18 @@ PLAN = np.dtype(
 )
 
 
-def contact_groups(duty_factors, offsets) -> np.ndarray:
+def contact_groups(duty_factors, offsets, per_foot: bool = False) -> np.ndarray:
     """The ``GROUPS`` record of a gait: two feet the gait schedules together are one group (the front
     pair, the rear pair, then the diagonals, then the sides, in that order of preference), any other foot
-    its own."""
+    its own; with ``per_foot`` every foot is its own group (the plan may load a pair's feet unequally,
+    and so roll the trunk)."""
     rec = np.zeros(1, GROUPS)
     r = rec[0]
     r["legs"] = -1
     groups, taken = [], set()
     for a, b in ((0, 1), (2, 3), (0, 3), (1, 2), (0, 2), (1, 3)):
         same = abs(duty_factors[a] - duty_factors[b]) < 1e-9 and abs(offsets[a] - offsets[b]) < 1e-9
-        if same and a not in taken and b not in taken:
+        if same and not per_foot and a not in taken and b not in taken:
             groups.append((a, b))
             taken |= {a, b}
     groups += [(leg,) for leg in range(4) if leg not in taken]

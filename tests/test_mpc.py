@@ -38,18 +38,21 @@ def model_inputs(params: MPCParameters | None = None, gait=GAIT):
     neutral = np.column_stack([xy[:, 0] + [0, 0, -0.04, -0.04], xy[:, 1], np.zeros(4)])
     rec = settings_record(params or MPCParameters(), MASS, INERTIA, (0.01, 0.0025, 0.3, 0.01), FOOT_RADIUS, HIP_X,
                           neutral, 0.0)  # fmt: skip
-    return state, rec, contact_groups(gait.duty_factors, gait.offsets)
+    per_foot = params is not None and params.groups == "feet"
+    return state, rec, contact_groups(gait.duty_factors, gait.offsets, per_foot)
 
 
-def test_the_condensed_prediction_is_the_rigid_body_integrated():
+@pytest.mark.parametrize("groups_of", ["pairs", "feet"])
+def test_the_condensed_prediction_is_the_rigid_body_integrated(groups_of):
     """y_free + resp x against the rigid body (total mass, the lumped inertia, small angles as the model)
-    integrated at 10 us with the force profiles at the model's contact points; velocities and rates to
-    1e-6, positions to the model's impulse-at-mid-interval approximation."""
-    state, rec, groups = model_inputs()
+    integrated at 10 us with the force profiles at the model's contact points (a pair's midpoint, or each
+    foot); velocities and rates to 1e-6, positions to the model's impulse-at-mid-interval approximation."""
+    state, rec, groups = model_inputs(MPCParameters(groups=groups_of))
     t0, v = 0.03, 0.5
     plan = np.zeros(1, PLAN)
     y_free, resp, _, _, n, _, td, dur, pts = mpc_model(state, groups, rec, 0.22, t0, v, 0.0, plan, 0.0, np.zeros(2))
-    x = np.random.default_rng(1).normal(scale=40, size=resp.shape[2])
+    # N per coefficient; a foot of its own carries half a pair's load
+    x = np.random.default_rng(1).normal(scale=40 if groups_of == "pairs" else 20, size=resp.shape[2])
     pred = y_free + resp @ x
     s = state[0]
     Ib = np.array(INERTIA)
@@ -181,6 +184,34 @@ def test_feet_scheduled_together_are_one_contact_group(pattern, groups):
     assert [tuple(int(x) for x in r["legs"][g] if x >= 0) for g in range(r["count"])] == groups
     lone = contact_groups((0.3, 0.3, 0.3, 0.3), (0.0, 0.1, 0.2, 0.3))[0]
     assert lone["count"] == 4
+    feet = contact_groups(gait.duty_factors, gait.offsets, per_foot=True)[0]
+    assert [tuple(int(x) for x in feet["legs"][g] if x >= 0) for g in range(feet["count"])] == [(0,), (1,), (2,), (3,)]
+    np.testing.assert_allclose(feet["offset"][:4], gait.offsets)
+
+
+def test_a_force_per_foot_lets_the_plan_roll_the_trunk_back():
+    """A trunk rolling at 1 rad/s (about x) as the front pair lands: with a force per foot the plan loads
+    the front feet unequally and stops the roll within that stance (its predicted roll rate then stays
+    within 0.1 rad/s); a pair's one force, at its feet's midpoint, can roll the trunk only through its
+    lateral force, and the plan leaves a roll rate of about 0.2 rad/s swinging through the horizon.  The
+    prediction is the rigid body's (the test above)."""
+    rates = {}
+    for groups_of in ("pairs", "feet"):
+        state, rec, groups = model_inputs(MPCParameters(groups=groups_of))
+        state[0]["omega"][:] = (1.0, 0.0, 0.0)
+        args = (state, groups, rec, 0.22, 0.0, 0.5, 0.0, np.zeros(1, PLAN), 0.0)
+        P, q, G, h_u, *_ = mpc_problem(*args, np.zeros(1, MPC_PLAN), np.zeros(2))
+        solver = piqp.DenseSolver()
+        solver.settings.verbose = False
+        solver.setup(np.asfortranarray(P), q, None, None, np.asfortranarray(G), None, h_u)
+        assert solver.solve() == piqp.PIQP_SOLVED
+        y_free, resp, *_ = mpc_model(*args, np.zeros(2))
+        rates[groups_of] = (y_free + resp @ solver.result.x)[:, 7]  # rad/s, about x, at each step
+    after = slice(4, None)  # the steps after the front stance (0.048 s of 0.011 s steps)
+    assert np.abs(rates["feet"][after]).max() < 0.1, rates
+    assert np.abs(rates["pairs"][after]).max() > 0.15, rates
+    rms = {k: float(np.sqrt(np.mean(v[after] ** 2))) for k, v in rates.items()}
+    assert rms["feet"] < 0.6 * rms["pairs"], rms
 
 
 def test_the_hip_integral_raises_a_sagging_ends_reference():

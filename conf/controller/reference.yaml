@@ -6,7 +6,10 @@
 # settings the faithful map chose (docs/reference_controller.md, "Choosing the MPC's weights").  Each end's
 # hip reference corrected by the integral of its measured stance-hip error (mpc.hip_integral_gain 10 / s),
 # the pitch rate at each touchdown weighed (mpc.touchdown_rate_weight 1), the swing's trapezoid profile
-# (docs/reference_controller.md, "Holding the hips at speed").
+# (docs/reference_controller.md, "Holding the hips at speed").  A force per foot in the plan (mpc.groups
+# feet: the plan rolls the trunk, which a pair's one force cannot), the speed integral within 1 m/s, and
+# the swing joints' speed governed at 18 rad/s, 3 below the A1's limit (docs/reference_controller.md,
+# "A force per foot").
 stance_law: mpc
 force_ramp: 0.0
 pitch: {law: impulse, scale: 0.0}
@@ -14,5 +17,7 @@ pitch_freedom: 1.0
 stance_joint_target: commanded
 max_pitch_amplitude: null
 qp: {wrench: [100.0, 100.0, 100.0, 100.0, 100.0, 100.0], alpha: 0.05, beta: 0.0, torque_limit: 32.8, min_normal_force: 15.0, friction: 0.5}
-mpc: {friction: 0.45, min_load: 40.0, hip_height_weight: 3.0e5, force_weight: 5.0e-4, hip_integral_gain: 10.0, touchdown_rate_weight: 1.0}
-swing: {torque_budget: 24.0, gain_ramp: 0.02, foothold_offset_front: -0.03, touchdown_speed: 0.45, touchdown_servo: 0.5, profile: trapezoid, step_acceleration: 55.0}
+mpc: {friction: 0.45, min_load: 40.0, hip_height_weight: 3.0e5, force_weight: 5.0e-4, hip_integral_gain: 10.0, touchdown_rate_weight: 1.0,
+      groups: feet, speed_integral_limit: 1.0}
+swing: {torque_budget: 24.0, gain_ramp: 0.02, foothold_offset_front: -0.03, touchdown_speed: 0.45, touchdown_servo: 0.5, profile: trapezoid, step_acceleration: 55.0,
+        joint_speed_limit: 18.0}
