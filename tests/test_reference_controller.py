@@ -80,3 +80,16 @@ def test_the_hip_integral_holds_a_long_strides_posture_at_speed():
     # to a quarter of that or less
     assert sagged["measured_hip_height_mean"] < 0.0
     assert abs(held["measured_hip_height_mean"]) < 0.25 * abs(sagged["measured_hip_height_mean"])
+
+
+def test_a_force_per_foot_keeps_the_long_stride_at_speed():
+    """At 2.5 m/s and T 0.34 s (the paper's longest feasible stride there) the trunk's roll grew until it
+    tilted over while the MPC planned one force per pair (``mpc.groups`` pairs: it cannot roll the trunk);
+    with a force per foot, the study's setting, the same run is faithful within the A1's limits."""
+    gait = BoundingGait(0.22, 0.5, 0.34)
+    result, feet = run(gait, speed=2.5)
+    assert feet["status"] == "faithful", feet["checks"]
+    assert result.strides["joint_speed_max"].max() <= 21.0
+    result, pairs = run(gait, speed=2.5, overrides=["controller.mpc.groups=pairs"])
+    assert pairs["status"] != "faithful"
+    assert result.meta["status"] == "failed" and "tilt" in result.meta["reason"], result.meta["reason"]
