@@ -177,9 +177,11 @@ def figure4(cases: list[tuple[float, pd.DataFrame | None, pd.DataFrame | None, s
                 )
         ax.set_xlabel("time in stride (s)")
         ax.set_ylabel("|power| (W)")
-    axes[0][0].legend(fontsize=6, ncol=2)
+    # one legend under the panels (inside a panel it hid the rear calves' peaks)
+    handles, labels = axes[0][0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="lower center", ncol=6, fontsize=8, frameon=False)
     fig.suptitle(f"Absolute power of every joint over one stride at {speed:g} m/s (front: opaque, rear: faded)")
-    fig.tight_layout()
+    fig.tight_layout(rect=(0, 0.55 / fig.get_figheight(), 1, 1))
     fig.savefig(out, dpi=110)
     plt.close(fig)
 
