@@ -176,3 +176,39 @@ def test_the_optimiser_check_grid_and_report(tmp_path):
     assert "| 0.50 | 242/242 | 1.0000 | 0.30 |" in text
     gridcheck.figure(check, study, tmp_path / "check.png")
     assert (tmp_path / "check.png").stat().st_size > 10_000
+
+
+def test_each_search_also_starts_at_the_gaits_optimum_at_the_previous_speed(monkeypatch, tmp_path):
+    """Continuation in speed: the bound's search at a speed starts at the paper's sweep's best there (where
+    the sweep ran) and at the bound's optimum at the previous speed; a gait without an optimum at the
+    previous speed adds none; each gait continues from its own optima."""
+    import dataclasses
+
+    import pipeline.optimise.gaitmap as gm
+    from pipeline.study.config import StudyConfig
+
+    seen = []
+
+    def optimum_row(at, gait, speed, out, trials, workers, known=()):
+        seen.append((gait, speed, [dict(p) for p in known]))
+        if gait == "pronk" and speed == 0.5:  # no faithful pronk at 0.5 m/s
+            return {"gait": gait, "speed": speed, "cot": np.nan}, [], 0
+        point = {"duty_factor": 0.3 + speed / 10, "phase_shift": 0.4, "lead": 0.1, "stride_ticks": int(100 * speed)}
+        return {"gait": gait, "speed": speed, "cot": 1.0, **point}, [], trials
+
+    monkeypatch.setattr(gm, "optimum_row", optimum_row)
+    monkeypatch.setattr(gm, "slices", lambda *a: pd.DataFrame())
+    study = StudyConfig()
+    design = dataclasses.replace(study.gait_map, speeds=(0.5, 1.0, 1.5), gaits=("bound", "pronk"))
+    sweep = pd.DataFrame({"speed": [1.0], "duty_factor": [0.22], "phase_shift": [0.5], "stride_duration": [0.22],
+                          "status": ["faithful"], "median_cot": [0.8]})  # fmt: skip
+    gm.gait_map(dataclasses.replace(study, gait_map=design), tmp_path, sweep=sweep, say=lambda _: None)
+    swept = {"duty_factor": 0.22, "phase_shift": 0.5, "stride_ticks": 110}
+    assert seen == [
+        ("bound", 0.5, []),
+        ("bound", 1.0, [swept, {"duty_factor": 0.35, "phase_shift": 0.4, "stride_ticks": 50}]),
+        ("bound", 1.5, [{"duty_factor": 0.4, "phase_shift": 0.4, "stride_ticks": 100}]),
+        ("pronk", 0.5, []),
+        ("pronk", 1.0, []),
+        ("pronk", 1.5, [{"duty_factor": 0.4, "stride_ticks": 100}]),
+    ]

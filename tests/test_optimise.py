@@ -112,6 +112,11 @@ def test_a_study_of_another_configuration_is_not_resumed_from_the_journal(monkey
     assert study_name("bound", study, 1.5, 0, space) == study_name("bound", study, 1.5, 0, space) != name
     wider = (*space[:2], Dimension("stride_ticks", 70, 240, 1, integer=True))
     assert study_name("bound", study, 1.5, 0, wider) != study_name("bound", study, 1.5, 0, space)
+    # other starts steer the sampler to other points: another study
+    start = {"duty_factor": 0.22, "phase_shift": 0.5, "stride_ticks": 110}
+    started = study_name("bound", study, 1.5, 0, space, [start])
+    assert started == study_name("bound", study, 1.5, 0, space, [dict(start)]) != study_name("bound", study, 1.5, 0, space)
+    assert study_name("bound", study, 1.5, 0, space, [start, start | {"phase_shift": 0.36}]) != started
     monkeypatch.setattr(pipeline, "_CODE_DIGEST", "another version of the run code")
     assert study_name("bound", study, 1.5, 0) != name
 

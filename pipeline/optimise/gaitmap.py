@@ -13,7 +13,8 @@ speeds, gaits, trials per timing parameter, confirmation, slices).  Outputs (``g
   its optimum at ``slice_speeds``: the interactions a one-at-a-time sweep cannot show.
 
 The bound's search starts at the study's default gait and, where the paper's one-at-a-time sweep ran
-that speed, at the sweep's best faithful point.  Every run is a run folder under ``out/runs`` (read back
+that speed, at the sweep's best faithful point; every gait's search also starts at its optimum at the
+map's previous speed (continuation in speed).  Every run is a run folder under ``out/runs`` (read back
 when complete), every study a journal entry in ``out/studies.journal``: an interrupted map resumes where it
 stopped.
 """
@@ -22,7 +23,7 @@ from __future__ import annotations
 
 import dataclasses
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from pathlib import Path
 
 import numpy as np
@@ -74,10 +75,11 @@ def confirmed(study_cfg, speed: float, pattern: str, top: list[dict], out: Path,
 
 
 def optimum_row(study_cfg, gait: str, speed: float, out: Path, trials: int, workers: int,
-                known: dict | None = None) -> tuple[dict, list[dict]]:  # fmt: skip
-    """One (gait, speed) of the map: (its optimum row, its trials' rows); ``known``: a second start."""
+                known: Sequence[dict] = ()) -> tuple[dict, list[dict], int]:  # fmt: skip
+    """One (gait, speed) of the map: (its optimum row, its trials' rows, the trials this call ran);
+    ``known``: starts after the gait's default (``gaits.optimise``)."""
     design = study_cfg.gait_map
-    study, best = optimise(study_cfg, speed, gait, out, trials, design.seed, workers=workers, known=known)
+    study, best, ran = optimise(study_cfg, speed, gait, out, trials, design.seed, workers=workers, known=known)
     done = [t for t in study.trials if t.state.name == "COMPLETE"][:trials]
     values = np.array([t.value if violation(t) <= 0 else np.nan for t in done])
     trial_rows = [{"gait": gait, "speed": speed, "trial": t.number, **t.params, "value": t.value,
@@ -108,7 +110,14 @@ def optimum_row(study_cfg, gait: str, speed: float, out: Path, trials: int, work
             "best_trial_cot": float(best[1]),
             "runs_to_1pct": within(float(np.nanmin(values)), values),
         }
-    return row, trial_rows
+    return row, trial_rows, ran
+
+
+def point_of(row: dict, gait: str) -> dict | None:
+    """An optimum row's point in ``gait``'s space (None when the row has no optimum)."""
+    if not np.isfinite(row.get("cot", np.nan)):
+        return None
+    return {d.name: int(row[d.name]) if d.integer else round(float(row[d.name]), 6) for d in SPACES[gait]}
 
 
 def slice_points(center: dict, plane: tuple[str, str], n: int, space) -> list[dict]:
@@ -175,21 +184,32 @@ def gait_map(study_cfg, out: Path, sweep: pd.DataFrame | None = None, say: Calla
     optima, trials = [], []
     jobs = [(g, v) for g in design.gaits for v in design.speeds]
     budgets = [design.trials_per_parameter * len(SPACES[g]) for g, _ in jobs]
+    ran, previous = 0, {}  # the trials this invocation ran; per gait, its optimum at the previous speed
     for k, (gait, speed) in enumerate(jobs, 1):
         budget = budgets[k - 1]
         at = dataclasses.replace(study_cfg, speed=speed)
         say(f"gait map {k}/{len(jobs)}: {gait} at {speed:g} m/s, {budget} trials")
-        start = next((p for v, p in known.items() if np.isclose(v, speed)), None) if gait == "bound" else None
+        # the starts after the gait's default: for the bound the paper's sweep's best at this speed, then
+        # (continuation in speed) the gait's optimum at the previous speed, where the optimum's basin
+        # usually still is; a search from the default alone can settle in another basin (at 0.75 m/s, before
+        # this start: phase shift 0.7, COT 0.85, against 0.70 near the neighbours' optima at phase shift 0.35)
+        sweep_best = next((p for v, p in known.items() if np.isclose(v, speed)), None) if gait == "bound" else None
+        starts = [p for p in (sweep_best, previous.get(gait)) if p is not None]
         t_job = time.perf_counter()
-        row, rows = optimum_row(at, gait, speed, out, budget, design.workers, known=start)
+        row, rows, new = optimum_row(at, gait, speed, out, budget, design.workers, known=starts)
+        ran += new
         optima.append(row)
         trials += rows
-        # the time to go at this invocation's mean time per trial so far (a gait's budget: its trials)
-        left = (time.perf_counter() - t0) / sum(budgets[:k]) * sum(budgets[k:])
+        if (p := point_of(row, gait)) is not None:
+            previous[gait] = p
+        # the time to go at this invocation's time per trial run (trials read back from the journal take no
+        # time; a gait's budget: its trials)
         cot = f"COT {row['cot']:.3f}" if np.isfinite(row.get("cot", np.nan)) else "no faithful run"
+        togo = (f"about {(time.perf_counter() - t0) / ran * sum(budgets[k:]) / 60:.0f} min left" if ran
+                else "read back from the journal")  # fmt: skip
         # this invocation's time, shown, not stored: a map read back takes seconds (the journal's search_s
         # is the searches' own time)
-        say(f"  {gait} at {speed:g} m/s: {cot} ({time.perf_counter() - t_job:.0f} s; about {left / 60:.0f} min left)")
+        say(f"  {gait} at {speed:g} m/s: {cot} ({time.perf_counter() - t_job:.0f} s; {togo})")
     optima = pd.DataFrame(optima)
     say("gait map: slices around the bound's optimum")
     cut = slices(study_cfg, optima, out, design.workers)

@@ -19,9 +19,11 @@ import argparse
 import dataclasses
 import sys
 import time
+from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
+import optuna
 import pandas as pd
 
 from pipeline.optimise.search import Dimension, best_feasible, minimise, open_study
@@ -98,12 +100,13 @@ def evaluator(study_cfg, speed: float, pattern: str, out: Path, workers: int):
     return evaluate
 
 
-def study_name(kind: str, study_cfg, speed: float, seed: int, space=()) -> str:
+def study_name(kind: str, study_cfg, speed: float, seed: int, space=(), starts=()) -> str:
     """The journal's name of a study: ``kind``, speed and seed, and a hash of all that decides its
     trials' values (the run configuration at that speed with the code that computes a run, the energetics
-    and the faithful-run criteria) and its points (``space``: its ``Dimension``s), so that a study of
-    other code, another configuration or another search space is never resumed from the journal (its
-    trials would be stale, or outside the space)."""
+    and the faithful-run criteria) and its points (``space``: its ``Dimension``s; ``starts``: the points
+    it is started at, which steer the sampler), so that a study of other code, another configuration,
+    another search space or other starts is never resumed from the journal (its trials would be stale,
+    outside the space, or another search's)."""
     import hashlib
     import json
 
@@ -115,23 +118,32 @@ def study_name(kind: str, study_cfg, speed: float, seed: int, space=()) -> str:
     )
     if space:
         text += json.dumps([dataclasses.asdict(d) for d in space], sort_keys=True)
+    if starts:
+        text += json.dumps([plain(p) for p in starts], sort_keys=True)
     return f"{kind}_v{speed:g}_seed{seed}_{hashlib.sha256(text.encode()).hexdigest()[:8]}"
 
 
 def optimise(study_cfg, speed: float, pattern: str, out: Path, trials: int, seed: int, workers: int = 2,
-             known: dict | None = None):  # fmt: skip
-    """The optimisation of ``pattern`` at ``speed``; returns (the Optuna study, the best point or None).
-    The search starts at the study's gait (the gait check's for the other patterns), then at ``known`` (a
-    point of the space known to be good, e.g. the paper's one-at-a-time sweep's best) if given."""
+             known: Sequence[dict] = ()):  # fmt: skip
+    """The optimisation of ``pattern`` at ``speed``; returns (the Optuna study, the best feasible
+    (point, value) or None, the trials run by this call: 0 when the study is read back from the journal).
+    The search starts at the study's gait (the gait check's for the other patterns), then at each of
+    ``known`` (points of the space known to be good: the paper's one-at-a-time sweep's best, the gait's
+    optimum at the map's previous speed)."""
     space = SPACES[pattern]
     # the start: the study's gait for the bound, the gait check's (faithful at 1 m/s) for the others
     others = {g.pattern: g for g in study_cfg.gait_check.gaits}
     g, dt = (others.get(pattern, study_cfg.gait) if pattern != "bound" else study_cfg.gait), study_cfg.sim.control_dt
     start = {"duty_factor": g.duty_factor, "phase_shift": g.phase_shift, "lead": g.lead,
              "stride_ticks": round(g.stride_duration / dt)}  # fmt: skip
-    start = {d.name: start[d.name] for d in space}
-    name = study_name(pattern, study_cfg, speed, seed, space)
+    starts = [{d.name: start[d.name] for d in space}]
+    for p in known:  # each start once, in order
+        p = {d.name: p[d.name] for d in space}
+        if p not in starts:
+            starts.append(p)
+    name = study_name(pattern, study_cfg, speed, seed, space, starts)
     study = open_study(out / "studies.journal", name, seed)
+    held = len(study.get_trials(deepcopy=False, states=(optuna.trial.TrialState.COMPLETE,)))
     t0 = time.perf_counter()
 
     def progress(done: int, total: int, best: float | None) -> None:
@@ -139,9 +151,10 @@ def optimise(study_cfg, speed: float, pattern: str, out: Path, trials: int, seed
         print(f"  {name}: {done}/{total} trials, {best_text}, {time.perf_counter() - t0:.0f} s", flush=True)
 
     minimise(study, space, evaluator(study_cfg, speed, pattern, out, workers), trials, batch=workers,
-             starts=[start] + ([known] if known and known != start else []), progress=progress)  # fmt: skip
+             starts=starts, progress=progress)  # fmt: skip
     best = best_feasible(study)
-    return study, best[0] if best else None
+    ran = max(0, min(trials, len(study.get_trials(deepcopy=False, states=(optuna.trial.TrialState.COMPLETE,)))) - held)
+    return study, (best[0] if best else None), ran
 
 
 def confirm(study_cfg, speed: float, pattern: str, points: list[dict], out: Path, workers: int = 2) -> pd.DataFrame:
@@ -190,7 +203,7 @@ def main(argv=None) -> None:
     print(f"optimising the {args.gait}'s timing at {args.speed} m/s: {args.trials} trials (TPE, seed {args.seed}),"
           f" study in {out / 'studies.journal'}")  # fmt: skip
     workers = study_cfg.gait_map.workers
-    study, best = optimise(study_cfg, args.speed, args.gait, out, args.trials, args.seed, workers=workers)
+    study, best, _ = optimise(study_cfg, args.speed, args.gait, out, args.trials, args.seed, workers=workers)
     if best is None:
         print("no faithful run found")
         return
