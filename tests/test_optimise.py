@@ -115,7 +115,8 @@ def test_a_study_of_another_configuration_is_not_resumed_from_the_journal(monkey
     # other starts steer the sampler to other points: another study
     start = {"duty_factor": 0.22, "phase_shift": 0.5, "stride_ticks": 110}
     started = study_name("bound", study, 1.5, 0, space, [start])
-    assert started == study_name("bound", study, 1.5, 0, space, [dict(start)]) != study_name("bound", study, 1.5, 0, space)
+    assert started == study_name("bound", study, 1.5, 0, space, [dict(start)])
+    assert started != study_name("bound", study, 1.5, 0, space)
     assert study_name("bound", study, 1.5, 0, space, [start, start | {"phase_shift": 0.36}]) != started
     monkeypatch.setattr(pipeline, "_CODE_DIGEST", "another version of the run code")
     assert study_name("bound", study, 1.5, 0) != name
