@@ -99,8 +99,10 @@ def report(
     lines += [
         f"Each gait's timing optimised at each speed on the reference controller (Optuna TPE, "
         f"{design.trials_per_parameter} trials per timing parameter, seed {design.seed}; failed and unfaithful "
-        f"runs are constraint violations; the bound's search starts at the default gait and at the paper's "
-        f"one-at-a-time sweep's best point), the best {design.confirm} points re-run with the replicates' "
+        "runs are constraint violations; each search starts at the gait's default (the bound's: the study's "
+        "default gait), the bound's also at the paper's one-at-a-time sweep's best point where the sweep ran "
+        "that speed, and every gait's at its optimum at the previous speed), the best "
+        f"{design.confirm} points re-run with the replicates' "
         "start-phase perturbation (95 % t-interval of the replicates' median COT); the optimum kept is the "
         "lowest mean, those whose replicates are all faithful first; an optimum with an unfaithful replicate is "
         "not robust and counts for no gait below. COT: paper eq. 3. Time on this machine (2 cores): the "
