@@ -1,5 +1,5 @@
-# The gait map (issue 14): outside the default pipeline, which it would make about 1 hour longer (55.7 min
-# measured on 2 cores; the optimiser check about 25 min more).
+# The gait map (issue 14): outside the default pipeline, which it would make about 2 hours longer (105.2 min
+# of searches measured on 2 cores; the optimiser check about 40 min more).
 #   .venv/bin/dvc repro gaitmap/dvc.yaml          (params: gait_map in conf/config.yaml / params.yaml)
 stages:
   gait_map:
