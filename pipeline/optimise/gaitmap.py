@@ -191,8 +191,8 @@ def gait_map(study_cfg, out: Path, sweep: pd.DataFrame | None = None, say: Calla
         say(f"gait map {k}/{len(jobs)}: {gait} at {speed:g} m/s, {budget} trials")
         # the starts after the gait's default: for the bound the paper's sweep's best at this speed, then
         # (continuation in speed) the gait's optimum at the previous speed, where the optimum's basin
-        # usually still is; a search from the default alone can settle in another basin (at 0.75 m/s, before
-        # this start: phase shift 0.7, COT 0.85, against 0.70 near the neighbours' optima at phase shift 0.35)
+        # usually still is; a search from the default alone can settle in another basin (the bound at 0.75 m/s
+        # without this start: phase shift 0.7, COT 0.85; with it 0.62, at phase shift 0.37 like its neighbours)
         sweep_best = next((p for v, p in known.items() if np.isclose(v, speed)), None) if gait == "bound" else None
         starts = [p for p in (sweep_best, previous.get(gait)) if p is not None]
         t_job = time.perf_counter()
