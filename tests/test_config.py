@@ -161,3 +161,30 @@ def test_the_report_stages_read_the_three_gait_parameters(tmp_path):
     OmegaConf.save(OmegaConf.create(composed()), path)
     numbers, _ = report_config(str(path))
     assert numbers == {"duty_factor": 0.22, "phase_shift": 0.5, "stride_duration": 0.22}
+
+
+def test_a_study_of_ones_own_is_conf_composed_with_overrides_and_validated(tmp_path, capsys):
+    """``python -m pipeline.study.params --out F key=value ...``: F is the study's configuration with the
+    overrides (and nothing else changed), a stage reads it like params.yaml; an unknown key or a value
+    out of range is a clear error and writes nothing; params.yaml itself is never written with overrides."""
+    from omegaconf import OmegaConf
+
+    from pipeline.study.config import study_from_config
+    from pipeline.study.params import composed, main
+
+    out = tmp_path / "mine.yaml"
+    main(["--out", str(out), "controller.mpc.period_ticks=8", "speed=1.5"])
+    mine = OmegaConf.to_container(OmegaConf.load(out), resolve=True)
+    base = composed()
+    assert mine["controller"]["mpc"]["period_ticks"] == 8 and mine["speed"] == 1.5
+    mine["controller"]["mpc"]["period_ticks"], mine["speed"] = base["controller"]["mpc"]["period_ticks"], base["speed"]
+    assert mine == base
+    assert study_from_config(OmegaConf.load(out)).controller.mpc.period_ticks == 8
+    for bad, says in (("controller.mpc.period_tick=8", "period_tick"), ("controller.mpc.period_ticks=0", "[1, 100]")):
+        target = tmp_path / "bad.yaml"
+        with pytest.raises(SystemExit) as e:
+            main(["--out", str(target), bad])
+        assert says in str(e.value) and not target.exists()
+    with pytest.raises(SystemExit):  # argparse's error: overrides need an --out of their own
+        main(["controller.mpc.period_ticks=8"])
+    assert "overrides write a study of one's own" in capsys.readouterr().err

@@ -212,3 +212,35 @@ def test_each_search_also_starts_at_the_gaits_optimum_at_the_previous_speed(monk
         ("pronk", 1.0, []),
         ("pronk", 1.5, [{"duty_factor": 0.4, "stride_ticks": 100}]),
     ]
+
+
+def test_the_slices_say_each_plane_and_show_the_sweeps_progress(monkeypatch, tmp_path):
+    import dataclasses
+
+    import pipeline.optimise.gaitmap as gm
+    from pipeline.study.config import StudyConfig
+
+    calls = []
+
+    def run_points(study_cfg, speed, pattern, points, out, workers, quiet=True):
+        calls.append((speed, len(points), quiet))
+        return pd.DataFrame(
+            {"status": ["faithful"] * len(points), "median_cot": np.linspace(1.0, 2.0, len(points))}
+        ), None
+
+    monkeypatch.setattr(gm, "run_points", run_points)
+    study = StudyConfig()
+    study = dataclasses.replace(study, gait_map=dataclasses.replace(study.gait_map, slice_speeds=(0.5, 1.5),
+                                                                    slice_points=3))  # fmt: skip
+    # a bound optimum at 0.5 m/s only: 1.5 m/s has none, and says so
+    optima = pd.DataFrame([{"gait": "bound", "speed": 0.5, "cot": 0.7, "duty_factor": 0.3, "phase_shift": 0.4,
+                            "stride_ticks": 110},
+                           {"gait": "bound", "speed": 1.5, "cot": np.nan, "duty_factor": np.nan,
+                            "phase_shift": np.nan, "stride_ticks": 0}])  # fmt: skip
+    said = []
+    table = gm.slices(study, optima, tmp_path, 2, said.append)
+    assert said[0] == "gait map slices: no bound optimum at 1.5 m/s, no slices there"
+    assert [s.split(":")[0] for s in said[1:]] == [f"gait map slices {k}/3" for k in (1, 2, 3)]
+    assert all(s.endswith("at 0.5 m/s, 9 runs") for s in said[1:])
+    assert calls == [(0.5, 9, False)] * 3  # every plane with the sweep's progress bar
+    assert len(table) == 27 and set(table["plane"]) == {f"{x}-{y}" for x, y in gm.PLANES}

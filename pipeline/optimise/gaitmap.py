@@ -133,24 +133,31 @@ def slice_points(center: dict, plane: tuple[str, str], n: int, space) -> list[di
     return [center | {plane[0]: a, plane[1]: b} for a in dict.fromkeys(axes[0]) for b in dict.fromkeys(axes[1])]
 
 
-def slices(study_cfg, optima: pd.DataFrame, out: Path, workers: int) -> pd.DataFrame:
-    """The bound's COT on the three planes around its optimum at each of ``gait_map.slice_speeds``."""
+def slices(study_cfg, optima: pd.DataFrame, out: Path, workers: int,
+           say: Callable[[str], None] = print) -> pd.DataFrame:  # fmt: skip
+    """The bound's COT on the three planes around its optimum at each of ``gait_map.slice_speeds``; each
+    plane's runs show the sweep's progress (done, failed, left, time to go), after a line per plane."""
     design = study_cfg.gait_map
     rows = []
+    centers = {}
     for speed in design.slice_speeds:
         opt = optima[(optima["gait"] == "bound") & np.isclose(optima["speed"], speed)]
         if opt.empty or not np.isfinite(opt["cot"].iloc[0]):
+            say(f"gait map slices: no bound optimum at {speed:g} m/s, no slices there")
             continue
         o = opt.iloc[0]
-        center = {"duty_factor": float(o["duty_factor"]), "phase_shift": float(o["phase_shift"]),
-                  "stride_ticks": int(o["stride_ticks"])}  # fmt: skip
-        for plane in PLANES:
-            points = slice_points(center, plane, design.slice_points, SPACES["bound"])
-            runs, _ = run_points(study_cfg, speed, "bound", points, out, workers)
-            for p, (_, r) in zip(points, runs.iterrows(), strict=True):
-                rows.append({"speed": speed, "plane": f"{plane[0]}-{plane[1]}", "x": plane[0], "y": plane[1],
-                             "x_value": p[plane[0]], "y_value": p[plane[1]], **p,
-                             "status": r["status"], "cot": r.get("median_cot", np.nan)})  # fmt: skip
+        centers[speed] = {"duty_factor": float(o["duty_factor"]), "phase_shift": float(o["phase_shift"]),
+                          "stride_ticks": int(o["stride_ticks"])}  # fmt: skip
+    planes = [(speed, plane) for speed in centers for plane in PLANES]
+    for k, (speed, plane) in enumerate(planes, 1):
+        center = centers[speed]
+        points = slice_points(center, plane, design.slice_points, SPACES["bound"])
+        say(f"gait map slices {k}/{len(planes)}: {plane[0]} x {plane[1]} at {speed:g} m/s, {len(points)} runs")
+        runs, _ = run_points(study_cfg, speed, "bound", points, out, workers, quiet=False)
+        for p, (_, r) in zip(points, runs.iterrows(), strict=True):
+            rows.append({"speed": speed, "plane": f"{plane[0]}-{plane[1]}", "x": plane[0], "y": plane[1],
+                         "x_value": p[plane[0]], "y_value": p[plane[1]], **p,
+                         "status": r["status"], "cot": r.get("median_cot", np.nan)})  # fmt: skip
     table = pd.DataFrame(rows)
     if len(table):
         table["stride_duration"] = table["stride_ticks"] * study_cfg.sim.control_dt
@@ -212,7 +219,7 @@ def gait_map(study_cfg, out: Path, sweep: pd.DataFrame | None = None, say: Calla
         say(f"  {gait} at {speed:g} m/s: {cot} ({time.perf_counter() - t_job:.0f} s; {togo})")
     optima = pd.DataFrame(optima)
     say("gait map: slices around the bound's optimum")
-    cut = slices(study_cfg, optima, out, design.workers)
+    cut = slices(study_cfg, optima, out, design.workers, say)
     return GaitMap(optima, pd.DataFrame(trials), cut, time.perf_counter() - t0)
 
 

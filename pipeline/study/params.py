@@ -4,6 +4,9 @@ Hydra: the schema with the choices of ``conf/config.yaml``'s defaults list), the
 
     python -m pipeline.study.params            # rewrite both
     python -m pipeline.study.params --check    # exit 1 (saying which) if either is out of step
+    python -m pipeline.study.params --out my.yaml controller.mpc.period_ticks=8   # a study of one's own:
+        # conf/ composed with Hydra overrides, validated, into my.yaml (params.yaml untouched), for any
+        # stage's --params (python -m pipeline.stages.sweep --params my.yaml --out data/sim/mine)
 """
 
 from __future__ import annotations
@@ -42,8 +45,13 @@ def composed(overrides: list[str] | None = None) -> dict:
     return OmegaConf.to_container(cfg, resolve=True)
 
 
-def params_text() -> str:
-    return PARAMS_HEADER + OmegaConf.to_yaml(OmegaConf.create(composed()))
+def params_text(overrides: list[str] | None = None) -> str:
+    header = (
+        PARAMS_HEADER
+        if not overrides
+        else PARAMS_HEADER.replace("; do not edit", f" with the overrides {' '.join(overrides)}; do not edit")
+    )
+    return header + OmegaConf.to_yaml(OmegaConf.create(composed(overrides)))
 
 
 def stale(params: Path = ROOT / "params.yaml") -> list[str]:
@@ -61,8 +69,24 @@ def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--check", action="store_true", help="only check; exit 1 if a file is out of step")
     parser.add_argument("--out", default=str(ROOT / "params.yaml"))
+    parser.add_argument("overrides", nargs="*", help="Hydra overrides (key=value) composed into --out")
     args = parser.parse_args(argv)
     out = Path(args.out)
+    if args.overrides:
+        if out.resolve() == (ROOT / "params.yaml").resolve():
+            parser.error("overrides write a study of one's own: give it --out (params.yaml is conf/ composed as it is)")
+        from hydra.errors import HydraException
+
+        from pipeline.study.config import study_from_config
+
+        try:
+            text = params_text(args.overrides)
+            study_from_config(OmegaConf.create(text))
+        except (HydraException, ValueError) as e:
+            sys.exit(f"error: {e}")
+        out.write_text(text)
+        print(f"written: {out} (conf/ with {' '.join(args.overrides)})")
+        return
     if args.check:
         bad = stale(out)
         if bad:

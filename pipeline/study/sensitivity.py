@@ -4,8 +4,10 @@ the planned forces, a fifth and five times the study's), the robot's mass (the p
 +-10 %) and the controller's mass model (the authors' 13.4 kg), friction (0.4, 1.0), foot contact
 stiffness (x0.1, x10, damping ratio kept), command latency (0, 2 ticks), the swing legs' step (half the
 height, 4 cm; or its peak vertical acceleration capped at 30 m/s^2 instead of 55, which lowers the short
-swings' step), and the energy estimator (the
-paper's hardware would integrate |tau qd| from 500 Hz samples: the strides' ``cot_sampled``, no runs).
+swings' step), the numerical resolution (the MPC planned every 4 or 8 control ticks instead of 6; the
+physics step 0.25 ms instead of 0.5 ms: whether the numbers are converged in either), and the energy
+estimator (the paper's hardware would integrate |tau qd| from 500 Hz samples: the strides'
+``cot_sampled``, no runs).
 
 Each factor level runs ``design``: at 0.5 m/s each parameter through the middle of the paper's feasible
 range on a coarse grid (the optimum's neighbourhood), and the default gait at every speed.  One level at a
@@ -37,6 +39,9 @@ FACTORS: dict[str, dict] = {
     "latency 2 ticks": {"sim.latency_ticks": 2},
     "swing step 4 cm": {"controller.swing.step_height": 0.04},
     "swing step acceleration 30 m/s^2": {"controller.swing.step_acceleration": 30.0},
+    "MPC plan every 4 ticks": {"controller.mpc.period_ticks": 4},
+    "MPC plan every 8 ticks": {"controller.mpc.period_ticks": 8},
+    "physics step 0.25 ms": {"sim.timestep": 0.00025},
     "paper's law": {},
 }
 
