@@ -227,4 +227,6 @@ gait_map:
   check_speed: 2.5
   check_seeds: 5
   check_budget: 120
+  top_ramp_from: 3.0
+  top_ramp_gait: {duty_factor: 0.2, phase_shift: 0.5, stride_duration: 0.18, pattern: bound, lead: 0.0}
 run: {out_dir: data/sim/runs, save_log: true, record: false, rerun: false}

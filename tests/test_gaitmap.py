@@ -244,3 +244,61 @@ def test_the_slices_say_each_plane_and_show_the_sweeps_progress(monkeypatch, tmp
     assert all(s.endswith("at 0.5 m/s, 9 runs") for s in said[1:])
     assert calls == [(0.5, 9, False)] * 3  # every plane with the sweep's progress bar
     assert len(table) == 27 and set(table["plane"]) == {f"{x}-{y}" for x, y in gm.PLANES}
+
+
+def test_the_map_ramps_on_its_top_ramp_gait_from_its_top_speed_and_on_the_studys_below(monkeypatch, tmp_path):
+    import dataclasses
+
+    import pipeline.optimise.gaitmap as gm
+    from pipeline.study.config import StudyConfig
+
+    study = StudyConfig()
+    top = study.gait_map.top_ramp_gait
+    assert top != study.protocol.ramp_gait
+    below = study.gait_map_study(2.75)
+    assert below.run_spec() == study.run_spec(speed=2.75)  # below the top speed the runs keep their names
+    above = study.gait_map_study(study.gait_map.top_ramp_from)
+    assert above.speed == study.gait_map.top_ramp_from and above.run_spec().protocol.ramp_gait == top
+    assert dataclasses.replace(above.protocol, ramp_gait=study.protocol.ramp_gait) == study.protocol  # only that
+
+    seen = {}
+
+    def optimum_row(at, gait, speed, out, trials, workers, known=()):
+        seen[speed] = at.run_spec().protocol.ramp_gait
+        return {"gait": gait, "speed": speed, "cot": np.nan}, [], 0
+
+    monkeypatch.setattr(gm, "optimum_row", optimum_row)
+    monkeypatch.setattr(gm, "slices", lambda *a: pd.DataFrame())
+    design = dataclasses.replace(study.gait_map, speeds=(2.5, 3.0), gaits=("trot",))
+    gm.gait_map(dataclasses.replace(study, gait_map=design), tmp_path, say=lambda _: None)
+    assert seen == {2.5: study.protocol.ramp_gait, 3.0: top}
+
+
+def test_the_maps_time_to_go_is_an_upper_bound_once_it_has_read_searches_back(monkeypatch, tmp_path):
+    """A search read back from the journal takes no time, and which of the searches to come the journal
+    holds is not known ahead: after one was read back the estimate says it is at most that."""
+    import dataclasses
+
+    import pipeline.optimise.gaitmap as gm
+    from pipeline.study.config import StudyConfig
+
+    def optimum_row(at, gait, speed, out, trials, workers, known=()):
+        new = 0 if speed == 1.0 else trials  # 1.0 m/s is in the journal
+        return {"gait": gait, "speed": speed, "cot": 0.5, "duty_factor": 0.3, "stride_ticks": 150}, [], new
+
+    said = []
+    monkeypatch.setattr(gm, "optimum_row", optimum_row)
+    monkeypatch.setattr(gm, "slices", lambda *a: pd.DataFrame())
+    study = StudyConfig()
+    for speeds, expect in (
+        ((0.5, 1.0, 1.5), ["30 trials run; about", "read back from the journal; at most about", "30 trials run)"]),
+        ((1.0, 1.5, 2.0), ["read back from the journal)", "30 trials run; at most about", "30 trials run)"]),
+    ):
+        said.clear()
+        design = dataclasses.replace(study.gait_map, speeds=speeds, gaits=("trot",))
+        gm.gait_map(dataclasses.replace(study, gait_map=design), tmp_path, say=said.append)
+        results = [s for s in said if s.startswith("  trot at")]
+        assert len(results) == 3
+        for line, text in zip(results, expect, strict=True):
+            assert text in line, (line, text)
+        assert "if none of the rest is in the journal" in results[1]

@@ -153,7 +153,7 @@ def slices(study_cfg, optima: pd.DataFrame, out: Path, workers: int,
         center = centers[speed]
         points = slice_points(center, plane, design.slice_points, SPACES["bound"])
         say(f"gait map slices {k}/{len(planes)}: {plane[0]} x {plane[1]} at {speed:g} m/s, {len(points)} runs")
-        runs, _ = run_points(study_cfg, speed, "bound", points, out, workers, quiet=False)
+        runs, _ = run_points(study_cfg.gait_map_study(speed), speed, "bound", points, out, workers, quiet=False)
         for p, (_, r) in zip(points, runs.iterrows(), strict=True):
             rows.append({"speed": speed, "plane": f"{plane[0]}-{plane[1]}", "x": plane[0], "y": plane[1],
                          "x_value": p[plane[0]], "y_value": p[plane[1]], **p,
@@ -192,9 +192,10 @@ def gait_map(study_cfg, out: Path, sweep: pd.DataFrame | None = None, say: Calla
     jobs = [(g, v) for g in design.gaits for v in design.speeds]
     budgets = [design.trials_per_parameter * len(SPACES[g]) for g, _ in jobs]
     ran, previous = 0, {}  # the trials this invocation ran; per gait, its optimum at the previous speed
+    read_back = 0  # the searches this invocation read back from the journal
     for k, (gait, speed) in enumerate(jobs, 1):
         budget = budgets[k - 1]
-        at = dataclasses.replace(study_cfg, speed=speed)
+        at = study_cfg.gait_map_study(speed)
         say(f"gait map {k}/{len(jobs)}: {gait} at {speed:g} m/s, {budget} trials")
         # the starts after the gait's default: for the bound the paper's sweep's best at this speed, then
         # (continuation in speed) the gait's optimum at the previous speed, where the optimum's basin
@@ -210,13 +211,19 @@ def gait_map(study_cfg, out: Path, sweep: pd.DataFrame | None = None, say: Calla
         if (p := point_of(row, gait)) is not None:
             previous[gait] = p
         # the time to go at this invocation's time per trial run (trials read back from the journal take no
-        # time; a gait's budget: its trials)
+        # time; a gait's budget: its trials).  Which of the searches to come the journal holds is not known
+        # before each one's starts are (its previous speed's optimum), so a map that has read searches back
+        # gives the estimate as an upper bound: every search to come run afresh
         cot = f"COT {row['cot']:.3f}" if np.isfinite(row.get("cot", np.nan)) else "no faithful run"
-        togo = (f"about {(time.perf_counter() - t0) / ran * sum(budgets[k:]) / 60:.0f} min left" if ran
-                else "read back from the journal")  # fmt: skip
+        read_back += new == 0
+        status = "read back from the journal" if new == 0 else f"{new} trials run"
+        if ran and k < len(jobs):
+            left = (time.perf_counter() - t0) / ran * sum(budgets[k:]) / 60
+            status += (f"; at most about {left:.0f} min left, if none of the rest is in the journal" if read_back
+                       else f"; about {left:.0f} min left")  # fmt: skip
         # this invocation's time, shown, not stored: a map read back takes seconds (the journal's search_s
         # is the searches' own time)
-        say(f"  {gait} at {speed:g} m/s: {cot} ({time.perf_counter() - t_job:.0f} s; {togo})")
+        say(f"  {gait} at {speed:g} m/s: {cot} ({time.perf_counter() - t_job:.0f} s; {status})")
     optima = pd.DataFrame(optima)
     say("gait map: slices around the bound's optimum")
     cut = slices(study_cfg, optima, out, design.workers, say)

@@ -193,7 +193,9 @@ def main(argv=None) -> None:
     from pipeline.study.sweep import check_launcher
 
     try:
-        study_cfg = study_from_config(composed([f"speed={args.speed}", *args.overrides]))
+        # the map's configuration at this speed (its ramp gait at the top speeds), so that this command
+        # finds what the map would
+        study_cfg = study_from_config(composed([f"speed={args.speed}", *args.overrides])).gait_map_study(args.speed)
         study_cfg.run_spec()
         check_launcher(study_cfg.sweep.launcher)
     except ConfigError as err:
@@ -202,6 +204,10 @@ def main(argv=None) -> None:
     out = Path(args.out)
     print(f"optimising the {args.gait}'s timing at {args.speed} m/s: {args.trials} trials (TPE, seed {args.seed}),"
           f" study in {out / 'studies.journal'}")  # fmt: skip
+    ramp = study_cfg.protocol.ramp_gait
+    print(f"ramp to speed on the bound gamma {ramp.duty_factor:g}, T {ramp.stride_duration:g} s"
+          + (f" (gait_map.top_ramp_gait, from {study_cfg.gait_map.top_ramp_from:g} m/s)"
+             if args.speed >= study_cfg.gait_map.top_ramp_from - 1e-9 else ""))  # fmt: skip
     workers = study_cfg.gait_map.workers
     study, best, _ = optimise(study_cfg, args.speed, args.gait, out, args.trials, args.seed, workers=workers)
     if best is None:

@@ -105,7 +105,10 @@ def report(
         f"{design.confirm} points re-run with the replicates' "
         "start-phase perturbation (95 % t-interval of the replicates' median COT); the optimum kept is the "
         "lowest mean, those whose replicates are all faithful first; an optimum with an unfaithful replicate is "
-        "not robust and counts for no gait below. COT: paper eq. 3. Time on this machine (2 cores): the "
+        "not robust and counts for no gait below. Every run ramps to speed on the study's ramp gait, from "
+        f"{design.top_ramp_from:g} m/s up on the bound gamma {design.top_ramp_gait.duty_factor:g}, T "
+        f"{design.top_ramp_gait.stride_duration:g} s (gait_map.top_ramp_gait: the study's reaches the joint "
+        "speed limit there). COT: paper eq. 3. Time on this machine (2 cores): the "
         f"searches {optima['search_s'].sum() / 60:.1f} min in all (the time the trials ran, from the study journal's "
         "timestamps: the same when a resumed map reads them back, without the pauses of a map that was stopped).",
         "",

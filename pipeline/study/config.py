@@ -129,6 +129,13 @@ class GaitMapDesign:
     check_speed: Literal[0.5, 1.5, 2.5] = 2.5
     check_seeds: integer(ge=1, le=100) = 5
     check_budget: integer(ge=2, le=10000) = 120
+    # from ``top_ramp_from`` m/s up the map ramps to speed on ``top_ramp_gait`` instead of the study's ramp
+    # gait (``StudyConfig.gait_map_study``): the study's (gamma 0.22, T 0.22 s) reaches the A1's 21 rad/s
+    # joint speed limit near 2.6 m/s and at 3 m/s gets through 4 of the replicates' 5 start phases; this
+    # one got through all 5, and every gait's 3 m/s optimum of the last map was faithful after it at all 5
+    # (README, "The energy-optimal gait per speed")
+    top_ramp_from: Speed = 3.0
+    top_ramp_gait: BoundingGait = field(default_factory=lambda: BoundingGait(0.20, 0.50, 0.18))
 
 
 @section
@@ -162,6 +169,14 @@ class StudyConfig:
                 controller = replace_path(controller, path.split("."), value)
         protocol = dataclasses.replace(self.protocol, ramp_gait=self.paper_law.ramp_gait)
         return dataclasses.replace(self, controller=controller, protocol=protocol)
+
+    def gait_map_study(self, speed: float) -> StudyConfig:
+        """This configuration at ``speed`` as the gait map and its optimiser run it: from
+        ``gait_map.top_ramp_from`` up, ramped to speed on ``gait_map.top_ramp_gait``."""
+        protocol = self.protocol
+        if speed >= self.gait_map.top_ramp_from - 1e-9:
+            protocol = dataclasses.replace(protocol, ramp_gait=self.gait_map.top_ramp_gait)
+        return dataclasses.replace(self, speed=speed, protocol=protocol)
 
     def run_spec(self, **changes: Any) -> RunSpec:
         """The ``RunSpec`` of a single run of this configuration (``changes``: fields replaced)."""
