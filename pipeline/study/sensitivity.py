@@ -5,7 +5,7 @@ the planned forces, a fifth and five times the study's), the robot's mass (the p
 stiffness (x0.1, x10, damping ratio kept), command latency (0, 2 ticks), the swing legs' step (half the
 height, 4 cm; or its peak vertical acceleration capped at 30 m/s^2 instead of 55, which lowers the short
 swings' step), the numerical resolution (the MPC planned every 4 or 8 control ticks instead of 6; the
-physics step 0.25 ms instead of 0.5 ms: whether the numbers are converged in either), and the energy
+physics step 0.25 or 0.125 ms instead of 0.5 ms: whether the numbers are converged in either), and the energy
 estimator (the paper's hardware would integrate |tau qd| from 500 Hz samples: the strides'
 ``cot_sampled``, no runs).
 
@@ -42,6 +42,7 @@ FACTORS: dict[str, dict] = {
     "MPC plan every 4 ticks": {"controller.mpc.period_ticks": 4},
     "MPC plan every 8 ticks": {"controller.mpc.period_ticks": 8},
     "physics step 0.25 ms": {"sim.timestep": 0.00025},
+    "physics step 0.125 ms": {"sim.timestep": 0.000125},
     "paper's law": {},
 }
 
