@@ -1,4 +1,5 @@
-# The sensitivity study (issue 13): outside the default pipeline, which it would make 4-5 min longer.
+# The sensitivity study (issue 13): outside the default pipeline, which it would make about 20 min longer
+# (21 levels of 20 runs on 2 cores).
 #   .venv/bin/dvc repro sensitivity/dvc.yaml
 stages:
   sensitivity:
