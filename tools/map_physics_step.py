@@ -31,20 +31,18 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--out", default="data/sim/physics_step")
     args = parser.parse_args(argv)
 
-    from omegaconf import OmegaConf
-
     from pipeline.optimise.gaitmap import point_of
     from pipeline.optimise.gaits import run_points
     from pipeline.study.config import ConfigError, study_from_config
     from pipeline.study.params import composed
 
     optima = pd.read_csv(args.map)
-    base = study_from_config(OmegaConf.create(composed()))
+    base = study_from_config(composed())
     steps = (base.sim.timestep, args.step)
     rows = []
     for dt in steps:
         try:
-            study = study_from_config(OmegaConf.create(composed([f"sim.timestep={dt}"])))
+            study = study_from_config(composed([f"sim.timestep={dt}"]))
         except ConfigError as err:
             raise SystemExit(f"--step {dt}: {err}") from None
         for speed in args.speeds:

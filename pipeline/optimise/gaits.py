@@ -207,7 +207,7 @@ def main(argv=None) -> None:
     ramp = study_cfg.protocol.ramp_gait
     print(f"ramp to speed on the bound gamma {ramp.duty_factor:g}, T {ramp.stride_duration:g} s"
           + (f" (gait_map.top_ramp_gait, from {study_cfg.gait_map.top_ramp_from:g} m/s)"
-             if args.speed >= study_cfg.gait_map.top_ramp_from - 1e-9 else ""))  # fmt: skip
+             if study_cfg.gait_map.ramps_on_top_gait(args.speed) else ""))  # fmt: skip
     workers = study_cfg.gait_map.workers
     study, best, _ = optimise(study_cfg, args.speed, args.gait, out, args.trials, args.seed, workers=workers)
     if best is None:

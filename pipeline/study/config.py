@@ -137,6 +137,10 @@ class GaitMapDesign:
     top_ramp_from: Speed = 3.0
     top_ramp_gait: BoundingGait = field(default_factory=lambda: BoundingGait(0.20, 0.50, 0.18))
 
+    def ramps_on_top_gait(self, speed: float) -> bool:
+        """Whether the map's runs at ``speed`` (m/s) ramp to speed on ``top_ramp_gait``."""
+        return speed >= self.top_ramp_from - 1e-9
+
 
 @section
 class StudyConfig:
@@ -174,7 +178,7 @@ class StudyConfig:
         """This configuration at ``speed`` as the gait map and its optimiser run it: from
         ``gait_map.top_ramp_from`` up, ramped to speed on ``gait_map.top_ramp_gait``."""
         protocol = self.protocol
-        if speed >= self.gait_map.top_ramp_from - 1e-9:
+        if self.gait_map.ramps_on_top_gait(speed):
             protocol = dataclasses.replace(protocol, ramp_gait=self.gait_map.top_ramp_gait)
         return dataclasses.replace(self, speed=speed, protocol=protocol)
 
