@@ -113,7 +113,10 @@ def main(argv: list[str] | None = None) -> None:
     )
     for key, text, target in names:
         value = statistics.median(r[key] for r in ratios)
-        print(f"  {text:74s} = {value:5.2f}" + (f"   (target: {target})" if target else ""))
+        verdict = ""
+        if target:  # judged on the unrounded median: 0.246 prints as 0.25 but misses ">= 0.25"
+            verdict = f"   (target: {target}: {'met' if value >= float(target.split()[-1]) else 'missed'})"
+        print(f"  {text:74s} = {value:5.3f}" + verdict)
     if args.sweep_runs:
         sweep_scaling(args.sweep_runs, args.sweep_rounds)
     if args.warm_runs:
