@@ -43,6 +43,7 @@ stages:
       - data/sim/gait_map/optima.csv
       - data/sim/gait_map/trials.csv
       - data/sim/gait_map/slices.csv
+      - data/sim/gait_map/edges.csv
       - reports/gait_map.md:
           cache: false
       - reports/gait_map.csv:

@@ -302,3 +302,66 @@ def test_the_maps_time_to_go_is_an_upper_bound_once_it_has_read_searches_back(mo
         for line, text in zip(results, expect, strict=True):
             assert text in line, (line, text)
         assert "if none of the rest is in the journal" in results[1]
+
+
+def test_the_probes_past_an_edge_go_beyond_the_box_within_what_the_gait_can_be():
+    from pipeline.optimise.gaitmap import at_edges, edge_probes
+
+    # the bound's stride 71 ticks, 1 tick above the box's 70 (within its 2 % band): 12 ticks a probe,
+    # 58 and 46, and no 34 (a stride under 40 ticks, 0.08 s, is not probed)
+    bound = {"duty_factor": 0.30, "phase_shift": 0.40, "stride_ticks": 71}
+    assert at_edges(bound, "bound") == [("stride_ticks", "low")]
+    assert edge_probes(bound, "bound") == [("stride_ticks", "low", [bound | {"stride_ticks": t} for t in (58, 46)])]
+    assert edge_probes(bound | {"stride_ticks": 74}, "bound") == []  # 4 ticks in: inside the box
+    # the trot's duty factor at its 0.70 ceiling: 0.032 a probe (8 % of the 0.40 range), on the 0.01 grid
+    trot = {"duty_factor": 0.70, "stride_ticks": 140}
+    ((name, side, points),) = edge_probes(trot, "trot")
+    assert (name, side) == ("duty_factor", "high")
+    assert [p["duty_factor"] for p in points] == [0.73, 0.76, 0.8] and all(p["stride_ticks"] == 140 for p in points)
+    # the gallop's lead at its 0.04 floor is the faithful test's limit: an edge without a probe
+    gallop = {"duty_factor": 0.3, "phase_shift": 0.5, "lead": 0.04, "stride_ticks": 120}
+    assert edge_probes(gallop, "gallop") == [("lead", "low", [])]
+    # a point on two edges gets both
+    corner = {"duty_factor": 0.14, "phase_shift": 0.80, "stride_ticks": 120}
+    assert [(n, s) for n, s, _ in edge_probes(corner, "bound")] == [("duty_factor", "low"), ("phase_shift", "high")]
+
+
+def test_what_the_runs_past_an_edge_say():
+    from pipeline.optimise.gaitmap import edge_verdict
+
+    def runs(*rows):
+        return pd.DataFrame(rows, columns=["status", "cot"])
+
+    assert edge_verdict(0.6, runs()) == "limit"
+    assert edge_verdict(0.6, runs(("failed", np.nan), ("unfaithful", 0.5))) == "closed"  # cheaper, not the gait
+    assert edge_verdict(0.6, runs(("faithful", 0.62), ("unfaithful", 0.5), ("failed", np.nan))) == "rises"
+    assert edge_verdict(0.6, runs(("faithful", 0.62), ("faithful", 0.59))) == "falls"
+
+
+def test_the_reports_section_past_the_edges_names_a_gait_that_may_take_a_speed():
+    from pipeline.report import gaitmap as report
+
+    # at 1.0 m/s the pronk (0.999) is the map's cheapest; the bound (1.0) on its stride's floor is faithful past
+    # it at 0.116 s, 3 % cheaper, and its replicates confirm 0.97 (0.96-0.98), all faithful: it may take 1.0 m/s
+    optima = optima_table().assign(cot_low=lambda t: t["cot"] - 0.01, cot_high=lambda t: t["cot"] + 0.01,
+                                   stride_ticks=150)  # fmt: skip
+    optima.loc[(optima["gait"] == "bound") & (optima["speed"] == 1.0), "stride_ticks"] = 70
+    base = {"gait": "bound", "speed": 1.0, "parameter": "stride_ticks", "side": "low", "bound": 70,
+            "reference_cot": 1.0, "verdict": "falls"}  # fmt: skip
+    past = pd.DataFrame([
+        base | {"value": 58, "status": "faithful", "cot": 0.97, "change_pct": -3.0, "confirmed_mean": 0.97,
+                "confirmed_low": 0.96, "confirmed_high": 0.98, "faithful_replicates": 5, "replicates": 5},
+        base | {"value": 46, "status": "failed", "cot": np.nan, "change_pct": np.nan},
+        {"gait": "pronk", "speed": 0.5, "parameter": "duty_factor", "side": "low", "bound": 0.2, "reference_cot": 0.8,
+         "verdict": "closed", "value": 0.17, "status": "unfaithful", "cot": 0.7, "change_pct": -12.5},
+    ])  # fmt: skip
+    text = "\n".join(report.past_edges(past, optima, 0.002))
+    assert "Of 2 edges: 1 closed, 0 rises, 1 falls, 0 limit." in text
+    assert "| bound | 1 | T low | 0.140 s | 0.140 s | 0.116 s faithful -3.0 %; 0.092 s failed | falls" in text
+    assert "0.116 s: 0.970 (0.960-0.980), 5/5 faithful, against 1.000 (0.990-1.010)" in text
+    changes = "Where the cheapest gait may change: 1 m/s: the bound past its T bound (0.970) under the pronk's 0.999."
+    assert changes in text
+    assert "| pronk | 0.5 | γ low | 0.30 | 0.20 | 0.17 unfaithful | closed: no faithful run past it | — |" in text
+    # with a replicate unfaithful the point is not robust and takes no speed
+    fragile = past.assign(faithful_replicates=np.where(past["value"] == 58, 4, np.nan))
+    assert "may change" not in "\n".join(report.past_edges(fragile, optima, 0.002))

@@ -10,7 +10,9 @@ speeds, gaits, trials per timing parameter, confirmation, slices).  Outputs (``g
   no optimum (NaN) when no trial was faithful: the gait is infeasible at that speed on this controller;
 * ``trials``: every trial (its point, value, violation) for the convergence record;
 * ``slices``: the bound's median COT and verdict on (gamma, phi), (gamma, T) and (phi, T) grids centred on
-  its optimum at ``slice_speeds``: the interactions a one-at-a-time sweep cannot show.
+  its optimum at ``slice_speeds``: the interactions a one-at-a-time sweep cannot show;
+* ``edges``: runs past the search box's edges of every robust optimum on one (``beyond_edges``): whether
+  the box or the feasible region bounds the optimum.
 
 The bound's search starts at the study's default gait and, where the paper's one-at-a-time sweep ran
 that speed, at the sweep's best faithful point; every gait's search also starts at its optimum at the
@@ -35,6 +37,20 @@ from pipeline.optimise.search import best_feasible, violation
 #: the half-widths of the slices around the optimum, and the planes (x, y)
 SLICE_HALF_WIDTH = {"duty_factor": 0.06, "phase_shift": 0.10, "stride_ticks": 20}
 PLANES = (("duty_factor", "phase_shift"), ("duty_factor", "stride_ticks"), ("phase_shift", "stride_ticks"))
+#: an optimum's parameter is on the search box's edge within this share of the parameter's range of a bound
+#: (at least one grid step: 3 control ticks of the stride, 0.01 of gamma, phi, lead)
+EDGE_BAND = 0.02
+#: past an edge, ``EDGE_PROBES`` runs, each a further ``EDGE_STEP`` of the parameter's range beyond the box
+#: (12 ticks of the stride, 0.045 of gamma, 0.048 of phi, 0.021 of the lead), rounded to its grid ...
+EDGE_STEP = 0.08
+EDGE_PROBES = 3
+#: ... and within what a gait of its kind can be and the faithful test can tell apart: a stride of 0.08-0.8 s,
+#: a pair on the ground for 5-95 % of it, phi short of the pronk (0) and of the same bound a stride later
+#: (1), and a gallop's lead of at least 0.04 T, under which its left and right feet measure as landing
+#: together (the box's own lower bound: ``gaits.SPACES``)
+SYMBOL_TEXT = {"duty_factor": "gamma", "phase_shift": "phi", "lead": "lead", "stride_ticks": "T"}
+PROBE_LIMITS = {"duty_factor": (0.05, 0.95), "phase_shift": (0.02, 0.98), "lead": (0.04, 0.50),
+                "stride_ticks": (40, 400)}  # fmt: skip
 
 
 def one_at_a_time(runs: pd.DataFrame) -> pd.DataFrame:
@@ -164,12 +180,114 @@ def slices(study_cfg, optima: pd.DataFrame, out: Path, workers: int,
     return table
 
 
+def at_edges(point: dict, gait: str) -> list[tuple[str, str]]:
+    """The parameters of ``point`` (of ``gait``'s space, ``gaits.SPACES``) on the search box's edge, as
+    (name, "low" | "high"): within ``EDGE_BAND`` of the parameter's range (at least a grid step) of a bound.
+    There the gait's best may lie outside the box."""
+    out = []
+    for d in SPACES[gait]:
+        band = max(EDGE_BAND * (d.high - d.low), d.step or 0.0) * 1.001
+        if point[d.name] <= d.low + band:
+            out.append((d.name, "low"))
+        elif point[d.name] >= d.high - band:
+            out.append((d.name, "high"))
+    return out
+
+
+def edge_probes(point: dict, gait: str) -> list[tuple[str, str, list[dict]]]:
+    """For each edge ``point`` is on (``at_edges``): (name, side, the points past that bound: ``point`` with
+    the parameter ``EDGE_STEP``, 2 ``EDGE_STEP``, ... of its range beyond the bound, ``EDGE_PROBES`` of them
+    at most, on the parameter's grid and within ``PROBE_LIMITS``; none where the bound is the limit)."""
+    dims = {d.name: d for d in SPACES[gait]}
+    out = []
+    for name, side in at_edges(point, gait):
+        d, (lo, hi) = dims[name], PROBE_LIMITS[name]
+        bound, sign = (d.low, -1.0) if side == "low" else (d.high, 1.0)
+        points = []
+        for k in range(1, EDGE_PROBES + 1):
+            v = bound + sign * k * EDGE_STEP * (d.high - d.low)
+            v = int(round(v)) if d.integer else round(round(v / d.step) * d.step, 6)
+            if not lo <= v <= hi:
+                break
+            points.append(point | {name: v})
+        out.append((name, side, points))
+    return out
+
+
+def edge_verdict(reference_cot: float, probes: pd.DataFrame) -> str:
+    """What the runs past an edge show, from ``probes`` (one row per probe, nearest the box first: status,
+    cot) against the optimum's own run (``reference_cot``, at the same start phase): "limit" (no probe
+    possible), "closed" (no probe faithful: the feasible region ends at the box there), "rises" (faithful
+    past the edge, every one dearer: the optimum holds), "falls" (a faithful probe is cheaper: the box cut off
+    cheaper timing, and the map's COT there is an upper bound)."""
+    if probes.empty:
+        return "limit"
+    ok = probes[probes["status"] == "faithful"]
+    if ok.empty:
+        return "closed"
+    return "falls" if float(ok["cot"].min()) < reference_cot else "rises"
+
+
+def beyond_edges(study_cfg, optima: pd.DataFrame, out: Path, workers: int,
+                 say: Callable[[str], None] = print) -> pd.DataFrame:  # fmt: skip
+    """Runs past the search box's edges (``edge_probes``) of every robust optimum on one, at the trials' start
+    phase, against the optimum's own trial run; where a probe is faithful and cheaper, the cheapest such probe
+    is re-run with the replicates' start phases (``gaits.confirm``).  One row per probe: gait, speed,
+    parameter, side, bound, value (the parameter's; the stride in ticks), status, cot, the optimum's
+    reference_cot and change_pct, the edge's verdict (``edge_verdict``), and for the confirmed probe its
+    replicates' mean, low, high, faithful_replicates; a bound with no probe possible is one row with value
+    NaN."""
+    jobs = []
+    for _, r in robust(optima).iterrows():
+        point = point_of(r.to_dict(), r["gait"])
+        probes = edge_probes(point, r["gait"])
+        if probes:
+            jobs.append((r, point, probes))
+    rows = []
+    for k, (r, point, probes) in enumerate(jobs, 1):
+        gait, speed = r["gait"], float(r["speed"])
+        edges_text = ", ".join(f"{SYMBOL_TEXT[n]} {side}" for n, side, _ in probes)
+        points = [point] + [p for _, _, ps in probes for p in ps]
+        say(
+            f"gait map edges {k}/{len(jobs)}: {gait} at {speed:g} m/s ({edges_text}), "
+            f"{len(points) - 1} runs past the box"
+        )
+        at = study_cfg.gait_map_study(speed)
+        runs, _ = run_points(at, speed, gait, points, out, workers)
+        reference = float(runs.iloc[0].get("median_cot", np.nan))
+        i = 1
+        for name, side, ps in probes:
+            d = next(x for x in SPACES[gait] if x.name == name)
+            bound = d.low if side == "low" else d.high
+            part = runs.iloc[i : i + len(ps)]
+            i += len(ps)
+            table = pd.DataFrame({"status": part["status"].to_numpy(), "cot": part["median_cot"].to_numpy(dtype=float)})
+            verdict = edge_verdict(reference, table)
+            base = {"gait": gait, "speed": speed, "parameter": name, "side": side, "bound": bound,
+                    "reference_cot": reference, "verdict": verdict}  # fmt: skip
+            if not ps:
+                rows.append(base | {"value": np.nan, "status": "", "cot": np.nan, "change_pct": np.nan})
+                continue
+            new = [base | {"value": p[name], "status": t["status"], "cot": t["cot"],
+                           "change_pct": 100.0 * (t["cot"] / reference - 1.0)}
+                   for p, (_, t) in zip(ps, table.iterrows(), strict=True)]  # fmt: skip
+            if verdict == "falls":
+                j = int(np.nanargmin([x["cot"] if x["status"] == "faithful" else np.nan for x in new]))
+                c = confirm(at, speed, gait, [ps[j]], out, workers=workers).iloc[0]
+                new[j] |= {"confirmed_mean": float(c["mean"]), "confirmed_low": float(c["low"]),
+                           "confirmed_high": float(c["high"]), "faithful_replicates": int(c["faithful_replicates"]),
+                           "replicates": int(c["replicates"])}  # fmt: skip
+            rows += new
+    return pd.DataFrame(rows)
+
+
 @dataclasses.dataclass
 class GaitMap:
     optima: pd.DataFrame
     trials: pd.DataFrame
     slices: pd.DataFrame
     wall_s: float
+    edges: pd.DataFrame = dataclasses.field(default_factory=pd.DataFrame)
 
 
 def known_points(sweep: pd.DataFrame | None, control_dt: float) -> dict[float, dict]:
@@ -227,7 +345,9 @@ def gait_map(study_cfg, out: Path, sweep: pd.DataFrame | None = None, say: Calla
     optima = pd.DataFrame(optima)
     say("gait map: slices around the bound's optimum")
     cut = slices(study_cfg, optima, out, design.workers, say)
-    return GaitMap(optima, pd.DataFrame(trials), cut, time.perf_counter() - t0)
+    say("gait map: runs past the search box's edges")
+    past = beyond_edges(study_cfg, optima, out, design.workers, say)
+    return GaitMap(optima, pd.DataFrame(trials), cut, time.perf_counter() - t0, past)
 
 
 def robust(optima: pd.DataFrame) -> pd.DataFrame:

@@ -21,7 +21,12 @@ import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
 from pipeline.optimise.gaitmap import (  # noqa: E402
+    EDGE_BAND,
+    EDGE_PROBES,
+    EDGE_STEP,
     PLANES,
+    PROBE_LIMITS,
+    at_edges,
     cheapest,
     crossovers,
     feasible_ranges,
@@ -63,14 +68,76 @@ def comparison(optima: pd.DataFrame, sweep: pd.DataFrame) -> pd.DataFrame:
 
 
 def edges(r) -> str:
-    """The optimum's parameters within one grid step of their search bounds ("T high", ...) as a table
-    cell: an optimum there may lie outside the space searched."""
-    out = []
-    for d in SPACES[r["gait"]]:
-        value, step = r[d.name], (d.step or 0.0) * 1.01
-        if value <= d.low + step or value >= d.high - step:
-            out.append(f"{SYMBOL[d.name]} {'low' if value <= d.low + step else 'high'}")
-    return f" {', '.join(out)} |"
+    """The optimum's parameters on the search box's edge (``gaitmap.at_edges``: "T high", ...) as a table
+    cell: an optimum there may lie outside the space searched (``past_edges`` shows what lies past it)."""
+    point = {d.name: r[d.name] for d in SPACES[r["gait"]]}
+    return f" {', '.join(f'{SYMBOL[n]} {side}' for n, side in at_edges(point, r['gait']))} |"
+
+
+VERDICT = {"closed": "closed: no faithful run past it", "rises": "rises: faithful past it, dearer",
+           "falls": "falls: cheaper past it", "limit": "the faithful test's limit"}  # fmt: skip
+
+
+def _value(name: str, value, control_dt: float) -> str:
+    return f"{value * control_dt:.3f} s" if name == "stride_ticks" else f"{value:.2f}"
+
+
+def past_edges(past: pd.DataFrame, optima: pd.DataFrame, control_dt: float) -> list[str]:
+    """The report's section on the runs past the search box's edges (``gaitmap.beyond_edges``)."""
+    lines = ["", "## Past the search box's edges", ""]
+    if past.empty:
+        return lines + ["No robust optimum lies on an edge of its gait's search box."]
+    per_edge = past.groupby(["gait", "speed", "parameter"], sort=False)
+    counts = per_edge["verdict"].first().value_counts()
+    lines += [
+        f"Every robust optimum on an edge of its gait's search box (within {100 * EDGE_BAND:g} % of a parameter's "
+        f"range of a bound) was run again past that bound: up to {EDGE_PROBES} runs, each a further "
+        f"{100 * EDGE_STEP:g} % of the range beyond it (within what the gait can be: a stride of "
+        f"{PROBE_LIMITS['stride_ticks'][0] * control_dt:g}-{PROBE_LIMITS['stride_ticks'][1] * control_dt:g} s, γ "
+        f"{PROBE_LIMITS['duty_factor'][0]:g}-{PROBE_LIMITS['duty_factor'][1]:g}, φ "
+        f"{PROBE_LIMITS['phase_shift'][0]:g}-{PROBE_LIMITS['phase_shift'][1]:g}, a lead of at least "
+        f"{PROBE_LIMITS['lead'][0]:g}), at the trials' start phase, each against the optimum's own run there "
+        "(the change in %). Closed: no run past the edge is faithful, so the feasible region ends at the box. "
+        "Rises: faithful past it but dearer, so the optimum holds. Falls: a faithful run past it is cheaper, so "
+        "the box cut off cheaper timing and the map's COT there is an upper bound; the cheapest such run is "
+        "re-run with the replicates' start phases (confirmed, 95 %).",
+        "",
+        f"Of {int(counts.sum())} edges: " + ", ".join(f"{int(counts.get(v, 0))} {v}" for v in VERDICT) + ".",
+        "",
+        "| gait | speed | parameter | optimum | bound | past the bound (status, COT change) | verdict | confirmed |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    for (gait, speed, name), t in per_edge:
+        o = optima[(optima["gait"] == gait) & np.isclose(optima["speed"], speed)].iloc[0]
+        runs = "; ".join(
+            f"{_value(name, r['value'], control_dt)} {r['status']}"
+            + (f" {r['change_pct']:+.1f} %" if r["status"] == "faithful" else "")
+            for _, r in t.iterrows() if np.isfinite(r["value"])
+        ) or "none possible"  # fmt: skip
+        conf = "—"
+        if "confirmed_mean" in t and t["confirmed_mean"].notna().any():
+            c = t[t["confirmed_mean"].notna()].iloc[0]
+            conf = (f"{_value(name, c['value'], control_dt)}: {_fmt(c['confirmed_mean'])} "
+                    f"({_fmt(c['confirmed_low'])}-{_fmt(c['confirmed_high'])}), {c['faithful_replicates']:.0f}/"
+                    f"{c['replicates']:.0f} faithful, against {o['cot']:.3f} ({_fmt(o['cot_low'])}-"
+                    f"{_fmt(o['cot_high'])})")  # fmt: skip
+        side, bound, verdict = t["side"].iloc[0], t["bound"].iloc[0], VERDICT[t["verdict"].iloc[0]]
+        lines.append(f"| {gait} | {speed:g} | {SYMBOL[name]} {side} | {_value(name, o[name], control_dt)} | "
+                     f"{_value(name, bound, control_dt)} | {runs} | {verdict} | {conf} |")  # fmt: skip
+    # where a gait's confirmed point past its box undercuts the map's cheapest gait at that speed
+    best = cheapest(optima).set_index("speed")
+    changes = []
+    if "confirmed_mean" in past:
+        for _, c in past[past["confirmed_mean"].notna()].iterrows():
+            w = best.loc[c["speed"]] if c["speed"] in best.index else None
+            robust_point = c["faithful_replicates"] == c["replicates"]
+            if w is not None and robust_point and w["gait"] != c["gait"] and c["confirmed_mean"] < w["cot"]:
+                changes.append(f"{c['speed']:g} m/s: the {c['gait']} past its {SYMBOL[c['parameter']]} bound "
+                               f"({c['confirmed_mean']:.3f}) under the {w['gait']}'s {w['cot']:.3f}")  # fmt: skip
+    lines += ["", ("Where the cheapest gait may change: " + "; ".join(changes) + ".") if changes else
+              "No confirmed point past an edge undercuts the cheapest gait of its speed with all its replicates "
+              "faithful: the map's cheapest gaits stand against what lies past the box's edges."]  # fmt: skip
+    return lines
 
 
 def step_of(r, swing) -> float:
@@ -92,9 +159,11 @@ def report(
     design,
     design_dt: float = 0.002,
     swing=None,
+    past: pd.DataFrame | None = None,
 ) -> str:
     """The markdown report (``design_dt``: the control period, s, of the stride ticks; ``swing``: the swing
-    legs' parameters, ``controller.swing.SwingParameters``, for each optimum's step height)."""
+    legs' parameters, ``controller.swing.SwingParameters``, for each optimum's step height; ``past``: the
+    runs past the search box's edges, ``gaitmap.beyond_edges``)."""
     lines = ["# The gait map: the energy-optimal gait and timing per speed", ""]
     lines += [
         f"Each gait's timing optimised at each speed on the reference controller (Optuna TPE, "
@@ -221,6 +290,8 @@ def report(
                               "search missed)")  # fmt: skip
             named = "-".join(SYMBOL[n] for n in plane.split("-"))
             lines.append(f"- {v:g} m/s, {named}: {len(ok)}/{len(t)} faithful{where}")
+    if past is not None:
+        lines += past_edges(past, optima, design_dt)
     lines += ["", "The gallop is a transverse one: the bound with each pair's left foot landing `lead` T after its "
               "right one; the controller plans each of its feet as its own contact group. Not in this map: speeds "
               "between the ones listed. The optimiser against the dense 3-D grid: reports/optimiser_check.md.",
@@ -340,8 +411,9 @@ def _axis(name: str, value, control_dt: float) -> str:
     return f"{value * control_dt:.3f}" if name == "stride_ticks" else f"{value:.2f}"
 
 
-def metrics(optima: pd.DataFrame, sweep: pd.DataFrame) -> dict:
-    """The map's headline numbers (reports/gait_map.json)."""
+def metrics(optima: pd.DataFrame, sweep: pd.DataFrame, past: pd.DataFrame | None = None) -> dict:
+    """The map's headline numbers (reports/gait_map.json; ``edges``: the count of each verdict past the
+    search box's edges)."""
     best = cheapest(optima)
     out = {"search_min": round(float(optima["search_s"].sum()) / 60, 2),
            "runs_per_optimisation": int(optima["trials"].median()),
@@ -351,6 +423,9 @@ def metrics(optima: pd.DataFrame, sweep: pd.DataFrame) -> dict:
                         for (_, r), (_, u) in zip(best.iterrows(), runners_up(optima).iterrows(), strict=True)},
            "crossovers": [{k: v for k, v in c.items()} for c in crossovers(optima)],
            "feasible_speeds": feasible_ranges(optima)}  # fmt: skip
+    if past is not None and not past.empty:
+        out["edges"] = {k: int(v) for k, v in past.groupby(["gait", "speed", "parameter"])["verdict"].first()
+                        .value_counts().items()}  # fmt: skip
     comp = comparison(optima, sweep)
     out["bound_vs_sweep_pct"] = {f"{r['speed']:g}": round(float(r.get("optimum_vs_sweep_pct", np.nan)), 2)
                                  for _, r in comp.iterrows()}  # fmt: skip
