@@ -46,10 +46,11 @@ EDGE_STEP = 0.08
 EDGE_PROBES = 3
 #: ... and within what a gait of its kind can be and the faithful test can tell apart: a stride of 0.08-0.8 s,
 #: a pair on the ground for 5-95 % of it, phi short of the pronk (0) and of the same bound a stride later
-#: (1), and a gallop's lead of at least 0.04 T, under which its left and right feet measure as landing
-#: together (the box's own lower bound: ``gaits.SPACES``)
+#: (1), and a gallop's lead of 0.04-0.30 T: under 0.04 its left and right feet measure as landing together
+#: (the box's own lower bound, ``gaits.SPACES``), and 0.30 is the most the gait's definition allows
+#: (``controller.gait.BoundingGait.lead``)
 SYMBOL_TEXT = {"duty_factor": "gamma", "phase_shift": "phi", "lead": "lead", "stride_ticks": "T"}
-PROBE_LIMITS = {"duty_factor": (0.05, 0.95), "phase_shift": (0.02, 0.98), "lead": (0.04, 0.50),
+PROBE_LIMITS = {"duty_factor": (0.05, 0.95), "phase_shift": (0.02, 0.98), "lead": (0.04, 0.30),
                 "stride_ticks": (40, 400)}  # fmt: skip
 
 
@@ -244,14 +245,17 @@ def beyond_edges(study_cfg, optima: pd.DataFrame, out: Path, workers: int,
         if probes:
             jobs.append((r, point, probes))
     rows = []
+    total = sum(len(ps) for _, _, probes in jobs for _, _, ps in probes)
+    done, t0 = 0, time.perf_counter()
     for k, (r, point, probes) in enumerate(jobs, 1):
         gait, speed = r["gait"], float(r["speed"])
         edges_text = ", ".join(f"{SYMBOL_TEXT[n]} {side}" for n, side, _ in probes)
         points = [point] + [p for _, _, ps in probes for p in ps]
-        say(
-            f"gait map edges {k}/{len(jobs)}: {gait} at {speed:g} m/s ({edges_text}), "
-            f"{len(points) - 1} runs past the box"
-        )
+        # the time to go at this call's time per probe so far (probes read back from their run folders: none)
+        left = f", about {(time.perf_counter() - t0) / done * (total - done) / 60:.0f} min left" if done else ""
+        say(f"gait map edges {k}/{len(jobs)}: {gait} at {speed:g} m/s ({edges_text}), {len(points) - 1} runs "
+            f"past the box; {done} of {total} probes done{left}")  # fmt: skip
+        done += len(points) - 1
         at = study_cfg.gait_map_study(speed)
         runs, _ = run_points(at, speed, gait, points, out, workers)
         reference = float(runs.iloc[0].get("median_cot", np.nan))
