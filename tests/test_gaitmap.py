@@ -321,6 +321,8 @@ def test_the_probes_past_an_edge_go_beyond_the_box_within_what_the_gait_can_be()
     # the gallop's lead at its 0.04 floor is the faithful test's limit: an edge without a probe
     gallop = {"duty_factor": 0.3, "phase_shift": 0.5, "lead": 0.04, "stride_ticks": 120}
     assert edge_probes(gallop, "gallop") == [("lead", "low", [])]
+    # and its lead at the box's 0.30 ceiling is the most the gait's definition allows (BoundingGait.lead)
+    assert edge_probes(gallop | {"lead": 0.30}, "gallop") == [("lead", "high", [])]
     # a point on two edges gets both
     corner = {"duty_factor": 0.14, "phase_shift": 0.80, "stride_ticks": 120}
     assert [(n, s) for n, s, _ in edge_probes(corner, "bound")] == [("duty_factor", "low"), ("phase_shift", "high")]
@@ -335,7 +337,16 @@ def test_what_the_runs_past_an_edge_say():
     assert edge_verdict(0.6, runs()) == "limit"
     assert edge_verdict(0.6, runs(("failed", np.nan), ("unfaithful", 0.5))) == "closed"  # cheaper, not the gait
     assert edge_verdict(0.6, runs(("faithful", 0.62), ("unfaithful", 0.5), ("failed", np.nan))) == "rises"
-    assert edge_verdict(0.6, runs(("faithful", 0.62), ("faithful", 0.59))) == "falls"
+    assert edge_verdict(0.6, runs(("faithful", 0.62), ("faithful", 0.59))) == "lower"  # to be confirmed
+
+
+def test_a_cheaper_run_past_an_edge_is_judged_by_its_replicates():
+    from pipeline.optimise.gaitmap import confirmed_verdict
+
+    assert confirmed_verdict(0.60, 0.58, 5, 5) == "falls"
+    assert confirmed_verdict(0.60, 0.58, 4, 5) == "fragile"  # a replicate unfaithful: no optimum by the map's rule
+    assert confirmed_verdict(0.60, 0.61, 5, 5) == "rises"  # the single run's saving was its start phase's
+    assert confirmed_verdict(0.60, np.nan, 0, 5) == "rises"  # no replicate faithful: nothing cheaper shown
 
 
 def test_the_reports_section_past_the_edges_names_a_gait_that_may_take_a_speed():
@@ -356,12 +367,18 @@ def test_the_reports_section_past_the_edges_names_a_gait_that_may_take_a_speed()
          "verdict": "closed", "value": 0.17, "status": "unfaithful", "cot": 0.7, "change_pct": -12.5},
     ])  # fmt: skip
     text = "\n".join(report.past_edges(past, optima, 0.002))
-    assert "Of 2 edges: 1 closed, 0 rises, 1 falls, 0 limit." in text
-    assert "| bound | 1 | T low | 0.140 s | 0.140 s | 0.116 s faithful -3.0 %; 0.092 s failed | falls" in text
+    assert "Of 2 edges: 1 closed, 0 rise, 1 fall, 0 cheaper but not robust, 0 at a limit." in text
+    assert "| bound | 1 | T low | 0.140 s | 0.140 s | 0.116 s faithful -3.0 %; 0.092 s failed | falls: cheaper" in text
     assert "0.116 s: 0.970 (0.960-0.980), 5/5 faithful, against 1.000 (0.990-1.010)" in text
-    changes = "Where the cheapest gait may change: 1 m/s: the bound past its T bound (0.970) under the pronk's 0.999."
-    assert changes in text
+    changes = "Where the cheapest gait may change (a robust point past the box): 1 m/s: the bound past its T bound"
+    assert changes + " (0.970, 5/5 faithful) under the pronk's 0.999." in text
     assert "| pronk | 0.5 | γ low | 0.30 | 0.20 | 0.17 unfaithful | closed: no faithful run past it | — |" in text
-    # with a replicate unfaithful the point is not robust and takes no speed
-    fragile = past.assign(faithful_replicates=np.where(past["value"] == 58, 4, np.nan))
-    assert "may change" not in "\n".join(report.past_edges(fragile, optima, 0.002))
+    # with a replicate unfaithful the point is not robust and takes no speed, but is named as a hint
+    fragile = past.assign(faithful_replicates=np.where(past["value"] == 58, 4, np.nan),
+                          verdict=np.where(past["gait"] == "bound", "fragile", past["verdict"]))  # fmt: skip
+    text = "\n".join(report.past_edges(fragile, optima, 0.002))
+    assert "may change" not in text and "No robust point past an edge undercuts the cheapest gait" in text
+    assert (
+        "Not robust, but cheaper than the speed's cheapest gait: 1 m/s: the bound past its T bound (0.970, 4/5" in text
+    )
+    assert "| falls" not in text and "cheaper past it, not robust" in text

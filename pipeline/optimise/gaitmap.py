@@ -216,28 +216,39 @@ def edge_probes(point: dict, gait: str) -> list[tuple[str, str, list[dict]]]:
 
 
 def edge_verdict(reference_cot: float, probes: pd.DataFrame) -> str:
-    """What the runs past an edge show, from ``probes`` (one row per probe, nearest the box first: status,
-    cot) against the optimum's own run (``reference_cot``, at the same start phase): "limit" (no probe
-    possible), "closed" (no probe faithful: the feasible region ends at the box there), "rises" (faithful
-    past the edge, every one dearer: the optimum holds), "falls" (a faithful probe is cheaper: the box cut off
-    cheaper timing, and the map's COT there is an upper bound)."""
+    """What the single runs past an edge show, from ``probes`` (one row per probe, nearest the box first:
+    status, cot) against the optimum's own run (``reference_cot``, at the same start phase): "limit" (no probe
+    possible), "closed" (no probe faithful: the feasible region ends at the box there), "rises" (faithful past
+    the edge, every one dearer: the optimum holds), "lower" (a faithful probe is cheaper: to be confirmed with
+    replicates, ``confirmed_verdict``)."""
     if probes.empty:
         return "limit"
     ok = probes[probes["status"] == "faithful"]
     if ok.empty:
         return "closed"
-    return "falls" if float(ok["cot"].min()) < reference_cot else "rises"
+    return "lower" if float(ok["cot"].min()) < reference_cot else "rises"
+
+
+def confirmed_verdict(optimum_cot: float, mean: float, faithful: int, replicates: int) -> str:
+    """The verdict of an edge whose cheapest faithful probe (a "lower" ``edge_verdict``) was re-run with the
+    replicates: "falls" (their mean under the optimum's, ``optimum_cot``, every replicate faithful: the box
+    cut off a cheaper robust point, and the map's COT there is an upper bound), "fragile" (cheaper, but a
+    replicate is not faithful: not an optimum by the map's rule, yet a hint that one may lie past the box),
+    "rises" (the replicates' mean is not under the optimum's: the single run's saving was its start phase's)."""
+    if not mean < optimum_cot:
+        return "rises"
+    return "falls" if faithful == replicates else "fragile"
 
 
 def beyond_edges(study_cfg, optima: pd.DataFrame, out: Path, workers: int,
                  say: Callable[[str], None] = print) -> pd.DataFrame:  # fmt: skip
     """Runs past the search box's edges (``edge_probes``) of every robust optimum on one, at the trials' start
     phase, against the optimum's own trial run; where a probe is faithful and cheaper, the cheapest such probe
-    is re-run with the replicates' start phases (``gaits.confirm``).  One row per probe: gait, speed,
-    parameter, side, bound, value (the parameter's; the stride in ticks), status, cot, the optimum's
-    reference_cot and change_pct, the edge's verdict (``edge_verdict``), and for the confirmed probe its
-    replicates' mean, low, high, faithful_replicates; a bound with no probe possible is one row with value
-    NaN."""
+    is re-run with the replicates' start phases (``gaits.confirm``) against the optimum's replicates.  One row
+    per probe: gait, speed, parameter, side, bound, value (the parameter's; the stride in ticks), status, cot,
+    the optimum's reference_cot and change_pct, the edge's verdict (``edge_verdict``, or after a confirmation
+    ``confirmed_verdict``), and for the confirmed probe its replicates' mean, low, high, faithful_replicates;
+    a bound with no probe possible is one row with value NaN."""
     jobs = []
     for _, r in robust(optima).iterrows():
         point = point_of(r.to_dict(), r["gait"])
@@ -275,12 +286,16 @@ def beyond_edges(study_cfg, optima: pd.DataFrame, out: Path, workers: int,
             new = [base | {"value": p[name], "status": t["status"], "cot": t["cot"],
                            "change_pct": 100.0 * (t["cot"] / reference - 1.0)}
                    for p, (_, t) in zip(ps, table.iterrows(), strict=True)]  # fmt: skip
-            if verdict == "falls":
+            if verdict == "lower":
                 j = int(np.nanargmin([x["cot"] if x["status"] == "faithful" else np.nan for x in new]))
                 c = confirm(at, speed, gait, [ps[j]], out, workers=workers).iloc[0]
+                verdict = confirmed_verdict(float(r["cot"]), float(c["mean"]), int(c["faithful_replicates"]),
+                                            int(c["replicates"]))  # fmt: skip
                 new[j] |= {"confirmed_mean": float(c["mean"]), "confirmed_low": float(c["low"]),
                            "confirmed_high": float(c["high"]), "faithful_replicates": int(c["faithful_replicates"]),
                            "replicates": int(c["replicates"])}  # fmt: skip
+                for x in new:
+                    x["verdict"] = verdict
             rows += new
     return pd.DataFrame(rows)
 

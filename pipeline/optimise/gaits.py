@@ -36,8 +36,11 @@ SPACES = {
         Dimension("stride_ticks", 70, 220, 1, integer=True),
     ),  # fmt: skip
     "pronk": (Dimension("duty_factor", 0.20, 0.60, 0.01), Dimension("stride_ticks", 70, 220, 1, integer=True)),
-    "trot": (Dimension("duty_factor", 0.30, 0.70, 0.01), Dimension("stride_ticks", 70, 220, 1, integer=True)),
-    "pace": (Dimension("duty_factor", 0.30, 0.70, 0.01), Dimension("stride_ticks", 70, 220, 1, integer=True)),
+    # the trot's and pace's duty factor over the bound's range and more (0.14-0.80), the trot's stride to
+    # 0.60 s: with 0.30-0.70 and 0.44 s their optima sat on those edges, and runs past them were cheaper
+    # (the map's runs past its box's edges, ``gaitmap.beyond_edges``: the trot at 0.5 m/s 11 % at 0.51 s)
+    "trot": (Dimension("duty_factor", 0.14, 0.80, 0.01), Dimension("stride_ticks", 70, 300, 1, integer=True)),
+    "pace": (Dimension("duty_factor", 0.14, 0.80, 0.01), Dimension("stride_ticks", 70, 220, 1, integer=True)),
     # the gallop's lead from 0.04 of T: twice the faithful test's phase tolerance, so that a faithful
     # gallop's left feet measurably land apart from its right ones (a lead of 0.02 passes as a bound)
     "gallop": (

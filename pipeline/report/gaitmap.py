@@ -74,8 +74,11 @@ def edges(r) -> str:
     return f" {', '.join(f'{SYMBOL[n]} {side}' for n, side in at_edges(point, r['gait']))} |"
 
 
-VERDICT = {"closed": "closed: no faithful run past it", "rises": "rises: faithful past it, dearer",
-           "falls": "falls: cheaper past it", "limit": "the faithful test's limit"}  # fmt: skip
+VERDICT = {"closed": "closed: no faithful run past it", "rises": "rises: faithful past it, not cheaper",
+           "falls": "falls: cheaper past it, robust", "fragile": "cheaper past it, not robust",
+           "limit": "the gait's or the faithful test's limit"}  # fmt: skip
+COUNTED = (("closed", "closed"), ("rises", "rise"), ("falls", "fall"), ("fragile", "cheaper but not robust"),
+           ("limit", "at a limit"))  # fmt: skip
 
 
 def _value(name: str, value, control_dt: float) -> str:
@@ -95,14 +98,16 @@ def past_edges(past: pd.DataFrame, optima: pd.DataFrame, control_dt: float) -> l
         f"{100 * EDGE_STEP:g} % of the range beyond it (within what the gait can be: a stride of "
         f"{PROBE_LIMITS['stride_ticks'][0] * control_dt:g}-{PROBE_LIMITS['stride_ticks'][1] * control_dt:g} s, γ "
         f"{PROBE_LIMITS['duty_factor'][0]:g}-{PROBE_LIMITS['duty_factor'][1]:g}, φ "
-        f"{PROBE_LIMITS['phase_shift'][0]:g}-{PROBE_LIMITS['phase_shift'][1]:g}, a lead of at least "
-        f"{PROBE_LIMITS['lead'][0]:g}), at the trials' start phase, each against the optimum's own run there "
-        "(the change in %). Closed: no run past the edge is faithful, so the feasible region ends at the box. "
-        "Rises: faithful past it but dearer, so the optimum holds. Falls: a faithful run past it is cheaper, so "
-        "the box cut off cheaper timing and the map's COT there is an upper bound; the cheapest such run is "
-        "re-run with the replicates' start phases (confirmed, 95 %).",
+        f"{PROBE_LIMITS['phase_shift'][0]:g}-{PROBE_LIMITS['phase_shift'][1]:g}, a lead of "
+        f"{PROBE_LIMITS['lead'][0]:g}-{PROBE_LIMITS['lead'][1]:g}), at the trials' start phase, each against the "
+        "optimum's own run there (the change in %); where one is faithful and cheaper, the cheapest such run is "
+        "re-run with the replicates' start phases (confirmed, 95 %) against the optimum's replicates. Closed: no "
+        "run past the edge is faithful, so the feasible region ends at the box. Rises: faithful past it, and no "
+        "cheaper by the replicates, so the optimum holds. Falls: cheaper by the replicates, all of them "
+        "faithful: the box cut off cheaper timing, and the map's COT there is an upper bound. Not robust: cheaper, "
+        "but a replicate is not faithful (by the map's rule no optimum, yet a sign that one may lie past the box).",
         "",
-        f"Of {int(counts.sum())} edges: " + ", ".join(f"{int(counts.get(v, 0))} {v}" for v in VERDICT) + ".",
+        f"Of {int(counts.sum())} edges: " + ", ".join(f"{int(counts.get(v, 0))} {label}" for v, label in COUNTED) + ".",
         "",
         "| gait | speed | parameter | optimum | bound | past the bound (status, COT change) | verdict | confirmed |",
         "|---|---|---|---|---|---|---|---|",
@@ -126,17 +131,30 @@ def past_edges(past: pd.DataFrame, optima: pd.DataFrame, control_dt: float) -> l
                      f"{_value(name, bound, control_dt)} | {runs} | {verdict} | {conf} |")  # fmt: skip
     # where a gait's confirmed point past its box undercuts the map's cheapest gait at that speed
     best = cheapest(optima).set_index("speed")
-    changes = []
+    changes, hints, lower = [], [], []
     if "confirmed_mean" in past:
         for _, c in past[past["confirmed_mean"].notna()].iterrows():
             w = best.loc[c["speed"]] if c["speed"] in best.index else None
-            robust_point = c["faithful_replicates"] == c["replicates"]
-            if w is not None and robust_point and w["gait"] != c["gait"] and c["confirmed_mean"] < w["cot"]:
-                changes.append(f"{c['speed']:g} m/s: the {c['gait']} past its {SYMBOL[c['parameter']]} bound "
-                               f"({c['confirmed_mean']:.3f}) under the {w['gait']}'s {w['cot']:.3f}")  # fmt: skip
-    lines += ["", ("Where the cheapest gait may change: " + "; ".join(changes) + ".") if changes else
-              "No confirmed point past an edge undercuts the cheapest gait of its speed with all its replicates "
-              "faithful: the map's cheapest gaits stand against what lies past the box's edges."]  # fmt: skip
+            if w is None or not c["confirmed_mean"] < w["cot"]:
+                continue
+            share = f"{c['faithful_replicates']:.0f}/{c['replicates']:.0f} faithful"
+            text = (f"{c['speed']:g} m/s: the {c['gait']} past its {SYMBOL[c['parameter']]} bound "
+                    f"({c['confirmed_mean']:.3f}, {share})")  # fmt: skip
+            if w["gait"] == c["gait"]:
+                lower.append(text + f" under its own optimum {w['cot']:.3f}")
+            elif c["faithful_replicates"] == c["replicates"]:
+                changes.append(text + f" under the {w['gait']}'s {w['cot']:.3f}")
+            else:
+                hints.append(text + f" under the {w['gait']}'s {w['cot']:.3f}")
+    lines.append("")
+    if changes:
+        lines.append("Where the cheapest gait may change (a robust point past the box): " + "; ".join(changes) + ".")
+    else:
+        lines.append("No robust point past an edge undercuts the cheapest gait of its speed.")
+    if hints:
+        lines.append("Not robust, but cheaper than the speed's cheapest gait: " + "; ".join(hints) + ".")
+    if lower:
+        lines.append("The cheapest gait itself is cheaper past its box: " + "; ".join(lower) + ".")
     return lines
 
 
