@@ -313,11 +313,13 @@ def test_the_probes_past_an_edge_go_beyond_the_box_within_what_the_gait_can_be()
     assert at_edges(bound, "bound") == [("stride_ticks", "low")]
     assert edge_probes(bound, "bound") == [("stride_ticks", "low", [bound | {"stride_ticks": t} for t in (58, 46)])]
     assert edge_probes(bound | {"stride_ticks": 74}, "bound") == []  # 4 ticks in: inside the box
-    # the trot's duty factor at its 0.70 ceiling: 0.032 a probe (8 % of the 0.40 range), on the 0.01 grid
-    trot = {"duty_factor": 0.70, "stride_ticks": 140}
+    # the trot's duty factor at its 0.80 ceiling: 0.053 a probe (8 % of the 0.66 range), on the 0.01 grid, and
+    # none past the 0.95 a pair can be on the ground at all (0.96)
+    lo, hi = next((d.low, d.high) for d in SPACES["trot"] if d.name == "duty_factor")
+    trot = {"duty_factor": 0.80, "stride_ticks": 140}
     ((name, side, points),) = edge_probes(trot, "trot")
-    assert (name, side) == ("duty_factor", "high")
-    assert [p["duty_factor"] for p in points] == [0.73, 0.76, 0.8] and all(p["stride_ticks"] == 140 for p in points)
+    assert (lo, hi, name, side) == (0.14, 0.80, "duty_factor", "high")
+    assert [p["duty_factor"] for p in points] == [0.85, 0.91] and all(p["stride_ticks"] == 140 for p in points)
     # the gallop's lead at its 0.04 floor is the faithful test's limit: an edge without a probe
     gallop = {"duty_factor": 0.3, "phase_shift": 0.5, "lead": 0.04, "stride_ticks": 120}
     assert edge_probes(gallop, "gallop") == [("lead", "low", [])]
