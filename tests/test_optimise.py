@@ -86,6 +86,23 @@ def test_a_point_asked_twice_in_a_batch_gets_a_result_each(monkeypatch, tmp_path
     assert list(runs["median_cot"]) == [0, 1, 0]
 
 
+def test_points_that_all_failed_have_a_cot_of_nan(monkeypatch, tmp_path):
+    # a failed run has no strides, so the sweep's table of failed runs alone has no COT column; every caller
+    # of run_points (the objective, the slices, the runs past the box's edges) reads one
+    import pandas as pd
+
+    import pipeline.study.sweep as sweep
+    from pipeline.optimise.gaits import run_points
+    from pipeline.study.config import StudyConfig
+    from pipeline.study.runs import run_name
+
+    monkeypatch.setattr(sweep, "run_many", lambda specs, *a, **k: [run_name(s) for s in specs])
+    monkeypatch.setattr(sweep, "aggregate", lambda out, names, c: (pd.DataFrame({"run": names, "status": "failed"}),
+                                                                   pd.DataFrame()))  # fmt: skip
+    runs, _ = run_points(StudyConfig(), 1.0, "bound", [{"duty_factor": 0.3, "stride_ticks": 110}], tmp_path, 1)
+    assert list(runs["status"]) == ["failed"] and runs["median_cot"].isna().all()
+
+
 def test_a_study_of_another_configuration_is_not_resumed_from_the_journal(monkeypatch):
     """The journal's study name carries a hash of what decides the trials' values: another controller
     setting, faithful-run criterion or version of the run code gives another study, the same gives the same."""

@@ -49,9 +49,10 @@ EDGE_PROBES = 3
 #: (1), and a gallop's lead of 0.04-0.30 T: under 0.04 its left and right feet measure as landing together
 #: (the box's own lower bound, ``gaits.SPACES``), and 0.30 is the most the gait's definition allows
 #: (``controller.gait.BoundingGait.lead``)
-SYMBOL_TEXT = {"duty_factor": "gamma", "phase_shift": "phi", "lead": "lead", "stride_ticks": "T"}
 PROBE_LIMITS = {"duty_factor": (0.05, 0.95), "phase_shift": (0.02, 0.98), "lead": (0.04, 0.30),
                 "stride_ticks": (40, 400)}  # fmt: skip
+#: the parameters' names in the progress lines
+SYMBOL_TEXT = {"duty_factor": "gamma", "phase_shift": "phi", "lead": "lead", "stride_ticks": "T"}
 
 
 def one_at_a_time(runs: pd.DataFrame) -> pd.DataFrame:
@@ -269,7 +270,7 @@ def beyond_edges(study_cfg, optima: pd.DataFrame, out: Path, workers: int,
         done += len(points) - 1
         at = study_cfg.gait_map_study(speed)
         runs, _ = run_points(at, speed, gait, points, out, workers)
-        reference = float(runs.iloc[0].get("median_cot", np.nan))
+        reference = float(runs["median_cot"].iloc[0])
         i = 1
         for name, side, ps in probes:
             d = next(x for x in SPACES[gait] if x.name == name)
@@ -298,6 +299,14 @@ def beyond_edges(study_cfg, optima: pd.DataFrame, out: Path, workers: int,
                     x["verdict"] = verdict
             rows += new
     return pd.DataFrame(rows)
+
+
+def edge_counts(past: pd.DataFrame) -> dict[str, int]:
+    """How many edges of ``beyond_edges``'s table got each verdict."""
+    if past.empty:
+        return {}
+    verdicts = past.groupby(["gait", "speed", "parameter"], sort=False)["verdict"].first()
+    return {k: int(v) for k, v in verdicts.value_counts().items()}
 
 
 @dataclasses.dataclass

@@ -84,6 +84,8 @@ def run_points(study_cfg, speed: float, pattern: str, points: list[dict], out: P
     runs, strides = aggregate(out / "runs", names, study_cfg.faithful)
     # one row per spec, in order: run_many runs a point asked twice (a batch may) once
     rows = runs.set_index("run").loc[[run_name(spec) for spec in specs]].reset_index()
+    if "median_cot" not in rows:  # every run failed: no strides, so no COT column from ``aggregate``
+        rows["median_cot"] = np.nan
     return rows, strides
 
 

@@ -29,6 +29,7 @@ from pipeline.optimise.gaitmap import (  # noqa: E402
     at_edges,
     cheapest,
     crossovers,
+    edge_counts,
     feasible_ranges,
     one_at_a_time,
     robust,
@@ -82,7 +83,8 @@ COUNTED = (("closed", "closed"), ("rises", "rise"), ("falls", "fall"), ("fragile
 
 
 def _value(name: str, value, control_dt: float) -> str:
-    return f"{value * control_dt:.3f} s" if name == "stride_ticks" else f"{value:.2f}"
+    """``_axis``'s value with the stride's unit."""
+    return _axis(name, value, control_dt) + (" s" if name == "stride_ticks" else "")
 
 
 def past_edges(past: pd.DataFrame, optima: pd.DataFrame, control_dt: float) -> list[str]:
@@ -91,7 +93,7 @@ def past_edges(past: pd.DataFrame, optima: pd.DataFrame, control_dt: float) -> l
     if past.empty:
         return lines + ["No robust optimum lies on an edge of its gait's search box."]
     per_edge = past.groupby(["gait", "speed", "parameter"], sort=False)
-    counts = per_edge["verdict"].first().value_counts()
+    counts = edge_counts(past)
     lines += [
         f"Every robust optimum on an edge of its gait's search box (within {100 * EDGE_BAND:g} % of a parameter's "
         f"range of a bound) was run again past that bound: up to {EDGE_PROBES} runs, each a further "
@@ -107,7 +109,7 @@ def past_edges(past: pd.DataFrame, optima: pd.DataFrame, control_dt: float) -> l
         "faithful: the box cut off cheaper timing, and the map's COT there is an upper bound. Not robust: cheaper, "
         "but a replicate is not faithful (by the map's rule no optimum, yet a sign that one may lie past the box).",
         "",
-        f"Of {int(counts.sum())} edges: " + ", ".join(f"{int(counts.get(v, 0))} {label}" for v, label in COUNTED) + ".",
+        f"Of {sum(counts.values())} edges: " + ", ".join(f"{counts.get(v, 0)} {label}" for v, label in COUNTED) + ".",
         "",
         "| gait | speed | parameter | optimum | bound | past the bound (status, COT change) | verdict | confirmed |",
         "|---|---|---|---|---|---|---|---|",
@@ -442,8 +444,7 @@ def metrics(optima: pd.DataFrame, sweep: pd.DataFrame, past: pd.DataFrame | None
            "crossovers": [{k: v for k, v in c.items()} for c in crossovers(optima)],
            "feasible_speeds": feasible_ranges(optima)}  # fmt: skip
     if past is not None and not past.empty:
-        out["edges"] = {k: int(v) for k, v in past.groupby(["gait", "speed", "parameter"])["verdict"].first()
-                        .value_counts().items()}  # fmt: skip
+        out["edges"] = edge_counts(past)
     comp = comparison(optima, sweep)
     out["bound_vs_sweep_pct"] = {f"{r['speed']:g}": round(float(r.get("optimum_vs_sweep_pct", np.nan)), 2)
                                  for _, r in comp.iterrows()}  # fmt: skip
