@@ -17,90 +17,44 @@ stages:
           cache: false
 
   sweep:
-    cmd: .venv/bin/python -m pipeline.stages.sweep --params params.yaml --out data/sim/paper
-    deps:
-      - robot
-      - controller
-      - pipeline/__init__.py
-      - pipeline/sim
-      - pipeline/study
-      - pipeline/analysis
-      - pipeline/stages/__init__.py
-      - pipeline/stages/sweep.py
-    params:
-      - speed
-      - gait
-      - controller
-      - sim
-      - scene
-      - actuator
-      - protocol
-      - sweep
-      - energetics
-      - faithful
-    outs:
-      - data/sim/paper/runs:
-          persist: true
-      - data/sim/paper/runs.csv
-      - data/sim/paper/strides.csv
-
-  sweep_ideal:
-    # the same sweep on the paper's plant (ideal torque sources)
-    cmd: .venv/bin/python -m pipeline.stages.sweep --params params.yaml --study ideal --out data/sim/paper_ideal
-    deps:
-      - robot
-      - controller
-      - pipeline/__init__.py
-      - pipeline/sim
-      - pipeline/study
-      - pipeline/analysis
-      - pipeline/stages/__init__.py
-      - pipeline/stages/sweep.py
-    params:
-      - speed
-      - gait
-      - controller
-      - sim
-      - scene
-      - actuator
-      - ideal_plant
-      - protocol
-      - sweep
-      - energetics
-      - faithful
-    outs:
-      - data/sim/paper_ideal/runs:
-          persist: true
-      - data/sim/paper_ideal/runs.csv
-      - data/sim/paper_ideal/strides.csv
-
-  sweep_paper_law:
-    cmd: .venv/bin/python -m pipeline.stages.sweep --params params.yaml --study paper_law --out data/sim/paper_law
-    deps:
-      - robot
-      - controller
-      - pipeline/__init__.py
-      - pipeline/sim
-      - pipeline/study
-      - pipeline/analysis
-      - pipeline/stages/__init__.py
-      - pipeline/stages/sweep.py
-    params:
-      - speed
-      - gait
-      - paper_law
-      - sim
-      - scene
-      - ideal_plant
-      - protocol
-      - sweep
-      - energetics
-      - faithful
-    outs:
-      - data/sim/paper_law/runs:
-          persist: true
-      - data/sim/paper_law/runs.csv
-      - data/sim/paper_law/strides.csv
+    # the paper's one-at-a-time sweep: the study's controller on the A1's actuator (paper), the same on the
+    # paper's plant, ideal torque sources (ideal), the paper's own law on the paper's plant (paper_law);
+    # each reads the parameters of all three (a change to one only reads the others' runs back)
+    foreach:
+      paper: {study: main, out: data/sim/paper}
+      ideal: {study: ideal, out: data/sim/paper_ideal}
+      paper_law: {study: paper_law, out: data/sim/paper_law}
+    do:
+      cmd: .venv/bin/python -m pipeline.stages.sweep --params params.yaml --study ${item.study} --out ${item.out}
+      deps:
+        - robot
+        - controller
+        - pipeline/__init__.py
+        - pipeline/sim
+        - pipeline/study
+        - pipeline/analysis
+        - pipeline/stages/__init__.py
+        - pipeline/stages/sweep.py
+      params:
+        - speed
+        - gait
+        - controller
+        - paper_law
+        - sim
+        - scene
+        - actuator
+        - ideal_plant
+        - protocol
+        - sweep
+        - energetics
+        - faithful
+      outs:
+        - ${item.out}/runs:
+            persist: true
+        # the table behind every sweep figure and claim, in git
+        - ${item.out}/runs.csv:
+            cache: false
+        - ${item.out}/strides.csv
 
   paper_law_changes:
     cmd: .venv/bin/python -m pipeline.stages.paper_law_changes --params params.yaml --out data/sim/paper_law_changes
@@ -151,8 +105,10 @@ stages:
     outs:
       - data/sim/gaits/runs:
           persist: true
-      - data/sim/gaits/runs.csv
-      - data/sim/gaits/strides.csv
+      - data/sim/gaits/runs.csv:
+          cache: false
+      - data/sim/gaits/strides.csv:
+          cache: false
 
   faithful:
     cmd: >-
@@ -280,7 +236,8 @@ stages:
       - pipeline/study/design.py
       - pipeline/study/tables.py
     outs:
-      - data/processed/hardware/runs.csv
+      - data/processed/hardware/runs.csv:
+          cache: false
       - data/processed/hardware/strides.csv
 
   fig5:
@@ -312,71 +269,45 @@ stages:
           cache: false
 
   replicates:
-    cmd: .venv/bin/python -m pipeline.stages.replicates --params params.yaml --sweep data/sim/paper --out data/sim/replicates
-    deps:
-      - data/sim/paper/runs.csv
-      - data/sim/paper/strides.csv
-      - robot
-      - controller
-      - pipeline/__init__.py
-      - pipeline/sim
-      - pipeline/study
-      - pipeline/analysis
-      - pipeline/report/__init__.py
-      - pipeline/report/claims.py
-      - pipeline/stages/__init__.py
-      - pipeline/stages/replicates.py
-    params:
-      - speed
-      - gait
-      - controller
-      - sim
-      - scene
-      - actuator
-      - protocol
-      - sweep
-      - energetics
-      - faithful
-      - replicates
-    outs:
-      - data/sim/replicates/runs:
-          persist: true
-      - data/sim/replicates/replicates.csv
-      - data/sim/replicates/intervals.csv
-
-  replicates_ideal:
-    cmd: .venv/bin/python -m pipeline.stages.replicates --params params.yaml --sweep data/sim/paper_ideal --plant ideal --out data/sim/replicates_ideal
-    deps:
-      - data/sim/paper_ideal/runs.csv
-      - data/sim/paper_ideal/strides.csv
-      - robot
-      - controller
-      - pipeline/__init__.py
-      - pipeline/sim
-      - pipeline/study
-      - pipeline/analysis
-      - pipeline/report/__init__.py
-      - pipeline/report/claims.py
-      - pipeline/stages/__init__.py
-      - pipeline/stages/replicates.py
-    params:
-      - speed
-      - gait
-      - controller
-      - sim
-      - scene
-      - actuator
-      - ideal_plant
-      - protocol
-      - sweep
-      - energetics
-      - faithful
-      - replicates
-    outs:
-      - data/sim/replicates_ideal/runs:
-          persist: true
-      - data/sim/replicates_ideal/replicates.csv
-      - data/sim/replicates_ideal/intervals.csv
+    # the configurations the claims read, run with the replicate design, on each plant
+    foreach:
+      realistic: {sweep: data/sim/paper, out: data/sim/replicates}
+      ideal: {sweep: data/sim/paper_ideal, out: data/sim/replicates_ideal}
+    do:
+      cmd: .venv/bin/python -m pipeline.stages.replicates --params params.yaml --sweep ${item.sweep} --plant ${key} --out ${item.out}
+      deps:
+        - ${item.sweep}/runs.csv
+        - ${item.sweep}/strides.csv
+        - robot
+        - controller
+        - pipeline/__init__.py
+        - pipeline/sim
+        - pipeline/study
+        - pipeline/analysis
+        - pipeline/report/__init__.py
+        - pipeline/report/claims.py
+        - pipeline/stages/__init__.py
+        - pipeline/stages/replicates.py
+      params:
+        - speed
+        - gait
+        - controller
+        - sim
+        - scene
+        - actuator
+        - ideal_plant
+        - protocol
+        - sweep
+        - energetics
+        - faithful
+        - replicates
+      outs:
+        - ${item.out}/runs:
+            persist: true
+        - ${item.out}/replicates.csv:
+            cache: false
+        - ${item.out}/intervals.csv:
+            cache: false
 
   claims:
     cmd: >-

@@ -14,6 +14,7 @@ controller:
   - 0.132
   - 0.3475
   - 0.3775
+  stance_law: mpc
   qp:
     wrench:
     - 100.0
@@ -70,6 +71,81 @@ controller:
     torque_budget: 24.0
     joint_speed_limit: 18.0
     actuator_feedforward: true
+  pd:
+    early_stance:
+      kp_position:
+      - 70.0
+      - 70.0
+      - 70.0
+      kd_position:
+      - 20.0
+      - 20.0
+      - 20.0
+      kp_orientation:
+      - 400.0
+      - 100.0
+      - 400.0
+      kd_orientation:
+      - 50.0
+      - 10.0
+      - 50.0
+    front_late_stance:
+      kp_position:
+      - 150.0
+      - 70.0
+      - 200.0
+      kd_position:
+      - 20.0
+      - 20.0
+      - 30.0
+      kp_orientation:
+      - 400.0
+      - 800.0
+      - 400.0
+      kd_orientation:
+      - 50.0
+      - 50.0
+      - 50.0
+    rear_late_stance:
+      kp_position:
+      - 70.0
+      - 70.0
+      - 70.0
+      kd_position:
+      - 20.0
+      - 20.0
+      - 20.0
+      kp_orientation:
+      - 400.0
+      - 800.0
+      - 400.0
+      kd_orientation:
+      - 50.0
+      - 50.0
+      - 50.0
+    late_stance_phase: 0.39
+    linear_acceleration_limit:
+    - 70.0
+    - 50.0
+    - 90.0
+    angular_acceleration_limit:
+    - 160.0
+    - 660.0
+    - 160.0
+    hip_height_feedforward: true
+  impulse:
+    profile_exponent: 0.5
+    pitch_freedom: 1.0
+    max_pitch_amplitude: null
+    share_gain: 1.5
+    share_max: 0.3
+    pitch_force_kp: 100.0
+    pitch_force_kd: 10.0
+  authors:
+    velocity_window:
+    - 1.9
+    - 0.2
+    gravity_over_support: false
   mpc:
     horizon_strides: 1.0
     steps: 20
@@ -103,87 +179,14 @@ controller:
     hip_integral_limit: 0.06
     rates: momentum
     groups: feet
-  stance_law: mpc
-  early_stance:
-    kp_position:
-    - 70.0
-    - 70.0
-    - 70.0
-    kd_position:
-    - 20.0
-    - 20.0
-    - 20.0
-    kp_orientation:
-    - 400.0
-    - 100.0
-    - 400.0
-    kd_orientation:
-    - 50.0
-    - 10.0
-    - 50.0
-  front_late_stance:
-    kp_position:
-    - 150.0
-    - 70.0
-    - 200.0
-    kd_position:
-    - 20.0
-    - 20.0
-    - 30.0
-    kp_orientation:
-    - 400.0
-    - 800.0
-    - 400.0
-    kd_orientation:
-    - 50.0
-    - 50.0
-    - 50.0
-  rear_late_stance:
-    kp_position:
-    - 70.0
-    - 70.0
-    - 70.0
-    kd_position:
-    - 20.0
-    - 20.0
-    - 20.0
-    kp_orientation:
-    - 400.0
-    - 800.0
-    - 400.0
-    kd_orientation:
-    - 50.0
-    - 50.0
-    - 50.0
-  late_stance_phase: 0.39
-  linear_acceleration_limit:
-  - 70.0
-  - 50.0
-  - 90.0
-  angular_acceleration_limit:
-  - 160.0
-  - 660.0
-  - 160.0
   hip_x_window:
   - 0.05
   - 0.01
   hip_y_window: 0.05
-  velocity_window:
-  - 1.9
-  - 0.2
   force_ramp: 0.0
   stance_joint_kp: 0.8
   stance_joint_kd: 0.8
   stance_joint_target: commanded
-  hip_height_feedforward: true
-  gravity_over_support: false
-  impulse_profile_exponent: 0.5
-  pitch_freedom: 1.0
-  max_pitch_amplitude: null
-  share_gain: 1.5
-  share_max: 0.3
-  pitch_force_kp: 100.0
-  pitch_force_kd: 10.0
 sim:
   timestep: 0.0005
   control_dt: 0.002
@@ -311,6 +314,7 @@ paper_law:
     - 0.132
     - 0.3475
     - 0.3775
+    stance_law: authors
     qp:
       wrench:
       - 20.0
@@ -367,6 +371,81 @@ paper_law:
       torque_budget: null
       joint_speed_limit: null
       actuator_feedforward: true
+    pd:
+      early_stance:
+        kp_position:
+        - 70.0
+        - 70.0
+        - 70.0
+        kd_position:
+        - 20.0
+        - 20.0
+        - 20.0
+        kp_orientation:
+        - 400.0
+        - 100.0
+        - 400.0
+        kd_orientation:
+        - 50.0
+        - 10.0
+        - 50.0
+      front_late_stance:
+        kp_position:
+        - 150.0
+        - 70.0
+        - 200.0
+        kd_position:
+        - 20.0
+        - 20.0
+        - 30.0
+        kp_orientation:
+        - 400.0
+        - 800.0
+        - 400.0
+        kd_orientation:
+        - 50.0
+        - 50.0
+        - 50.0
+      rear_late_stance:
+        kp_position:
+        - 70.0
+        - 70.0
+        - 70.0
+        kd_position:
+        - 20.0
+        - 20.0
+        - 20.0
+        kp_orientation:
+        - 400.0
+        - 800.0
+        - 400.0
+        kd_orientation:
+        - 50.0
+        - 50.0
+        - 50.0
+      late_stance_phase: 0.39
+      linear_acceleration_limit:
+      - 70.0
+      - 50.0
+      - 90.0
+      angular_acceleration_limit:
+      - 160.0
+      - 660.0
+      - 160.0
+      hip_height_feedforward: false
+    impulse:
+      profile_exponent: 0.5
+      pitch_freedom: 1.0
+      max_pitch_amplitude: 0.45
+      share_gain: 1.5
+      share_max: 0.3
+      pitch_force_kp: 100.0
+      pitch_force_kd: 10.0
+    authors:
+      velocity_window:
+      - 1.9
+      - 0.2
+      gravity_over_support: false
     mpc:
       horizon_strides: 1.0
       steps: 20
@@ -400,87 +479,14 @@ paper_law:
       hip_integral_limit: 0.03
       rates: momentum
       groups: pairs
-    stance_law: authors
-    early_stance:
-      kp_position:
-      - 70.0
-      - 70.0
-      - 70.0
-      kd_position:
-      - 20.0
-      - 20.0
-      - 20.0
-      kp_orientation:
-      - 400.0
-      - 100.0
-      - 400.0
-      kd_orientation:
-      - 50.0
-      - 10.0
-      - 50.0
-    front_late_stance:
-      kp_position:
-      - 150.0
-      - 70.0
-      - 200.0
-      kd_position:
-      - 20.0
-      - 20.0
-      - 30.0
-      kp_orientation:
-      - 400.0
-      - 800.0
-      - 400.0
-      kd_orientation:
-      - 50.0
-      - 50.0
-      - 50.0
-    rear_late_stance:
-      kp_position:
-      - 70.0
-      - 70.0
-      - 70.0
-      kd_position:
-      - 20.0
-      - 20.0
-      - 20.0
-      kp_orientation:
-      - 400.0
-      - 800.0
-      - 400.0
-      kd_orientation:
-      - 50.0
-      - 50.0
-      - 50.0
-    late_stance_phase: 0.39
-    linear_acceleration_limit:
-    - 70.0
-    - 50.0
-    - 90.0
-    angular_acceleration_limit:
-    - 160.0
-    - 660.0
-    - 160.0
     hip_x_window:
     - 0.05
     - 0.01
     hip_y_window: 0.05
-    velocity_window:
-    - 1.9
-    - 0.2
     force_ramp: 5.0
     stance_joint_kp: 0.8
     stance_joint_kd: 0.8
     stance_joint_target: still
-    hip_height_feedforward: false
-    gravity_over_support: false
-    impulse_profile_exponent: 0.5
-    pitch_freedom: 1.0
-    max_pitch_amplitude: 0.45
-    share_gain: 1.5
-    share_max: 0.3
-    pitch_force_kp: 100.0
-    pitch_force_kd: 10.0
   ramp_gait:
     duty_factor: 0.4
     phase_shift: 0.5

@@ -7,6 +7,7 @@ gait: {duty_factor: 0.22, phase_shift: 0.5, stride_duration: 0.22, pattern: boun
 controller:
   mass: 12.777
   inertia: [0.132, 0.3475, 0.3775]
+  stance_law: impulse
   qp:
     wrench: [500.0, 500.0, 50.0, 450.0, 450.0, 450.0]
     force: [10.0, 10.0, 4.0]
@@ -41,47 +42,43 @@ controller:
     torque_budget: null
     joint_speed_limit: null
     actuator_feedforward: true
+  pd:
+    early_stance:
+      kp_position: [70.0, 70.0, 70.0]
+      kd_position: [20.0, 20.0, 20.0]
+      kp_orientation: [400.0, 100.0, 400.0]
+      kd_orientation: [50.0, 10.0, 50.0]
+    front_late_stance:
+      kp_position: [150.0, 70.0, 200.0]
+      kd_position: [20.0, 20.0, 30.0]
+      kp_orientation: [400.0, 800.0, 400.0]
+      kd_orientation: [50.0, 50.0, 50.0]
+    rear_late_stance:
+      kp_position: [70.0, 70.0, 70.0]
+      kd_position: [20.0, 20.0, 20.0]
+      kp_orientation: [400.0, 800.0, 400.0]
+      kd_orientation: [50.0, 50.0, 50.0]
+    late_stance_phase: 0.39
+    linear_acceleration_limit: [70.0, 50.0, 90.0]
+    angular_acceleration_limit: [160.0, 660.0, 160.0]
+    hip_height_feedforward: true
+  impulse: {profile_exponent: 0.5, pitch_freedom: 1.0, max_pitch_amplitude: 0.45, share_gain: 1.5, share_max: 0.3,
+    pitch_force_kp: 100.0, pitch_force_kd: 10.0}
+  authors:
+    velocity_window: [1.9, 0.2]
+    gravity_over_support: false
   mpc: {horizon_strides: 1.0, steps: 20, period_ticks: 6, aligned: true, hip_height_weight: 200000.0, pitch_weight: 20.0,
     pitch_rate_weight: 0.5, roll_weight: 2000.0, yaw_weight: 2000.0, roll_rate_weight: 5.0, yaw_rate_weight: 5.0,
     speed_weight: 300.0, lateral_speed_weight: 300.0, vertical_speed_weight: 1.0, position_weight: 300.0, lateral_position_weight: 300.0,
     force_weight: 2.0e-05, friction: 0.6, max_normal_force: 400.0, min_load: 0.0, touchdown_rate_weight: 0.0, roll_kp: 300.0,
     roll_kd: 20.0, replan_weight: 0.001, constraint_samples: 4, torque_limit: 33.0, speed_integral_gain: 2.0, speed_integral_limit: 0.5,
     hip_integral_gain: 0.0, hip_integral_limit: 0.03, rates: momentum, groups: pairs}
-  stance_law: impulse
-  early_stance:
-    kp_position: [70.0, 70.0, 70.0]
-    kd_position: [20.0, 20.0, 20.0]
-    kp_orientation: [400.0, 100.0, 400.0]
-    kd_orientation: [50.0, 10.0, 50.0]
-  front_late_stance:
-    kp_position: [150.0, 70.0, 200.0]
-    kd_position: [20.0, 20.0, 30.0]
-    kp_orientation: [400.0, 800.0, 400.0]
-    kd_orientation: [50.0, 50.0, 50.0]
-  rear_late_stance:
-    kp_position: [70.0, 70.0, 70.0]
-    kd_position: [20.0, 20.0, 20.0]
-    kp_orientation: [400.0, 800.0, 400.0]
-    kd_orientation: [50.0, 50.0, 50.0]
-  late_stance_phase: 0.39
-  linear_acceleration_limit: [70.0, 50.0, 90.0]
-  angular_acceleration_limit: [160.0, 660.0, 160.0]
   hip_x_window: [0.05, 0.01]
   hip_y_window: 0.05
-  velocity_window: [1.9, 0.2]
   force_ramp: 5.0
   stance_joint_kp: 0.8
   stance_joint_kd: 0.8
   stance_joint_target: still
-  hip_height_feedforward: true
-  gravity_over_support: false
-  impulse_profile_exponent: 0.5
-  pitch_freedom: 1.0
-  max_pitch_amplitude: 0.45
-  share_gain: 1.5
-  share_max: 0.3
-  pitch_force_kp: 100.0
-  pitch_force_kd: 10.0
 sim: {timestep: 0.0005, control_dt: 0.002, latency_ticks: 1, contact_threshold: 1.0, mass_scale: 1.0}
 scene:
   name: flat
@@ -132,6 +129,7 @@ paper_law:
   controller:
     mass: 12.777
     inertia: [0.132, 0.3475, 0.3775]
+    stance_law: impulse
     qp:
       wrench: [500.0, 500.0, 50.0, 450.0, 450.0, 450.0]
       force: [10.0, 10.0, 4.0]
@@ -166,47 +164,43 @@ paper_law:
       torque_budget: null
       joint_speed_limit: null
       actuator_feedforward: true
+    pd:
+      early_stance:
+        kp_position: [70.0, 70.0, 70.0]
+        kd_position: [20.0, 20.0, 20.0]
+        kp_orientation: [400.0, 100.0, 400.0]
+        kd_orientation: [50.0, 10.0, 50.0]
+      front_late_stance:
+        kp_position: [150.0, 70.0, 200.0]
+        kd_position: [20.0, 20.0, 30.0]
+        kp_orientation: [400.0, 800.0, 400.0]
+        kd_orientation: [50.0, 50.0, 50.0]
+      rear_late_stance:
+        kp_position: [70.0, 70.0, 70.0]
+        kd_position: [20.0, 20.0, 20.0]
+        kp_orientation: [400.0, 800.0, 400.0]
+        kd_orientation: [50.0, 50.0, 50.0]
+      late_stance_phase: 0.39
+      linear_acceleration_limit: [70.0, 50.0, 90.0]
+      angular_acceleration_limit: [160.0, 660.0, 160.0]
+      hip_height_feedforward: true
+    impulse: {profile_exponent: 0.5, pitch_freedom: 1.0, max_pitch_amplitude: 0.45, share_gain: 1.5, share_max: 0.3,
+      pitch_force_kp: 100.0, pitch_force_kd: 10.0}
+    authors:
+      velocity_window: [1.9, 0.2]
+      gravity_over_support: false
     mpc: {horizon_strides: 1.0, steps: 20, period_ticks: 6, aligned: true, hip_height_weight: 200000.0, pitch_weight: 20.0,
       pitch_rate_weight: 0.5, roll_weight: 2000.0, yaw_weight: 2000.0, roll_rate_weight: 5.0, yaw_rate_weight: 5.0,
       speed_weight: 300.0, lateral_speed_weight: 300.0, vertical_speed_weight: 1.0, position_weight: 300.0, lateral_position_weight: 300.0,
       force_weight: 2.0e-05, friction: 0.6, max_normal_force: 400.0, min_load: 0.0, touchdown_rate_weight: 0.0,
       roll_kp: 300.0, roll_kd: 20.0, replan_weight: 0.001, constraint_samples: 4, torque_limit: 33.0, speed_integral_gain: 2.0,
       speed_integral_limit: 0.5, hip_integral_gain: 0.0, hip_integral_limit: 0.03, rates: momentum, groups: pairs}
-    stance_law: impulse
-    early_stance:
-      kp_position: [70.0, 70.0, 70.0]
-      kd_position: [20.0, 20.0, 20.0]
-      kp_orientation: [400.0, 100.0, 400.0]
-      kd_orientation: [50.0, 10.0, 50.0]
-    front_late_stance:
-      kp_position: [150.0, 70.0, 200.0]
-      kd_position: [20.0, 20.0, 30.0]
-      kp_orientation: [400.0, 800.0, 400.0]
-      kd_orientation: [50.0, 50.0, 50.0]
-    rear_late_stance:
-      kp_position: [70.0, 70.0, 70.0]
-      kd_position: [20.0, 20.0, 20.0]
-      kp_orientation: [400.0, 800.0, 400.0]
-      kd_orientation: [50.0, 50.0, 50.0]
-    late_stance_phase: 0.39
-    linear_acceleration_limit: [70.0, 50.0, 90.0]
-    angular_acceleration_limit: [160.0, 660.0, 160.0]
     hip_x_window: [0.05, 0.01]
     hip_y_window: 0.05
-    velocity_window: [1.9, 0.2]
     force_ramp: 5.0
     stance_joint_kp: 0.8
     stance_joint_kd: 0.8
     stance_joint_target: still
-    hip_height_feedforward: true
-    gravity_over_support: false
-    impulse_profile_exponent: 0.5
-    pitch_freedom: 1.0
-    max_pitch_amplitude: 0.45
-    share_gain: 1.5
-    share_max: 0.3
-    pitch_force_kp: 100.0
-    pitch_force_kd: 10.0
   ramp_gait: {duty_factor: 0.4, phase_shift: 0.5, stride_duration: 0.26, pattern: bound, lead: 0.0}
   changes_step: 0.04
 ideal_plant:

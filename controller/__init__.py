@@ -1,8 +1,9 @@
-"""The paper's bounding controller: pure code (no file I/O, no global configuration).
+"""The study's quadruped controllers: pure code (no file I/O, no global configuration).
 
-Modules: ``gait`` (periodic gait schedule), ``reference`` (SLIP hip law, pitch reference, impulse plan),
-``qp`` (the force QP, PIQP), ``swing`` (cycloid swing, Raibert footholds), ``kinematics`` (Pinocchio foot
-kinematics, the compiled chain kinematics, MuJoCo/Pinocchio state conversion, closed-form leg FK/IK),
-``bounding`` (the controller), ``protocol`` (run protocol, failure criteria), ``compiled`` (the per-tick
-arithmetic, numba).
+Modules: ``gait`` (the periodic gait schedule), ``stance`` (eq. 2's hip law, the pitch references, the
+impulse plan, the authors' stance law), ``srb`` (the single rigid body and its compiled model), ``mpc``
+(the convex MPC over the stride), ``qp`` (the force QP, PIQP), ``piqp_build`` (which PIQP build runs),
+``swing`` (the cycloid swing, neutral-point footholds, the actuator feed-forward), ``kinematics`` (Pinocchio
+foot kinematics and the compiled chain kinematics), ``linalg`` (small compiled linear algebra),
+``bounding`` (the controller and its compiled tick), ``protocol`` (the run protocol, failure criteria).
 """

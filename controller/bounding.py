@@ -40,7 +40,14 @@ from controller.linalg import mat_mul, mat_tvec, solve3
 from controller.mpc import MPCParameters, PredictiveStance, plan_wrench, settings_record
 from controller.qp import ForceQP, QPWeights
 from controller.stance import (
+    LAW_AUTHORS,
+    LAW_IMPULSE,
+    PITCH_AUTHORS,
+    PITCH_IMPULSE,
     PITCH_LAWS,
+    RATE_COMMANDED,
+    RATE_PLANTED,
+    RATE_TARGETS,
     REFERENCE,
     STANCE,
     STANCE_LAWS,
@@ -127,53 +134,37 @@ class StanceGains:
     kd_orientation: tuple[Gain, Gain, Gain]
 
 
-#: The authors' simulation gain schedule (controller.md section 2.5, counter > 2000 rows).
+#: The authors' simulation gain schedule (docs/sources.md, "Stance gains").
 EARLY_STANCE = StanceGains((70, 70, 70), (20, 20, 20), (400, 100, 400), (50, 10, 50))
 FRONT_LATE_STANCE = StanceGains((150, 70, 200), (20, 20, 30), (400, 800, 400), (50, 50, 50))
 REAR_LATE_STANCE = StanceGains((70, 70, 70), (20, 20, 20), (400, 800, 400), (50, 50, 50))
 
 
 @section
-class ControllerParams:
-    """Every number of the controller.  Defaults: the authors' values (controller.md) except where a
-    comment says otherwise; each exception is in docs/deviations.md."""
+class TaskSpacePD:
+    """The task-space PD of the impulse and the authors' stance laws: the gain schedule by pair and stance
+    phase, the acceleration limits, and eq. 2's rate fed into the hip's desired velocity."""
 
-    mass: number(gt=1.0, le=100.0, unit="kg") = TOTAL_MASS  # SRB mass: the simulated model's (authors: 13.4)
-    inertia: tuple[Positive, Positive, Positive] = (0.132, 0.3475, 0.3775)  # SRB inertia, body frame, kg m^2
-    qp: QPWeights = field(default_factory=QPWeights)
-    slip: SlipCoefficients = field(default_factory=SlipCoefficients)
-    pitch: PitchReference = field(default_factory=PitchReference)
-    swing: SwingParameters = field(default_factory=SwingParameters)
-    mpc: MPCParameters = field(default_factory=MPCParameters)
-    stance_law: Literal["impulse", "authors", "mpc"] = "impulse"
     early_stance: StanceGains = EARLY_STANCE
     front_late_stance: StanceGains = FRONT_LATE_STANCE
     rear_late_stance: StanceGains = REAR_LATE_STANCE
     late_stance_phase: number(ge=0.0, le=1.0) = 0.39  # stance phase after which the "late" gains apply
     linear_acceleration_limit: tuple[Positive, Positive, Positive] = (70.0, 50.0, 90.0)  # m/s^2
     angular_acceleration_limit: tuple[Positive, Positive, Positive] = (160.0, 660.0, 160.0)  # rad/s^2
-    # hip target within +-(c0 + c1 v) m of the measured hip
-    hip_x_window: tuple[number(ge=0.0, unit="m"), number(ge=0.0, unit="s")] = (0.05, 0.01)
-    hip_y_window: number(ge=0.0, unit="m") = 0.05
-    velocity_window: tuple[Positive, Positive] = (1.9, 0.2)  # authors' law: v_des within +-(x, y) m/s of v
-    force_ramp: number(ge=0.0, le=100.0) = 5.0  # stance forces times tanh(c * stance fraction); 0 disables
-    stance_joint_kp: Gain = 0.8  # N m/rad
-    stance_joint_kd: Gain = 0.8  # N m s/rad
-    # The stance joint PD's rate target: "still" (0, the authors': the damping brakes the leg's sweep under
-    # a moving trunk, more the faster it runs) or "planted" (the joint rates that keep the foot where it
-    # is, so the damping only resists the foot sliding) or "commanded" (the rates of a planted foot under
-    # a trunk moving at the commanded velocity: the damping resists the trunk's departures from the
-    # command, at the physics rate, but does not brake the commanded motion).
-    stance_joint_target: Literal["still", "planted", "commanded"] = "still"
     hip_height_feedforward: bool = True  # feed eq. 2's dz/dt into the hip's desired velocity
-    # The authors' law: b_d's gravity term is g (theirs: the PD must make up the weight of the flights
-    # from its error) or, a documented change, g / (the fraction of the stride with a foot on the ground).
-    gravity_over_support: bool = False
-    # Impulse law.  Shape of the stance force profile, sin^p: p = 0.5 peaks at 1.31 times the mean (a
-    # half sine: 1.57), which keeps the A1's knees under 33.5 N m at the paper's short stances.
-    impulse_profile_exponent: number(gt=0.0, le=2.0) = 0.5
-    # Fraction c of the planned vertical forces' pitching moment the trunk follows (ImpulsePlan); the
-    # rest is cancelled with horizontal force.  1 lets the torso rotate freely, as the paper says.
+
+
+@section
+class ImpulseLaw:
+    """The impulse plan (``controller.stance.ImpulsePlan``): each stance pair's share of the stride's weight
+    impulse and the pitch oscillation it drives.  The impulse stance law applies it; the ``impulse`` pitch
+    reference is its free oscillation."""
+
+    # Shape of the stance force profile, sin^p: p = 0.5 peaks at 1.31 times the mean (a half sine: 1.57),
+    # which keeps the A1's knees under 33.5 N m at the paper's short stances.
+    profile_exponent: number(gt=0.0, le=2.0) = 0.5
+    # Fraction c of the planned vertical forces' pitching moment the trunk follows; the rest is cancelled
+    # with horizontal force.  1 lets the torso rotate freely, as the paper says.
     pitch_freedom: number(ge=0.0, le=1.0) = 1.0
     # ... but the planned peak-to-peak pitch stays within this (rad): the free oscillation grows as T^2,
     # and at T = 0.3 s it already swung the legs into the ground.  None: no limit.
@@ -186,6 +177,48 @@ class ControllerParams:
     pitch_force_kp: Gain = 100.0
     pitch_force_kd: Gain = 10.0
 
+
+@section
+class AuthorsLaw:
+    """What only the authors' stance law reads."""
+
+    velocity_window: tuple[Positive, Positive] = (1.9, 0.2)  # v_des within +-(x, y) m/s of v
+    # b_d's gravity term is g (theirs: the PD must make up the weight of the flights from its error) or, a
+    # documented change, g / (the fraction of the stride with a foot on the ground).
+    gravity_over_support: bool = False
+
+
+@section
+class ControllerParams:
+    """Every number of the controller, grouped by the law that reads it (``pd``: the impulse and the
+    authors' laws; ``impulse``; ``authors``; ``mpc``); the rest every law reads.  Defaults: the authors'
+    values (docs/sources.md) except where a comment says otherwise; each exception is in
+    docs/deviations.md.  The study's controller is ``conf/controller/reference.yaml``."""
+
+    mass: number(gt=1.0, le=100.0, unit="kg") = TOTAL_MASS  # SRB mass: the simulated model's (authors: 13.4)
+    inertia: tuple[Positive, Positive, Positive] = (0.132, 0.3475, 0.3775)  # SRB inertia, body frame, kg m^2
+    stance_law: Literal["impulse", "authors", "mpc"] = "impulse"
+    qp: QPWeights = field(default_factory=QPWeights)
+    slip: SlipCoefficients = field(default_factory=SlipCoefficients)
+    pitch: PitchReference = field(default_factory=PitchReference)
+    swing: SwingParameters = field(default_factory=SwingParameters)
+    pd: TaskSpacePD = field(default_factory=TaskSpacePD)
+    impulse: ImpulseLaw = field(default_factory=ImpulseLaw)
+    authors: AuthorsLaw = field(default_factory=AuthorsLaw)
+    mpc: MPCParameters = field(default_factory=MPCParameters)
+    # hip target within +-(c0 + c1 v) m of the measured hip
+    hip_x_window: tuple[number(ge=0.0, unit="m"), number(ge=0.0, unit="s")] = (0.05, 0.01)
+    hip_y_window: number(ge=0.0, unit="m") = 0.05
+    force_ramp: number(ge=0.0, le=100.0) = 5.0  # stance forces times tanh(c * stance fraction); 0 disables
+    stance_joint_kp: Gain = 0.8  # N m/rad
+    stance_joint_kd: Gain = 0.8  # N m s/rad
+    # The stance joint PD's rate target: "still" (0, the authors': the damping brakes the leg's sweep under
+    # a moving trunk, more the faster it runs) or "planted" (the joint rates that keep the foot where it
+    # is, so the damping only resists the foot sliding) or "commanded" (the rates of a planted foot under
+    # a trunk moving at the commanded velocity: the damping resists the trunk's departures from the
+    # command, at the physics rate, but does not brake the commanded motion).
+    stance_joint_target: Literal["still", "planted", "commanded"] = "still"
+
     def stance_record(self, control_dt: float, foot_plane_height: float) -> np.ndarray:
         """The ``STANCE`` record of these parameters."""
         rec = np.zeros(1, STANCE)
@@ -193,23 +226,23 @@ class ControllerParams:
         r["law"], r["pitch_law"] = STANCE_LAWS.index(self.stance_law), PITCH_LAWS.index(self.pitch.law)
         r["pitch_scale"], r["dt"] = self.pitch.scale, control_dt
         r["mass"], r["inertia"] = self.mass, self.inertia
-        r["pitch_force_kp"], r["pitch_force_kd"] = self.pitch_force_kp, self.pitch_force_kd
-        r["share_gain"], r["share_max"] = self.share_gain, self.share_max
+        r["pitch_force_kp"], r["pitch_force_kd"] = self.impulse.pitch_force_kp, self.impulse.pitch_force_kd
+        r["share_gain"], r["share_max"] = self.impulse.share_gain, self.impulse.share_max
         r["slip"] = (self.slip.a1, self.slip.a2, self.slip.a3, self.slip.a4)
-        r["foot_plane"], r["late_phase"] = foot_plane_height, self.late_stance_phase
-        r["feedforward"] = self.hip_height_feedforward
+        r["foot_plane"], r["late_phase"] = foot_plane_height, self.pd.late_stance_phase
+        r["feedforward"] = self.pd.hip_height_feedforward
         # (pair: front, rear) x (late: no, yes) x (kp, kd of the hip; kp, kd of the orientation) x xyz
         rows = {
             k: np.array([g.kp_position, g.kd_position, g.kp_orientation, g.kd_orientation], dtype=float)
-            for k, g in (("early", self.early_stance), ("front", self.front_late_stance),
-                         ("rear", self.rear_late_stance))
+            for k, g in (("early", self.pd.early_stance), ("front", self.pd.front_late_stance),
+                         ("rear", self.pd.rear_late_stance))
         }  # fmt: skip
         r["gains"] = np.array([[rows["early"], rows[pair]] for pair in ("front", "rear")])
-        r["linear_limit"], r["angular_limit"] = self.linear_acceleration_limit, self.angular_acceleration_limit
-        r["velocity_window"], r["hip_x"] = self.velocity_window, HIP_X
+        r["linear_limit"], r["angular_limit"] = self.pd.linear_acceleration_limit, self.pd.angular_acceleration_limit
+        r["velocity_window"], r["hip_x"] = self.authors.velocity_window, HIP_X
         r["force_ramp"], r["stance_kp"], r["stance_kd"] = self.force_ramp, self.stance_joint_kp, self.stance_joint_kd
-        r["planted"] = ("still", "planted", "commanded").index(self.stance_joint_target)
-        r["gravity_over_support"] = self.gravity_over_support
+        r["planted"] = RATE_TARGETS.index(self.stance_joint_target)
+        r["gravity_over_support"] = self.authors.gravity_over_support
         return rec
 
 
@@ -217,9 +250,18 @@ class ControllerParams:
 
 
 @njit(cache=True)
-def plan_tick(state: np.ndarray, tick: np.ndarray, refs: np.ndarray, gait: np.ndarray, law: np.ndarray,
-              plan: np.ndarray, t: float, speed: float, speed_rate: float,
-              stride_base: int) -> tuple[int, int, int]:  # fmt: skip
+def plan_tick(
+    state: np.ndarray,
+    tick: np.ndarray,
+    refs: np.ndarray,
+    gait: np.ndarray,
+    law: np.ndarray,
+    plan: np.ndarray,
+    t: float,
+    speed: float,
+    speed_rate: float,
+    stride_base: int,
+) -> tuple[int, int, int]:
     """Steps 1-3 up to the QP at gait time ``t`` (s), commanded ``speed`` (m/s) and its rate (m/s^2), with
     ``stride_base`` strides in the gaits before this one: the gait phase, the pitch reference, the
     references, the stride count and stance pair, and the stance pair's hip reference and wrench
@@ -228,11 +270,11 @@ def plan_tick(state: np.ndarray, tick: np.ndarray, refs: np.ndarray, gait: np.nd
     out, g, c = tick[0], gait[0], law[0]
     out.time, out.speed_cmd, out.speed_rate, out.stride_base = t, speed, speed_rate, stride_base
     mask = gait_phase(gait, t, tick)
-    if c.pitch_law == 0:
+    if c.pitch_law == PITCH_IMPULSE:
         pitch_ref, pitch_rate_ref = plan_pitch(plan[0].angle, plan[0].rate, out.stride_phase)
         pitch_ref *= c.pitch_scale
         pitch_rate_ref *= c.pitch_scale
-    elif c.pitch_law == 1:
+    elif c.pitch_law == PITCH_AUTHORS:
         pitch_ref, pitch_rate_ref = authors_pitch(out.speed_cmd, out.stride_phase, c.pitch_scale), 0.0
     else:
         pitch_ref, pitch_rate_ref = 0.0, 0.0
@@ -252,10 +294,22 @@ def plan_tick(state: np.ndarray, tick: np.ndarray, refs: np.ndarray, gait: np.nd
             out.qp_force[leg, i] = 0.0
     out.qp_ok = 1
     if pair:
-        if c.law == 0:
-            impulse_stance(state, tick, refs, gait, law, plan, pair == 2, t, out.speed_cmd, out.speed_rate,
-                           pitch_ref, pitch_rate_ref)  # fmt: skip
-        elif c.law == 1:
+        if c.law == LAW_IMPULSE:
+            impulse_stance(
+                state,
+                tick,
+                refs,
+                gait,
+                law,
+                plan,
+                pair == 2,
+                t,
+                out.speed_cmd,
+                out.speed_rate,
+                pitch_ref,
+                pitch_rate_ref,
+            )
+        elif c.law == LAW_AUTHORS:
             authors_stance(state, tick, refs, gait, law, pair == 2, t, out.speed_cmd)
         else:  # the MPC: its wrench comes from its plan (``controller.mpc.plan_wrench``); eq. 2 for the log
             stance_reference(tick, refs, gait, pair == 2, t, out.speed_cmd, law)
@@ -277,8 +331,9 @@ def foot_slip_rates(jacobian: np.ndarray, foot_velocity: np.ndarray) -> np.ndarr
 
 
 @njit(cache=True)
-def touchdown_servo(mem, leg: int, stance: bool, sensed: bool, phase: float, swing_time: float,
-                    stance_time: float, dt: float, sw) -> None:  # fmt: skip
+def touchdown_servo(
+    mem, leg: int, stance: bool, sensed: bool, phase: float, swing_time: float, stance_time: float, dt: float, sw
+) -> None:
     """Time each landing against the schedule from the foot sensor (at the tick: a contact first seen at
     this tick's state happened within the tick before, -dt/2 on average) and move the leg's next swing
     end height (``mem.trim``, m) by ``sw.servo`` of the error times the descent speed: a foot that landed
@@ -315,9 +370,9 @@ def stance_reserve(state: np.ndarray, refs: np.ndarray, law: np.ndarray) -> np.n
     out = np.empty(12)
     minus_v = -refs[0].v_cmd
     for leg in range(4):
-        if c.planted == 1:
+        if c.planted == RATE_PLANTED:
             rates = foot_slip_rates(s.leg_jacobian[leg], s.foot_velocity[leg])
-        elif c.planted == 2:
+        elif c.planted == RATE_COMMANDED:
             target = foot_slip_rates(s.leg_jacobian[leg], minus_v)
             rates = s.joint_velocity[3 * leg : 3 * leg + 3] - target
         else:
@@ -328,8 +383,15 @@ def stance_reserve(state: np.ndarray, refs: np.ndarray, law: np.ndarray) -> np.n
 
 
 @njit(cache=True)
-def legs(state: np.ndarray, tick: np.ndarray, refs: np.ndarray, memory: np.ndarray, swing: np.ndarray,
-         law: np.ndarray, gait: np.ndarray) -> None:  # fmt: skip
+def legs(
+    state: np.ndarray,
+    tick: np.ndarray,
+    refs: np.ndarray,
+    memory: np.ndarray,
+    swing: np.ndarray,
+    law: np.ndarray,
+    gait: np.ndarray,
+) -> None:
     """Steps 4-5: the joint commands of the four legs into ``tick``.  Stance legs (scheduled): -J^T of the
     QP's forces (the tick's ``qp_force``) with the force ramp, joint targets where the leg is, the stance
     joint gains.
@@ -357,8 +419,9 @@ def legs(state: np.ndarray, tick: np.ndarray, refs: np.ndarray, memory: np.ndarr
         stance_time = g.duty[leg] * g.stride_duration
         swing_time = (1.0 - g.duty[leg]) * g.stride_duration
         if sw.servo > 0.0 and s.has_sensor:
-            touchdown_servo(mem, leg, contact, s.foot_contact[leg] != 0, out.leg_phase[leg], swing_time,
-                            stance_time, c.dt, sw)  # fmt: skip
+            touchdown_servo(
+                mem, leg, contact, s.foot_contact[leg] != 0, out.leg_phase[leg], swing_time, stance_time, c.dt, sw
+            )
         for i in range(3):
             out.foot_target[leg, i] = s.foot_position[leg, i]
             out.q_des[j0 + i] = s.joint_position[j0 + i]
@@ -366,22 +429,40 @@ def legs(state: np.ndarray, tick: np.ndarray, refs: np.ndarray, memory: np.ndarr
             out.kp[j0 + i] = c.stance_kp
             out.kd[j0 + i] = c.stance_kd
             out.tau_ff[j0 + i] = 0.0
-        if contact and c.planted == 1:
+        if contact and c.planted == RATE_PLANTED:
             slip = foot_slip_rates(s.leg_jacobian[leg], s.foot_velocity[leg])
             for i in range(3):
                 out.qd_des[j0 + i] = s.joint_velocity[j0 + i] - slip[i]
-        elif contact and c.planted == 2:
+        elif contact and c.planted == RATE_COMMANDED:
             # the rates of a planted foot under a trunk moving at the command (J qd = -v)
             v = refs[0].v_cmd
             rates = foot_slip_rates(s.leg_jacobian[leg], -v)
             for i in range(3):
                 out.qd_des[j0 + i] = rates[i]
         if contact:
-            stance_torque(s.leg_jacobian[leg], forces[leg], c.force_ramp, mem.stance_ticks[leg], c.dt, stance_time,
-                          out.tau_ff[j0 : j0 + 3])  # fmt: skip
+            stance_torque(
+                s.leg_jacobian[leg],
+                forces[leg],
+                c.force_ramp,
+                mem.stance_ticks[leg],
+                c.dt,
+                stance_time,
+                out.tau_ff[j0 : j0 + 3],
+            )
         if swinging:
-            swing_leg(state, leg, mem.swing_start[leg], out.leg_phase[leg], stance_time, swing_time,
-                      refs[0].heading, refs[0].v_cmd, swing, tick, mem.trim[leg])  # fmt: skip
+            swing_leg(
+                state,
+                leg,
+                mem.swing_start[leg],
+                out.leg_phase[leg],
+                stance_time,
+                swing_time,
+                refs[0].heading,
+                refs[0].v_cmd,
+                swing,
+                tick,
+                mem.trim[leg],
+            )
 
 
 # --- the controller ---------------------------------------------------------------------------------------
@@ -499,9 +580,9 @@ class Controller:
                 com_x,
                 HIP_X,
                 p.pitch.mean_pitch,
-                p.impulse_profile_exponent,
-                p.pitch_freedom,
-                p.max_pitch_amplitude,
+                p.impulse.profile_exponent,
+                p.impulse.pitch_freedom,
+                p.impulse.max_pitch_amplitude,
             )
             self._plans[gait] = plan
         return plan.record

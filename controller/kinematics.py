@@ -70,8 +70,9 @@ def new_state() -> np.ndarray:
 
 
 @njit(cache=True)
-def robot_state(qpos: np.ndarray, qvel: np.ndarray, belt_x: float, belt_v: float, tree: np.ndarray,
-                state: np.ndarray, time: float) -> bool:  # fmt: skip
+def robot_state(
+    qpos: np.ndarray, qvel: np.ndarray, belt_x: float, belt_v: float, tree: np.ndarray, state: np.ndarray, time: float
+) -> bool:
     """Fill ``state`` (a ``STATE`` record; not its foot contacts) with the controller's view of the robot at
     ``time`` (s) from MuJoCo's ``qpos`` / ``qvel``: base pose and velocity (angular velocity rotated from MuJoCo's
     body frame to the world), joints, foot-sphere centres, their velocities and world-aligned leg

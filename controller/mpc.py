@@ -86,18 +86,36 @@ class MPCParameters:
     groups: Literal["pairs", "feet"] = "pairs"
 
 
-def settings_record(p: MPCParameters, mass: float, inertia, slip, foot_plane: float, hip_x: float,
-                    neutral: np.ndarray, pitch_scale: float) -> np.ndarray:  # fmt: skip
+def settings_record(
+    p: MPCParameters,
+    mass: float,
+    inertia,
+    slip,
+    foot_plane: float,
+    hip_x: float,
+    neutral: np.ndarray,
+    pitch_scale: float,
+) -> np.ndarray:
     """The ``SETTINGS`` record of the MPC's parameters and the robot's model; ``pitch_scale``: the share of
     the gait's free pitch oscillation the pitch reference asks for (``ControllerParams.pitch.scale``)."""
     rec = np.zeros(1, SETTINGS)
     r = rec[0]
     r["steps"], r["horizon_strides"] = p.steps, p.horizon_strides
     r["weights"] = (
-        p.roll_weight, p.pitch_weight, p.yaw_weight, p.position_weight, p.lateral_position_weight,
-        p.hip_height_weight, p.hip_height_weight, p.roll_rate_weight, p.pitch_rate_weight, p.yaw_rate_weight,
-        p.speed_weight, p.lateral_speed_weight, p.vertical_speed_weight,
-    )  # fmt: skip
+        p.roll_weight,
+        p.pitch_weight,
+        p.yaw_weight,
+        p.position_weight,
+        p.lateral_position_weight,
+        p.hip_height_weight,
+        p.hip_height_weight,
+        p.roll_rate_weight,
+        p.pitch_rate_weight,
+        p.yaw_rate_weight,
+        p.speed_weight,
+        p.lateral_speed_weight,
+        p.vertical_speed_weight,
+    )
     r["pitch_scale"], r["force_weight"] = pitch_scale, p.force_weight
     r["friction"], r["max_normal_force"], r["min_load"] = p.friction, p.max_normal_force, p.min_load
     r["touchdown_rate_weight"] = p.touchdown_rate_weight
@@ -112,8 +130,15 @@ def settings_record(p: MPCParameters, mass: float, inertia, slip, foot_plane: fl
 
 
 @_jit
-def store_plan(plan: np.ndarray, x: np.ndarray, count: int, group: np.ndarray, touchdown: np.ndarray,
-               duration: np.ndarray, t0: float) -> None:  # fmt: skip
+def store_plan(
+    plan: np.ndarray,
+    x: np.ndarray,
+    count: int,
+    group: np.ndarray,
+    touchdown: np.ndarray,
+    duration: np.ndarray,
+    t0: float,
+) -> None:
     """The solution ``x`` (the profile coefficients of each stance) into ``plan``."""
     p = plan[0]
     p.t0, p.count, p.valid = t0, count, 1
@@ -144,8 +169,9 @@ def plan_force(plan: np.ndarray, group: int, t: float, out: np.ndarray) -> bool:
 
 
 @_jit
-def plan_wrench(state: np.ndarray, tick: np.ndarray, groups: np.ndarray, plan: np.ndarray, settings: np.ndarray,
-                t: float) -> None:  # fmt: skip
+def plan_wrench(
+    state: np.ndarray, tick: np.ndarray, groups: np.ndarray, plan: np.ndarray, settings: np.ndarray, t: float
+) -> None:
     """The desired wrench of this tick (gait time ``t``) into ``tick.wrench``: the plan's forces of the
     groups scheduled in stance, at their feet's midpoints, about the COM; plus the roll PD's moment."""
     s, out, gr, c = state[0], tick[0], groups[0], settings[0]
@@ -253,8 +279,17 @@ class PredictiveStance:
             return self._since >= self.params.period_ticks
         return stride_tick % self.params.period_ticks == 0 and self._since > 0
 
-    def solve(self, state: np.ndarray, gait, t0: float, speed: float, speed_rate: float, pitch_plan,
-              heading_yaw: float, hip_bias: np.ndarray | None = None) -> bool:  # fmt: skip
+    def solve(
+        self,
+        state: np.ndarray,
+        gait,
+        t0: float,
+        speed: float,
+        speed_rate: float,
+        pitch_plan,
+        heading_yaw: float,
+        hip_bias: np.ndarray | None = None,
+    ) -> bool:
         """A new plan from the robot-state record ``state`` at gait time ``t0`` (s) of ``gait``
         (``PeriodicGait``) with the gait's pitch reference ``pitch_plan`` (a ``controller.stance.PLAN``
         record) and the hip references ``hip_bias`` (m, front and rear; ``hip_bias``) above eq. 2; False

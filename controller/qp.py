@@ -8,8 +8,8 @@ lam stacks the ground reaction forces (ground on foot, world frame, N) of the st
 feet are eliminated from the problem rather than pinned to zero by equality rows.  A (6 x 3k) maps the
 forces to the wrench about the COM, [I; [r_i]x], with r_i the foot position relative to the COM (world,
 m); b_d = [m (a_des - g); R I_b R^T alpha_des] is the desired wrench.  lam_prev is the previous solve's
-force of each foot (zero for a foot that was swinging).  Weights are the authors' (controller.md
-section 3): W1 = diag(20, 20, 50, 450, 450, 450), W2 = diag(10, 10, 4) per foot, W3 = 3 I, alpha 0.001,
+force of each foot (zero for a foot that was swinging).  Weights are the authors' (docs/sources.md,
+"Force distribution (QP)"): W1 = diag(20, 20, 50, 450, 450, 450), W2 = diag(10, 10, 4) per foot, W3 = 3 I, alpha 0.001,
 beta 0.1; mu = 0.6 on every foot (the paper).
 
 One PIQP solver is kept per stance set (its dimensions are fixed), set up on first use and updated
@@ -61,8 +61,16 @@ class QPResult:
 
 
 @njit(cache=True)
-def qp_cost(feet: np.ndarray, com: np.ndarray, legs: np.ndarray, w1: np.ndarray, regularisation: np.ndarray,
-            b_d: np.ndarray, previous: np.ndarray, smooth: float) -> tuple[np.ndarray, np.ndarray]:  # fmt: skip
+def qp_cost(
+    feet: np.ndarray,
+    com: np.ndarray,
+    legs: np.ndarray,
+    w1: np.ndarray,
+    regularisation: np.ndarray,
+    b_d: np.ndarray,
+    previous: np.ndarray,
+    smooth: float,
+) -> tuple[np.ndarray, np.ndarray]:
     """(Hessian, gradient) of the force QP (module docstring) over the stance feet ``legs``, with foot
     positions ``feet`` (4, 3) taken relative to ``com``: A^T W1 A + diag(regularisation) and
     -A^T W1 b_d - smooth lam_prev.  The Hessian is symmetric, so it is returned as a Fortran-ordered
@@ -113,8 +121,15 @@ def qp_unpack(x: np.ndarray, legs: np.ndarray, forces: np.ndarray, previous: np.
 
 
 @njit(cache=True)
-def tick_cost(state: np.ndarray, tick: np.ndarray, legs: np.ndarray, w1: np.ndarray, regularisation: np.ndarray,
-              previous: np.ndarray, smooth: float) -> tuple[np.ndarray, np.ndarray]:  # fmt: skip
+def tick_cost(
+    state: np.ndarray,
+    tick: np.ndarray,
+    legs: np.ndarray,
+    w1: np.ndarray,
+    regularisation: np.ndarray,
+    previous: np.ndarray,
+    smooth: float,
+) -> tuple[np.ndarray, np.ndarray]:
     """``qp_cost`` for a control tick: the feet and COM of the robot-state record ``state``, the desired
     wrench of the tick record ``tick``."""
     s = state[0]
@@ -132,8 +147,9 @@ _NO_RESERVE = np.zeros(0)
 
 
 @njit(cache=True)
-def qp_constraints(legs: np.ndarray, mu: float, leg_jacobians: np.ndarray, limit: float,
-                   reserve: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:  # fmt: skip
+def qp_constraints(
+    legs: np.ndarray, mu: float, leg_jacobians: np.ndarray, limit: float, reserve: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """G, h_l, h_u of the stance set ``legs``: 4 friction rows per stance foot (|lam_x|, |lam_y| <= mu lam_z),
     then, with ``leg_jacobians`` (4, 3, 3; empty: none), 3 torque rows per stance leg, |-J^T lam| <= the
     ``limit`` less ``reserve`` ((12,) N m per joint, kept for the joint PD; empty: none), at least a fifth
@@ -235,8 +251,14 @@ class ForceQP:
             entry = self._entries[(mask, torque_rows)] = [legs, self._regularisation[len(legs)], None, torque_rows]
         return entry
 
-    def _run(self, entry, hessian: np.ndarray, gradient: np.ndarray, leg_jacobians: np.ndarray | None,
-             reserve: np.ndarray | None = None):  # fmt: skip
+    def _run(
+        self,
+        entry,
+        hessian: np.ndarray,
+        gradient: np.ndarray,
+        leg_jacobians: np.ndarray | None,
+        reserve: np.ndarray | None = None,
+    ):
         """Set up (first time) or update the stance set's solver and solve; returns the solution or None."""
         legs, _, solver, torque_rows = entry
         if solver is None:
@@ -291,8 +313,14 @@ class ForceQP:
         finally:
             self.solve_time += time.perf_counter() - t0
 
-    def solve_tick(self, mask: int, state: np.ndarray, tick: np.ndarray, leg_jacobians: np.ndarray | None,
-                   reserve: np.ndarray | None = None) -> bool:  # fmt: skip
+    def solve_tick(
+        self,
+        mask: int,
+        state: np.ndarray,
+        tick: np.ndarray,
+        leg_jacobians: np.ndarray | None,
+        reserve: np.ndarray | None = None,
+    ) -> bool:
         """The control tick's forces: for the stance set ``mask`` (nonzero) and the desired wrench in the
         tick record ``tick``, into its ``qp_force`` (zero on the other feet, as the tick starts); the feet
         and COM from the robot-state record ``state``; ``reserve``: the torque per joint the torque rows

@@ -34,10 +34,10 @@ from numba import njit
 
 from controller.linalg import mat_vec
 from controller.stance import plan_pitch, slip_height
+from robot.constants import GRAVITY
 from robot.legs import ik, jacobian
 
 _jit = njit(cache=True)
-GRAVITY = 9.81
 MAX_STEPS = 64
 MAX_GROUPS = 4
 
@@ -72,8 +72,9 @@ SETTINGS = np.dtype(
 )
 
 #: the contact groups of a gait (``contact_groups``): legs (-1: none), the group's schedule
-GROUPS = np.dtype([("count", "i8"), ("legs", "i8", (MAX_GROUPS, 2)), ("offset", "f8", MAX_GROUPS),
-                   ("duty", "f8", MAX_GROUPS)])  # fmt: skip
+GROUPS = np.dtype(
+    [("count", "i8"), ("legs", "i8", (MAX_GROUPS, 2)), ("offset", "f8", MAX_GROUPS), ("duty", "f8", MAX_GROUPS)]
+)
 
 MAX_STANCES = 12  # stances of all groups that overlap one horizon
 BASES = 3  # the force profile of a stance: sum_b c_b sin(b pi s), s the stance phase
@@ -170,9 +171,18 @@ def _basis_integral(b: int, t_st: float, s_a: float, s_b: float) -> float:
 
 
 @_jit
-def mpc_model(state: np.ndarray, groups: np.ndarray, settings: np.ndarray, stride_duration: float, t0: float,
-              speed: float, speed_rate: float, pitch_plan: np.ndarray, heading_yaw: float,
-              hip_bias: np.ndarray):  # fmt: skip
+def mpc_model(
+    state: np.ndarray,
+    groups: np.ndarray,
+    settings: np.ndarray,
+    stride_duration: float,
+    t0: float,
+    speed: float,
+    speed_rate: float,
+    pitch_plan: np.ndarray,
+    heading_yaw: float,
+    hip_bias: np.ndarray,
+):
     """The prediction of one solve at gait time ``t0`` (s) with the commanded forward ``speed`` (m/s)
     changing at ``speed_rate`` (m/s^2), for the force profile coefficients of every stance in the horizon
     (3 components x ``BASES``): (outputs without forces (steps, 13), their response to the coefficients
@@ -393,9 +403,19 @@ def weighted_gram(rows: np.ndarray, weights: np.ndarray, error: np.ndarray) -> t
 
 
 @_jit
-def mpc_problem(state: np.ndarray, groups: np.ndarray, settings: np.ndarray, stride_duration: float, t0: float,
-                speed: float, speed_rate: float, pitch_plan: np.ndarray, heading_yaw: float,
-                previous: np.ndarray, hip_bias: np.ndarray):  # fmt: skip
+def mpc_problem(
+    state: np.ndarray,
+    groups: np.ndarray,
+    settings: np.ndarray,
+    stride_duration: float,
+    t0: float,
+    speed: float,
+    speed_rate: float,
+    pitch_plan: np.ndarray,
+    heading_yaw: float,
+    previous: np.ndarray,
+    hip_bias: np.ndarray,
+):
     """The condensed QP of one solve (``mpc_model``): (P, c, G, h_u, count, group, touchdown, duration).
     ``previous``: the last plan (a ``PLAN`` record), whose force now a new plan should not jump from;
     ``hip_bias``: ``mpc_model``'s."""

@@ -4,7 +4,7 @@ stance legs' torques.
 
 Frames: world (x forward, y left, z up) unless a name says body or heading (the yaw-only frame).  Heights
 of the SLIP law are measured to the plane of the foot-sphere centres, as the authors' estimator measures
-them (controller.md section 6): a3 = 0.30 m is the hip height above the foot centres, about 0.02 m less
+them (docs/sources.md, "State and heights"): a3 = 0.30 m is the hip height above the foot centres, about 0.02 m less
 than above the ground.  Forces N, moments N m about the whole-body centre of mass.
 
 Two laws give the desired wrench of the stance pair (``ControllerParams.stance_law``):
@@ -28,17 +28,17 @@ import numpy as np
 from numba import njit
 
 from controller.linalg import cross, mat_mul, mat_tvec, mat_vec, pitch_of, rotation_log
+from robot.constants import GRAVITY
 from robot.schema import number, section
 
 _jit = njit(cache=True)
-GRAVITY = 9.81  # m/s^2
 
 # --- paper eq. 2 ------------------------------------------------------------------------------------------
 
 
 @section
 class SlipCoefficients:
-    """Coefficients of paper eq. 2 (the authors' values, controller.md section 2.2): dip amplitude
+    """Coefficients of paper eq. 2 (the authors' values, docs/sources.md, "Hip-height law (eq. 2)"): dip amplitude
     a1 + a2 v (m), offset a3 - a4 v (m), v the commanded forward speed (m/s)."""
 
     a1: number(ge=0.0, le=0.1, unit="m") = 0.01
@@ -91,8 +91,9 @@ REFERENCE = np.dtype(
 
 
 @_jit
-def references(state: np.ndarray, refs: np.ndarray, speed: float, dt: float, pitch_ref: float,
-               pitch_rate_ref: float) -> None:  # fmt: skip
+def references(
+    state: np.ndarray, refs: np.ndarray, speed: float, dt: float, pitch_ref: float, pitch_rate_ref: float
+) -> None:
     """Step 2 of a tick: the heading frame (the commanded yaw: the trunk's when the controller started, as
     the authors' controller holds it), the commanded velocity along it, the desired orientation (heading,
     then ``pitch_ref`` about its y) and angular velocity; and the pair hip targets, which integrate the
@@ -175,12 +176,16 @@ STANCE = np.dtype(
         ("force_ramp", "f8"),  # stance forces times tanh(c * stance fraction); 0 disables
         ("stance_kp", "f8"),  # stance legs' joint PD, N m/rad
         ("stance_kd", "f8"),  # N m s/rad
-        ("planted", "i8"),  # the stance joint PD's rate target: 0 still, 1 the foot planted, 2 commanded
+        ("planted", "i8"),  # the stance joint PD's rate target, an index of RATE_TARGETS
         ("gravity_over_support", "u1"),  # the authors' law: b_d's gravity g / (support fraction)
     ]
 )
-STANCE_LAWS = ("impulse", "authors", "mpc")
-PITCH_LAWS = ("impulse", "authors", "level")
+STANCE_LAWS = ("impulse", "authors", "mpc")  # ``ControllerParams.stance_law``, by its record index:
+LAW_IMPULSE, LAW_AUTHORS, LAW_MPC = (STANCE_LAWS.index(n) for n in STANCE_LAWS)
+PITCH_LAWS = ("impulse", "authors", "level")  # ``PitchReference.law``, by its record index:
+PITCH_IMPULSE, PITCH_AUTHORS, PITCH_LEVEL = (PITCH_LAWS.index(n) for n in PITCH_LAWS)
+RATE_TARGETS = ("still", "planted", "commanded")  # ``ControllerParams.stance_joint_target``, by index:
+RATE_STILL, RATE_PLANTED, RATE_COMMANDED = (RATE_TARGETS.index(n) for n in RATE_TARGETS)
 
 
 @section
@@ -200,7 +205,7 @@ class PitchReference:
 
 @_jit
 def authors_pitch(speed: float, stride_phase: float, scale: float) -> float:
-    """The authors' simulation pitch reference (controller.md section 2.4: piecewise in v, continuous at
+    """The authors' simulation pitch reference (docs/sources.md, "Pitch reference": piecewise in v, continuous at
     v = 2 m/s, fitted to their T = 0.26 s, gamma = 0.4 gait): mean + amplitude cos(2 pi phase - lag),
     times ``scale``, rad."""
     v = speed
@@ -221,7 +226,7 @@ def planned_force(
     stance of ``duty`` stride_duration, sin^exponent profile normalised by its mean ``profile_mean``."""
     share = min(max(share, 0.0), 1.0)
     frac = min(max(t / (duty * stride_duration), 0.0), 1.0)
-    return share * mass * 9.81 / duty / profile_mean * math.sin(math.pi * frac) ** exponent
+    return share * mass * GRAVITY / duty / profile_mean * math.sin(math.pi * frac) ** exponent
 
 
 @_jit
@@ -337,10 +342,21 @@ class ImpulsePlan:
 
 
 @_jit
-def impulse_wrench(state: np.ndarray, contact: np.ndarray, rear: bool, refs: np.ndarray, hip_des: np.ndarray,
-                   hip_vel_des: np.ndarray, gains: np.ndarray, law: np.ndarray, plan: np.ndarray,
-                   time_in_stance: float, speed_rate_acc: float, pitch_ref: float,
-                   pitch_rate_ref: float) -> np.ndarray:  # fmt: skip
+def impulse_wrench(
+    state: np.ndarray,
+    contact: np.ndarray,
+    rear: bool,
+    refs: np.ndarray,
+    hip_des: np.ndarray,
+    hip_vel_des: np.ndarray,
+    gains: np.ndarray,
+    law: np.ndarray,
+    plan: np.ndarray,
+    time_in_stance: float,
+    speed_rate_acc: float,
+    pitch_ref: float,
+    pitch_rate_ref: float,
+) -> np.ndarray:
     """Desired wrench (force; moment about the COM; world, N and N m) of the stance pair (front, or
     ``rear``) under the impulse law (module docstring).  ``gains`` (4, 3): kp, kd of the hip position
     and kp, kd of the orientation; ``law``: the ``STANCE`` record; ``plan``: the gait's ``PLAN``."""
@@ -366,8 +382,15 @@ def impulse_wrench(state: np.ndarray, contact: np.ndarray, rear: bool, refs: np.
     # vertical: the planned impulse with the pitch-corrected share, plus the stance hip's PD on eq. 2
     shift = min(max(c.share_gain * pitch_error, -c.share_max), c.share_max)
     share = pl.share_rear + shift if rear else pl.share_front - shift
-    fz_plan = planned_force(share, m, pl.duty_rear if rear else pl.duty_front, pl.stride_duration, pl.profile_mean,
-                            pl.exponent, time_in_stance)  # fmt: skip
+    fz_plan = planned_force(
+        share,
+        m,
+        pl.duty_rear if rear else pl.duty_front,
+        pl.stride_duration,
+        pl.profile_mean,
+        pl.exponent,
+        time_in_stance,
+    )
     hip_body = np.empty(3)
     for i in range(3):
         hip_body[i] = (-1.0 if rear else 1.0) * c.hip_x * rotation[i, 0]
@@ -413,8 +436,9 @@ def impulse_wrench(state: np.ndarray, contact: np.ndarray, rear: bool, refs: np.
 
 
 @_jit
-def stance_reference(tick: np.ndarray, refs: np.ndarray, gait: np.ndarray, rear: bool, t: float, speed: float,
-                     law: np.ndarray) -> tuple[float, float, float, int]:  # fmt: skip
+def stance_reference(
+    tick: np.ndarray, refs: np.ndarray, gait: np.ndarray, rear: bool, t: float, speed: float, law: np.ndarray
+) -> tuple[float, float, float, int]:
     """The stance pair's (front, or ``rear``) hip reference of paper eq. 2 over its hip target, into
     ``tick`` (``hip_height_ref``, ``hip_ref``).  Returns (time in stance of the pair's leading leg, s;
     its stance duration, s; eq. 2's rate, m/s; whether the late gains apply)."""
@@ -434,9 +458,20 @@ def stance_reference(tick: np.ndarray, refs: np.ndarray, gait: np.ndarray, rear:
 
 
 @_jit
-def impulse_stance(state: np.ndarray, tick: np.ndarray, refs: np.ndarray, gait: np.ndarray, law: np.ndarray,
-                   plan: np.ndarray, rear: bool, t: float, speed: float, speed_rate: float, pitch_ref: float,
-                   pitch_rate_ref: float) -> None:  # fmt: skip
+def impulse_stance(
+    state: np.ndarray,
+    tick: np.ndarray,
+    refs: np.ndarray,
+    gait: np.ndarray,
+    law: np.ndarray,
+    plan: np.ndarray,
+    rear: bool,
+    t: float,
+    speed: float,
+    speed_rate: float,
+    pitch_ref: float,
+    pitch_rate_ref: float,
+) -> None:
     """Step 3 under the impulse law, up to the QP: the hip reference of paper eq. 2 (``stance_reference``),
     the gain case and the impulse law's wrench, into ``tick`` (``hip_height_ref``, ``hip_ref``,
     ``wrench``)."""
@@ -447,15 +482,36 @@ def impulse_stance(state: np.ndarray, tick: np.ndarray, refs: np.ndarray, gait: 
     hip_vel_des[2] = zd if c.feedforward else 0.0
     speed_rate_acc = speed_rate / max(2.0 * stance_duration / g.stride_duration, 0.05)
     k = 1 if rear else 0
-    wrench = impulse_wrench(state, out.contact, rear, refs, out.hip_ref, hip_vel_des, c.gains[k, late], law, plan,
-                            t_stance, speed_rate_acc, pitch_ref, pitch_rate_ref)  # fmt: skip
+    wrench = impulse_wrench(
+        state,
+        out.contact,
+        rear,
+        refs,
+        out.hip_ref,
+        hip_vel_des,
+        c.gains[k, late],
+        law,
+        plan,
+        t_stance,
+        speed_rate_acc,
+        pitch_ref,
+        pitch_rate_ref,
+    )
     for i in range(6):
         out.wrench[i] = wrench[i]
 
 
 @_jit
-def authors_stance(state: np.ndarray, tick: np.ndarray, refs: np.ndarray, gait: np.ndarray, law: np.ndarray,
-                   rear: bool, t: float, speed: float) -> None:  # fmt: skip
+def authors_stance(
+    state: np.ndarray,
+    tick: np.ndarray,
+    refs: np.ndarray,
+    gait: np.ndarray,
+    law: np.ndarray,
+    rear: bool,
+    t: float,
+    speed: float,
+) -> None:
     """Step 3 under the authors' law, up to the QP: the hip reference of paper eq. 2, then PD accelerations
     of the trunk origin towards the COM reference that the hip reference implies (paper section II.C:
     r_com = r_hip + r_com/hip, v_com = v_hip + omega x r_com/hip), b_d = [m (a - g); R I R^T alpha],
@@ -500,8 +556,15 @@ def authors_stance(state: np.ndarray, tick: np.ndarray, refs: np.ndarray, gait: 
 
 
 @_jit
-def stance_torque(jacobian: np.ndarray, force: np.ndarray, ramp_rate: float, ticks: int, dt: float,
-                  stance_duration: float, tau: np.ndarray) -> None:  # fmt: skip
+def stance_torque(
+    jacobian: np.ndarray,
+    force: np.ndarray,
+    ramp_rate: float,
+    ticks: int,
+    dt: float,
+    stance_duration: float,
+    tau: np.ndarray,
+) -> None:
     """A stance leg's joint torques tau = -J^T lam (``force`` lam: ground on foot, world, N; ``jacobian``
     world-aligned d foot / d leg joints) times the authors' force ramp tanh(c t / t_stance), t = ``ticks``
     control ticks of ``dt`` s since touchdown (``ramp_rate`` c; 0 disables), into ``tau`` (3,), N m."""

@@ -1,7 +1,7 @@
 """Swing legs: a cycloid foot trajectory from lift-off to a Raibert foot placement, followed by a Cartesian
 PD force through J^T and joint targets from the leg's inverse kinematics.
 
-Positions in the world frame (m), velocities m/s, times s.  The authors' law (controller.md section 4):
+Positions in the world frame (m), velocities m/s, times s.  The authors' law (docs/sources.md, "Swing leg"):
 x and y follow a cycloid start + (end - start)(s - sin s)/(2 pi), z rises by the step height h with
 (1 - cos s)/2, with s = 2 pi * swing phase; the end point is recomputed every tick (neutral-point
 stepping plus a small feedback on the speed error).
@@ -24,6 +24,7 @@ from robot.schema import Gain, number, section
 
 _jit = njit(cache=True)
 PROFILES = ("cycloid", "cubic", "trapezoid")  # the swing's horizontal profiles, by their record index
+PROFILE_CYCLOID, PROFILE_CUBIC, PROFILE_TRAPEZOID = (PROFILES.index(n) for n in PROFILES)
 
 #: the swing parameters as the compiled legs read them (``SwingParameters.record``): per leg the
 #: foothold's neutral point (heading frame, from the trunk origin), the hip joint (trunk frame), the
@@ -69,7 +70,7 @@ COULOMB_RATE = 0.5
 
 @section
 class SwingParameters:
-    """The swing legs' law and gains (authors' values, controller.md section 4, except where noted)."""
+    """The swing legs' law and gains (authors' values, docs/sources.md, "Swing leg", except where noted)."""
 
     step_height: number(ge=0.0, le=0.2, unit="m") = 0.08  # h
     # The bump's peak vertical speed (pi h / swing time) at most this, m/s: a shorter swing steps lower,
@@ -173,7 +174,7 @@ class SwingParameters:
 
 
 def nominal_feet_xy() -> np.ndarray:
-    """Nominal foot positions in the trunk frame, x-y (controller.md section 4: (+-0.1805, +-0.1308)), m."""
+    """Nominal foot positions in the trunk frame, x-y (docs/sources.md, "Swing leg": (+-0.1805, +-0.1308)), m."""
     from robot.constants import ABDUCTION_OFFSET, HIP_OFFSETS, LEG_SIDE
 
     return HIP_OFFSETS[:, :2] + np.array([[0.0, ABDUCTION_OFFSET * s] for s in LEG_SIDE])
@@ -211,16 +212,16 @@ def cycloid_point(
     ``swing_duration`` s into ``goal`` and ``goal_velocity``: x, y and the base height go from ``start``
     to ``end`` with the cycloid's weight, z adds a bump of ``step_height`` m and, for a ``descent`` speed
     (m/s), the bump that makes the foot end the swing falling at that speed.  ``profile`` (an index of
-    ``PROFILES``) 1: x, y and the base height with the weight 3 s^2 - 2 s^3 instead (its peak speed 1.5
-    times the mean, the cycloid's 2: the swing's joints turn slower at the same stride); 2: the trapezoid,
-    its speed rising linearly over the first quarter of the swing, held at 4/3 of the mean, falling over
-    the last quarter."""
+    ``PROFILES``) ``PROFILE_CUBIC``: x, y and the base height with the weight 3 s^2 - 2 s^3 instead (its
+    peak speed 1.5 times the mean, the cycloid's 2: the swing's joints turn slower at the same stride);
+    ``PROFILE_TRAPEZOID``: the trapezoid, its speed rising linearly over the first quarter of the swing,
+    held at 4/3 of the mean, falling over the last quarter."""
     ph = min(max(phase, 0.0), 1.0)
     s = 2.0 * math.pi * ph
-    if profile == 1:
+    if profile == PROFILE_CUBIC:
         w = ph * ph * (3.0 - 2.0 * ph)
         dw = 6.0 * ph * (1.0 - ph) / swing_duration
-    elif profile == 2:
+    elif profile == PROFILE_TRAPEZOID:
         ramp, peak = 0.25, 4.0 / 3.0  # the ramps' share of the swing, the held speed over the mean
         if ph < ramp:
             w, dw = peak * ph * ph / (2.0 * ramp), peak * ph / ramp
@@ -263,9 +264,9 @@ def cycloid_acceleration(
         return
     ph, T2 = phase, swing_duration * swing_duration
     s = 2.0 * math.pi * ph
-    if profile == 1:
+    if profile == PROFILE_CUBIC:
         ddw = 6.0 * (1.0 - 2.0 * ph) / T2
-    elif profile == 2:
+    elif profile == PROFILE_TRAPEZOID:
         ramp, peak = 0.25, 4.0 / 3.0
         ddw = peak / ramp / T2 if ph < ramp else (0.0 if ph <= 1.0 - ramp else -peak / ramp / T2)
     else:
@@ -301,9 +302,19 @@ def raibert_foothold(
 
 
 @_jit
-def swing_leg(state: np.ndarray, leg: int, start: np.ndarray, phase: float, stance_time: float,
-              swing_time: float, heading: np.ndarray, v_cmd: np.ndarray, swing: np.ndarray,
-              tick: np.ndarray, trim: float = 0.0) -> None:  # fmt: skip
+def swing_leg(
+    state: np.ndarray,
+    leg: int,
+    start: np.ndarray,
+    phase: float,
+    stance_time: float,
+    swing_time: float,
+    heading: np.ndarray,
+    v_cmd: np.ndarray,
+    swing: np.ndarray,
+    tick: np.ndarray,
+    trim: float = 0.0,
+) -> None:
     """One swing leg's command into ``tick`` (a tick record: ``tau_ff``, ``q_des``, ``qd_des``, ``kp``,
     ``kd``, ``foot_target``): the cycloid from the lift-off point ``start`` to the Raibert foothold at
     swing ``phase``, a Cartesian PD force towards it through J^T, joint rates by damped least squares of
@@ -316,8 +327,18 @@ def swing_leg(state: np.ndarray, leg: int, start: np.ndarray, phase: float, stan
     j0 = 3 * leg
     lead = (1.0 - phase) * swing_time + 0.5 * stance_time
     end = np.empty(3)
-    raibert_foothold(position, velocity, v_cmd, heading, p.neutral[leg], p.k_forward[leg], p.k_lateral, lead,
-                     p.touchdown_z + trim, end)  # fmt: skip
+    raibert_foothold(
+        position,
+        velocity,
+        v_cmd,
+        heading,
+        p.neutral[leg],
+        p.k_forward[leg],
+        p.k_lateral,
+        lead,
+        p.touchdown_z + trim,
+        end,
+    )
     goal = np.empty(3)
     goal_vel = np.empty(3)
     height = step_height(p.step_height, p.step_speed, p.step_acceleration, swing_time)
@@ -423,8 +444,16 @@ def cycloid(
     if not swing_duration > 0.0:
         raise ValueError(f"swing_duration must be > 0 s, got {swing_duration}")
     goal, vel = np.empty(3), np.empty(3)
-    cycloid_point(np.asarray(start, float), np.asarray(end, float), float(phase), float(swing_duration),
-                  float(step_height), goal, vel, float(descent))  # fmt: skip
+    cycloid_point(
+        np.asarray(start, float),
+        np.asarray(end, float),
+        float(phase),
+        float(swing_duration),
+        float(step_height),
+        goal,
+        vel,
+        float(descent),
+    )
     return goal, vel
 
 

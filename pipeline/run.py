@@ -5,7 +5,7 @@
     python -m pipeline.run controller.stance_law=authors run.save_log=record
 
 Hydra composes ``conf/``; the run is validated before anything is simulated, written to
-``run.out_dir/<name>`` (name from the configuration; see pipeline/runs.py) and summarised on stdout.
+``run.out_dir/<name>`` (name from the configuration; see pipeline/study/runs.py) and summarised on stdout.
 A failing simulation is a result (status "failed" with its reason), not an error: the exit code is 0.
 A bad configuration exits with status 2 and a message naming the parameter.
 """

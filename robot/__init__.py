@@ -1,22 +1,8 @@
-"""The Unitree A1: one description (``a1.urdf``) turned into a MuJoCo plant and a Pinocchio model."""
+"""The Unitree A1: one description (``a1.urdf``) turned into a MuJoCo plant and a Pinocchio model.
 
-from robot.constants import FOOT_NAMES, JOINT_NAMES, LEGS, TOTAL_MASS
-from robot.model import (
-    MujocoIndex,
-    build_mujoco_model,
-    build_mujoco_spec,
-    build_pinocchio_model,
-    load_description,
-)
-
-__all__ = [
-    "FOOT_NAMES",
-    "JOINT_NAMES",
-    "LEGS",
-    "TOTAL_MASS",
-    "MujocoIndex",
-    "build_mujoco_model",
-    "build_mujoco_spec",
-    "build_pinocchio_model",
-    "load_description",
-]
+Modules: ``constants`` (the description's numbers, joint and foot names), ``legs`` (closed-form leg
+kinematics), ``model`` (the URDF, the MuJoCo model and the Pinocchio model built from it), ``actuator`` (the
+A1's joint motors: envelope, friction, electrical power), ``schema`` (the typed-dataclass helpers every
+configuration section is written with).  Importing the package loads none of them: ``robot.schema`` and
+``robot.constants`` load without MuJoCo or Pinocchio.
+"""

@@ -2,7 +2,7 @@
 
 Leg order is FR, FL, RR, RL (leg index 0..3); joint index = 3 * leg + {0 hip (abduction), 1 thigh, 2 calf}.
 Front pair = legs (0, 1), rear pair = legs (2, 3).  Lengths in m, angles in rad, torques in N m.
-Values are the Gazebo xacro model of the paper (shared/reference/a1_model.md, sections 9.1-9.2).
+Values are the Gazebo xacro model of the paper (docs/sources.md, "The robot's model").
 """
 
 from __future__ import annotations
@@ -36,6 +36,9 @@ CALF_LENGTH = 0.2
 FOOT_RADIUS = 0.02
 
 #: Model total mass, kg (the xacro model the paper's Gazebo runs spawned).
+#: gravity's magnitude, m/s^2 (the world's gravity is (0, 0, -GRAVITY), z up), as the authors' code has it
+GRAVITY = 9.81
+
 TOTAL_MASS = 12.777
 MODEL_NAME = "a1_xacro_gazebo"
 
@@ -50,7 +53,7 @@ VELOCITY_LIMIT = 21.0
 #: Nominal stand pose of the authors' FixedStand state, per leg (hip, thigh, calf), rad.
 STAND_POSE_LEG = np.array([0.0, 0.67, -1.509])
 STAND_POSE = np.tile(STAND_POSE_LEG, 4)
-#: Joint PD gains of the FixedStand state in simulation (controller.md section 1.2).
+#: Joint PD gains of the FixedStand state in simulation (docs/sources.md, "Start-up and stand").
 STAND_KP_LEG = np.array([180.0, 180.0, 300.0])
 STAND_KD_LEG = np.array([8.0, 8.0, 15.0])
 

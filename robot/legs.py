@@ -1,4 +1,4 @@
-"""Closed-form kinematics of one A1 leg (controller.md section 4): forward kinematics, its Jacobian and
+"""Closed-form kinematics of one A1 leg (docs/sources.md, "Swing leg"): forward kinematics, its Jacobian and
 the inverse kinematics on the knee-backward branch.
 
 Frames and units: the foot-sphere centre relative to the leg's hip (abduction) joint, in the trunk frame,

@@ -45,6 +45,7 @@ from robot.constants import (
     FOOT_GEOM_NAMES,
     FOOT_NAMES,
     FOOT_RADIUS,
+    GRAVITY,
     JOINT_LOWER,
     JOINT_NAMES,
     JOINT_UPPER,
@@ -198,7 +199,7 @@ def build_mujoco_spec(
         "pyramidal": mujoco.mjtCone.mjCONE_PYRAMIDAL,
     }[contact.cone]
     spec.option.impratio = contact.impratio
-    spec.option.gravity = [0.0, 0.0, -9.81]
+    spec.option.gravity = [0.0, 0.0, -GRAVITY]
 
     trunk = spec.body(TRUNK_NAME)
     trunk.add_freejoint(name="root")
@@ -274,13 +275,23 @@ def _add_contact_sensors(spec: mujoco.MjSpec) -> None:
     none, mindist, netforce = 0, 1, 3  # reductions, in the order of the XML reference's sensor/contact/reduce
     for name in FOOT_GEOM_NAMES:
         spec.add_sensor(
-            name=f"{name}_grf", type=sensor.mjSENS_CONTACT, objtype=obj.mjOBJ_GEOM, objname=name,
-            reftype=obj.mjOBJ_GEOM, refname="ground", intprm=[found | force, netforce, 1],
-        )  # fmt: skip
+            name=f"{name}_grf",
+            type=sensor.mjSENS_CONTACT,
+            objtype=obj.mjOBJ_GEOM,
+            objname=name,
+            reftype=obj.mjOBJ_GEOM,
+            refname="ground",
+            intprm=[found | force, netforce, 1],
+        )
     spec.add_sensor(
-        name="robot_ground", type=sensor.mjSENS_CONTACT, objtype=obj.mjOBJ_XBODY, objname=TRUNK_NAME,
-        reftype=obj.mjOBJ_GEOM, refname="ground", intprm=[found, none, 1],
-    )  # fmt: skip
+        name="robot_ground",
+        type=sensor.mjSENS_CONTACT,
+        objtype=obj.mjOBJ_XBODY,
+        objname=TRUNK_NAME,
+        reftype=obj.mjOBJ_GEOM,
+        refname="ground",
+        intprm=[found, none, 1],
+    )
     spec.add_sensor(name="deepest_contact", type=sensor.mjSENS_CONTACT, intprm=[dist, mindist, 1])
 
 

@@ -3,8 +3,8 @@
 A section is a frozen dataclass validated by pydantic on construction, from Python or from the composed
 YAML (``pipeline.study.config``): an unknown field is an error, and every number carries its physical
 range and unit in its type (``number(...)``), so a bad value is named with its path and range before
-anything is simulated.  ``schema_defaults`` writes a section's defaults out (``conf/defaults.yaml`` is
-generated from them).
+anything is simulated.  ``schema_defaults`` writes a section's defaults out (``conf/schema.yaml`` is
+generated from them, ``./run params``).
 """
 
 from __future__ import annotations

@@ -1,17 +1,21 @@
 """Closed loop: the robot really bounds, and the gait measured from MuJoCo's contact forces is the
-commanded one.  The default run is short; the full-length checks at the three speeds are slow."""
+commanded one.  The default run is short; the full-length checks at the three speeds are the integration tier."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
+from controller.bounding import ControllerParams
 from controller.gait import Gait
 from controller.protocol import PHASES, ProtocolSettings
 from pipeline.sim.simulate import RunSpec, simulate
 from pipeline.study.config import study_from_config
 from pipeline.study.params import composed
 from robot.actuator import ActuatorSettings
+
+#: the impulse law (``ControllerParams``' defaults): the cheapest closed loop, for tests of the machinery
+IMPULSE = ControllerParams()
 
 
 def check_bound(result, spec, min_strides):
@@ -39,7 +43,7 @@ def study_spec(**changes) -> RunSpec:
     "make",
     [
         # the code's default law (impulse) on the plant it was written for, ideal torque sources
-        lambda protocol: RunSpec(speed=0.5, actuator=IDEAL, protocol=protocol),
+        lambda protocol: RunSpec(speed=0.5, actuator=IDEAL, protocol=protocol, controller=IMPULSE),
         # the study's controller on the A1's actuator
         lambda protocol: study_spec(speed=0.5, protocol=protocol),
     ],
@@ -55,7 +59,9 @@ def test_short_bound_at_half_a_metre_per_second(make):
 
 
 def test_deterministic():
-    spec = RunSpec(speed=0.5, protocol=ProtocolSettings(hold_time=0.2, settle_strides=1, record_strides=2))
+    spec = RunSpec(
+        speed=0.5, protocol=ProtocolSettings(hold_time=0.2, settle_strides=1, record_strides=2), controller=IMPULSE
+    )
     a, b = simulate(spec), simulate(spec)
     np.testing.assert_array_equal(a.log.to_numpy(), b.log.to_numpy())
 
@@ -66,14 +72,15 @@ def test_failing_simulation_is_a_result():
         speed=0.5,
         gait=Gait(duty_factor=0.14),
         protocol=ProtocolSettings(hold_time=0.5, settle_strides=10, record_strides=2),
+        controller=IMPULSE,
     )
     result = simulate(spec)
     assert result.meta["status"] == "failed"
     assert result.meta["reason"]
 
 
-@pytest.mark.slow
+@pytest.mark.integration
 @pytest.mark.parametrize("speed", [0.5, 1.5, 2.5])
 def test_thirty_strides_at_the_paper_speeds(speed):
-    spec = RunSpec(speed=speed)
+    spec = RunSpec(speed=speed, controller=IMPULSE)
     check_bound(simulate(spec), spec, 30)

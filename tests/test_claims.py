@@ -18,11 +18,28 @@ def tables(values: dict[float, float], status: dict[float, str] | None = None, f
     runs, strides = [], []
     for v, cot in values.items():
         name = f"g{v:.2f}"
-        runs.append({"run": name, "speed": speed, "duty_factor": v, "phase_shift": 0.5, "stride_duration": 0.22,
-                     "status": (status or {}).get(v, "faithful")})  # fmt: skip
+        runs.append(
+            {
+                "run": name,
+                "speed": speed,
+                "duty_factor": v,
+                "phase_shift": 0.5,
+                "stride_duration": 0.22,
+                "status": (status or {}).get(v, "faithful"),
+            }
+        )
         for k in range(30):
-            strides.append({"run": name, "cmd_duty_factor": v, "cmd_phase_shift": 0.5, "cmd_stride_duration": 0.22,
-                            "valid": True, "cot": cot * (1 + 0.001 * (k - 15)), "flight_phases": flights})  # fmt: skip
+            strides.append(
+                {
+                    "run": name,
+                    "cmd_duty_factor": v,
+                    "cmd_phase_shift": 0.5,
+                    "cmd_stride_duration": 0.22,
+                    "valid": True,
+                    "cot": cot * (1 + 0.001 * (k - 15)),
+                    "flight_phases": flights,
+                }
+            )
     return pd.DataFrame(runs), pd.DataFrame(strides)
 
 
@@ -39,8 +56,16 @@ def test_a_trend_needs_its_magnitude():
 
 
 def test_significant_needs_the_regime():
-    claim = Claim(0.5, "duty_factor", "significant", "beyond 0.50 (no flight) rises significantly", 0.50, 0.68,
-                  direction=+1, regime="no flight")  # fmt: skip
+    claim = Claim(
+        0.5,
+        "duty_factor",
+        "significant",
+        "beyond 0.50 (no flight) rises significantly",
+        0.50,
+        0.68,
+        direction=+1,
+        regime="no flight",
+    )
     values = {0.50: 1.5, 0.58: 1.7, 0.68: 2.0}
     runs, strides = tables(values, flights=0)
     assert evaluate(claim, runs, strides, DEFAULTS)[1] == "match"
@@ -67,9 +92,19 @@ def test_an_optimum_must_be_resolved():
     runs, strides = tables({0.18: 2.0, 0.22: 1.8, 0.26: 1.6, 0.30: 1.7, 0.34: 1.62})
     assert evaluate(claim, runs, strides, DEFAULTS)[1] == "not resolved"  # no intervals
     iv = pd.DataFrame(
-        [{"speed": 0.5, "param": "duty_factor", "value": v, "n": 5, "mean": m * 1.005, "low": m * 0.99,
-          "high": m * 1.01} for v, m in ((0.18, 2.0), (0.22, 1.8), (0.26, 1.6), (0.30, 1.7), (0.34, 1.62))]
-    )  # fmt: skip
+        [
+            {
+                "speed": 0.5,
+                "param": "duty_factor",
+                "value": v,
+                "n": 5,
+                "mean": m * 1.005,
+                "low": m * 0.99,
+                "high": m * 1.01,
+            }
+            for v, m in ((0.18, 2.0), (0.22, 1.8), (0.26, 1.6), (0.30, 1.7), (0.34, 1.62))
+        ]
+    )
     text, verdict = evaluate(claim, runs, strides, DEFAULTS, iv)
     assert verdict == "not resolved" and "0.34" in text  # 1.62 +- 1 % overlaps 1.6 +- 1 %
     # the interval is the replicates' mean's, and says so
@@ -104,11 +139,28 @@ def test_replicate_interval_on_a_known_spread():
 def test_replicates_start_phases_and_intervals_table():
     assert start_phases(0.61, ReplicateDesign(count=5, phase_step=0.02)) == [0.61, 0.63, 0.59, 0.65, 0.57]
     reps = pd.DataFrame(
-        [{"speed": 0.5, "duty_factor": 0.26, "phase_shift": 0.5, "stride_duration": 0.22, "status": "faithful",
-          "median_cot": c} for c in (1.60, 1.62, 1.58, 1.61, 1.59)]
-        + [{"speed": 0.5, "duty_factor": 0.26, "phase_shift": 0.5, "stride_duration": 0.22, "status": "failed",
-            "median_cot": np.nan}]
-    )  # fmt: skip
+        [
+            {
+                "speed": 0.5,
+                "duty_factor": 0.26,
+                "phase_shift": 0.5,
+                "stride_duration": 0.22,
+                "status": "faithful",
+                "median_cot": c,
+            }
+            for c in (1.60, 1.62, 1.58, 1.61, 1.59)
+        ]
+        + [
+            {
+                "speed": 0.5,
+                "duty_factor": 0.26,
+                "phase_shift": 0.5,
+                "stride_duration": 0.22,
+                "status": "failed",
+                "median_cot": np.nan,
+            }
+        ]
+    )
     iv = intervals(reps, DEFAULTS)
     assert len(iv) == 1 and iv.iloc[0]["n"] == 5 and iv.iloc[0]["param"] == "duty_factor"
     assert iv.iloc[0]["low"] < 1.60 < iv.iloc[0]["high"]

@@ -4,12 +4,14 @@ simulated."""
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 import subprocess
 import sys
 
 import pytest
 
+from controller.bounding import ControllerParams
 from pipeline.sim.simulate import RunSpec
 from pipeline.study.config import ConfigError, StudyConfig, spec_from_config, study_from_config
 from pipeline.study.params import ROOT, composed, stale
@@ -20,14 +22,15 @@ def test_generated_files_in_step_with_the_code_and_conf():
 
 
 def test_defaults_equal_the_code():
-    """conf/ chooses only what differs from the code: the composed configuration is the code's defaults
-    but for the controller preset (conf/controller/reference.yaml, the study's default; the impulse preset
-    is the code's defaults); the ground plant is the A1's actuator (conf/actuator/a1.yaml, the code's
-    defaults), the treadmill's the same with the reported torque's noise, the ideal plant's ideal."""
+    """conf/ chooses only what differs from the code, and the code's default run is the study's: the
+    composed configuration's run is ``RunSpec()`` (its controller ``ControllerParams``' defaults with
+    conf/controller/reference.yaml, the study's preset; the impulse preset is ``ControllerParams``'
+    defaults); the ground plant is the A1's actuator (conf/actuator/a1.yaml, the code's defaults), the
+    treadmill's the same with the reported torque's noise, the ideal plant's ideal."""
     study = study_from_config(composed())
     assert study.controller.stance_law == "mpc"
-    assert dataclasses.replace(study.run_spec(), controller=RunSpec().controller) == RunSpec()
-    assert study_from_config(composed(["controller=impulse"])).run_spec() == RunSpec()
+    assert study.run_spec() == RunSpec()
+    assert study_from_config(composed(["controller=impulse"])).controller == ControllerParams()
     assert study.sweep == StudyConfig().sweep
     assert study.actuator == StudyConfig().actuator == RunSpec().actuator
     assert study.treadmill.actuator == StudyConfig().treadmill.actuator
@@ -116,7 +119,9 @@ def _bounds(info) -> dict:
             if getattr(m, k, None) is not None}  # fmt: skip
 
 
-NUMBERS = list(_numeric_leaves(study_from_config(composed())))
+#: the composed default, once (composing conf/ takes Hydra most of a second; each case edits a copy)
+COMPOSED = composed()
+NUMBERS = list(_numeric_leaves(study_from_config(COMPOSED)))
 
 
 def test_every_number_of_the_schema_has_a_range():
@@ -141,13 +146,11 @@ def _past(bounds: dict, kind: type) -> list:
     return out
 
 
-@pytest.mark.parametrize(
-    "path, info, kind", NUMBERS, ids=[".".join(map(str, p)) for p, _, _ in NUMBERS]
-)  # fmt: skip
+@pytest.mark.parametrize("path, info, kind", NUMBERS, ids=[".".join(map(str, p)) for p, _, _ in NUMBERS])
 def test_every_range_is_enforced_with_the_parameters_name(path, info, kind):
     name = ".".join(f"[{k}]" if isinstance(k, int) else k for k in path).replace(".[", "[")
     for value in _past(_bounds(info), kind):
-        data = composed()
+        data = copy.deepcopy(COMPOSED)
         _set(data, path, value)
         with pytest.raises(ConfigError) as err:
             study_from_config(data)

@@ -64,7 +64,16 @@ def closure(module: str) -> set[Path]:
 def stages() -> dict[str, dict]:
     """The stages of dvc.yaml and of the pipelines outside the default one (sensitivity/dvc.yaml: their
     paths relative to the repository root, wdir ..)."""
-    out = dict(yaml.safe_load((ROOT / "dvc.yaml").read_text())["stages"])
+    out = {}
+    for name, stage in yaml.safe_load((ROOT / "dvc.yaml").read_text())["stages"].items():
+        if "foreach" in stage:  # one stage per item, its ${item.*} and ${key} filled in
+            for key, item in stage["foreach"].items():
+                text = yaml.safe_dump(stage["do"]).replace("${key}", key)
+                for k, v in item.items():
+                    text = text.replace("${item." + k + "}", str(v))
+                out[f"{name}@{key}"] = yaml.safe_load(text)
+        else:
+            out[name] = stage
     for extra in sorted(ROOT.glob("*/dvc.yaml")):
         for name, stage in yaml.safe_load(extra.read_text())["stages"].items():
             assert stage.get("wdir") == "..", f"{extra}: stage {name} should run from the repository root"

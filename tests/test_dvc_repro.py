@@ -1,4 +1,4 @@
-"""dvc repro on a tiny configuration, in a temporary copy of the repository (slow)."""
+"""dvc repro on a tiny configuration, in a temporary copy of the repository (the integration tier)."""
 
 from __future__ import annotations
 
@@ -48,7 +48,7 @@ def _tiny_copy(path: Path, env: dict) -> Path:
     return path
 
 
-@pytest.mark.slow
+@pytest.mark.integration
 def test_dvc_repro_tiny(tmp_path):
     env = {**os.environ, "PATH": f"{Path(sys.executable).parent}{os.pathsep}{os.environ['PATH']}"}
     copy = _tiny_copy(tmp_path / "repo", env)

@@ -6,10 +6,15 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from controller.bounding import ControllerParams
 from controller.protocol import ProtocolSettings
-from pipeline.analysis.energetics import EnergySettings, G, joint_power, stride_energetics
+from pipeline.analysis.energetics import EnergySettings, joint_power, stride_energetics
 from pipeline.sim.simulate import RunSpec, simulate
+from robot.constants import GRAVITY as G
 from robot.constants import JOINTS
+
+#: the impulse law (``ControllerParams``' defaults): the cheapest closed loop, for tests of the machinery
+IMPULSE = ControllerParams()
 
 
 def synthetic(n=1000, dt=0.002, v=0.5, tau=None, qd=None):
@@ -42,8 +47,9 @@ def test_constant_torque_and_speed():
 def test_joint_doing_only_negative_work():
     # one joint brakes: tau = -2, qd = +3 -> |P| = 6 W counts in eq. 3, none in the positive-work COT
     frame = synthetic(tau=lambda t, j: np.full_like(t, -2.0 if j == 4 else 0.0), qd=lambda t, j: np.full_like(t, 3.0))
-    e = stride_energetics(frame, strides_every(frame, 0.2), mass=10.0, copper=1.0,
-                          settings=EnergySettings(regeneration="none"))  # fmt: skip
+    e = stride_energetics(
+        frame, strides_every(frame, 0.2), mass=10.0, copper=1.0, settings=EnergySettings(regeneration="none")
+    )
     np.testing.assert_allclose(e["energy"], 6.0 * 0.2)
     np.testing.assert_allclose(e["energy_positive"], 0.0)
     # electrical: -6 W mechanical + 4 W copper loss = -2 W, given back and lost -> 0; the copper loss counted
@@ -83,7 +89,9 @@ def test_bad_input():
 
 
 def test_simulation_log_against_independent_recomputation():
-    spec = RunSpec(speed=0.5, protocol=ProtocolSettings(hold_time=0.5, settle_strides=3, record_strides=6))
+    spec = RunSpec(
+        speed=0.5, protocol=ProtocolSettings(hold_time=0.5, settle_strides=3, record_strides=6), controller=IMPULSE
+    )
     result = simulate(spec)
     assert result.meta["status"] == "ok"
     mass = result.meta["total_mass_kg"]

@@ -28,8 +28,13 @@ def verdict(gait: Gait, t, contact, speed: float = 0.5, measured_speed: float = 
     strides = measure_gait(t, contact)
     strides = strides.iloc[1:-1].reset_index(drop=True)  # whole strides only
     n = len(strides)
-    extra = {"hip_height_rms": 0.005, "hip_height_mean": 0.0, "hip_height_samples": 10,
-             "torque_demand_max": 30.0, "joint_speed_max": 15.0} | checks  # fmt: skip
+    extra = {
+        "hip_height_rms": 0.005,
+        "hip_height_mean": 0.0,
+        "hip_height_samples": 10,
+        "torque_demand_max": 30.0,
+        "joint_speed_max": 15.0,
+    } | checks
     strides = pd.concat([strides, pd.DataFrame({k: [v] * n for k, v in extra.items()})], axis=1)
     return judge("ok", strides, gait.periodic(), speed, measured_speed, FaithfulCriteria(), 30), strides
 
@@ -149,8 +154,12 @@ def test_the_misses_inside_the_paper_ranges_say_why():
         (2.5, 0.44, "failed", "speed not held at t = 8 s"),
         (0.5, 0.22, "faithful", ""),
     ]
-    runs = pd.DataFrame([{"speed": v, "duty_factor": 0.22, "phase_shift": 0.5, "stride_duration": t, "status": st,
-                          "reason": why} for v, t, st, why in rows])  # fmt: skip
+    runs = pd.DataFrame(
+        [
+            {"speed": v, "duty_factor": 0.22, "phase_shift": 0.5, "stride_duration": t, "status": st, "reason": why}
+            for v, t, st, why in rows
+        ]
+    )
     lines = missed_inside(runs, defaults)
     assert lines[0] == "- 0.5 m/s: none"
     assert lines[1] == "- 2.5 m/s: 1: T (s) 0.3 failed (tilt beyond 60 deg)"

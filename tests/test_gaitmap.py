@@ -29,8 +29,18 @@ def optima_table() -> pd.DataFrame:
     rows = []
     for g, cots in (("pronk", (0.8, 0.999, 1.2, 0.5)), ("bound", (1.2, 1.0, 0.8, np.nan))):
         for v, c in zip((0.5, 1.0, 1.5, 2.0), cots, strict=True):
-            rows.append({"gait": g, "speed": v, "cot": c, "robust": v != 2.0, "duty_factor": 0.3,
-                         "phase_shift": 0.5, "stride_duration": 0.3, "stride_frequency": 1 / 0.3})  # fmt: skip
+            rows.append(
+                {
+                    "gait": g,
+                    "speed": v,
+                    "cot": c,
+                    "robust": v != 2.0,
+                    "duty_factor": 0.3,
+                    "phase_shift": 0.5,
+                    "stride_duration": 0.3,
+                    "stride_frequency": 1 / 0.3,
+                }
+            )
     return pd.DataFrame(rows)
 
 
@@ -101,14 +111,40 @@ def test_the_report_and_figures_of_a_small_map(tmp_path):
     optima = optima_table().assign(
         cot_low=lambda t: t["cot"] - 0.01, cot_high=lambda t: t["cot"] + 0.01, cot_positive=lambda t: 0.7 * t["cot"]
     )
-    optima = optima.assign(faithful_replicates=5, replicates=5, trials=30, feasible_trials=20, runs_to_1pct=12,
-                           search_s=50.0, stride_ticks=150)  # fmt: skip
-    sweep = pd.DataFrame([{"speed": 0.5, "duty_factor": 0.3, "phase_shift": 0.5, "stride_duration": 0.22,
-                           "median_cot": 1.4, "status": "faithful"}])  # fmt: skip
+    optima = optima.assign(
+        faithful_replicates=5,
+        replicates=5,
+        trials=30,
+        feasible_trials=20,
+        runs_to_1pct=12,
+        search_s=50.0,
+        stride_ticks=150,
+    )
+    sweep = pd.DataFrame(
+        [
+            {
+                "speed": 0.5,
+                "duty_factor": 0.3,
+                "phase_shift": 0.5,
+                "stride_duration": 0.22,
+                "median_cot": 1.4,
+                "status": "faithful",
+            }
+        ]
+    )
     # a gallop, cheapest at 2.0 m/s, with its lead in the tables
-    gallop = optima.iloc[[0]].assign(gait="gallop", speed=2.0, cot=0.4, cot_low=0.39, cot_high=0.41, robust=True,
-                                     phase_shift=0.44, lead=0.07, stride_duration=0.15,
-                                     stride_frequency=1 / 0.15)  # fmt: skip
+    gallop = optima.iloc[[0]].assign(
+        gait="gallop",
+        speed=2.0,
+        cot=0.4,
+        cot_low=0.39,
+        cot_high=0.41,
+        robust=True,
+        phase_shift=0.44,
+        lead=0.07,
+        stride_duration=0.15,
+        stride_frequency=1 / 0.15,
+    )
     optima = pd.concat([optima, gallop], ignore_index=True)
     from controller.swing import SwingParameters
 
@@ -122,8 +158,10 @@ def test_the_report_and_figures_of_a_small_map(tmp_path):
     assert f"| 0.150 | 6.67 | {low} |" in text
     assert f"The cheapest optima at 2 m/s are short swings stepping {low}-{low} cm" in text  # only the gallop's
     assert "(not robust)" in text  # the fragile pronk at 2.0 m/s
-    for name, draw in (("cot", lambda p: report.figure_cot(optima, sweep, p)),
-                       ("timing", lambda p: report.figure_timing(optima, p))):  # fmt: skip
+    for name, draw in (
+        ("cot", lambda p: report.figure_cot(optima, sweep, p)),
+        ("timing", lambda p: report.figure_timing(optima, p)),
+    ):
         draw(tmp_path / f"{name}.png")
         assert (tmp_path / f"{name}.png").stat().st_size > 10_000
     m = report.metrics(optima, sweep)
@@ -134,8 +172,14 @@ def test_the_sweeps_best_faithful_point_is_a_start():
     from pipeline.optimise.gaitmap import known_points
 
     cols = ["speed", "duty_factor", "phase_shift", "stride_duration", "median_cot", "status"]
-    sweep = pd.DataFrame([(0.5, 0.3, 0.5, 0.22, 1.2, "faithful"), (0.5, 0.4, 0.5, 0.22, 1.0, "unfaithful"),
-                          (0.5, 0.22, 0.5, 0.26, 1.1, "faithful")], columns=cols)  # fmt: skip
+    sweep = pd.DataFrame(
+        [
+            (0.5, 0.3, 0.5, 0.22, 1.2, "faithful"),
+            (0.5, 0.4, 0.5, 0.22, 1.0, "unfaithful"),
+            (0.5, 0.22, 0.5, 0.26, 1.1, "faithful"),
+        ],
+        columns=cols,
+    )
     # the cheapest faithful run, not the cheaper unfaithful one; T in whole 2 ms ticks
     assert known_points(sweep, 0.002) == {0.5: {"duty_factor": 0.22, "phase_shift": 0.5, "stride_ticks": 130}}
     assert known_points(None, 0.002) == {}
@@ -163,8 +207,9 @@ def test_the_optimiser_check_grid_and_report(tmp_path):
     grid.loc[0, "status"] = "failed"
     grid.loc[(grid["phase_shift"] == 0.4), "status"] = "unfaithful"
     trials = pd.DataFrame({"seed": [0, 0, 0, 1, 1], "trial": [1, 2, 3, 1, 2], "value": [1.2, np.nan, 1.005, 1.3, 1.2]})
-    seeds = pd.DataFrame({"seed": [0, 1], "runs_to_1pct": [3, None], "best": [1.005, 1.2], "grid_best": 1.0,
-                          "distinct_points": [3, 2]})  # fmt: skip
+    seeds = pd.DataFrame(
+        {"seed": [0, 1], "runs_to_1pct": [3, None], "best": [1.005, 1.2], "grid_best": 1.0, "distinct_points": [3, 2]}
+    )
     check = gridcheck.GridCheck(grid, seeds, trials)
     text = gridcheck.report(check, study)
     assert (
@@ -200,8 +245,16 @@ def test_each_search_also_starts_at_the_gaits_optimum_at_the_previous_speed(monk
     monkeypatch.setattr(gm, "slices", lambda *a: pd.DataFrame())
     study = StudyConfig()
     design = dataclasses.replace(study.gait_map, speeds=(0.5, 1.0, 1.5), gaits=("bound", "pronk"))
-    sweep = pd.DataFrame({"speed": [1.0], "duty_factor": [0.22], "phase_shift": [0.5], "stride_duration": [0.22],
-                          "status": ["faithful"], "median_cot": [0.8]})  # fmt: skip
+    sweep = pd.DataFrame(
+        {
+            "speed": [1.0],
+            "duty_factor": [0.22],
+            "phase_shift": [0.5],
+            "stride_duration": [0.22],
+            "status": ["faithful"],
+            "median_cot": [0.8],
+        }
+    )
     gm.gait_map(dataclasses.replace(study, gait_map=design), tmp_path, sweep=sweep, say=lambda _: None)
     swept = {"duty_factor": 0.22, "phase_shift": 0.5, "stride_ticks": 110}
     assert seen == [
@@ -230,13 +283,23 @@ def test_the_slices_say_each_plane_and_show_the_sweeps_progress(monkeypatch, tmp
 
     monkeypatch.setattr(gm, "run_points", run_points)
     study = StudyConfig()
-    study = dataclasses.replace(study, gait_map=dataclasses.replace(study.gait_map, slice_speeds=(0.5, 1.5),
-                                                                    slice_points=3))  # fmt: skip
+    study = dataclasses.replace(
+        study, gait_map=dataclasses.replace(study.gait_map, slice_speeds=(0.5, 1.5), slice_points=3)
+    )
     # a bound optimum at 0.5 m/s only: 1.5 m/s has none, and says so
-    optima = pd.DataFrame([{"gait": "bound", "speed": 0.5, "cot": 0.7, "duty_factor": 0.3, "phase_shift": 0.4,
-                            "stride_ticks": 110},
-                           {"gait": "bound", "speed": 1.5, "cot": np.nan, "duty_factor": np.nan,
-                            "phase_shift": np.nan, "stride_ticks": 0}])  # fmt: skip
+    optima = pd.DataFrame(
+        [
+            {"gait": "bound", "speed": 0.5, "cot": 0.7, "duty_factor": 0.3, "phase_shift": 0.4, "stride_ticks": 110},
+            {
+                "gait": "bound",
+                "speed": 1.5,
+                "cot": np.nan,
+                "duty_factor": np.nan,
+                "phase_shift": np.nan,
+                "stride_ticks": 0,
+            },
+        ]
+    )
     said = []
     table = gm.slices(study, optima, tmp_path, 2, said.append)
     assert said[0] == "gait map slices: no bound optimum at 1.5 m/s, no slices there"
@@ -356,18 +419,42 @@ def test_the_reports_section_past_the_edges_names_a_gait_that_may_take_a_speed()
 
     # at 1.0 m/s the pronk (0.999) is the map's cheapest; the bound (1.0) on its stride's floor is faithful past
     # it at 0.116 s, 3 % cheaper, and its replicates confirm 0.97 (0.96-0.98), all faithful: it may take 1.0 m/s
-    optima = optima_table().assign(cot_low=lambda t: t["cot"] - 0.01, cot_high=lambda t: t["cot"] + 0.01,
-                                   stride_ticks=150)  # fmt: skip
+    optima = optima_table().assign(
+        cot_low=lambda t: t["cot"] - 0.01, cot_high=lambda t: t["cot"] + 0.01, stride_ticks=150
+    )
     optima.loc[(optima["gait"] == "bound") & (optima["speed"] == 1.0), "stride_ticks"] = 70
     base = {"gait": "bound", "speed": 1.0, "parameter": "stride_ticks", "side": "low", "bound": 70,
             "reference_cot": 1.0, "verdict": "falls"}  # fmt: skip
-    past = pd.DataFrame([
-        base | {"value": 58, "status": "faithful", "cot": 0.97, "change_pct": -3.0, "confirmed_mean": 0.97,
-                "confirmed_low": 0.96, "confirmed_high": 0.98, "faithful_replicates": 5, "replicates": 5},
-        base | {"value": 46, "status": "failed", "cot": np.nan, "change_pct": np.nan},
-        {"gait": "pronk", "speed": 0.5, "parameter": "duty_factor", "side": "low", "bound": 0.2, "reference_cot": 0.8,
-         "verdict": "closed", "value": 0.17, "status": "unfaithful", "cot": 0.7, "change_pct": -12.5},
-    ])  # fmt: skip
+    past = pd.DataFrame(
+        [
+            base
+            | {
+                "value": 58,
+                "status": "faithful",
+                "cot": 0.97,
+                "change_pct": -3.0,
+                "confirmed_mean": 0.97,
+                "confirmed_low": 0.96,
+                "confirmed_high": 0.98,
+                "faithful_replicates": 5,
+                "replicates": 5,
+            },
+            base | {"value": 46, "status": "failed", "cot": np.nan, "change_pct": np.nan},
+            {
+                "gait": "pronk",
+                "speed": 0.5,
+                "parameter": "duty_factor",
+                "side": "low",
+                "bound": 0.2,
+                "reference_cot": 0.8,
+                "verdict": "closed",
+                "value": 0.17,
+                "status": "unfaithful",
+                "cot": 0.7,
+                "change_pct": -12.5,
+            },
+        ]
+    )
     text = "\n".join(report.past_edges(past, optima, 0.002))
     assert "Of 2 edges: 1 closed, 0 rise, 1 fall, 0 cheaper but not robust, 0 at a limit." in text
     assert "| bound | 1 | T low | 0.140 s | 0.140 s | 0.116 s faithful -3.0 %; 0.092 s failed | falls: cheaper" in text
@@ -376,8 +463,10 @@ def test_the_reports_section_past_the_edges_names_a_gait_that_may_take_a_speed()
     assert changes + " (0.970, 5/5 faithful) under the pronk's 0.999." in text
     assert "| pronk | 0.5 | γ low | 0.30 | 0.20 | 0.17 unfaithful | closed: no faithful run past it | — |" in text
     # with a replicate unfaithful the point is not robust and takes no speed, but is named as a hint
-    fragile = past.assign(faithful_replicates=np.where(past["value"] == 58, 4, np.nan),
-                          verdict=np.where(past["gait"] == "bound", "fragile", past["verdict"]))  # fmt: skip
+    fragile = past.assign(
+        faithful_replicates=np.where(past["value"] == 58, 4, np.nan),
+        verdict=np.where(past["gait"] == "bound", "fragile", past["verdict"]),
+    )
     text = "\n".join(report.past_edges(fragile, optima, 0.002))
     assert "may change" not in text and "No robust point past an edge undercuts the cheapest gait" in text
     assert (

@@ -10,6 +10,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from controller.bounding import ControllerParams
 from controller.protocol import PHASES, ProtocolSettings
 from pipeline.analysis.energetics import EnergySettings, stride_energetics
 from pipeline.analysis.gait import measure_gait
@@ -29,8 +30,20 @@ from robot.actuator import ActuatorSettings
 from robot.constants import JOINTS, LEGS
 from robot.model import SceneSettings
 
-SIDE = Sidecar(source="simulated", robot="a1", mass_kg=12.777, belt_speed=0.5, duty_factor=0.22, phase_shift=0.5,
-               stride_duration=0.22, date="2026-12-13", contact_threshold=1.0)  # fmt: skip
+#: the impulse law (``ControllerParams``' defaults): the cheapest closed loop, for tests of the machinery
+IMPULSE = ControllerParams()
+
+SIDE = Sidecar(
+    source="simulated",
+    robot="a1",
+    mass_kg=12.777,
+    belt_speed=0.5,
+    duty_factor=0.22,
+    phase_shift=0.5,
+    stride_duration=0.22,
+    date="2026-12-13",
+    contact_threshold=1.0,
+)
 
 
 @pytest.fixture(scope="module")
@@ -40,7 +53,8 @@ def treadmill_run(tmp_path_factory):
         scene=SceneSettings(name="treadmill", belt_speed=0.5),
         actuator=ActuatorSettings(torque_noise=0.2),
         protocol=ProtocolSettings(hold_time=0.4, transition_strides=1, settle_strides=2, record_strides=6),
-    )  # fmt: skip
+        controller=IMPULSE,
+    )
     result = simulate(spec)
     assert result.meta["status"] == "ok", result.meta["reason"]
     log = result.log[result.log["phase"] == PHASES.index("record")].reset_index(drop=True)
@@ -226,8 +240,20 @@ def test_a_missing_log_folder_is_an_error(tmp_path):
     import subprocess
     import sys
 
-    proc = subprocess.run([sys.executable, "-m", "pipeline.stages.ingest", "--logs", str(tmp_path / "nowhere"),
-                           "--out", str(tmp_path / "out")], capture_output=True, text=True, timeout=120)  # fmt: skip
+    proc = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "pipeline.stages.ingest",
+            "--logs",
+            str(tmp_path / "nowhere"),
+            "--out",
+            str(tmp_path / "out"),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert proc.returncode == 2 and "no such log folder" in proc.stderr and "Traceback" not in proc.stderr
 
 
@@ -236,8 +262,9 @@ def test_no_valid_run_still_gives_a_figure_and_claims(tmp_path):
     from pipeline.report.figures import message_figure
 
     runs = pd.DataFrame([{"run": "logs/a", "status": "invalid", "reason": "q0.txt: empty file", "source": "hardware"}])
-    text = hardware_report(runs, pd.DataFrame(), runs, pd.DataFrame(), {"duty_factor": 0.22, "phase_shift": 0.5,
-                           "stride_duration": 0.22})  # fmt: skip
+    text = hardware_report(
+        runs, pd.DataFrame(), runs, pd.DataFrame(), {"duty_factor": 0.22, "phase_shift": 0.5, "stride_duration": 0.22}
+    )
     assert "No valid treadmill run" in text
     message_figure(tmp_path / "f.png", "no valid treadmill run", runs)
     assert (tmp_path / "f.png").stat().st_size > 1000

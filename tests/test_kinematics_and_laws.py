@@ -210,9 +210,20 @@ def test_impulse_wrench_identities(chain, rear):
     law = ControllerParams().stance_record(0.002, FOOT_RADIUS)
     gains = law[0]["gains"][1 if rear else 0, 0]
     wrench = impulse_wrench(
-        state, contact, rear, refs, s["position"] + hip_body, s["velocity"] + np.cross(omega, hip_body), gains,
-        law, plan.record, 0.02, 0.0, math.asin(-rot[2, 0]), omega[1],
-    )  # fmt: skip
+        state,
+        contact,
+        rear,
+        refs,
+        s["position"] + hip_body,
+        s["velocity"] + np.cross(omega, hip_body),
+        gains,
+        law,
+        plan.record,
+        0.02,
+        0.0,
+        math.asin(-rot[2, 0]),
+        omega[1],
+    )
     fz = plan.vertical_force("rear" if rear else "front", 0.02)
     assert fz > TOTAL_MASS * 9.81  # carries more than the weight while half the stride is in flight
     np.testing.assert_allclose(wrench[:3], [0.0, 0.0, fz], atol=1e-9)

@@ -68,7 +68,7 @@ def test_unreachable_points():
 
 
 def test_stand_pose_foot_position():
-    # controller.md 1.2: the foot-sphere centre is 0.2904 m below and 0.0246 m ahead of the hip
+    # docs/sources.md, "Start-up and stand": the foot-sphere centre is 0.2904 m below and 0.0246 m ahead of the hip
     p = leg_fk(STAND_POSE_LEG, 1)
     assert p[0] == pytest.approx(0.0246, abs=1e-4)
     assert p[2] == pytest.approx(-0.2904, abs=1e-4)

@@ -18,15 +18,36 @@ def plant(eq3: dict[float, float], electrical: dict[float, float], status: dict[
     runs, strides = [], []
     for v in eq3:
         name = f"g{v:.2f}"
-        runs.append({"run": name, "speed": 0.5, "duty_factor": v, "phase_shift": 0.5, "stride_duration": 0.22,
-                     "status": (status or {}).get(v, "faithful")})  # fmt: skip
+        runs.append(
+            {
+                "run": name,
+                "speed": 0.5,
+                "duty_factor": v,
+                "phase_shift": 0.5,
+                "stride_duration": 0.22,
+                "status": (status or {}).get(v, "faithful"),
+            }
+        )
         for k in range(20):
             e = 1 + 0.001 * (k - 9.5)  # symmetric about 1: the median is the value given
             el = electrical[v] * e
-            strides.append({"run": name, "cmd_duty_factor": v, "cmd_phase_shift": 0.5, "cmd_stride_duration": 0.22,
-                            "valid": True, "cot": eq3[v] * e, "cot_positive": eq3[v] * e / 2, "cot_electrical": el,
-                            "cot_electrical_bus": el, "cot_electrical_none": 1.1 * el, "energy_electrical": el,
-                            "energy_copper": 0.6 * el, "flight_phases": 2})  # fmt: skip
+            strides.append(
+                {
+                    "run": name,
+                    "cmd_duty_factor": v,
+                    "cmd_phase_shift": 0.5,
+                    "cmd_stride_duration": 0.22,
+                    "valid": True,
+                    "cot": eq3[v] * e,
+                    "cot_positive": eq3[v] * e / 2,
+                    "cot_electrical": el,
+                    "cot_electrical_bus": el,
+                    "cot_electrical_none": 1.1 * el,
+                    "energy_electrical": el,
+                    "energy_copper": 0.6 * el,
+                    "flight_phases": 2,
+                }
+            )
     return pd.DataFrame(runs), pd.DataFrame(strides), None
 
 

@@ -76,7 +76,7 @@ def test_composite_inertia_at_stand(mj, kin):
     pin.ccrba(kin.model, kin.data, q, v)
     np.testing.assert_allclose(kin.data.com[0], com_mj, atol=1e-9)
     np.testing.assert_allclose(kin.data.Ig.inertia, inertia_mj, atol=1e-9)
-    # the lumped SRB inertia of the authors' controller is of this size (controller.md section 3)
+    # the lumped SRB inertia of the authors' controller is of this size (docs/sources.md, "Force distribution (QP)")
     assert np.allclose(np.diag(inertia_mj), [0.147, 0.334, 0.346], atol=0.01)
 
 

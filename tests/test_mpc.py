@@ -36,8 +36,9 @@ def model_inputs(params: MPCParameters | None = None, gait=GAIT):
     state, _ = chain.state(qpos, qvel)
     xy = nominal_feet_xy()
     neutral = np.column_stack([xy[:, 0] + [0, 0, -0.04, -0.04], xy[:, 1], np.zeros(4)])
-    rec = settings_record(params or MPCParameters(), MASS, INERTIA, (0.01, 0.0025, 0.3, 0.01), FOOT_RADIUS, HIP_X,
-                          neutral, 0.0)  # fmt: skip
+    rec = settings_record(
+        params or MPCParameters(), MASS, INERTIA, (0.01, 0.0025, 0.3, 0.01), FOOT_RADIUS, HIP_X, neutral, 0.0
+    )
     per_foot = params is not None and params.groups == "feet"
     return state, rec, contact_groups(gait.duty_factors, gait.offsets, per_foot)
 
@@ -127,8 +128,9 @@ def test_every_constraint_row_of_a_single_foot_stance_constrains_it():
     state, rec, groups = model_inputs(MPCParameters(min_load=0.0), gallop)
     previous = np.zeros(1, MPC_PLAN)
     for t0 in np.arange(0.0, 0.22, 0.012):
-        P, q, G, h_u, n, grp, td, dur = mpc_problem(state, groups, rec, 0.22, t0, 0.5, 0.0, np.zeros(1, PLAN), 0.0,
-                                                    previous, np.zeros(2))  # fmt: skip
+        P, q, G, h_u, n, grp, td, dur = mpc_problem(
+            state, groups, rec, 0.22, t0, 0.5, 0.0, np.zeros(1, PLAN), 0.0, previous, np.zeros(2)
+        )
         assert np.all(np.abs(G).sum(axis=1) > 0), f"an all-zero constraint row at t0 = {t0}"
         # 4 samples per stance, each with 4 friction rows, 2 normal-force rows and 4 torque rows per foot
         assert G.shape[0] == n * 4 * (6 + 4) and np.all(h_u[np.abs(G).sum(axis=1) > 0] >= 0)
@@ -163,8 +165,9 @@ def test_the_momentum_view_is_mujocos_momentum():
     np.testing.assert_allclose(linear / mass, data.subtree_linvel[trunk], atol=1e-9)
     np.testing.assert_allclose(angular, data.subtree_angmom[trunk], atol=1e-9)
     seen = view.view(state)[0]
-    np.testing.assert_allclose(seen["velocity"] + np.cross(seen["omega"], seen["com"] - seen["position"]),
-                               linear / mass, atol=1e-12)  # fmt: skip
+    np.testing.assert_allclose(
+        seen["velocity"] + np.cross(seen["omega"], seen["com"] - seen["position"]), linear / mass, atol=1e-12
+    )
     np.testing.assert_allclose(inertia @ seen["omega"], angular, atol=1e-9)
 
 

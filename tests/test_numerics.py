@@ -60,8 +60,9 @@ def test_piqp_is_one_build_and_solves():
 
 def _python(code: str, **env: str) -> str:
     """Run ``code`` in a fresh interpreter of this environment, at the project root; its stdout."""
-    done = subprocess.run([sys.executable, "-c", code], cwd=ROOT, env={**os.environ, **env}, capture_output=True,
-                          text=True, timeout=600)  # fmt: skip
+    done = subprocess.run(
+        [sys.executable, "-c", code], cwd=ROOT, env={**os.environ, **env}, capture_output=True, text=True, timeout=600
+    )
     assert done.returncode == 0, done.stderr[-3000:]
     return done.stdout.strip().splitlines()[-1]
 
@@ -94,6 +95,7 @@ print(json.dumps({{"status": r.meta["status"], "numerics": r.meta["numerics"], "
 """
 
 
+@pytest.mark.integration
 def test_a_trots_bits_do_not_depend_on_the_blas_threads():
     """The trot's MPC products crossed OpenBLAS's threading threshold, so its last bits followed the thread
     count (this short trot's log differed between 1 and 2 threads before the products were written out);

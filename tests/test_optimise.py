@@ -97,8 +97,9 @@ def test_points_that_all_failed_have_a_cot_of_nan(monkeypatch, tmp_path):
     from pipeline.study.runs import run_name
 
     monkeypatch.setattr(sweep, "run_many", lambda specs, *a, **k: [run_name(s) for s in specs])
-    monkeypatch.setattr(sweep, "aggregate", lambda out, names, c: (pd.DataFrame({"run": names, "status": "failed"}),
-                                                                   pd.DataFrame()))  # fmt: skip
+    monkeypatch.setattr(
+        sweep, "aggregate", lambda out, names, c: (pd.DataFrame({"run": names, "status": "failed"}), pd.DataFrame())
+    )
     runs, _ = run_points(StudyConfig(), 1.0, "bound", [{"duty_factor": 0.3, "stride_ticks": 110}], tmp_path, 1)
     assert list(runs["status"]) == ["failed"] and runs["median_cot"].isna().all()
 

@@ -1,4 +1,4 @@
-"""The paper's stance law (conf/controller/paper.yaml) against the formulas of shared/reference/controller.md
+"""The paper's stance law (conf/controller/paper.yaml) against the formulas of docs/sources.md
 written out here independently: eq. 2's hip height (section 2.2), the desired COM and velocity (2.3), the
 PD accelerations with their clamps, the orientation law (2.4), the gain schedule (2.5) and
 b_d = [m (a - g); R I R^T alpha] (section 3); and the documented change "weight"."""
@@ -45,7 +45,7 @@ def state_at(rng):
 
 
 @pytest.mark.parametrize("phase_time, late", [(0.01, False), (0.07, True)])
-def test_the_paper_law_is_the_formulas_of_controller_md(paper, phase_time, late):
+def test_the_paper_law_is_the_formulas_of_the_sources(paper, phase_time, late):
     assert paper.stance_law == "authors" and paper.mass == 13.4 and paper.qp.alpha == 0.001
     assert paper.qp.wrench == (20, 20, 50, 450, 450, 450) and paper.qp.force == (10, 10, 4)
     rng = np.random.default_rng(3)
@@ -103,7 +103,8 @@ def test_the_weight_change_divides_gravity_by_the_support_fraction(paper):
     references(state, refs, 0.5, 0.002, 0.0, 0.0)
     out = []
     for change in (False, True):
-        law = dataclasses.replace(paper, gravity_over_support=change).stance_record(0.002, FOOT_RADIUS)
+        authors = dataclasses.replace(paper.authors, gravity_over_support=change)
+        law = dataclasses.replace(paper, authors=authors).stance_record(0.002, FOOT_RADIUS)
         tick = np.zeros(1, TICK)
         gait_phase(gait.record, 0.01, tick)
         authors_stance(state, tick, refs, gait.record, law, False, 0.01, 0.5)

@@ -9,10 +9,14 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from controller.bounding import ControllerParams
 from controller.protocol import ProtocolSettings
 from pipeline.analysis.energetics import stride_energetics
 from pipeline.report.recording import read_back, record
 from pipeline.sim.simulate import RunSpec, simulate
+
+#: the impulse law (``ControllerParams``' defaults): the cheapest closed loop, for tests of the machinery
+IMPULSE = ControllerParams()
 
 RERUN = Path(__file__).resolve().parents[1] / ".venv" / "bin" / "rerun"
 
@@ -23,6 +27,7 @@ def recorded(tmp_path_factory):
         RunSpec(
             speed=0.5,
             protocol=ProtocolSettings(hold_time=0.3, transition_strides=1, settle_strides=1, record_strides=5),
+            controller=IMPULSE,
         )
     )
     energy = stride_energetics(result.log, result.strides, result.meta["total_mass_kg"], 0.3)
@@ -63,6 +68,7 @@ def test_read_back_equals_the_log(recorded):
     assert cost["bytes"] > 0 and cost["sim_seconds"] > 0
 
 
+@pytest.mark.integration
 def test_mujoco_pictures_of_a_saved_run(tmp_path):
     """The offscreen pictures (pipeline.report.render, in a process of its own: MuJoCo's OpenGL platform
     is chosen at its first import): a GIF with a frame per tick shown and a strip of frames, each frame
@@ -75,14 +81,20 @@ def test_mujoco_pictures_of_a_saved_run(tmp_path):
     from pipeline.study.runs import write_run
 
     result = simulate(
-        RunSpec(speed=0.5, protocol=ProtocolSettings(hold_time=0.3, transition_strides=1, settle_strides=1,
-                                                     record_strides=4))
-    )  # fmt: skip
+        RunSpec(
+            speed=0.5,
+            protocol=ProtocolSettings(hold_time=0.3, transition_strides=1, settle_strides=1, record_strides=4),
+            controller=IMPULSE,
+        )
+    )
     run = write_run(result, tmp_path, "run", log="record")
     proc = subprocess.run(
         [sys.executable, "-m", "pipeline.report.render", "--run", str(run), "--out", str(tmp_path / "bound")],
-        capture_output=True, text=True, cwd=Path(__file__).resolve().parents[1], timeout=300,
-    )  # fmt: skip
+        capture_output=True,
+        text=True,
+        cwd=Path(__file__).resolve().parents[1],
+        timeout=300,
+    )
     if proc.returncode == 2 and "needs EGL or OSMesa" in proc.stderr:
         pytest.skip(proc.stderr.strip())
     assert proc.returncode == 0, proc.stderr

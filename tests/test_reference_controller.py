@@ -11,12 +11,16 @@ import dataclasses
 
 import pytest
 
+from controller.bounding import ControllerParams
 from controller.gait import Gait
 from controller.protocol import ProtocolSettings
 from pipeline.analysis.faithful import FaithfulCriteria, judge
 from pipeline.sim.simulate import simulate
 from pipeline.study.config import study_from_config
 from pipeline.study.params import composed
+
+#: the impulse law (``ControllerParams``' defaults): the cheapest closed loop, for tests of the machinery
+IMPULSE = ControllerParams()
 
 IDEAL = ["actuator=ideal"]
 
@@ -27,8 +31,15 @@ def run(gait: Gait, speed: float = 0.5, record: int = 12, overrides: list[str] |
     protocol = dataclasses.replace(study.protocol, settle_strides=6, record_strides=record)
     spec = study.run_spec(speed=speed, gait=gait, protocol=protocol)
     result = simulate(spec)
-    verdict = judge(result.meta["status"], result.strides, gait.periodic(), speed, result.meta.get("mean_speed"),
-                    FaithfulCriteria(), record)  # fmt: skip
+    verdict = judge(
+        result.meta["status"],
+        result.strides,
+        gait.periodic(),
+        speed,
+        result.meta.get("mean_speed"),
+        FaithfulCriteria(),
+        record,
+    )
     return result, verdict
 
 
@@ -69,7 +80,7 @@ def test_another_gait_needs_the_reference_controller():
     from pipeline.sim.simulate import RunSpec
 
     with pytest.raises(ValueError, match="gait.pattern 'trot' needs controller.stance_law 'mpc'"):
-        RunSpec(gait=Gait(0.4, 0.5, 0.3, "trot"), protocol=ProtocolSettings())
+        RunSpec(gait=Gait(0.4, 0.5, 0.3, "trot"), protocol=ProtocolSettings(), controller=IMPULSE)
 
 
 def test_the_hip_integral_holds_a_long_strides_posture_at_speed():

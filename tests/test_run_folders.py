@@ -5,6 +5,7 @@ folders of dead processes are removed."""
 from __future__ import annotations
 
 import pandas as pd
+import pytest
 
 from pipeline.sim.simulate import RunResult
 from pipeline.study.runs import MARKER, TIMING, incomplete, is_complete, read_meta, write_run
@@ -12,9 +13,11 @@ from pipeline.study.sweep import _remove_stale_temporaries
 
 
 def written(tmp_path, wall=1.25):
-    result = RunResult(log=pd.DataFrame(), meta={"status": "ok", "reason": "", "wall_time_s": wall,
-                                                 "timing_s": {"physics": wall / 2}},
-                       strides=pd.DataFrame({"t_start": [0.0, 0.2], "t_end": [0.2, 0.4]}))  # fmt: skip
+    result = RunResult(
+        log=pd.DataFrame(),
+        meta={"status": "ok", "reason": "", "wall_time_s": wall, "timing_s": {"physics": wall / 2}},
+        strides=pd.DataFrame({"t_start": [0.0, 0.2], "t_end": [0.2, 0.4]}),
+    )
     energy = pd.DataFrame({"t_start": [0.0, 0.2], "cot": [1.5, 1.6]})
     return write_run(result, tmp_path, "run", log="none", energy=energy)
 
@@ -80,6 +83,7 @@ def test_stale_temporaries_are_removed(tmp_path):
         worker.wait()
 
 
+@pytest.mark.integration
 def test_a_multirun_names_the_bad_job_runs_the_others_and_resumes(tmp_path):
     import subprocess
     import sys

@@ -31,12 +31,42 @@ def optima_table():
     """Three speeds: the trot ahead by 10 %, 2 % and 5 %; a pace at the third not robust."""
     rows = []
     for speed, (trot, gallop) in {1.0: (0.50, 0.55), 1.5: (0.50, 0.51), 2.0: (0.50, 0.525)}.items():
-        rows.append({"gait": "trot", "speed": speed, "duty_factor": 0.3, "phase_shift": np.nan, "lead": np.nan,
-                     "stride_duration": 0.3, "cot": trot, "robust": True})  # fmt: skip
-        rows.append({"gait": "gallop", "speed": speed, "duty_factor": 0.24, "phase_shift": 0.2, "lead": 0.18,
-                     "stride_duration": 0.16, "cot": gallop, "robust": True})  # fmt: skip
-    rows.append({"gait": "pace", "speed": 2.0, "duty_factor": 0.3, "phase_shift": np.nan, "lead": np.nan,
-                 "stride_duration": 0.3, "cot": 0.40, "robust": False})  # fmt: skip
+        rows.append(
+            {
+                "gait": "trot",
+                "speed": speed,
+                "duty_factor": 0.3,
+                "phase_shift": np.nan,
+                "lead": np.nan,
+                "stride_duration": 0.3,
+                "cot": trot,
+                "robust": True,
+            }
+        )
+        rows.append(
+            {
+                "gait": "gallop",
+                "speed": speed,
+                "duty_factor": 0.24,
+                "phase_shift": 0.2,
+                "lead": 0.18,
+                "stride_duration": 0.16,
+                "cot": gallop,
+                "robust": True,
+            }
+        )
+    rows.append(
+        {
+            "gait": "pace",
+            "speed": 2.0,
+            "duty_factor": 0.3,
+            "phase_shift": np.nan,
+            "lead": np.nan,
+            "stride_duration": 0.3,
+            "cot": 0.40,
+            "robust": False,
+        }
+    )
     return pd.DataFrame(rows)
 
 
@@ -53,21 +83,48 @@ def test_a_flip_of_the_cheaper_gait_is_said():
     picks = ranking_picks(optima_table(), count=1)  # 1.5 m/s
     results = {}
     for level, (trot, gallop) in {"baseline": (0.50, 0.51), "R +30 %": (0.56, 0.52), "K_t -20 %": (0.5, None)}.items():
-        runs = pd.DataFrame([
-            {"run": "t", "speed": 1.5, "pattern": "trot", "duty_factor": 0.3, "stride_duration": 0.3,
-             "status": "faithful"},
-            {"run": "g", "speed": 1.5, "pattern": "gallop", "duty_factor": 0.24, "stride_duration": 0.16,
-             "status": "faithful" if gallop is not None else "failed"},
-        ])  # fmt: skip
+        runs = pd.DataFrame(
+            [
+                {
+                    "run": "t",
+                    "speed": 1.5,
+                    "pattern": "trot",
+                    "duty_factor": 0.3,
+                    "stride_duration": 0.3,
+                    "status": "faithful",
+                },
+                {
+                    "run": "g",
+                    "speed": 1.5,
+                    "pattern": "gallop",
+                    "duty_factor": 0.24,
+                    "stride_duration": 0.16,
+                    "status": "faithful" if gallop is not None else "failed",
+                },
+            ]
+        )
         runs_cot = [(r, c) for r, c in (("t", trot), ("g", gallop)) if c is not None]
-        strides = pd.DataFrame([{"run": r, "valid": True, "cot": c, "cot_electrical": 2 * c}
-                                for r, c in runs_cot for _ in range(5)])  # fmt: skip
+        strides = pd.DataFrame(
+            [{"run": r, "valid": True, "cot": c, "cot_electrical": 2 * c} for r, c in runs_cot for _ in range(5)]
+        )
         results[level] = (runs, strides)
     table = ranking(picks, results)
     assert list(table["cheaper_cot"][:2]) == ["trot", "gallop"] and pd.isna(table["cheaper_cot"].iloc[2])
-    levels = pd.DataFrame([{"level": "baseline", "runs": 1, "faithful": 1, "cot_v0.5": 1.0, "cot_v1.5": 1.0,
-                            "cot_v2.5": 1.0, "best_duty_factor": 0.22, "best_phase_shift": 0.5,
-                            "best_stride_duration": 0.22}])  # fmt: skip
+    levels = pd.DataFrame(
+        [
+            {
+                "level": "baseline",
+                "runs": 1,
+                "faithful": 1,
+                "cot_v0.5": 1.0,
+                "cot_v1.5": 1.0,
+                "cot_v2.5": 1.0,
+                "best_duty_factor": 0.22,
+                "best_phase_shift": 0.5,
+                "best_stride_duration": 0.22,
+            }
+        ]
+    )
     text = report({"cot": levels, "cot_electrical": levels}, table)
     assert "under eq. 3 the gallop is cheaper at 1 of 2 levels with both runs faithful (R +30 %)" in text
     assert "| K_t -20 % | 0.500 | — | — |" in text  # a level whose gallop run failed

@@ -16,7 +16,11 @@ import pandas as pd
 import pytest
 from omegaconf import OmegaConf
 
+from controller.bounding import ControllerParams
 from pipeline.study.params import ROOT, composed
+
+#: the impulse law (``ControllerParams``' defaults): the cheapest closed loop, for tests of the machinery
+IMPULSE = ControllerParams()
 
 
 def stages(argv: list[str]) -> None:
@@ -148,6 +152,7 @@ def multirun(tmp_path, out, *overrides: str, timeout: int) -> None:
     assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-2000:]
 
 
+@pytest.mark.integration
 def test_hydra_multirun_then_aggregate(tmp_path):
     out = tmp_path / "runs"
     multirun(tmp_path, out, timeout=600)
@@ -157,7 +162,7 @@ def test_hydra_multirun_then_aggregate(tmp_path):
     assert sorted(runs["duty_factor"]) == [0.22, 0.24] and (runs["sim_status"] == "ok").all()
 
 
-@pytest.mark.slow
+@pytest.mark.integration
 def test_cluster_launcher_path_locally(tmp_path):
     """The submitit launcher (the cluster path) run with submitit_local."""
     out = tmp_path / "runs"
@@ -215,7 +220,7 @@ def test_a_worker_killed_by_a_signal_is_a_failed_run_and_the_sweep_goes_on(tmp_p
 
     monkeypatch.setattr(sweep_module, "simulate", deadly)  # the workers are forked: they see it
     protocol = ProtocolSettings(hold_time=0.2, transition_strides=1, settle_strides=1, record_strides=2)
-    specs = [RunSpec(gait=Gait(duty_factor=g), protocol=protocol) for g in (0.22, 0.24, 0.26)]
+    specs = [RunSpec(gait=Gait(duty_factor=g), protocol=protocol, controller=IMPULSE) for g in (0.22, 0.24, 0.26)]
     names = sweep_module.run_many(specs, tmp_path, workers=2, log="none", quiet=True)
     metas = [read_meta(tmp_path / n) for n in names]
     assert [m["status"] for m in metas] == ["ok", "failed", "ok"]
@@ -235,7 +240,9 @@ def test_a_mujoco_error_is_a_failed_run(monkeypatch):
         return spec.compile()
 
     monkeypatch.setattr(sim, "build_mujoco_model", starved)
-    result = sim.simulate(sim.RunSpec(protocol=ProtocolSettings(hold_time=0.2, settle_strides=1, record_strides=1)))
+    result = sim.simulate(
+        sim.RunSpec(protocol=ProtocolSettings(hold_time=0.2, settle_strides=1, record_strides=1), controller=IMPULSE)
+    )
     assert result.meta["status"] == "failed" and result.meta["reason"].startswith("MuJoCo error:")
 
 
@@ -262,6 +269,7 @@ def test_the_sweep_summary_counts_each_line_and_names_its_cheapest_faithful_run(
     assert "stride_duration" not in lines  # only the default run: no line
 
 
+@pytest.mark.integration
 def test_a_sweep_through_submitit_is_the_same_sweep(tmp_path):
     """The SLURM code path (a submitit job array) on this machine, with submitit's local executor: the same
     run folders and numbers as the local worker pool; a finished sweep is read back, not submitted."""
@@ -272,7 +280,7 @@ def test_a_sweep_through_submitit_is_the_same_sweep(tmp_path):
     from pipeline.study.sweep import run_many
 
     protocol = ProtocolSettings(hold_time=0.2, transition_strides=1, settle_strides=1, record_strides=2)
-    specs = [RunSpec(gait=Gait(duty_factor=g), protocol=protocol) for g in (0.22, 0.26)]
+    specs = [RunSpec(gait=Gait(duty_factor=g), protocol=protocol, controller=IMPULSE) for g in (0.22, 0.26)]
     local = run_many(specs, tmp_path / "local", workers=2, log="none", quiet=True)
     cluster = run_many(specs, tmp_path / "cluster", log="none", quiet=True, launcher="submitit_local")
     assert local == cluster
@@ -301,8 +309,11 @@ def test_slurm_without_a_cluster_is_a_one_line_error(tmp_path, monkeypatch):
         pytest.skip("this machine has SLURM")
     proc = subprocess.run(
         [sys.executable, "-m", "pipeline.run", "-m", "hydra/launcher=cluster", "gait.phase_shift=0.4,0.5"],
-        capture_output=True, text=True, cwd=ROOT, timeout=120,
-    )  # fmt: skip
+        capture_output=True,
+        text=True,
+        cwd=ROOT,
+        timeout=120,
+    )
     assert proc.returncode == 2
     assert proc.stderr.strip().splitlines() == [
         "configuration error: hydra/launcher=cluster needs a SLURM cluster, and this machine has no sbatch/srun "

@@ -57,7 +57,7 @@ def test_slip_law_matches_eq2():
             2 * h
         )
         assert hip_height_reference(0.01, 0.0484, v, c)[1] == pytest.approx(num, rel=1e-6)
-    # the authors' values at 0.5 m/s (controller.md table): minimum 0.28375 m
+    # the authors' values at 0.5 m/s (docs/sources.md, "Hip-height law (eq. 2)"): minimum 0.28375 m
     assert hip_height_reference(0.0242, 0.0484, 0.5, c)[0] == pytest.approx(0.28375)
 
 

@@ -12,6 +12,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from controller.bounding import ControllerParams
 from controller.gait import Gait
 from controller.protocol import PHASES, ProtocolSettings
 from pipeline.sim.log import log_frame
@@ -19,6 +20,9 @@ from pipeline.sim.simulate import RunSpec, prefix_spec, simulate, snapshot
 from pipeline.study import warmstart
 from pipeline.study.runs import read_energy, read_meta, read_strides
 from pipeline.study.sweep import run_many
+
+#: the impulse law (``ControllerParams``' defaults): the cheapest closed loop, for tests of the machinery
+IMPULSE = ControllerParams()
 
 SHORT = ProtocolSettings(hold_time=0.3, transition_strides=2, settle_strides=1, record_strides=3)
 #: meta fields that are wall-clock times or say where the run started: the rest must be equal
@@ -33,11 +37,15 @@ def same_run(a, b) -> None:
 
 @pytest.mark.parametrize(
     "gait, protocol",
-    [(Gait(duty_factor=0.30, phase_shift=0.44, stride_duration=0.24), SHORT),
-     (Gait(pattern="trot", duty_factor=0.45, phase_shift=0.5, stride_duration=0.3),
-      ProtocolSettings(settle_strides=2, record_strides=3))],
+    [
+        (Gait(duty_factor=0.30, phase_shift=0.44, stride_duration=0.24), SHORT),
+        (
+            Gait(pattern="trot", duty_factor=0.45, phase_shift=0.5, stride_duration=0.3),
+            ProtocolSettings(settle_strides=2, record_strides=3),
+        ),
+    ],
     ids=["bound", "trot"],
-)  # fmt: skip
+)
 def test_a_warm_run_is_the_cold_run_bitwise(gait, protocol):
     from pipeline.study.config import study_from_config
     from pipeline.study.params import composed
@@ -55,7 +63,7 @@ def test_a_warm_run_is_the_cold_run_bitwise(gait, protocol):
 
 
 def test_the_snapshot_is_the_cold_runs_state_at_the_end_of_the_hold():
-    spec = RunSpec(speed=0.5, protocol=SHORT)
+    spec = RunSpec(speed=0.5, protocol=SHORT, controller=IMPULSE)
     data = snapshot(spec)
     assert snapshot(spec) == data  # deterministic, byte for byte
     run = pickle.loads(data)
@@ -76,7 +84,7 @@ def test_the_snapshot_is_the_cold_runs_state_at_the_end_of_the_hold():
 
 
 def test_runs_share_a_snapshot_when_they_share_everything_up_to_the_hold():
-    base = RunSpec(speed=0.5)
+    base = RunSpec(speed=0.5, controller=IMPULSE)
     key = warmstart.warm_key(base)
     other_gait = dataclasses.replace(
         base,
@@ -97,7 +105,7 @@ def test_runs_share_a_snapshot_when_they_share_everything_up_to_the_hold():
 
 
 def test_the_cache_writes_once_and_recomputes_a_broken_snapshot(tmp_path, monkeypatch):
-    spec = RunSpec(speed=0.5, protocol=SHORT)
+    spec = RunSpec(speed=0.5, protocol=SHORT, controller=IMPULSE)
     made = []
     real = warmstart.snapshot
     monkeypatch.setattr(warmstart, "snapshot", lambda s: made.append(s) or real(s))
@@ -113,7 +121,7 @@ def test_the_cache_writes_once_and_recomputes_a_broken_snapshot(tmp_path, monkey
 
 
 def test_a_sweep_with_warm_starts_gives_the_cold_sweeps_numbers(tmp_path):
-    specs = [RunSpec(speed=0.5, gait=Gait(duty_factor=g), protocol=SHORT) for g in (0.22, 0.26)]
+    specs = [RunSpec(speed=0.5, gait=Gait(duty_factor=g), protocol=SHORT, controller=IMPULSE) for g in (0.22, 0.26)]
     cold = run_many(specs, tmp_path / "cold", workers=2, log="none", quiet=True, warm=False)
     warm = run_many(specs, tmp_path / "warm", workers=2, log="none", quiet=True, warm=tmp_path / "snapshots")
     assert cold == warm

@@ -255,10 +255,14 @@ def cold_and_warm(specs: list[RunSpec], what: str, target_min: float | None = No
     n = len(out["cold"])  # distinct runs (a grid's default gait is in each of its lines: one run)
     print(f"{what}: {n} runs on 2 workers, cold (from the stand) and warm ({snapshots} snapshots made)")
     target = f"   (target: <= {target_min} min)" if target_min else ""
-    print(f"  wall time        cold {walls['cold']:7.1f} s   warm {walls['warm']:7.1f} s   warm / cold = "
-          f"{walls['warm'] / walls['cold']:.2f}{target}")  # fmt: skip
-    print(f"  simulated / run  cold {simulated['cold']:7.2f} s   warm {simulated['warm']:7.2f} s   saving "
-          f"{1 - simulated['warm'] / simulated['cold']:.0%}   (target: >= 40 %)")  # fmt: skip
+    print(
+        f"  wall time        cold {walls['cold']:7.1f} s   warm {walls['warm']:7.1f} s   warm / cold = "
+        f"{walls['warm'] / walls['cold']:.2f}{target}"
+    )
+    print(
+        f"  simulated / run  cold {simulated['cold']:7.2f} s   warm {simulated['warm']:7.2f} s   saving "
+        f"{1 - simulated['warm'] / simulated['cold']:.0%}   (target: >= 40 %)"
+    )
     print(f"  runs with the same strides and energy bytes, cold and warm: {same} of {n}")
     for d in differ:
         print(f"    differs: {d}")

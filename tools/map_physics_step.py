@@ -53,8 +53,15 @@ def main(argv: list[str] | None = None) -> None:
             for _, r in here.iterrows():
                 point = point_of(r.to_dict(), r["gait"])
                 runs, _ = run_points(at, speed, r["gait"], [point], Path(args.out), at.gait_map.workers)
-                rows.append({"step_ms": dt * 1e3, "speed": speed, "gait": r["gait"],
-                             "status": runs["status"].iloc[0], "cot": runs["median_cot"].iloc[0]})  # fmt: skip
+                rows.append(
+                    {
+                        "step_ms": dt * 1e3,
+                        "speed": speed,
+                        "gait": r["gait"],
+                        "status": runs["status"].iloc[0],
+                        "cot": runs["median_cot"].iloc[0],
+                    }
+                )
     table = pd.DataFrame(rows)
     coarse, fine = (s * 1e3 for s in steps)
     wide = table.pivot_table(index=["speed", "gait"], columns="step_ms", values="cot")

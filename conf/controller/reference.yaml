@@ -15,9 +15,8 @@
 stance_law: mpc
 force_ramp: 0.0
 pitch: {law: impulse, scale: 0.0}
-pitch_freedom: 1.0
 stance_joint_target: commanded
-max_pitch_amplitude: null
+impulse: {pitch_freedom: 1.0, max_pitch_amplitude: null}
 qp: {wrench: [100.0, 100.0, 100.0, 100.0, 100.0, 100.0], alpha: 0.05, beta: 0.0, torque_limit: 32.8, min_normal_force: 15.0, friction: 0.5}
 mpc: {friction: 0.45, min_load: 40.0, hip_height_weight: 3.0e5, force_weight: 5.0e-4, hip_integral_gain: 10.0, touchdown_rate_weight: 1.0,
       groups: feet, speed_integral_limit: 1.0, hip_integral_limit: 0.06}

@@ -38,9 +38,8 @@ import numpy as np
 import pandas as pd
 
 from robot.actuator import electrical_samples
+from robot.constants import GRAVITY
 from robot.schema import number, section
-
-G = 9.81
 
 
 @section
@@ -99,9 +98,11 @@ def stride_energetics(
     dt = float(np.median(np.diff(t))) if len(t) > 1 else 0.0
     power = tau * qd
     p_sampled = np.abs(power).sum(axis=1)
-    exact = dt > 0 and all(
-        f"{k}_{j}" in frame.columns for k in ("abs_work", "positive_work", "copper_loss") for j in joints
-    ) and {"electrical_none", "electrical_bus"} <= set(frame.columns)  # fmt: skip
+    exact = (
+        dt > 0
+        and all(f"{k}_{j}" in frame.columns for k in ("abs_work", "positive_work", "copper_loss") for j in joints)
+        and {"electrical_none", "electrical_bus"} <= set(frame.columns)
+    )
     if exact:
         # exact energy per tick divided by dt: the same rectangle sum below gives the exact integral
         def per_tick(prefix: str) -> np.ndarray:
@@ -128,7 +129,7 @@ def stride_energetics(
         }  # fmt: skip
         energies["energy_electrical"] = energies[f"energy_electrical_{settings.regeneration}"]
         valid = bool(np.isfinite(distance) and distance > MIN_DISTANCE)
-        weight = mass * G * distance if valid else np.nan
+        weight = mass * GRAVITY * distance if valid else np.nan
         row = {
             "t_start": float(s["t_start"]),
             "t_end": float(s["t_end"]),

@@ -64,8 +64,9 @@ def step_contacts(log: pd.DataFrame, steps_per_tick: int, timestep: float) -> tu
     return times, contact
 
 
-def measure_gait(times: np.ndarray, contact: np.ndarray, chatter_gap: float = 0.010,
-                 reference: str = "front") -> pd.DataFrame:  # fmt: skip
+def measure_gait(
+    times: np.ndarray, contact: np.ndarray, chatter_gap: float = 0.010, reference: str = "front"
+) -> pd.DataFrame:
     """One row per stride (``STRIDE_COLUMNS``), a stride from one touchdown of the ``reference`` to the
     next ("front": the front pair, the first of its feet to land, as in the bound; "FR": that foot, for
     gaits whose front feet land apart): start and end time, stride duration T (s); per leg the
@@ -100,14 +101,20 @@ def measure_gait(times: np.ndarray, contact: np.ndarray, chatter_gap: float = 0.
         flights = airborne_start[(airborne_start >= a) & (airborne_start < b)]
         rows.append(
             {
-                "stride": k, "t_start": times[a], "t_end": times[b], "stride_duration": T,
-                **{f"duty_{leg}": duty[i] for i, leg in enumerate(LEGS)}, "duty_factor": float(duty.mean()),
+                "stride": k,
+                "t_start": times[a],
+                "t_end": times[b],
+                "stride_duration": T,
+                **{f"duty_{leg}": duty[i] for i, leg in enumerate(LEGS)},
+                "duty_factor": float(duty.mean()),
                 **{f"offset_{leg}": offsets[i] for i, leg in enumerate(LEGS)},
                 "phase_shift": (times[b] - times[rear_in[0]]) / T if len(rear_in) else np.nan,
-                "flight_phases": len(flights), "flight_time": (~c[a:b].any(axis=1)).sum() * dt,
-                "front_touchdowns": int(((front_td >= a) & (front_td < b)).sum()), "rear_touchdowns": len(rear_in),
+                "flight_phases": len(flights),
+                "flight_time": (~c[a:b].any(axis=1)).sum() * dt,
+                "front_touchdowns": int(((front_td >= a) & (front_td < b)).sum()),
+                "rear_touchdowns": len(rear_in),
             }
-        )  # fmt: skip
+        )
     return pd.DataFrame(rows, columns=STRIDE_COLUMNS)
 
 

@@ -1,4 +1,4 @@
-"""Treadmill and hardware logs: the authors' recorder format (shared/reference/hardware_logs.md), a sidecar
+"""Treadmill and hardware logs: the authors' recorder format (docs/sources.md, "Recorder format"), a sidecar
 with what the format does not carry, and a one-row-per-tick CSV of the robot's LowState.
 
 Recorder format: a run is a directory of plain-text files, one per scalar signal, one value per line, one
@@ -52,6 +52,7 @@ import yaml
 from robot.constants import JOINTS, LEGS
 
 SIDECAR = "run.yaml"
+SIDECAR_REQUIRED = ("format", "source", "robot", "mass_kg", "belt_speed", "gait", "date")
 LOWSTATE = "lowstate.csv"
 FORMAT = "recorder-1"
 SOURCES = ("hardware", "simulated")
@@ -90,7 +91,10 @@ class Sidecar:
 def read_sidecar(run: Path) -> Sidecar:
     path = Path(run) / SIDECAR
     if not path.is_file():
-        raise LogError(f"{path}: missing sidecar (the recorder format carries no metadata; see pipeline/hardware.py)")
+        raise LogError(
+            f"{path}: missing sidecar (the recorder format carries no metadata; required fields: "
+            f'{", ".join(SIDECAR_REQUIRED)}; the README\'s "Treadmill logs" has the layout)'
+        )
     try:
         data = yaml.safe_load(read_text(path)) or {}
     except yaml.YAMLError as err:
@@ -99,7 +103,7 @@ def read_sidecar(run: Path) -> Sidecar:
         raise LogError(f"{path}: must be a mapping of fields")
     if data.get("format") != FORMAT:
         raise LogError(f"{path}: format must be {FORMAT!r}, got {data.get('format')!r}")
-    required = ("source", "robot", "mass_kg", "belt_speed", "gait", "date")
+    required = SIDECAR_REQUIRED
     for key in required:
         if key not in data:
             raise LogError(f"{path}: field {key!r} is missing")
@@ -348,8 +352,9 @@ def recorder_table_from_simulation(log: pd.DataFrame) -> pd.DataFrame:
     """The columns the recorder would hold, from a simulation log: tauM = the torque estimate (tauEst),
     foot-force counts = the foot sensors' normal force in N (1 count = 1 N in simulated logs), x = the
     position in the belt's frame (what leg odometry measures on a treadmill)."""
-    table = pd.DataFrame({"x": log["x"], "pitch": log["pitch"], "z": log["z"], "vx": log["vx"],
-                          "speed_cmd": log["speed_cmd"]})  # fmt: skip
+    table = pd.DataFrame(
+        {"x": log["x"], "pitch": log["pitch"], "z": log["z"], "vx": log["vx"], "speed_cmd": log["speed_cmd"]}
+    )
     for j in JOINTS:
         table[f"q_{j}"] = log[f"q_{j}"]
         table[f"qd_{j}"] = log[f"qd_{j}"]

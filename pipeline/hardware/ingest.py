@@ -62,9 +62,15 @@ def ingest(roots: list[Path], criteria: FaithfulCriteria | None = None) -> tuple
                 runs.append({**row, "status": "invalid", "reason": str(err), "source": "unknown"})
                 print(f"invalid log: {err}")
                 continue
-            row.update(speed=side.belt_speed, duty_factor=side.duty_factor, phase_shift=side.phase_shift,
-                       stride_duration=side.stride_duration, source=side.source, mass_kg=side.mass_kg,
-                       x_source=table.attrs.get("x_source", ""))  # fmt: skip
+            row.update(
+                speed=side.belt_speed,
+                duty_factor=side.duty_factor,
+                phase_shift=side.phase_shift,
+                stride_duration=side.stride_duration,
+                source=side.source,
+                mass_kg=side.mass_kg,
+                x_source=table.attrs.get("x_source", ""),
+            )
             ok = side.status == "ok"
             row.update(status="ok" if ok else "failed", reason="" if ok else side.status)
             if ok:
@@ -73,9 +79,14 @@ def ingest(roots: list[Path], criteria: FaithfulCriteria | None = None) -> tuple
                 e = stride_energetics(table, s, side.mass_kg, A1_COPPER, EnergySettings())
                 e = check_odometry(e, side.belt_speed, table.attrs.get("x_source", ""))
                 s = pd.concat([s, e.drop(columns=["t_start", "t_end"])], axis=1)
-                s = s.assign(run=row["run"], speed=side.belt_speed, source=side.source,
-                             cmd_duty_factor=side.duty_factor, cmd_phase_shift=side.phase_shift,
-                             cmd_stride_duration=side.stride_duration)  # fmt: skip
+                s = s.assign(
+                    run=row["run"],
+                    speed=side.belt_speed,
+                    source=side.source,
+                    cmd_duty_factor=side.duty_factor,
+                    cmd_phase_shift=side.phase_shift,
+                    cmd_stride_duration=side.stride_duration,
+                )
                 strides.append(s)
                 row["recorded_strides"] = len(s)
                 valid = e["valid"].astype(bool)

@@ -39,13 +39,19 @@ def _one(name: str, spec: RunSpec, out: str) -> tuple[str, str]:
     except Exception as err:
         result, status = None, f"failed: exception {err!r} {traceback.format_exc(limit=1)}"
     side = Sidecar(
-        source="simulated", robot=result.meta["model"] if result else "a1_xacro_gazebo",
-        mass_kg=result.meta["total_mass_kg"] if result else 12.777, belt_speed=spec.scene.belt_speed,
-        duty_factor=spec.gait.duty_factor, phase_shift=spec.gait.phase_shift,
-        stride_duration=spec.gait.stride_duration, date="n/a (simulated)", dt=spec.sim.control_dt,
-        contact_threshold=spec.sim.contact_threshold, status=status,
+        source="simulated",
+        robot=result.meta["model"] if result else "a1_xacro_gazebo",
+        mass_kg=result.meta["total_mass_kg"] if result else 12.777,
+        belt_speed=spec.scene.belt_speed,
+        duty_factor=spec.gait.duty_factor,
+        phase_shift=spec.gait.phase_shift,
+        stride_duration=spec.gait.stride_duration,
+        date="n/a (simulated)",
+        dt=spec.sim.control_dt,
+        contact_threshold=spec.sim.contact_threshold,
+        status=status,
         notes=f"simulated treadmill (MuJoCo) with the actuator model {dataclasses.asdict(spec.actuator)}; run {name}",
-    )  # fmt: skip
+    )
     log = result.log if result is not None else pd.DataFrame()
     rec = log[log["phase"] == PHASES.index("record")] if len(log) else log
     if not len(rec):

@@ -92,8 +92,9 @@ def confirmed(study_cfg, speed: float, pattern: str, top: list[dict], out: Path,
     return table.sort_values(["all_faithful", "mean"], ascending=[False, True], kind="stable")
 
 
-def optimum_row(study_cfg, gait: str, speed: float, out: Path, trials: int, workers: int,
-                known: Sequence[dict] = ()) -> tuple[dict, list[dict], int]:  # fmt: skip
+def optimum_row(
+    study_cfg, gait: str, speed: float, out: Path, trials: int, workers: int, known: Sequence[dict] = ()
+) -> tuple[dict, list[dict], int]:
     """One (gait, speed) of the map: (its optimum row, its trials' rows, the trials this call ran);
     ``known``: starts after the gait's default (``gaits.optimise``)."""
     design = study_cfg.gait_map
@@ -151,8 +152,9 @@ def slice_points(center: dict, plane: tuple[str, str], n: int, space) -> list[di
     return [center | {plane[0]: a, plane[1]: b} for a in dict.fromkeys(axes[0]) for b in dict.fromkeys(axes[1])]
 
 
-def slices(study_cfg, optima: pd.DataFrame, out: Path, workers: int,
-           say: Callable[[str], None] = print) -> pd.DataFrame:  # fmt: skip
+def slices(
+    study_cfg, optima: pd.DataFrame, out: Path, workers: int, say: Callable[[str], None] = print
+) -> pd.DataFrame:
     """The bound's COT on the three planes around its optimum at each of ``gait_map.slice_speeds``; each
     plane's runs show the sweep's progress (done, failed, left, time to go), after a line per plane."""
     design = study_cfg.gait_map
@@ -173,9 +175,19 @@ def slices(study_cfg, optima: pd.DataFrame, out: Path, workers: int,
         say(f"gait map slices {k}/{len(planes)}: {plane[0]} x {plane[1]} at {speed:g} m/s, {len(points)} runs")
         runs, _ = run_points(study_cfg.gait_map_study(speed), speed, "bound", points, out, workers, quiet=False)
         for p, (_, r) in zip(points, runs.iterrows(), strict=True):
-            rows.append({"speed": speed, "plane": f"{plane[0]}-{plane[1]}", "x": plane[0], "y": plane[1],
-                         "x_value": p[plane[0]], "y_value": p[plane[1]], **p,
-                         "status": r["status"], "cot": r.get("median_cot", np.nan)})  # fmt: skip
+            rows.append(
+                {
+                    "speed": speed,
+                    "plane": f"{plane[0]}-{plane[1]}",
+                    "x": plane[0],
+                    "y": plane[1],
+                    "x_value": p[plane[0]],
+                    "y_value": p[plane[1]],
+                    **p,
+                    "status": r["status"],
+                    "cot": r.get("median_cot", np.nan),
+                }
+            )
     table = pd.DataFrame(rows)
     if len(table):
         table["stride_duration"] = table["stride_ticks"] * study_cfg.sim.control_dt
@@ -241,8 +253,9 @@ def confirmed_verdict(optimum_cot: float, mean: float, faithful: int, replicates
     return "falls" if faithful == replicates else "fragile"
 
 
-def beyond_edges(study_cfg, optima: pd.DataFrame, out: Path, workers: int,
-                 say: Callable[[str], None] = print) -> pd.DataFrame:  # fmt: skip
+def beyond_edges(
+    study_cfg, optima: pd.DataFrame, out: Path, workers: int, say: Callable[[str], None] = print
+) -> pd.DataFrame:
     """Runs past the search box's edges (``edge_probes``) of every robust optimum on one, at the trials' start
     phase, against the optimum's own trial run; where a probe is faithful and cheaper, the cheapest such probe
     is re-run with the replicates' start phases (``gaits.confirm``) against the optimum's replicates.  One row
@@ -265,8 +278,10 @@ def beyond_edges(study_cfg, optima: pd.DataFrame, out: Path, workers: int,
         points = [point] + [p for _, _, ps in probes for p in ps]
         # the time to go at this call's time per probe so far (probes read back from their run folders: none)
         left = f", about {(time.perf_counter() - t0) / done * (total - done) / 60:.0f} min left" if done else ""
-        say(f"gait map edges {k}/{len(jobs)}: {gait} at {speed:g} m/s ({edges_text}), {len(points) - 1} runs "
-            f"past the box; {done} of {total} probes done{left}")  # fmt: skip
+        say(
+            f"gait map edges {k}/{len(jobs)}: {gait} at {speed:g} m/s ({edges_text}), {len(points) - 1} runs "
+            f"past the box; {done} of {total} probes done{left}"
+        )
         done += len(points) - 1
         at = study_cfg.gait_map_study(speed)
         runs, _ = run_points(at, speed, gait, points, out, workers)
@@ -290,8 +305,9 @@ def beyond_edges(study_cfg, optima: pd.DataFrame, out: Path, workers: int,
             if verdict == "lower":
                 j = int(np.nanargmin([x["cot"] if x["status"] == "faithful" else np.nan for x in new]))
                 c = confirm(at, speed, gait, [ps[j]], out, workers=workers).iloc[0]
-                verdict = confirmed_verdict(float(r["cot"]), float(c["mean"]), int(c["faithful_replicates"]),
-                                            int(c["replicates"]))  # fmt: skip
+                verdict = confirmed_verdict(
+                    float(r["cot"]), float(c["mean"]), int(c["faithful_replicates"]), int(c["replicates"])
+                )
                 new[j] |= {"confirmed_mean": float(c["mean"]), "confirmed_low": float(c["low"]),
                            "confirmed_high": float(c["high"]), "faithful_replicates": int(c["faithful_replicates"]),
                            "replicates": int(c["replicates"])}  # fmt: skip
@@ -365,8 +381,11 @@ def gait_map(study_cfg, out: Path, sweep: pd.DataFrame | None = None, say: Calla
         status = "read back from the journal" if new == 0 else f"{new} trials run"
         if ran and k < len(jobs):
             left = (time.perf_counter() - t0) / ran * sum(budgets[k:]) / 60
-            status += (f"; at most about {left:.0f} min left, if none of the rest is in the journal" if read_back
-                       else f"; about {left:.0f} min left")  # fmt: skip
+            status += (
+                f"; at most about {left:.0f} min left, if none of the rest is in the journal"
+                if read_back
+                else f"; about {left:.0f} min left"
+            )
         # this invocation's time, shown, not stored: a map read back takes seconds (the journal's search_s
         # is the searches' own time)
         say(f"  {gait} at {speed:g} m/s: {cot} ({time.perf_counter() - t_job:.0f} s; {status})")
@@ -431,8 +450,15 @@ def crossovers(optima: pd.DataFrame) -> list[dict]:
         cross = a["speed"] + (b["speed"] - a["speed"]) * d0 / (d0 - d1) if np.isfinite(d0 + d1) and d0 != d1 else np.nan
         missing = [f"{g} at {v:g} m/s" for g, v in ((b["gait"], a["speed"]), (a["gait"], b["speed"]))
                    if not np.isfinite(cot(g, v))]  # fmt: skip
-        out.append({"from": a["gait"], "to": b["gait"], "between": (float(a["speed"]), float(b["speed"])),
-                    "speed": float(cross), "missing": missing})  # fmt: skip
+        out.append(
+            {
+                "from": a["gait"],
+                "to": b["gait"],
+                "between": (float(a["speed"]), float(b["speed"])),
+                "speed": float(cross),
+                "missing": missing,
+            }
+        )
     return out
 
 

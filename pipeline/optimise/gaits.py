@@ -34,7 +34,7 @@ SPACES = {
         Dimension("duty_factor", 0.14, 0.70, 0.01),
         Dimension("phase_shift", 0.20, 0.80, 0.01),
         Dimension("stride_ticks", 70, 220, 1, integer=True),
-    ),  # fmt: skip
+    ),
     "pronk": (Dimension("duty_factor", 0.20, 0.60, 0.01), Dimension("stride_ticks", 70, 220, 1, integer=True)),
     # the trot's and pace's duty factor over the bound's range and more (0.14-0.80), the trot's stride to
     # 0.60 s: with 0.30-0.70 and 0.44 s their optima sat on those edges, and runs past them were cheaper
@@ -48,7 +48,7 @@ SPACES = {
         Dimension("phase_shift", 0.20, 0.80, 0.01),
         Dimension("lead", 0.04, 0.30, 0.01),
         Dimension("stride_ticks", 70, 220, 1, integer=True),
-    ),  # fmt: skip
+    ),
 }
 INFEASIBLE_COST = 10.0  # the value told for a run without a COT (its violation decides)
 
@@ -64,8 +64,16 @@ def gait_of(base, pattern: str, point: dict, control_dt: float):
     return Gait(round(point["duty_factor"], 6), round(phase, 6), T, pattern, round(point.get("lead", 0.0), 6))
 
 
-def run_points(study_cfg, speed: float, pattern: str, points: list[dict], out: Path, workers: int,
-               start_phases: list[float] | None = None, quiet: bool = True):  # fmt: skip
+def run_points(
+    study_cfg,
+    speed: float,
+    pattern: str,
+    points: list[dict],
+    out: Path,
+    workers: int,
+    start_phases: list[float] | None = None,
+    quiet: bool = True,
+):
     """The runs of ``points`` of ``pattern``'s space at ``speed`` (each at every one of ``start_phases`` if
     given, point by point) through the sweep's pool and run folders: (runs, strides) as ``aggregate``;
     ``quiet=False`` shows the sweep's progress bar (for many points at once)."""
@@ -79,8 +87,15 @@ def run_points(study_cfg, speed: float, pattern: str, points: list[dict], out: P
              for p in points for phase in phases]  # fmt: skip
     # where the runs go: the sweeps' launcher (``sweep.launcher``: this machine's processes, or a SLURM job
     # array of each batch of trials, ``workers`` of them at a time)
-    names = run_many(specs, out / "runs", workers=workers, log="none", quiet=quiet,
-                     energy_settings=study_cfg.energetics, launcher=study_cfg.sweep.launcher)  # fmt: skip
+    names = run_many(
+        specs,
+        out / "runs",
+        workers=workers,
+        log="none",
+        quiet=quiet,
+        energy_settings=study_cfg.energetics,
+        launcher=study_cfg.sweep.launcher,
+    )
     runs, strides = aggregate(out / "runs", names, study_cfg.faithful)
     # one row per spec, in order: run_many runs a point asked twice (a batch may) once
     rows = runs.set_index("run").loc[[run_name(spec) for spec in specs]].reset_index()
@@ -128,8 +143,16 @@ def study_name(kind: str, study_cfg, speed: float, seed: int, space=(), starts=(
     return f"{kind}_v{speed:g}_seed{seed}_{hashlib.sha256(text.encode()).hexdigest()[:8]}"
 
 
-def optimise(study_cfg, speed: float, pattern: str, out: Path, trials: int, seed: int, workers: int = 2,
-             known: Sequence[dict] = ()):  # fmt: skip
+def optimise(
+    study_cfg,
+    speed: float,
+    pattern: str,
+    out: Path,
+    trials: int,
+    seed: int,
+    workers: int = 2,
+    known: Sequence[dict] = (),
+):
     """The optimisation of ``pattern`` at ``speed``; returns (the Optuna study, the best feasible
     (point, value) or None, the trials run by this call: 0 when the study is read back from the journal).
     The search starts at the study's gait (the gait check's for the other patterns), then at each of
@@ -155,8 +178,15 @@ def optimise(study_cfg, speed: float, pattern: str, out: Path, trials: int, seed
         best_text = f"best feasible COT {best:.3f}" if best is not None else "no feasible run yet"
         print(f"  {name}: {done}/{total} trials, {best_text}, {time.perf_counter() - t0:.0f} s", flush=True)
 
-    minimise(study, space, evaluator(study_cfg, speed, pattern, out, workers), trials, batch=workers,
-             starts=starts, progress=progress)  # fmt: skip
+    minimise(
+        study,
+        space,
+        evaluator(study_cfg, speed, pattern, out, workers),
+        trials,
+        batch=workers,
+        starts=starts,
+        progress=progress,
+    )
     best = best_feasible(study)
     ran = max(0, min(trials, len(study.get_trials(deepcopy=False, states=(optuna.trial.TrialState.COMPLETE,)))) - held)
     return study, (best[0] if best else None), ran
@@ -178,8 +208,18 @@ def confirm(study_cfg, speed: float, pattern: str, points: list[dict], out: Path
             kept = strides[strides["run"].isin(faithful["run"]) & strides["valid"].astype(bool)]
             positive = float(kept.groupby("run")["cot_positive"].median().mean())
         T = gait_of(study_cfg.gait, pattern, p, study_cfg.sim.control_dt).stride_duration
-        rows.append({**p, "stride_duration": T, "faithful_replicates": len(ok), "replicates": len(runs),
-                     "mean": mean, "low": low, "high": high, "mean_positive": positive})  # fmt: skip
+        rows.append(
+            {
+                **p,
+                "stride_duration": T,
+                "faithful_replicates": len(ok),
+                "replicates": len(runs),
+                "mean": mean,
+                "low": low,
+                "high": high,
+                "mean_positive": positive,
+            }
+        )
     return pd.DataFrame(rows)
 
 
@@ -207,12 +247,19 @@ def main(argv=None) -> None:
         print(f"configuration error: {err}", file=sys.stderr)
         sys.exit(2)
     out = Path(args.out)
-    print(f"optimising the {args.gait}'s timing at {args.speed} m/s: {args.trials} trials (TPE, seed {args.seed}),"
-          f" study in {out / 'studies.journal'}")  # fmt: skip
+    print(
+        f"optimising the {args.gait}'s timing at {args.speed} m/s: {args.trials} trials (TPE, seed {args.seed}),"
+        f" study in {out / 'studies.journal'}"
+    )
     ramp = study_cfg.protocol.ramp_gait
-    print(f"ramp to speed on the bound gamma {ramp.duty_factor:g}, T {ramp.stride_duration:g} s"
-          + (f" (gait_map.top_ramp_gait, from {study_cfg.gait_map.top_ramp_from:g} m/s)"
-             if study_cfg.gait_map.ramps_on_top_gait(args.speed) else ""))  # fmt: skip
+    print(
+        f"ramp to speed on the bound gamma {ramp.duty_factor:g}, T {ramp.stride_duration:g} s"
+        + (
+            f" (gait_map.top_ramp_gait, from {study_cfg.gait_map.top_ramp_from:g} m/s)"
+            if study_cfg.gait_map.ramps_on_top_gait(args.speed)
+            else ""
+        )
+    )
     workers = study_cfg.gait_map.workers
     study, best, _ = optimise(study_cfg, args.speed, args.gait, out, args.trials, args.seed, workers=workers)
     if best is None:

@@ -33,8 +33,11 @@ def box(study_cfg) -> tuple[Dimension, Dimension, Dimension]:
     ranges = PAPER_RANGES[speed]
     (g0, g1), (p0, p1), (t0, t1) = ranges["duty_factor"], ranges["phase_shift"], ranges["stride_duration"]
     ticks = round(STEP / dt)
-    return (Dimension("duty_factor", g0, g1, STEP), Dimension("phase_shift", p0, p1, STEP),
-            Dimension("stride_ticks", round(t0 / dt), round(t1 / dt), ticks, integer=True))  # fmt: skip
+    return (
+        Dimension("duty_factor", g0, g1, STEP),
+        Dimension("phase_shift", p0, p1, STEP),
+        Dimension("stride_ticks", round(t0 / dt), round(t1 / dt), ticks, integer=True),
+    )
 
 
 def grid_points(space: tuple[Dimension, ...]) -> list[dict]:
@@ -70,13 +73,26 @@ def grid_check(study_cfg, out: Path) -> GridCheck:
     seeds, trials = [], []
     for seed in range(design.check_seeds):
         study = open_study(out / "check.journal", study_name("check_box", study_cfg, speed, seed, space), seed)
-        minimise(study, space, evaluator(study_cfg, speed, "bound", out, workers), design.check_budget,
-                 batch=workers, starts=[start])  # fmt: skip
+        minimise(
+            study,
+            space,
+            evaluator(study_cfg, speed, "bound", out, workers),
+            design.check_budget,
+            batch=workers,
+            starts=[start],
+        )
         done = [t for t in study.trials if t.state.name == "COMPLETE"][: design.check_budget]
         values = np.array([t.value if violation(t) <= 0 else np.nan for t in done])
         trials += [{"seed": seed, "trial": k + 1, "value": v} for k, v in enumerate(values)]
-        seeds.append({"seed": seed, "runs_to_1pct": within(best, values), "best": float(np.nanmin(values)),
-                      "grid_best": best, "distinct_points": len({tuple(t.params.values()) for t in done})})  # fmt: skip
+        seeds.append(
+            {
+                "seed": seed,
+                "runs_to_1pct": within(best, values),
+                "best": float(np.nanmin(values)),
+                "grid_best": best,
+                "distinct_points": len({tuple(t.params.values()) for t in done}),
+            }
+        )
         print(f"  seed {seed}: within 1 % of the grid's best after {seeds[-1]['runs_to_1pct']} runs")
     return GridCheck(grid, pd.DataFrame(seeds), pd.DataFrame(trials))
 
@@ -126,8 +142,10 @@ def report(check: GridCheck, study_cfg) -> str:
         good = part[part["status"] == "faithful"]
         if len(good):
             b = good.loc[good["median_cot"].idxmin()]
-            lines.append(f"| {phi:.2f} | {len(good)}/{len(part)} | {b['median_cot']:.4f} | {b['duty_factor']:.2f} | "
-                         f"{b['stride_ticks'] * dt:.2f} |")  # fmt: skip
+            lines.append(
+                f"| {phi:.2f} | {len(good)}/{len(part)} | {b['median_cot']:.4f} | {b['duty_factor']:.2f} | "
+                f"{b['stride_ticks'] * dt:.2f} |"
+            )
         else:
             lines.append(f"| {phi:.2f} | 0/{len(part)} | - | - | - |")
     lines.append("")
@@ -157,8 +175,11 @@ def figure(check: GridCheck, study_cfg, path: Path) -> None:
     a.plot(low["duty_factor"], low["stride_ticks"] * dt, "*", color="white", mec="black", ms=13, label="grid's best")
     a.set_xlabel("duty factor $\\gamma$")
     a.set_ylabel("stride duration $T$ (s)")
-    a.set_title(f"the grid at {study_cfg.gait_map.check_speed:g} m/s: the slice phi = {low['phase_shift']:.2f} of "
-                f"the grid's best ({len(g)} of {len(check.grid)} runs)", fontsize=9)  # fmt: skip
+    a.set_title(
+        f"the grid at {study_cfg.gait_map.check_speed:g} m/s: the slice phi = {low['phase_shift']:.2f} of "
+        f"the grid's best ({len(g)} of {len(check.grid)} runs)",
+        fontsize=9,
+    )
     a.legend(fontsize=7, loc="upper right")
     best = float(check.seeds["grid_best"].iloc[0])
     for seed, t in check.trials.groupby("seed"):

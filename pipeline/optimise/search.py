@@ -62,8 +62,15 @@ def open_study(path: Path, name: str, seed: int, startup_trials: int = 10) -> op
 Progress = Callable[[int, int, float | None], None]  # (trials done, trials wanted, best feasible value)
 
 
-def minimise(study: optuna.Study, space: Sequence[Dimension], evaluate: Evaluate, trials: int, batch: int = 2,
-             starts: Sequence[dict] = (), progress: Progress | None = None) -> optuna.Study:  # fmt: skip
+def minimise(
+    study: optuna.Study,
+    space: Sequence[Dimension],
+    evaluate: Evaluate,
+    trials: int,
+    batch: int = 2,
+    starts: Sequence[dict] = (),
+    progress: Progress | None = None,
+) -> optuna.Study:
     """Run ``study`` until it holds ``trials`` finished trials: ``batch`` points asked at a time, evaluated
     together, told back; ``starts`` (the paper's default, the best point of a sweep) are the first points of
     a new study."""

@@ -79,7 +79,7 @@ CLAIMS = [
         0.68,
         direction=+1,
         regime="no flight",
-    ),  # fmt: skip
+    ),
     Claim(0.5, "duty_factor", "feasible_max", "fails beyond 0.68", 0.68),
     Claim(0.5, "phase_shift", "feasible_min", "below 0.32 the QP fails (tilts backward)", 0.32),
     Claim(0.5, "phase_shift", "trend", "COT falls from 2.7 at 0.32 to ~1.6 at 0.44", 0.32, 0.44, 2.7, 1.6),
@@ -89,7 +89,7 @@ CLAIMS = [
     Claim(0.5, "stride_duration", "feasible_max", "above 0.34 s hard to stabilise", 0.34),
     Claim(
         1.5, "duty_factor", "trend", "COT falls from ~2 at 0.18 to ~1.3 at 0.22, then stabilises", 0.18, 0.22, 2.0, 1.3
-    ),  # fmt: skip
+    ),
     Claim(1.5, "duty_factor", "feasible_max", "above 0.60 unstable (not enough swing time)", 0.60),
     Claim(1.5, "phase_shift", "trend", "COT falls from ~1.7 at 0.36 to 1.5 at ~0.44", 0.36, 0.44, 1.7, 1.5),
     Claim(1.5, "phase_shift", "optimal", "0.44-0.52 lowest and most consistent", 0.44, 0.52),
@@ -134,8 +134,9 @@ def _line(runs: pd.DataFrame, speed: float, param: str, defaults: dict) -> pd.Da
     return at[at["param"].isin([param, "default"])].sort_values(param)
 
 
-def evaluate(claim: Claim, runs: pd.DataFrame, strides: pd.DataFrame, defaults: dict,
-             intervals: pd.DataFrame | None = None) -> tuple[str, str]:  # fmt: skip
+def evaluate(
+    claim: Claim, runs: pd.DataFrame, strides: pd.DataFrame, defaults: dict, intervals: pd.DataFrame | None = None
+) -> tuple[str, str]:
     """(what we measured, verdict) of one claim; ``intervals``: per (speed, parameter, value) the 95 %
     interval of the COT (columns speed, param, value, low, high), or None."""
     line = _line(runs, claim.speed, claim.param, defaults)
@@ -152,8 +153,11 @@ def evaluate(claim: Claim, runs: pd.DataFrame, strides: pd.DataFrame, defaults: 
         if len(seg) < 2:
             return f"{len(seg)} faithful value(s) in {claim.a:.2f}-{claim.b:.2f}", "not tested"
         ratio = float(seg.max() / seg.min())
-        return f"median COT {seg.min():.2f}-{seg.max():.2f} over {claim.a:.2f}-{claim.b:.2f}: max/min {ratio:.3f}" + \
-            _level(claim, float(seg.median())), "match" if ratio <= CONSTANT else "differs"  # fmt: skip
+        return (
+            f"median COT {seg.min():.2f}-{seg.max():.2f} over {claim.a:.2f}-{claim.b:.2f}: max/min {ratio:.3f}"
+            + _level(claim, float(seg.median())),
+            "match" if ratio <= CONSTANT else "differs",
+        )
     # trends
     a, b = _at(med.index, claim.a), _at(med.index, claim.b)
     missing = [f"{x:.2f} ({status.get(round(x, 6), 'not run')})" for x, k in ((claim.a, a), (claim.b, b)) if k is None]
@@ -239,8 +243,9 @@ def _optimum(claim: Claim, med: pd.Series, intervals: pd.DataFrame | None) -> tu
     return text + f"; below every faithful value outside {low:.2f}-{high:.2f}", "match"
 
 
-def score(claims: list[Claim], runs: pd.DataFrame, strides: pd.DataFrame, defaults: dict,
-          intervals: pd.DataFrame | None) -> list[tuple[Claim, str, str]]:  # fmt: skip
+def score(
+    claims: list[Claim], runs: pd.DataFrame, strides: pd.DataFrame, defaults: dict, intervals: pd.DataFrame | None
+) -> list[tuple[Claim, str, str]]:
     return [(c, *evaluate(c, runs, strides, defaults, intervals)) for c in claims]
 
 
@@ -256,8 +261,11 @@ def across(verdicts: dict[str, str]) -> str:
     return "flips with the model: " + "; ".join(f"{v} under {n}" for n, v in tested.items())
 
 
-def report(studies: dict[str, tuple[pd.DataFrame, pd.DataFrame, pd.DataFrame | None]], defaults: dict,
-           title: str = "simulation, section IV.A") -> str:  # fmt: skip
+def report(
+    studies: dict[str, tuple[pd.DataFrame, pd.DataFrame, pd.DataFrame | None]],
+    defaults: dict,
+    title: str = "simulation, section IV.A",
+) -> str:
     """The claims scored under each study (name -> (runs, strides, intervals): a controller on a plant),
     with a column saying which verdicts hold under every one (robust to controller and plant) and which
     flip with the model."""
@@ -371,8 +379,10 @@ def hardware_report(
     two = ok[(ok["cmd_duty_factor"] < 0.5) & valid & (ok["flight_phases"] == 2)]["cot"] if len(ok) else []
     none = ok[(ok["cmd_duty_factor"] > 0.5) & valid & (ok["flight_phases"] == 0)]["cot"] if len(ok) else []
     if not (len(two) and len(none)):
-        lines.append("| gamma | two flight phases (gamma < 0.5) cheaper than none (gamma > 0.5) | not both regimes "
-                     "among the faithful runs' strides | not tested |")  # fmt: skip
+        lines.append(
+            "| gamma | two flight phases (gamma < 0.5) cheaper than none (gamma > 0.5) | not both regimes "
+            "among the faithful runs' strides | not tested |"
+        )
     else:
         r = np.median(none) / np.median(two) - 1.0
         verdict = "match" if r >= SIGNIFICANT else "differs"

@@ -17,8 +17,8 @@ import pandas as pd
 from controller.gait import Gait
 from pipeline.analysis.sweeps import GAIT_PARAMETERS, SYMBOL, varied
 from pipeline.study.design import in_paper_range
+from robot.constants import GRAVITY
 
-GRAVITY = 9.81
 MARK = {"faithful": "F", "unfaithful": "u", "failed": "x"}
 
 
@@ -59,11 +59,14 @@ def inside_counts(runs: pd.DataFrame, defaults: dict[str, float]) -> pd.DataFram
         counts = at["status"].value_counts()
         rows.append(
             {
-                "speed": speed, "inside": int(inside.sum()), "inside_faithful": int((inside & faithful).sum()),
-                "faithful": int(counts.get("faithful", 0)), "unfaithful": int(counts.get("unfaithful", 0)),
+                "speed": speed,
+                "inside": int(inside.sum()),
+                "inside_faithful": int((inside & faithful).sum()),
+                "faithful": int(counts.get("faithful", 0)),
+                "unfaithful": int(counts.get("unfaithful", 0)),
                 "failed": int(counts.get("failed", 0)),
             }
-        )  # fmt: skip
+        )
     return pd.DataFrame(rows)
 
 
@@ -73,11 +76,15 @@ def _counts_table(title: str, counts: pd.DataFrame) -> list[str]:
              "|---|---|---|"]  # fmt: skip
     for c in counts.to_dict("records"):
         share = c["inside_faithful"] / c["inside"] if c["inside"] else math.nan
-        lines.append(f"| {c['speed']:.1f} | {c['inside_faithful']}/{c['inside']} ({share:.0%}) | "
-                     f"{c['faithful']} / {c['unfaithful']} / {c['failed']} |")  # fmt: skip
+        lines.append(
+            f"| {c['speed']:.1f} | {c['inside_faithful']}/{c['inside']} ({share:.0%}) | "
+            f"{c['faithful']} / {c['unfaithful']} / {c['failed']} |"
+        )
     tot_in, tot_f = counts["inside"].sum(), counts["inside_faithful"].sum()
-    lines.append(f"| all | {tot_f}/{tot_in} ({tot_f / max(tot_in, 1):.0%}) | {counts['faithful'].sum()} / "
-                 f"{counts['unfaithful'].sum()} / {counts['failed'].sum()} |")  # fmt: skip
+    lines.append(
+        f"| all | {tot_f}/{tot_in} ({tot_f / max(tot_in, 1):.0%}) | {counts['faithful'].sum()} / "
+        f"{counts['unfaithful'].sum()} / {counts['failed'].sum()} |"
+    )
     return lines + [""]
 
 
@@ -205,14 +212,22 @@ def change_table(baseline: pd.DataFrame, changes: dict[str, tuple[str, pd.DataFr
         ran = runs[runs["status"] != "failed"]
         err = (ran["measured_speed"] / ran["speed"] - 1.0).abs().mean() if len(ran) else math.nan
         sag = 100 * ran["measured_hip_height_mean"].mean() if len(ran) else math.nan
-        lines.append(f"| {name} | {what} | {len(runs)} | {counts.get('faithful', 0)} | {counts.get('unfaithful', 0)} | "
-                     f"{counts.get('failed', 0)} | {err:.0%} | {sag:.1f} |")  # fmt: skip
+        lines.append(
+            f"| {name} | {what} | {len(runs)} | {counts.get('faithful', 0)} | {counts.get('unfaithful', 0)} | "
+            f"{counts.get('failed', 0)} | {err:.0%} | {sag:.1f} |"
+        )
     return lines + [""]
 
 
-def report(main: pd.DataFrame, ideal: pd.DataFrame, paper_law: pd.DataFrame,
-           changes: dict[str, tuple[str, pd.DataFrame]], gaits: pd.DataFrame, defaults: dict[str, float],
-           kp_z: float) -> str:  # fmt: skip
+def report(
+    main: pd.DataFrame,
+    ideal: pd.DataFrame,
+    paper_law: pd.DataFrame,
+    changes: dict[str, tuple[str, pd.DataFrame]],
+    gaits: pd.DataFrame,
+    defaults: dict[str, float],
+    kp_z: float,
+) -> str:
     """The markdown report (module docstring); ``main``, ``ideal``, ``paper_law``: the runs tables of the
     study's controller on the A1's actuator and on ideal torque sources, and of the paper's law (ideal)."""
     lines = [
@@ -235,7 +250,7 @@ def report(main: pd.DataFrame, ideal: pd.DataFrame, paper_law: pd.DataFrame,
         *_counts_table(
             "The study's controller (the reference controller: docs/reference_controller.md), A1 actuator",
             inside_counts(main, defaults),
-        ),  # fmt: skip
+        ),
         *_counts_table("The study's controller, ideal torque sources", inside_counts(ideal, defaults)),
         "Not faithful inside the paper's ranges, the study's controller on the A1's actuator (the status and its",
         "reason: the failure, or the checks the run missed):",
@@ -247,7 +262,7 @@ def report(main: pd.DataFrame, ideal: pd.DataFrame, paper_law: pd.DataFrame,
         *_counts_table(
             "The paper's stance law (conf/controller/paper.yaml), ideal torque sources",
             inside_counts(paper_law, defaults),
-        ),  # fmt: skip
+        ),
         "## Maps",
         "",
         "One character per grid value (`F` faithful, `u` unfaithful, `x` failed; `f` faithful outside the",
@@ -314,8 +329,15 @@ def map_figure(studies: dict[str, pd.DataFrame], defaults: dict[str, float], out
                 line = _line(studies[name], speed, param, defaults)
                 for status, (marker, color) in style.items():
                     sel = line[line["status"] == status]
-                    ax.plot(sel[param], np.full(len(sel), len(names) - 1 - k), marker, color=color, ms=4, ls="",
-                            mfc=color if marker == "s" else "none")  # fmt: skip
+                    ax.plot(
+                        sel[param],
+                        np.full(len(sel), len(names) - 1 - k),
+                        marker,
+                        color=color,
+                        ms=4,
+                        ls="",
+                        mfc=color if marker == "s" else "none",
+                    )
             ax.set_yticks(range(len(names)))
             ax.set_yticklabels(list(reversed(names)) if c == 0 else [], fontsize=7)
             ax.set_ylim(-0.6, len(names) - 0.4)

@@ -1,4 +1,4 @@
-"""The paper's simulation figures from an aggregated sweep (pipeline/sweep.py: runs and strides tables).
+"""The paper's simulation figures from an aggregated sweep (pipeline/study/sweep.py: runs and strides tables).
 
 * Fig. 3: COT (eq. 3) against duty factor, phase shift and stride duration (rows) at each speed
   (columns), one box per faithful run over its recorded strides (median, quartiles, whiskers to the
@@ -78,9 +78,16 @@ def figure3(
                     groups.append(np.asarray(cot, dtype=float))
                     positions.append(float(x))
             if groups:
-                bp = ax.boxplot(groups, positions=positions, widths=0.6 * step, whis=1.5, patch_artist=True,
-                                manage_ticks=False, flierprops=dict(markersize=2, alpha=0.6),
-                                medianprops=dict(color="black", linewidth=1.2))  # fmt: skip
+                bp = ax.boxplot(
+                    groups,
+                    positions=positions,
+                    widths=0.6 * step,
+                    whis=1.5,
+                    patch_artist=True,
+                    manage_ticks=False,
+                    flierprops=dict(markersize=2, alpha=0.6),
+                    medianprops=dict(color="black", linewidth=1.2),
+                )
                 for patch in bp["boxes"]:
                     patch.set(facecolor=color, alpha=0.75, linewidth=0.7)
                 boxes += bp["boxes"]
@@ -94,16 +101,31 @@ def figure3(
             if paper:
                 pts = [(v, c) for sp, p_, v, c in paper if np.isclose(sp, speed) and p_ == param and np.isfinite(c)]
                 if pts:
-                    ax.plot(*zip(*pts, strict=True), "D", color="darkorange", ms=4, mec="black", mew=0.5,
-                            label="paper (reported)")  # fmt: skip
+                    ax.plot(
+                        *zip(*pts, strict=True),
+                        "D",
+                        color="darkorange",
+                        ms=4,
+                        mec="black",
+                        mew=0.5,
+                        label="paper (reported)",
+                    )
             unf = at[at["status"] == "unfaithful"]
             if len(unf) and "median_cot" in unf:
                 ax.plot(unf[param], unf["median_cot"], "o", mfc="none", mec="0.4", ms=4, label="unfaithful (median)")
             failed = at[at["status"] == "failed"]
             if len(failed):
                 strip = ax.get_xaxis_transform()
-                ax.plot(failed[param], np.full(len(failed), -0.06), "x", color="crimson", ms=5, clip_on=False,
-                        transform=strip, label="failed")  # fmt: skip
+                ax.plot(
+                    failed[param],
+                    np.full(len(failed), -0.06),
+                    "x",
+                    color="crimson",
+                    ms=5,
+                    clip_on=False,
+                    transform=strip,
+                    label="failed",
+                )
             if len(values):
                 ax.set_xlim(values.min() - step, values.max() + step)
             ax.set_xlabel(label + (" (measured)" if measured and param in measured_col else ""))
@@ -272,8 +294,13 @@ def study_figures(
     figure1(log, default_strides, out / "fig1_footfall.png", status=status)
 
 
-def ideal_figure(runs: pd.DataFrame, strides: pd.DataFrame, defaults: dict[str, float], out: Path,
-                 intervals: pd.DataFrame | None = None) -> None:  # fmt: skip
+def ideal_figure(
+    runs: pd.DataFrame,
+    strides: pd.DataFrame,
+    defaults: dict[str, float],
+    out: Path,
+    intervals: pd.DataFrame | None = None,
+) -> None:
     """Fig. 3 of the sweep on ideal torque sources (the paper's plant) into ``out``."""
     from pipeline.report.claims import paper_values
 
@@ -281,8 +308,9 @@ def ideal_figure(runs: pd.DataFrame, strides: pd.DataFrame, defaults: dict[str, 
     figure3(runs, strides, out, defaults, title=title, intervals=intervals, paper=paper_values())
 
 
-def write_plot_series(runs: pd.DataFrame, strides: pd.DataFrame, defaults: dict[str, float],
-                      intervals: pd.DataFrame | None, out: Path) -> None:  # fmt: skip
+def write_plot_series(
+    runs: pd.DataFrame, strides: pd.DataFrame, defaults: dict[str, float], intervals: pd.DataFrame | None, out: Path
+) -> None:
     """Fig. 3's series as CSV for ``dvc plots``: per speed and parameter, ``out/cot_v<speed>_<param>.csv``
     with the value, the median COT of the faithful run and the replicates' interval (empty if none)."""
     from pipeline.analysis.sweeps import GAIT_PARAMETERS, medians

@@ -78,8 +78,13 @@ def edges(r) -> str:
 VERDICT = {"closed": "closed: no faithful run past it", "rises": "rises: faithful past it, not cheaper",
            "falls": "falls: cheaper past it, robust", "fragile": "cheaper past it, not robust",
            "limit": "the gait's or the faithful test's limit"}  # fmt: skip
-COUNTED = (("closed", "closed"), ("rises", "rise"), ("falls", "fall"), ("fragile", "cheaper but not robust"),
-           ("limit", "at a limit"))  # fmt: skip
+COUNTED = (
+    ("closed", "closed"),
+    ("rises", "rise"),
+    ("falls", "fall"),
+    ("fragile", "cheaper but not robust"),
+    ("limit", "at a limit"),
+)
 
 
 def _value(name: str, value, control_dt: float) -> str:
@@ -116,21 +121,29 @@ def past_edges(past: pd.DataFrame, optima: pd.DataFrame, control_dt: float) -> l
     ]
     for (gait, speed, name), t in per_edge:
         o = optima[(optima["gait"] == gait) & np.isclose(optima["speed"], speed)].iloc[0]
-        runs = "; ".join(
-            f"{_value(name, r['value'], control_dt)} {r['status']}"
-            + (f" {r['change_pct']:+.1f} %" if r["status"] == "faithful" else "")
-            for _, r in t.iterrows() if np.isfinite(r["value"])
-        ) or "none possible"  # fmt: skip
+        runs = (
+            "; ".join(
+                f"{_value(name, r['value'], control_dt)} {r['status']}"
+                + (f" {r['change_pct']:+.1f} %" if r["status"] == "faithful" else "")
+                for _, r in t.iterrows()
+                if np.isfinite(r["value"])
+            )
+            or "none possible"
+        )
         conf = "—"
         if "confirmed_mean" in t and t["confirmed_mean"].notna().any():
             c = t[t["confirmed_mean"].notna()].iloc[0]
-            conf = (f"{_value(name, c['value'], control_dt)}: {_fmt(c['confirmed_mean'])} "
-                    f"({_fmt(c['confirmed_low'])}-{_fmt(c['confirmed_high'])}), {c['faithful_replicates']:.0f}/"
-                    f"{c['replicates']:.0f} faithful, against {o['cot']:.3f} ({_fmt(o['cot_low'])}-"
-                    f"{_fmt(o['cot_high'])})")  # fmt: skip
+            conf = (
+                f"{_value(name, c['value'], control_dt)}: {_fmt(c['confirmed_mean'])} "
+                f"({_fmt(c['confirmed_low'])}-{_fmt(c['confirmed_high'])}), {c['faithful_replicates']:.0f}/"
+                f"{c['replicates']:.0f} faithful, against {o['cot']:.3f} ({_fmt(o['cot_low'])}-"
+                f"{_fmt(o['cot_high'])})"
+            )
         side, bound, verdict = t["side"].iloc[0], t["bound"].iloc[0], VERDICT[t["verdict"].iloc[0]]
-        lines.append(f"| {gait} | {speed:g} | {SYMBOL[name]} {side} | {_value(name, o[name], control_dt)} | "
-                     f"{_value(name, bound, control_dt)} | {runs} | {verdict} | {conf} |")  # fmt: skip
+        lines.append(
+            f"| {gait} | {speed:g} | {SYMBOL[name]} {side} | {_value(name, o[name], control_dt)} | "
+            f"{_value(name, bound, control_dt)} | {runs} | {verdict} | {conf} |"
+        )
     # where a gait's confirmed point past its box undercuts the map's cheapest gait at that speed
     best = cheapest(optima).set_index("speed")
     changes, hints, lower = [], [], []
@@ -140,8 +153,10 @@ def past_edges(past: pd.DataFrame, optima: pd.DataFrame, control_dt: float) -> l
             if w is None or not c["confirmed_mean"] < w["cot"]:
                 continue
             share = f"{c['faithful_replicates']:.0f}/{c['replicates']:.0f} faithful"
-            text = (f"{c['speed']:g} m/s: the {c['gait']} past its {SYMBOL[c['parameter']]} bound "
-                    f"({c['confirmed_mean']:.3f}, {share})")  # fmt: skip
+            text = (
+                f"{c['speed']:g} m/s: the {c['gait']} past its {SYMBOL[c['parameter']]} bound "
+                f"({c['confirmed_mean']:.3f}, {share})"
+            )
             if w["gait"] == c["gait"]:
                 lower.append(text + f" under its own optimum {w['cot']:.3f}")
             elif c["faithful_replicates"] == c["replicates"]:
@@ -217,13 +232,19 @@ def report(
         step = _fmt(steps[i], 1) if steps is not None else "—"
         two = second.loc[r["speed"]]
         has = isinstance(two["runner_up"], str)  # a gait's name, else no other gait was robust here
-        other = (f"{two['runner_up']} {two['runner_up_cot']:.3f} ({_fmt(two['runner_up_low'])}-"
-                 f"{_fmt(two['runner_up_high'])})" if has else "none")  # fmt: skip
+        other = (
+            f"{two['runner_up']} {two['runner_up_cot']:.3f} ({_fmt(two['runner_up_low'])}-"
+            f"{_fmt(two['runner_up_high'])})"
+            if has
+            else "none"
+        )
         apart = ("yes" if two["separated"] else "no") if has else "—"
-        lines.append(f"| {r['speed']:g} | {r['gait']} | {r['duty_factor']:.2f} | {phi} | {lead} | "
-                     f"{r['stride_duration']:.3f} | {r['stride_frequency']:.2f} | {step} | "
-                     f"{r['cot']:.3f} ({_fmt(r['cot_low'])}-{_fmt(r['cot_high'])}) | "
-                     f"{_fmt(r['cot_positive'])} | {other} | {apart} |{edges(r)}")  # fmt: skip
+        lines.append(
+            f"| {r['speed']:g} | {r['gait']} | {r['duty_factor']:.2f} | {phi} | {lead} | "
+            f"{r['stride_duration']:.3f} | {r['stride_frequency']:.2f} | {step} | "
+            f"{r['cot']:.3f} ({_fmt(r['cot_low'])}-{_fmt(r['cot_high'])}) | "
+            f"{_fmt(r['cot_positive'])} | {other} | {apart} |{edges(r)}"
+        )
     if len(second):
         apart = second[second["separated"]]
         lines += ["", f"Apart: the cheapest optimum's 95 % interval lies wholly below the runner-up's (the next "
@@ -241,10 +262,12 @@ def report(
         note = ""
         if len(low):
             s_low = steps[low.index]
-            note = (f" The cheapest optima at {', '.join(f'{v:g}' for v in low['speed'])} m/s are short swings "
-                    f"stepping {s_low.min():.1f}-{s_low.max():.1f} cm, under half the full step, so their COT "
-                    "holds for that foot clearance (docs/reference_controller.md measures what a higher step "
-                    "costs at the 0.5 m/s optimum).")  # fmt: skip
+            note = (
+                f" The cheapest optima at {', '.join(f'{v:g}' for v in low['speed'])} m/s are short swings "
+                f"stepping {s_low.min():.1f}-{s_low.max():.1f} cm, under half the full step, so their COT "
+                "holds for that foot clearance (docs/reference_controller.md measures what a higher step "
+                "costs at the 0.5 m/s optimum)."
+            )
         lines += ["", "Swing step: the height of each swing's bump at the optimum's swing time (1 - γ) T by the "
                   f"swing law (`controller.swing.step_height`: {', '.join(limits)})." + note]  # fmt: skip
     none = sorted(set(optima["speed"]) - set(best["speed"]))
@@ -255,15 +278,21 @@ def report(
     if not cross:
         lines.append("The cheapest gait does not change over the speeds mapped.")
     for c in cross:
-        where = (f"the COT lines cross near {c['speed']:.2f} m/s" if np.isfinite(c["speed"]) else
-                 f"no crossing speed (no robust optimum of {' or '.join(c['missing'])})")  # fmt: skip
+        where = (
+            f"the COT lines cross near {c['speed']:.2f} m/s"
+            if np.isfinite(c["speed"])
+            else f"no crossing speed (no robust optimum of {' or '.join(c['missing'])})"
+        )
         lines.append(f"- {c['from']} → {c['to']} between {c['between'][0]:g} and {c['between'][1]:g} m/s: {where}")
     lines += ["", "## Feasible speeds per gait (a robust optimum: every replicate faithful)", ""]
     for g, speeds in feasible_ranges(optima).items():
         mapped = sorted(optima.loc[optima["gait"] == g, "speed"])
         gone = [v for v in mapped if v not in speeds]
-        lines.append(f"- {g}: " + (f"{', '.join(f'{v:g}' for v in speeds)} m/s" if speeds else "none")
-                     + (f" (none at {', '.join(f'{v:g}' for v in gone)})" if gone else ""))  # fmt: skip
+        lines.append(
+            f"- {g}: "
+            + (f"{', '.join(f'{v:g}' for v in speeds)} m/s" if speeds else "none")
+            + (f" (none at {', '.join(f'{v:g}' for v in gone)})" if gone else "")
+        )
     lines += ["", "## The bound's optimum, the paper's sweep and the trajectory optimisation", "",
               "γ / φ / T (s). The sweep's best is its lowest faithful median COT (one parameter varied at a time "
               "around the default). The anchor is the eq. 3 COT (absolute mechanical work) of the same group's "
@@ -273,10 +302,12 @@ def report(
               "optimum / anchor |",
               "|---|---|---|---|---|---|---|---|---|"]  # fmt: skip
     for _, r in comparison(optima, sweep).iterrows():
-        lines.append(f"| {r['speed']:g} | {r.get('optimum', '—')} | {_fmt(r.get('optimum_cot'))} | "
-                     f"{_fmt(r.get('optimum_cot_positive'))} | {r.get('sweep_best', '—')} | "
-                     f"{_fmt(r.get('sweep_best_cot'))} | {_fmt(r.get('optimum_vs_sweep_pct'), 1)} % | "
-                     f"{r['trajectory_optimisation_cot']:.2f} | {_fmt(r.get('optimum_vs_anchor'))} |")  # fmt: skip
+        lines.append(
+            f"| {r['speed']:g} | {r.get('optimum', '—')} | {_fmt(r.get('optimum_cot'))} | "
+            f"{_fmt(r.get('optimum_cot_positive'))} | {r.get('sweep_best', '—')} | "
+            f"{_fmt(r.get('sweep_best_cot'))} | {_fmt(r.get('optimum_vs_sweep_pct'), 1)} % | "
+            f"{r['trajectory_optimisation_cot']:.2f} | {_fmt(r.get('optimum_vs_anchor'))} |"
+        )
     lines += ["", "## Every optimum", "",
               "| gait | speed | γ | φ | lead | T (s) | COT (95 %) | replicates faithful | trials (feasible) | "
               "runs to 1 % of best | search time (s) | at the search space's edge |",
@@ -285,15 +316,19 @@ def report(
         if np.isfinite(r.get("cot", np.nan)):
             phi = _fmt(r["phase_shift"], 2) if r["gait"] in ("bound", "gallop") else "—"
             lead = _fmt(r["lead"], 2) if r["gait"] == "gallop" and "lead" in r else "—"
-            lines.append(f"| {r['gait']} | {r['speed']:g} | {r['duty_factor']:.2f} | {phi} | {lead} | "
-                         f"{r['stride_duration']:.3f} | "
-                         f"{r['cot']:.3f} ({_fmt(r['cot_low'])}-{_fmt(r['cot_high'])}) | "
-                         f"{r['faithful_replicates']:.0f}/{r['replicates']:.0f}"
-                         f"{'' if r['robust'] else ' (not robust)'} | {r['trials']:.0f} ({r['feasible_trials']:.0f}) | "
-                         f"{r['runs_to_1pct']:.0f} | {r['search_s']:.0f} |{edges(r)}")  # fmt: skip
+            lines.append(
+                f"| {r['gait']} | {r['speed']:g} | {r['duty_factor']:.2f} | {phi} | {lead} | "
+                f"{r['stride_duration']:.3f} | "
+                f"{r['cot']:.3f} ({_fmt(r['cot_low'])}-{_fmt(r['cot_high'])}) | "
+                f"{r['faithful_replicates']:.0f}/{r['replicates']:.0f}"
+                f"{'' if r['robust'] else ' (not robust)'} | {r['trials']:.0f} ({r['feasible_trials']:.0f}) | "
+                f"{r['runs_to_1pct']:.0f} | {r['search_s']:.0f} |{edges(r)}"
+            )
         else:
-            lines.append(f"| {r['gait']} | {r['speed']:g} | no faithful run | | | | | | {r['trials']:.0f} (0) | | "
-                         f"{r['search_s']:.0f} | |")  # fmt: skip
+            lines.append(
+                f"| {r['gait']} | {r['speed']:g} | no faithful run | | | | | | {r['trials']:.0f} (0) | | "
+                f"{r['search_s']:.0f} | |"
+            )
     if len(cut):
         lines += ["", "## Slices around the bound's optimum", "",
                   f"{len(cut)} runs on {design.slice_points} x {design.slice_points} grids "
@@ -307,9 +342,11 @@ def report(
                 where = f", lowest {low['cot']:.3f} at {at}"
                 o = optima[(optima["gait"] == "bound") & np.isclose(optima["speed"], v)]["cot"]
                 if len(o) and low["cot"] < 0.99 * o.iloc[0]:
-                    where += (f": {100 * (1 - low['cot'] / o.iloc[0]):.1f} % below the confirmed optimum (a single "
-                              "run, not replicated: within the replicates' spread of a few per cent, or a point the "
-                              "search missed)")  # fmt: skip
+                    where += (
+                        f": {100 * (1 - low['cot'] / o.iloc[0]):.1f} % below the confirmed optimum (a single "
+                        "run, not replicated: within the replicates' spread of a few per cent, or a point the "
+                        "search missed)"
+                    )
             named = "-".join(SYMBOL[n] for n in plane.split("-"))
             lines.append(f"- {v:g} m/s, {named}: {len(ok)}/{len(t)} faithful{where}")
     if past is not None:
@@ -334,15 +371,30 @@ def figure_cot(optima: pd.DataFrame, sweep: pd.DataFrame, out: Path) -> None:
         if t.empty:
             continue
         err = np.vstack([t["cot"] - t["cot_low"], t["cot_high"] - t["cot"]]).clip(0)
-        ax.errorbar(t["speed"], t["cot"], yerr=np.nan_to_num(err), marker="o", ms=5, capsize=3,
-                    color=COLORS.get(g), label=f"{g}: optimum (eq. 3)")  # fmt: skip
+        ax.errorbar(
+            t["speed"],
+            t["cot"],
+            yerr=np.nan_to_num(err),
+            marker="o",
+            ms=5,
+            capsize=3,
+            color=COLORS.get(g),
+            label=f"{g}: optimum (eq. 3)",
+        )
         if g == "bound":
             ax.plot(
                 t["speed"], t["cot_positive"], ls=":", marker=".", color=COLORS[g], label="bound: positive-work COT"
             )
     best = one_at_a_time(sweep)
-    ax.plot(best["speed"], best["median_cot"], "s", mfc="none", color="black", ms=7,
-            label="bound: best of the one-at-a-time sweep")  # fmt: skip
+    ax.plot(
+        best["speed"],
+        best["median_cot"],
+        "s",
+        mfc="none",
+        color="black",
+        ms=7,
+        label="bound: best of the one-at-a-time sweep",
+    )
     v, c = zip(*TRAJECTORY_OPTIMISATION.items(), strict=True)
     ax.plot(v, c, "D", color="grey", ms=7, label="two-flight bound: trajectory optimisation (eq. 3)")
     ax.set_xlabel("forward speed (m/s)")
@@ -361,11 +413,17 @@ def figure_timing(optima: pd.DataFrame, out: Path) -> None:
     """The optimal gamma, phi (the bound's and the gallop's), the gallop's lead, T and stride frequency
     against speed per gait."""
     fig, axes = plt.subplots(1, 5, figsize=(16, 3.4))
-    for (col, label), ax in zip((("duty_factor", "duty factor $\\gamma$"),
-                                 ("phase_shift", "phase shift $\\phi$ (bound, gallop)"),
-                                 ("lead", "lead of the left feet (gallop), / T"),
-                                 ("stride_duration", "stride duration $T$ (s)"),
-                                 ("stride_frequency", "stride frequency (Hz)")), axes, strict=True):  # fmt: skip
+    for (col, label), ax in zip(
+        (
+            ("duty_factor", "duty factor $\\gamma$"),
+            ("phase_shift", "phase shift $\\phi$ (bound, gallop)"),
+            ("lead", "lead of the left feet (gallop), / T"),
+            ("stride_duration", "stride duration $T$ (s)"),
+            ("stride_frequency", "stride frequency (Hz)"),
+        ),
+        axes,
+        strict=True,
+    ):
         ok = robust(optima)
         for g in dict.fromkeys(optima["gait"]):
             t = ok[ok["gait"] == g].sort_values("speed")

@@ -54,8 +54,17 @@ def optima(plants: dict[str, Study], defaults: dict[str, float], speeds) -> pd.D
                 for p in GAIT_PARAMETERS:
                     med = medians(runs, s, v, p, defaults)
                     best = (float(med.idxmin()), float(med.min())) if len(med) else (np.nan, np.nan)
-                    rows.append({"plant": plant, "measure": m, "speed": v, "param": p, "best": best[0],
-                                 "best_cot": best[1], "values": len(med)})  # fmt: skip
+                    rows.append(
+                        {
+                            "plant": plant,
+                            "measure": m,
+                            "speed": v,
+                            "param": p,
+                            "best": best[0],
+                            "best_cot": best[1],
+                            "values": len(med),
+                        }
+                    )
     return pd.DataFrame(rows)
 
 
@@ -145,7 +154,7 @@ def report(plants: dict[str, Study], defaults: dict[str, float], speeds, regener
             "the joints share one bus within a physics step, and what the bus cannot use is lost);"
             if regeneration == "bus"
             else "each joint's negative electrical power is lost);"
-        ),  # fmt: skip
+        ),
         "  'no regeneration' is the other policy, each joint's negative power lost.",
         "",
         "Plants: **the A1's actuator** (the study's default: rotor inertia reflected through the 9.1:1 gearbox,",
@@ -218,8 +227,10 @@ def report(plants: dict[str, Study], defaults: dict[str, float], speeds, regener
         # without intervals
         changed = changed[~((changed["verdict"] == "not resolved") & (c.kind == "optimal"))]
         if len(changed):
-            where = "; ".join(f"{r['verdict']} under {SHORT[r['measure']]} on {r['plant']} (eq. 3: "
-                              f"{eq3[r['plant']]})" for _, r in changed.iterrows())  # fmt: skip
+            where = "; ".join(
+                f"{r['verdict']} under {SHORT[r['measure']]} on {r['plant']} (eq. 3: {eq3[r['plant']]})"
+                for _, r in changed.iterrows()
+            )
             flips.append(f"* {c.speed:g} m/s, {SYMBOL[c.param]} ('{c.text}'): {where}")
         on_eq3 = v[v["measure"] == "cot"]
         if on_eq3.loc[on_eq3["verdict"] != "not tested", "verdict"].nunique() > 1:

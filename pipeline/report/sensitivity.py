@@ -14,8 +14,13 @@ from pipeline.analysis.sweeps import medians
 SYMBOL = {"duty_factor": "gamma", "phase_shift": "phi", "stride_duration": "T"}
 
 
-def summarise(levels: dict[str, tuple[pd.DataFrame, pd.DataFrame]], defaults: dict[str, float],
-              speeds=(0.5, 1.5, 2.5), line_speed: float = 0.5, measure: str = "cot") -> pd.DataFrame:  # fmt: skip
+def summarise(
+    levels: dict[str, tuple[pd.DataFrame, pd.DataFrame]],
+    defaults: dict[str, float],
+    speeds=(0.5, 1.5, 2.5),
+    line_speed: float = 0.5,
+    measure: str = "cot",
+) -> pd.DataFrame:
     """One row per level: faithful runs, the default's median COT (``measure``'s column) per speed, the
     optimum per parameter."""
     rows = []
@@ -34,15 +39,19 @@ def summarise(levels: dict[str, tuple[pd.DataFrame, pd.DataFrame]], defaults: di
     return pd.DataFrame(rows)
 
 
-def measure_row(runs: pd.DataFrame, strides: pd.DataFrame, defaults: dict[str, float], name: str, column: str,
-                measure: str) -> dict:  # fmt: skip
+def measure_row(
+    runs: pd.DataFrame, strides: pd.DataFrame, defaults: dict[str, float], name: str, column: str, measure: str
+) -> dict:
     """A level without runs: the baseline's strides with ``column`` as their COT (another energy estimator
     or measure), a row of ``summarise``'s table.  In the table of the electrical energy the eq. 3 levels
     (positive work, the 500 Hz estimate) are not its measure and stay empty."""
     if measure != "cot" and column in ("cot_sampled", "cot_positive"):
         return {"level": name, "runs": len(runs), "faithful": int((runs["status"] == "faithful").sum())}
-    return summarise({name: (runs, strides.assign(**{measure: strides[column]}))}, defaults,
-                     measure=measure).iloc[0].to_dict()  # fmt: skip
+    return (
+        summarise({name: (runs, strides.assign(**{measure: strides[column]}))}, defaults, measure=measure)
+        .iloc[0]
+        .to_dict()
+    )
 
 
 def ranking(picks: pd.DataFrame, results: dict[str, tuple[pd.DataFrame, pd.DataFrame]]) -> pd.DataFrame:
@@ -105,8 +114,10 @@ def _ranking_lines(table: pd.DataFrame) -> list[str]:
         for m, name in (("cot", "eq. 3"), ("cot_electrical", "the electrical energy")):
             both = int(t[f"cheaper_{m}"].notna().sum())
             which = f" ({', '.join(flips[m])})" if flips[m] else ""
-            words.append(f"under {name} the {second} is cheaper at {len(flips[m])} of {both} levels with both runs "
-                         f"faithful{which}")  # fmt: skip
+            words.append(
+                f"under {name} the {second} is cheaper at {len(flips[m])} of {both} levels with both runs "
+                f"faithful{which}"
+            )
         lines += ["", "In words: " + "; ".join(words) + ".", ""]
     return lines
 

@@ -95,8 +95,16 @@ def log_frame(log: np.ndarray) -> pd.DataFrame:
 
 
 @njit(cache=True)
-def log_tick(log: np.ndarray, n: int, phase: int, state: np.ndarray, after: np.ndarray, tick: np.ndarray,
-             belt_x: float, decided: bool) -> None:  # fmt: skip
+def log_tick(
+    log: np.ndarray,
+    n: int,
+    phase: int,
+    state: np.ndarray,
+    after: np.ndarray,
+    tick: np.ndarray,
+    belt_x: float,
+    decided: bool,
+) -> None:
     """Row ``n`` of ``log``: the state the controller saw (``state``, a ``STATE`` record, with the foot
     sensors it read), the commanded speed and feed-forward torque and, when ``decided``, what else the
     controller decided (``tick``, its ``TICK`` record), and what the physics of this tick did (``after``,

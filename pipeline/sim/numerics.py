@@ -7,31 +7,32 @@ another machine")."""
 
 from __future__ import annotations
 
-import ctypes
 from functools import cache
 from pathlib import Path
 
 import numpy as np
+import threadpoolctl
 
 from controller.piqp_build import BUILD
 
 
 @cache
 def _openblas() -> str:
-    """numpy's OpenBLAS as 'OpenBLAS <kernel>, <n> thread(s)', or 'unknown' where it cannot be asked."""
-    libs = sorted((Path(np.__file__).parent.parent / "numpy.libs").glob("libscipy_openblas*.so"))
-    if not libs:
+    """numpy's OpenBLAS (the one in ``numpy.libs``) as 'OpenBLAS <kernel>, <n> thread(s)', as threadpoolctl
+    reports it, or 'unknown' where it cannot be asked."""
+    libs = (Path(np.__file__).parent.parent / "numpy.libs").resolve()
+    found = [
+        info
+        for info in threadpoolctl.threadpool_info()
+        if info.get("internal_api") == "openblas" and Path(info.get("filepath") or "").resolve().parent == libs
+    ]
+    if not found:
         return "unknown"
-    try:
-        lib = ctypes.CDLL(str(libs[0]))
-        suffix = "64_" if hasattr(lib, "scipy_openblas_get_corename64_") else ""
-        corename = getattr(lib, f"scipy_openblas_get_corename{suffix}")
-        threads = getattr(lib, f"scipy_openblas_get_num_threads{suffix}")
-    except (OSError, AttributeError):
+    info = min(found, key=lambda entry: entry["filepath"])
+    kernel, n = info.get("architecture"), info.get("num_threads")
+    if not kernel or n is None:
         return "unknown"
-    corename.restype = ctypes.c_char_p
-    n = int(threads())
-    return f"OpenBLAS {corename().decode()}, {n} thread{'s' if n != 1 else ''}"
+    return f"OpenBLAS {kernel}, {n} thread{'s' if n != 1 else ''}"
 
 
 def _numba_cache() -> str:

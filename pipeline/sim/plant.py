@@ -73,8 +73,9 @@ SENSORS = np.dtype(
 
 
 @_jit
-def write_command(tick: np.ndarray, ctrl: np.ndarray, gainprm: np.ndarray, biasprm: np.ndarray,
-                  act: np.ndarray) -> None:  # fmt: skip
+def write_command(
+    tick: np.ndarray, ctrl: np.ndarray, gainprm: np.ndarray, biasprm: np.ndarray, act: np.ndarray
+) -> None:
     """The joint command of ``tick`` (a ``controller.bounding.TICK`` record) into MuJoCo's actuators: per
     joint, the feed-forward torque, the position servo (gain kp, bias -kp q, ctrl q_des) and the velocity
     servo (gain kd, bias -kd qd, ctrl qd_des), as ``robot.model.set_joint_gains`` lays them out.
@@ -93,9 +94,18 @@ def write_command(tick: np.ndarray, ctrl: np.ndarray, gainprm: np.ndarray, biasp
 
 
 @_jit
-def after_step(physics: np.ndarray, step: int, qfrc_actuator: np.ndarray, actuator_force: np.ndarray,
-               qvel: np.ndarray, rates: np.ndarray, sensordata: np.ndarray, sensors: np.ndarray,
-               torque_range: np.ndarray, joints: np.ndarray) -> None:  # fmt: skip
+def after_step(
+    physics: np.ndarray,
+    step: int,
+    qfrc_actuator: np.ndarray,
+    actuator_force: np.ndarray,
+    qvel: np.ndarray,
+    rates: np.ndarray,
+    sensordata: np.ndarray,
+    sensors: np.ndarray,
+    torque_range: np.ndarray,
+    joints: np.ndarray,
+) -> None:
     """Accounting of physics step ``step`` of a tick: per joint the mechanical power tau qd (its absolute
     value and positive part), the copper loss and the electrical power (``robot.actuator``), with tau the
     step's clamped actuator torque (``qfrc_actuator``, computed from the state the step started from) and
@@ -139,8 +149,15 @@ def after_step(physics: np.ndarray, step: int, qfrc_actuator: np.ndarray, actuat
 
 
 @_jit
-def end_tick(physics: np.ndarray, steps: int, timestep: float, sensordata: np.ndarray, sensors: np.ndarray,
-             qpos: np.ndarray, qvel: np.ndarray) -> None:  # fmt: skip
+def end_tick(
+    physics: np.ndarray,
+    steps: int,
+    timestep: float,
+    sensordata: np.ndarray,
+    sensors: np.ndarray,
+    qpos: np.ndarray,
+    qvel: np.ndarray,
+) -> None:
     """The tick's read-outs after its ``steps`` physics steps of ``timestep`` s: work in J, the mean foot
     forces, and from the contact sensors of the last step the contacts of other bodies and the deepest
     penetration; whether qpos and qvel are finite."""

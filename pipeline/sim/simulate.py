@@ -16,6 +16,7 @@ import math
 import pickle
 import time as wallclock
 from dataclasses import asdict, dataclass, field, replace
+from functools import cache
 
 import mujoco
 import numpy as np
@@ -32,7 +33,7 @@ from pipeline.sim.plant import Plant
 from robot.actuator import ActuatorSettings
 from robot.constants import FOOT_RADIUS, MODEL_NAME, STAND_KD_LEG, STAND_KP_LEG, STAND_POSE
 from robot.model import SceneSettings, build_mujoco_model, reset_to_stand
-from robot.schema import integer, number, plain, section
+from robot.schema import integer, number, plain, section, validate
 
 
 @njit(cache=True)
@@ -74,13 +75,36 @@ class SimSettings:
         return round(self.control_dt / self.timestep)
 
 
+#: the study's controller preset: what ``conf/config.yaml`` chooses for ``controller``
+STUDY_CONTROLLER = "reference"
+
+
+def _merged(base: dict, changes: dict) -> dict:
+    return {k: _merged(v, changes[k]) if isinstance(v, dict) and k in changes else changes.get(k, v)
+            for k, v in base.items()} | {k: v for k, v in changes.items() if k not in base}  # fmt: skip
+
+
+@cache
+def study_controller() -> ControllerParams:
+    """The study's controller: ``ControllerParams``' defaults (the base every preset of ``conf/controller/``
+    changes) with ``conf/controller/<STUDY_CONTROLLER>.yaml`` applied, validated as any configuration."""
+    import yaml
+
+    from pipeline import ROOT
+
+    path = ROOT / "conf" / "controller" / f"{STUDY_CONTROLLER}.yaml"
+    changes = yaml.safe_load(path.read_text()) or {}
+    return validate(ControllerParams, _merged(plain(asdict(ControllerParams())), changes), "controller.")
+
+
 @section
 class RunSpec:
-    """Everything one run needs."""
+    """Everything one run needs.  Its defaults are the study's default run: the controller is the study's
+    (``study_controller``), every other section the code's defaults, which are the study's."""
 
     speed: number(gt=0.0, lt=4.0, unit="m/s") = 0.5  # target forward speed
     gait: Gait = field(default_factory=Gait)  # the gait under test
-    controller: ControllerParams = field(default_factory=ControllerParams)
+    controller: ControllerParams = field(default_factory=study_controller)
     protocol: ProtocolSettings = field(default_factory=ProtocolSettings)
     sim: SimSettings = field(default_factory=SimSettings)
     scene: SceneSettings = field(default_factory=SceneSettings)
@@ -246,9 +270,13 @@ class _Run:
                 if controller is None:
                     start = t - spec.protocol.start_phase * default.stride_duration
                     controller = Controller(
-                        spec.controller, default, dt, start_time=start, foot_plane_height=FOOT_RADIUS,
+                        spec.controller,
+                        default,
+                        dt,
+                        start_time=start,
+                        foot_plane_height=FOOT_RADIUS,
                         actuator=spec.actuator,
-                    )  # fmt: skip
+                    )
                 if phase == "switch" and not controller.gait_switch_pending and not controller.gait_switched:
                     steps = spec.protocol.ramp_gait.transition_to(spec.gait, spec.protocol.transition_strides, dt)
                     controller.request_gait(steps, t)

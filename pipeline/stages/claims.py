@@ -34,8 +34,10 @@ def _body(args) -> None:
     intervals = intervals_of(args.replicates)
     studies = {"reference, A1 actuator": (runs, strides, intervals)}
     if args.ideal:
-        studies["reference, ideal torques"] = (*read_tables(Path(args.ideal), require_runs=True),
-                                              intervals_of(args.ideal_replicates))  # fmt: skip
+        studies["reference, ideal torques"] = (
+            *read_tables(Path(args.ideal), require_runs=True),
+            intervals_of(args.ideal_replicates),
+        )
     if args.paper_law:
         law_runs, law_strides = read_tables(Path(args.paper_law), require_runs=True)
         studies["paper's law, ideal torques"] = (law_runs, law_strides, None)
@@ -68,8 +70,10 @@ def _body(args) -> None:
     for path, content in outputs:
         Path(path).parent.mkdir(parents=True, exist_ok=True)
         Path(path).write_text(content)
-    print(f"claims written to {args.out}, metrics to {args.metrics}" + (f", feasible region to {args.feasibility}"
-          if args.feasibility else ""))  # fmt: skip
+    print(
+        f"claims written to {args.out}, metrics to {args.metrics}"
+        + (f", feasible region to {args.feasibility}" if args.feasibility else "")
+    )
 
 
 def main(argv=None) -> None:

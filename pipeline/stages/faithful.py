@@ -39,16 +39,18 @@ def _body(args) -> None:
     for name, (what, _) in PAPER_LAW_CHANGES.items():
         runs, _ = read_tables(Path(args.changes) / slug(name), require_runs=True)
         changes[name] = (what, runs)
-    kp_z = study.paper_law.controller.early_stance.kp_position[2]
+    kp_z = study.paper_law.controller.pd.early_stance.kp_position[2]
     out = Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(report(main, ideal, paper_law, changes, gaits, defaults, kp_z))
     cols = ["speed", "duty_factor", "phase_shift", "stride_duration", "status", "reason"]
-    table = pd.concat([
-        main[cols].assign(controller="study", plant="A1 actuator"),
-        ideal[cols].assign(controller="study", plant="ideal"),
-        paper_law[cols].assign(controller="paper's law", plant="ideal"),
-    ])  # fmt: skip
+    table = pd.concat(
+        [
+            main[cols].assign(controller="study", plant="A1 actuator"),
+            ideal[cols].assign(controller="study", plant="ideal"),
+            paper_law[cols].assign(controller="paper's law", plant="ideal"),
+        ]
+    )
     table.to_csv(out.with_suffix(".csv"), index=False)
     if args.figure:
         Path(args.figure).parent.mkdir(parents=True, exist_ok=True)

@@ -43,10 +43,19 @@ def _body(args) -> None:
             print(f"T = {T}: {err}")
             continue
         log_digest = hashlib.sha256((folder / "log.parquet").read_bytes()).hexdigest()
-        index.append({"file": target.name, "run": row["run"], "status": row["status"], "log_sha256": log_digest,
-                      "simulated_s": round(cost["sim_seconds"], 6)})  # fmt: skip
-        print(f"{target}: {row['status']}, {cost['bytes'] / 1e6:.1f} MB, {cost['seconds']:.1f} s for "
-              f"{cost['sim_seconds']:.1f} s simulated")  # fmt: skip
+        index.append(
+            {
+                "file": target.name,
+                "run": row["run"],
+                "status": row["status"],
+                "log_sha256": log_digest,
+                "simulated_s": round(cost["sim_seconds"], 6),
+            }
+        )
+        print(
+            f"{target}: {row['status']}, {cost['bytes'] / 1e6:.1f} MB, {cost['seconds']:.1f} s for "
+            f"{cost['sim_seconds']:.1f} s simulated"
+        )
     (out / "index.json").write_text(json.dumps({"recordings": index}, indent=2, sort_keys=True) + "\n")
 
 

@@ -73,9 +73,10 @@ class IdealPlantStudy:
     conf/config.yaml), under which the paper's reproduction also runs (``StudyConfig.plant_study``)."""
 
     actuator: ActuatorSettings = field(
-        default_factory=lambda: ActuatorSettings(rotor_inertia=0.0, coulomb_friction=0.0, viscous_damping=0.0,
-                                                 voltage_limit=False)
-    )  # fmt: skip
+        default_factory=lambda: ActuatorSettings(
+            rotor_inertia=0.0, coulomb_friction=0.0, viscous_damping=0.0, voltage_limit=False
+        )
+    )
 
 
 #: the plants a study runs on: name -> what it is (``StudyConfig.plant_study``)
@@ -100,8 +101,9 @@ class PaperLawStudy:
 #: the smallest changes to the paper's law, each measured on its own (``PaperLawStudy``): name ->
 #: (what it changes, ControllerParams fields replaced)
 PAPER_LAW_CHANGES: dict[str, tuple[str, dict]] = {
-    "weight": ("b_d's gravity g / support: the stance carries the flights' weight", {"gravity_over_support": True}),
-    "hip rate": ("eq. 2's rate fed into the hip's desired velocity", {"hip_height_feedforward": True}),
+    "weight": ("b_d's gravity g / support: the stance carries the flights' weight",
+               {"authors.gravity_over_support": True}),
+    "hip rate": ("eq. 2's rate fed into the hip's desired velocity", {"pd.hip_height_feedforward": True}),
     "alpha 0.05": ("QP regularisation alpha 0.05 (the pair's internal force no longer free)", {"qp.alpha": 0.05}),
 }  # fmt: skip
 

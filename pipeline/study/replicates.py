@@ -94,9 +94,17 @@ def intervals(replicates: pd.DataFrame, defaults: dict) -> pd.DataFrame:
         for p in params:
             spread = float(group["median_cot"].max() / group["median_cot"].min() - 1)
             rows.append(
-                {"speed": conf["speed"], "param": p, "value": conf[p], "n": len(group), "mean": mean, "low": low,
-                 "high": high, "spread": spread}
-            )  # fmt: skip
+                {
+                    "speed": conf["speed"],
+                    "param": p,
+                    "value": conf[p],
+                    "n": len(group),
+                    "mean": mean,
+                    "low": low,
+                    "high": high,
+                    "spread": spread,
+                }
+            )
     return pd.DataFrame(rows, columns=["speed", "param", "value", "n", "mean", "low", "high", "spread"])
 
 

@@ -3,7 +3,7 @@
     <out_dir>/<name>/meta.json       status, reason, model and mass, solver counts, the full configuration
     <out_dir>/<name>/timing.json     wall-clock times, total and per part (not in DVC's hashes: .dvcignore)
     <out_dir>/<name>/strides.csv     the measured gait of each recorded stride
-    <out_dir>/<name>/energy.csv      energetics of each recorded stride (pipeline/energetics.py)
+    <out_dir>/<name>/energy.csv      energetics of each recorded stride (pipeline/analysis/energetics.py)
     <out_dir>/<name>/log.parquet     the per-tick log (optional; all phases or the recording only)
     <out_dir>/<name>/complete.json   the files above but timing.json, with their sizes: the folder is whole
 
@@ -174,8 +174,15 @@ def summary(result: RunResult, spec: RunSpec, criteria=None) -> str:
         f"T = {g.stride_duration} s  [{m['model']}, {m['total_mass_kg']:.3f} kg, stance law "
         f"{spec.controller.stance_law}]",
     ]
-    verdict = judge(m["status"], s, periodic, spec.speed, m.get("mean_speed"), criteria or FaithfulCriteria(),
-                    spec.protocol.record_strides)  # fmt: skip
+    verdict = judge(
+        m["status"],
+        s,
+        periodic,
+        spec.speed,
+        m.get("mean_speed"),
+        criteria or FaithfulCriteria(),
+        spec.protocol.record_strides,
+    )
     if verdict["status"] == "failed":
         lines.append(f"verdict: failed ({m['reason']})")
     elif verdict["status"] == "unfaithful":

@@ -136,8 +136,14 @@ def run_many(
         for b in broken_folders:
             print(f"  recomputing {b}", flush=True)
     counts = {"done": 0, "failed": 0}
-    bar = tqdm(total=len(todo), unit="run", disable=quiet or not todo, dynamic_ncols=True, mininterval=1.0,
-               bar_format="{l_bar}{bar}| {n_fmt}/{total_fmt} [{elapsed}<{remaining}] {postfix}")  # fmt: skip
+    bar = tqdm(
+        total=len(todo),
+        unit="run",
+        disable=quiet or not todo,
+        dynamic_ncols=True,
+        mininterval=1.0,
+        bar_format="{l_bar}{bar}| {n_fmt}/{total_fmt} [{elapsed}<{remaining}] {postfix}",
+    )
 
     def args_of(n: str) -> tuple:
         return n, named[n], str(out_dir), log(named[n]) if callable(log) else log, energy_settings, warm_folder
@@ -297,8 +303,16 @@ def aggregate(
             "reason": meta.get("reason", "") if verdict["status"] == "failed" else verdict["checks"],
             "sim_status": meta.get("status"),
         }
-        for key in ("recorded_strides", "mean_speed", "height_mean_m", "height_pp_m", "pitch_mean_rad", "pitch_pp_rad",
-                    "mpc_solves", "mpc_failures"):  # fmt: skip
+        for key in (
+            "recorded_strides",
+            "mean_speed",
+            "height_mean_m",
+            "height_pp_m",
+            "pitch_mean_rad",
+            "pitch_pp_rad",
+            "mpc_solves",
+            "mpc_failures",
+        ):
             row[key] = meta.get(key)
         row.update({k: v for k, v in verdict.items() if k.startswith("measured_")})
         if len(s) and len(e) == len(s):
@@ -416,17 +430,19 @@ def summary_table(runs: pd.DataFrame, default: Gait) -> str:
             counts = line["status"].value_counts()
             faithful = line[line["status"] == "faithful"].dropna(subset=["median_cot"])
             best = faithful.loc[faithful["median_cot"].idxmin()] if len(faithful) else None
-            rows.append({
-                "speed m/s": f"{speed:.2f}",
-                "parameter": param,
-                "values": f"{line[param].min():.2f}-{line[param].max():.2f}",
-                "runs": len(line),
-                "faithful": int(counts.get("faithful", 0)),
-                "unfaithful": int(counts.get("unfaithful", 0)),
-                "failed": int(counts.get("failed", 0)),
-                "lowest COT": f"{best['median_cot']:.3f}" if best is not None else "-",
-                "at": f"{best[param]:.2f}" if best is not None else "-",
-            })  # fmt: skip
+            rows.append(
+                {
+                    "speed m/s": f"{speed:.2f}",
+                    "parameter": param,
+                    "values": f"{line[param].min():.2f}-{line[param].max():.2f}",
+                    "runs": len(line),
+                    "faithful": int(counts.get("faithful", 0)),
+                    "unfaithful": int(counts.get("unfaithful", 0)),
+                    "failed": int(counts.get("failed", 0)),
+                    "lowest COT": f"{best['median_cot']:.3f}" if best is not None else "-",
+                    "at": f"{best[param]:.2f}" if best is not None else "-",
+                }
+            )
     if not rows:
         return "sweep: no one-at-a-time lines"
     return "sweep summary (faithful runs' median COT per stride):\n" + pd.DataFrame(rows).to_string(index=False)
