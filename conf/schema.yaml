@@ -228,4 +228,32 @@ gait_map:
   check_budget: 120
   top_ramp_from: 3.0
   top_ramp_gait: {duty_factor: 0.2, phase_shift: 0.5, stride_duration: 0.18, pattern: bound, lead: 0.0}
+  boxes:
+    bound:
+      duty_factor: [0.14, 0.7]
+      phase_shift: [0.2, 0.8]
+      stride_ticks: [70, 220]
+    pronk:
+      duty_factor: [0.2, 0.6]
+      stride_ticks: [70, 220]
+    trot:
+      duty_factor: [0.14, 0.8]
+      stride_ticks: [70, 300]
+    pace:
+      duty_factor: [0.14, 0.8]
+      stride_ticks: [70, 220]
+    gallop:
+      duty_factor: [0.14, 0.7]
+      phase_shift: [0.2, 0.8]
+      lead: [0.04, 0.3]
+      stride_ticks: [70, 220]
+  slice_half_width: {duty_factor: 0.06, phase_shift: 0.1, stride_ticks: 20}
+  edge_band: 0.02
+  edge_step: 0.08
+  edge_probes: 3
+  probe_limits:
+    duty_factor: [0.05, 0.95]
+    phase_shift: [0.02, 0.98]
+    lead: [0.04, 0.3]
+    stride_ticks: [40, 400]
 run: {out_dir: data/sim/runs, save_log: true, record: false, rerun: false}

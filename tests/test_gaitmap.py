@@ -19,7 +19,7 @@ from pipeline.optimise.gaitmap import (
     slice_points,
     within,
 )
-from pipeline.optimise.gaits import SPACES
+from pipeline.optimise.gaits import search_space
 from pipeline.study.config import GaitMapDesign
 
 
@@ -94,9 +94,10 @@ def test_search_time_leaves_out_the_pause_of_a_resumed_map():
 
 
 def test_slices_are_centred_clipped_and_on_the_grid():
-    space = SPACES["bound"]
+    design = GaitMapDesign()
+    space = search_space(design, "bound")
     center = {"duty_factor": 0.15, "phase_shift": 0.5, "stride_ticks": 110}
-    points = slice_points(center, ("duty_factor", "stride_ticks"), 5, space)
+    points = slice_points(center, ("duty_factor", "stride_ticks"), 5, space, design.slice_half_width)
     gammas = sorted({p["duty_factor"] for p in points})
     ticks = sorted({p["stride_ticks"] for p in points})
     assert gammas[0] == 0.14 and 0.15 in gammas and gammas[-1] == pytest.approx(0.21)  # clipped at the low bound
@@ -370,27 +371,34 @@ def test_the_maps_time_to_go_is_an_upper_bound_once_it_has_read_searches_back(mo
 def test_the_probes_past_an_edge_go_beyond_the_box_within_what_the_gait_can_be():
     from pipeline.optimise.gaitmap import at_edges, edge_probes
 
+    DESIGN = GaitMapDesign()
+
     # the bound's stride 71 ticks, 1 tick above the box's 70 (within its 2 % band): 12 ticks a probe,
     # 58 and 46, and no 34 (a stride under 40 ticks, 0.08 s, is not probed)
     bound = {"duty_factor": 0.30, "phase_shift": 0.40, "stride_ticks": 71}
-    assert at_edges(bound, "bound") == [("stride_ticks", "low")]
-    assert edge_probes(bound, "bound") == [("stride_ticks", "low", [bound | {"stride_ticks": t} for t in (58, 46)])]
-    assert edge_probes(bound | {"stride_ticks": 74}, "bound") == []  # 4 ticks in: inside the box
+    assert at_edges(bound, "bound", DESIGN) == [("stride_ticks", "low")]
+    assert edge_probes(bound, "bound", DESIGN) == [
+        ("stride_ticks", "low", [bound | {"stride_ticks": t} for t in (58, 46)])
+    ]
+    assert edge_probes(bound | {"stride_ticks": 74}, "bound", DESIGN) == []  # 4 ticks in: inside the box
     # the trot's duty factor at its 0.80 ceiling: 0.053 a probe (8 % of the 0.66 range), on the 0.01 grid, and
     # none past the 0.95 a pair can be on the ground at all (0.96)
-    lo, hi = next((d.low, d.high) for d in SPACES["trot"] if d.name == "duty_factor")
+    lo, hi = next((d.low, d.high) for d in search_space(DESIGN, "trot") if d.name == "duty_factor")
     trot = {"duty_factor": 0.80, "stride_ticks": 140}
-    ((name, side, points),) = edge_probes(trot, "trot")
+    ((name, side, points),) = edge_probes(trot, "trot", DESIGN)
     assert (lo, hi, name, side) == (0.14, 0.80, "duty_factor", "high")
     assert [p["duty_factor"] for p in points] == [0.85, 0.91] and all(p["stride_ticks"] == 140 for p in points)
     # the gallop's lead at its 0.04 floor is the faithful test's limit: an edge without a probe
     gallop = {"duty_factor": 0.3, "phase_shift": 0.5, "lead": 0.04, "stride_ticks": 120}
-    assert edge_probes(gallop, "gallop") == [("lead", "low", [])]
+    assert edge_probes(gallop, "gallop", DESIGN) == [("lead", "low", [])]
     # and its lead at the box's 0.30 ceiling is the most the gait's definition allows (Gait.lead)
-    assert edge_probes(gallop | {"lead": 0.30}, "gallop") == [("lead", "high", [])]
+    assert edge_probes(gallop | {"lead": 0.30}, "gallop", DESIGN) == [("lead", "high", [])]
     # a point on two edges gets both
     corner = {"duty_factor": 0.14, "phase_shift": 0.80, "stride_ticks": 120}
-    assert [(n, s) for n, s, _ in edge_probes(corner, "bound")] == [("duty_factor", "low"), ("phase_shift", "high")]
+    assert [(n, s) for n, s, _ in edge_probes(corner, "bound", DESIGN)] == [
+        ("duty_factor", "low"),
+        ("phase_shift", "high"),
+    ]
 
 
 def test_what_the_runs_past_an_edge_say():
@@ -455,7 +463,7 @@ def test_the_reports_section_past_the_edges_names_a_gait_that_may_take_a_speed()
             },
         ]
     )
-    text = "\n".join(report.past_edges(past, optima, 0.002))
+    text = "\n".join(report.past_edges(past, optima, 0.002, GaitMapDesign()))
     assert "Of 2 edges: 1 closed, 0 rise, 1 fall, 0 cheaper but not robust, 0 at a limit." in text
     assert "| bound | 1 | T low | 0.140 s | 0.140 s | 0.116 s faithful -3.0 %; 0.092 s failed | falls: cheaper" in text
     assert "0.116 s: 0.970 (0.960-0.980), 5/5 faithful, against 1.000 (0.990-1.010)" in text
@@ -467,7 +475,7 @@ def test_the_reports_section_past_the_edges_names_a_gait_that_may_take_a_speed()
         faithful_replicates=np.where(past["value"] == 58, 4, np.nan),
         verdict=np.where(past["gait"] == "bound", "fragile", past["verdict"]),
     )
-    text = "\n".join(report.past_edges(fragile, optima, 0.002))
+    text = "\n".join(report.past_edges(fragile, optima, 0.002, GaitMapDesign()))
     assert "may change" not in text and "No robust point past an edge undercuts the cheapest gait" in text
     assert (
         "Not robust, but cheaper than the speed's cheapest gait: 1 m/s: the bound past its T bound (0.970, 4/5" in text

@@ -123,10 +123,10 @@ def test_a_study_of_another_configuration_is_not_resumed_from_the_journal(monkey
     assert study_name("bound", stricter, 1.5, 0) != name
     assert study_name("bound", study, 2.5, 0) != name
     # another search space: a study of the old one is not resumed
-    from pipeline.optimise.gaits import SPACES
+    from pipeline.optimise.gaits import search_space
     from pipeline.optimise.search import Dimension
 
-    space = SPACES["bound"]
+    space = search_space(study.gait_map, "bound")
     assert study_name("bound", study, 1.5, 0, space) == study_name("bound", study, 1.5, 0, space) != name
     wider = (*space[:2], Dimension("stride_ticks", 70, 240, 1, integer=True))
     assert study_name("bound", study, 1.5, 0, wider) != study_name("bound", study, 1.5, 0, space)

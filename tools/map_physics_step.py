@@ -51,7 +51,7 @@ def main(argv: list[str] | None = None) -> None:
             if here.empty:
                 raise SystemExit(f"--speeds: the map {args.map} has no optimum at {speed:g} m/s")
             for _, r in here.iterrows():
-                point = point_of(r.to_dict(), r["gait"])
+                point = point_of(r.to_dict(), r["gait"], study.gait_map)
                 runs, _ = run_points(at, speed, r["gait"], [point], Path(args.out), at.gait_map.workers)
                 rows.append(
                     {

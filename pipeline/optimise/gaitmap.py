@@ -31,26 +31,11 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from pipeline.optimise.gaits import SPACES, confirm, optimise, run_points
+from pipeline.optimise.gaits import confirm, optimise, run_points, search_space
 from pipeline.optimise.search import best_feasible, violation
 
-#: the half-widths of the slices around the optimum, and the planes (x, y)
-SLICE_HALF_WIDTH = {"duty_factor": 0.06, "phase_shift": 0.10, "stride_ticks": 20}
+#: the planes (x, y) of the bound's slices around its optimum
 PLANES = (("duty_factor", "phase_shift"), ("duty_factor", "stride_ticks"), ("phase_shift", "stride_ticks"))
-#: an optimum's parameter is on the search box's edge within this share of the parameter's range of a bound
-#: (at least one grid step: 3 control ticks of the stride, 0.01 of gamma, phi, lead)
-EDGE_BAND = 0.02
-#: past an edge, ``EDGE_PROBES`` runs, each a further ``EDGE_STEP`` of the parameter's range beyond the box
-#: (12 ticks of the stride, 0.045 of gamma, 0.048 of phi, 0.021 of the lead), rounded to its grid ...
-EDGE_STEP = 0.08
-EDGE_PROBES = 3
-#: ... and within what a gait of its kind can be and the faithful test can tell apart: a stride of 0.08-0.8 s,
-#: a pair on the ground for 5-95 % of it, phi short of the pronk (0) and of the same bound a stride later
-#: (1), and a gallop's lead of 0.04-0.30 T: under 0.04 its left and right feet measure as landing together
-#: (the box's own lower bound, ``gaits.SPACES``), and 0.30 is the most the gait's definition allows
-#: (``controller.gait.Gait.lead``)
-PROBE_LIMITS = {"duty_factor": (0.05, 0.95), "phase_shift": (0.02, 0.98), "lead": (0.04, 0.30),
-                "stride_ticks": (40, 400)}  # fmt: skip
 #: the parameters' names in the progress lines
 SYMBOL_TEXT = {"duty_factor": "gamma", "phase_shift": "phi", "lead": "lead", "stride_ticks": "T"}
 
@@ -132,20 +117,21 @@ def optimum_row(
     return row, trial_rows, ran
 
 
-def point_of(row: dict, gait: str) -> dict | None:
-    """An optimum row's point in ``gait``'s space (None when the row has no optimum)."""
+def point_of(row: dict, gait: str, design) -> dict | None:
+    """An optimum row's point in ``gait``'s space (``design``: the gait map's; None when the row has no
+    optimum)."""
     if not np.isfinite(row.get("cot", np.nan)):
         return None
-    return {d.name: int(row[d.name]) if d.integer else round(float(row[d.name]), 6) for d in SPACES[gait]}
+    return {d.name: int(row[d.name]) if d.integer else round(float(row[d.name]), 6) for d in search_space(design, gait)}
 
 
-def slice_points(center: dict, plane: tuple[str, str], n: int, space) -> list[dict]:
-    """An n x n grid in ``plane`` centred on ``center`` (half-widths ``SLICE_HALF_WIDTH``), clipped to the
+def slice_points(center: dict, plane: tuple[str, str], n: int, space, half_width: dict) -> list[dict]:
+    """An n x n grid in ``plane`` centred on ``center`` (``half_width`` per parameter), clipped to the
     gait's space and rounded to its grid; the third parameter stays at the centre's value."""
     bounds = {d.name: d for d in space}
     axes = []
     for name in plane:
-        d, h = bounds[name], SLICE_HALF_WIDTH[name]
+        d, h = bounds[name], half_width[name]
         values = np.clip(center[name] + np.linspace(-h, h, n), d.low, d.high)
         values = np.round(values) if d.integer else np.round(values / d.step) * d.step
         axes.append([int(v) if d.integer else round(float(v), 6) for v in values])
@@ -171,7 +157,9 @@ def slices(
     planes = [(speed, plane) for speed in centers for plane in PLANES]
     for k, (speed, plane) in enumerate(planes, 1):
         center = centers[speed]
-        points = slice_points(center, plane, design.slice_points, SPACES["bound"])
+        points = slice_points(
+            center, plane, design.slice_points, search_space(design, "bound"), design.slice_half_width
+        )
         say(f"gait map slices {k}/{len(planes)}: {plane[0]} x {plane[1]} at {speed:g} m/s, {len(points)} runs")
         runs, _ = run_points(study_cfg.gait_map_study(speed), speed, "bound", points, out, workers, quiet=False)
         for p, (_, r) in zip(points, runs.iterrows(), strict=True):
@@ -194,13 +182,13 @@ def slices(
     return table
 
 
-def at_edges(point: dict, gait: str) -> list[tuple[str, str]]:
-    """The parameters of ``point`` (of ``gait``'s space, ``gaits.SPACES``) on the search box's edge, as
-    (name, "low" | "high"): within ``EDGE_BAND`` of the parameter's range (at least a grid step) of a bound.
-    There the gait's best may lie outside the box."""
+def at_edges(point: dict, gait: str, design) -> list[tuple[str, str]]:
+    """The parameters of ``point`` (of ``gait``'s space in ``design``, the gait map's) on the search box's
+    edge, as (name, "low" | "high"): within ``design.edge_band`` of the parameter's range (at least a grid
+    step) of a bound.  There the gait's best may lie outside the box."""
     out = []
-    for d in SPACES[gait]:
-        band = max(EDGE_BAND * (d.high - d.low), d.step or 0.0) * 1.001
+    for d in search_space(design, gait):
+        band = max(design.edge_band * (d.high - d.low), d.step or 0.0) * 1.001
         if point[d.name] <= d.low + band:
             out.append((d.name, "low"))
         elif point[d.name] >= d.high - band:
@@ -208,18 +196,19 @@ def at_edges(point: dict, gait: str) -> list[tuple[str, str]]:
     return out
 
 
-def edge_probes(point: dict, gait: str) -> list[tuple[str, str, list[dict]]]:
+def edge_probes(point: dict, gait: str, design) -> list[tuple[str, str, list[dict]]]:
     """For each edge ``point`` is on (``at_edges``): (name, side, the points past that bound: ``point`` with
-    the parameter ``EDGE_STEP``, 2 ``EDGE_STEP``, ... of its range beyond the bound, ``EDGE_PROBES`` of them
-    at most, on the parameter's grid and within ``PROBE_LIMITS``; none where the bound is the limit)."""
-    dims = {d.name: d for d in SPACES[gait]}
+    the parameter ``edge_step``, 2 ``edge_step``, ... of its range beyond the bound, ``edge_probes`` of them
+    at most, on the parameter's grid and within ``probe_limits``; none where the bound is the limit; all of
+    ``design``, the gait map's)."""
+    dims = {d.name: d for d in search_space(design, gait)}
     out = []
-    for name, side in at_edges(point, gait):
-        d, (lo, hi) = dims[name], PROBE_LIMITS[name]
+    for name, side in at_edges(point, gait, design):
+        d, (lo, hi) = dims[name], design.probe_limits[name]
         bound, sign = (d.low, -1.0) if side == "low" else (d.high, 1.0)
         points = []
-        for k in range(1, EDGE_PROBES + 1):
-            v = bound + sign * k * EDGE_STEP * (d.high - d.low)
+        for k in range(1, design.edge_probes + 1):
+            v = bound + sign * k * design.edge_step * (d.high - d.low)
             v = int(round(v)) if d.integer else round(round(v / d.step) * d.step, 6)
             if not lo <= v <= hi:
                 break
@@ -265,8 +254,8 @@ def beyond_edges(
     a bound with no probe possible is one row with value NaN."""
     jobs = []
     for _, r in robust(optima).iterrows():
-        point = point_of(r.to_dict(), r["gait"])
-        probes = edge_probes(point, r["gait"])
+        point = point_of(r.to_dict(), r["gait"], study_cfg.gait_map)
+        probes = edge_probes(point, r["gait"], study_cfg.gait_map)
         if probes:
             jobs.append((r, point, probes))
     rows = []
@@ -288,7 +277,7 @@ def beyond_edges(
         reference = float(runs["median_cot"].iloc[0])
         i = 1
         for name, side, ps in probes:
-            d = next(x for x in SPACES[gait] if x.name == name)
+            d = next(x for x in search_space(study_cfg.gait_map, gait) if x.name == name)
             bound = d.low if side == "low" else d.high
             part = runs.iloc[i : i + len(ps)]
             i += len(ps)
@@ -352,7 +341,7 @@ def gait_map(study_cfg, out: Path, sweep: pd.DataFrame | None = None, say: Calla
     t0 = time.perf_counter()
     optima, trials = [], []
     jobs = [(g, v) for g in design.gaits for v in design.speeds]
-    budgets = [design.trials_per_parameter * len(SPACES[g]) for g, _ in jobs]
+    budgets = [design.trials_per_parameter * len(search_space(design, g)) for g, _ in jobs]
     ran, previous = 0, {}  # the trials this invocation ran; per gait, its optimum at the previous speed
     read_back = 0  # the searches this invocation read back from the journal
     for k, (gait, speed) in enumerate(jobs, 1):
@@ -370,7 +359,7 @@ def gait_map(study_cfg, out: Path, sweep: pd.DataFrame | None = None, say: Calla
         ran += new
         optima.append(row)
         trials += rows
-        if (p := point_of(row, gait)) is not None:
+        if (p := point_of(row, gait, design)) is not None:
             previous[gait] = p
         # the time to go at this invocation's time per trial run (trials read back from the journal take no
         # time; a gait's budget: its trials).  Which of the searches to come the journal holds is not known

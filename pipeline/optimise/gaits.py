@@ -28,28 +28,22 @@ import pandas as pd
 
 from pipeline.optimise.search import Dimension, best_feasible, minimise, open_study
 
-#: each gait's timing space (the stride duration in whole control ticks of 2 ms)
-SPACES = {
-    "bound": (
-        Dimension("duty_factor", 0.14, 0.70, 0.01),
-        Dimension("phase_shift", 0.20, 0.80, 0.01),
-        Dimension("stride_ticks", 70, 220, 1, integer=True),
-    ),
-    "pronk": (Dimension("duty_factor", 0.20, 0.60, 0.01), Dimension("stride_ticks", 70, 220, 1, integer=True)),
-    # the trot's and pace's duty factor over the bound's range and more (0.14-0.80), the trot's stride to
-    # 0.60 s: with 0.30-0.70 and 0.44 s their optima sat on those edges, and runs past them were cheaper
-    # (the map's runs past its box's edges, ``gaitmap.beyond_edges``: the trot at 0.5 m/s 11 % at 0.51 s)
-    "trot": (Dimension("duty_factor", 0.14, 0.80, 0.01), Dimension("stride_ticks", 70, 300, 1, integer=True)),
-    "pace": (Dimension("duty_factor", 0.14, 0.80, 0.01), Dimension("stride_ticks", 70, 220, 1, integer=True)),
-    # the gallop's lead from 0.04 of T: twice the faithful test's phase tolerance, so that a faithful
-    # gallop's left feet measurably land apart from its right ones (a lead of 0.02 passes as a bound)
-    "gallop": (
-        Dimension("duty_factor", 0.14, 0.70, 0.01),
-        Dimension("phase_shift", 0.20, 0.80, 0.01),
-        Dimension("lead", 0.04, 0.30, 0.01),
-        Dimension("stride_ticks", 70, 220, 1, integer=True),
-    ),
-}
+
+def search_space(design, pattern: str) -> tuple[Dimension, ...]:
+    """``pattern``'s timing space: its search box (``gait_map.boxes``) on the grid of ``SEARCH_STEPS`` (the
+    stride duration in whole control ticks of 2 ms)."""
+    from pipeline.study.config import SEARCH_STEPS
+
+    if pattern not in design.boxes:
+        raise ValueError(f"gait_map.boxes has no search box for {pattern!r}")
+    dims = []
+    for name, (low, high) in design.boxes[pattern].items():
+        integer = name == "stride_ticks"
+        low, high = (int(round(low)), int(round(high))) if integer else (float(low), float(high))
+        dims.append(Dimension(name, low, high, SEARCH_STEPS[name], integer=integer))
+    return tuple(dims)
+
+
 INFEASIBLE_COST = 10.0  # the value told for a run without a COT (its violation decides)
 
 
@@ -158,7 +152,7 @@ def optimise(
     The search starts at the study's gait (the gait check's for the other patterns), then at each of
     ``known`` (points of the space known to be good: the paper's one-at-a-time sweep's best, the gait's
     optimum at the map's previous speed)."""
-    space = SPACES[pattern]
+    space = search_space(study_cfg.gait_map, pattern)
     # the start: the study's gait for the bound, the gait check's (faithful at 1 m/s) for the others
     others = {g.pattern: g for g in study_cfg.gait_check.gaits}
     g, dt = (others.get(pattern, study_cfg.gait) if pattern != "bound" else study_cfg.gait), study_cfg.sim.control_dt
@@ -226,7 +220,7 @@ def confirm(study_cfg, speed: float, pattern: str, points: list[dict], out: Path
 def main(argv=None) -> None:
     parser = argparse.ArgumentParser(description="the energy-optimal timing of a gait at a speed (module docstring)")
     parser.add_argument("--speed", type=float, required=True)
-    parser.add_argument("--gait", choices=sorted(SPACES), default="bound")
+    parser.add_argument("--gait", choices=("bound", "pronk", "trot", "pace", "gallop"), default="bound")
     parser.add_argument("--trials", type=int, default=40)
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--out", default="data/sim/optimise")

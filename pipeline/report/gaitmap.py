@@ -21,11 +21,7 @@ import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
 from pipeline.optimise.gaitmap import (  # noqa: E402
-    EDGE_BAND,
-    EDGE_PROBES,
-    EDGE_STEP,
     PLANES,
-    PROBE_LIMITS,
     at_edges,
     cheapest,
     crossovers,
@@ -35,7 +31,7 @@ from pipeline.optimise.gaitmap import (  # noqa: E402
     robust,
     runners_up,
 )
-from pipeline.optimise.gaits import SPACES  # noqa: E402
+from pipeline.optimise.gaits import search_space  # noqa: E402
 from pipeline.report.anchor import ANCHOR_MASS, TRAJECTORY_OPTIMISATION  # noqa: E402
 
 SYMBOL = {"duty_factor": "γ", "phase_shift": "φ", "lead": "lead", "stride_ticks": "T"}
@@ -68,11 +64,11 @@ def comparison(optima: pd.DataFrame, sweep: pd.DataFrame) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-def edges(r) -> str:
+def edges(r, design) -> str:
     """The optimum's parameters on the search box's edge (``gaitmap.at_edges``: "T high", ...) as a table
     cell: an optimum there may lie outside the space searched (``past_edges`` shows what lies past it)."""
-    point = {d.name: r[d.name] for d in SPACES[r["gait"]]}
-    return f" {', '.join(f'{SYMBOL[n]} {side}' for n, side in at_edges(point, r['gait']))} |"
+    point = {d.name: r[d.name] for d in search_space(design, r["gait"])}
+    return f" {', '.join(f'{SYMBOL[n]} {side}' for n, side in at_edges(point, r['gait'], design))} |"
 
 
 VERDICT = {"closed": "closed: no faithful run past it", "rises": "rises: faithful past it, not cheaper",
@@ -92,21 +88,23 @@ def _value(name: str, value, control_dt: float) -> str:
     return _axis(name, value, control_dt) + (" s" if name == "stride_ticks" else "")
 
 
-def past_edges(past: pd.DataFrame, optima: pd.DataFrame, control_dt: float) -> list[str]:
-    """The report's section on the runs past the search box's edges (``gaitmap.beyond_edges``)."""
+def past_edges(past: pd.DataFrame, optima: pd.DataFrame, control_dt: float, design) -> list[str]:
+    """The report's section on the runs past the search box's edges (``gaitmap.beyond_edges``; ``design``:
+    the gait map's)."""
+    limits = design.probe_limits
     lines = ["", "## Past the search box's edges", ""]
     if past.empty:
         return lines + ["No robust optimum lies on an edge of its gait's search box."]
     per_edge = past.groupby(["gait", "speed", "parameter"], sort=False)
     counts = edge_counts(past)
     lines += [
-        f"Every robust optimum on an edge of its gait's search box (within {100 * EDGE_BAND:g} % of a parameter's "
-        f"range of a bound) was run again past that bound: up to {EDGE_PROBES} runs, each a further "
-        f"{100 * EDGE_STEP:g} % of the range beyond it (within what the gait can be: a stride of "
-        f"{PROBE_LIMITS['stride_ticks'][0] * control_dt:g}-{PROBE_LIMITS['stride_ticks'][1] * control_dt:g} s, γ "
-        f"{PROBE_LIMITS['duty_factor'][0]:g}-{PROBE_LIMITS['duty_factor'][1]:g}, φ "
-        f"{PROBE_LIMITS['phase_shift'][0]:g}-{PROBE_LIMITS['phase_shift'][1]:g}, a lead of "
-        f"{PROBE_LIMITS['lead'][0]:g}-{PROBE_LIMITS['lead'][1]:g}), at the trials' start phase, each against the "
+        f"Every robust optimum on an edge of its gait's search box (within {100 * design.edge_band:g} % of a "
+        f"parameter's range of a bound) was run again past that bound: up to {design.edge_probes} runs, each a further "
+        f"{100 * design.edge_step:g} % of the range beyond it (within what the gait can be: a stride of "
+        f"{limits['stride_ticks'][0] * control_dt:g}-{limits['stride_ticks'][1] * control_dt:g} s, γ "
+        f"{limits['duty_factor'][0]:g}-{limits['duty_factor'][1]:g}, φ "
+        f"{limits['phase_shift'][0]:g}-{limits['phase_shift'][1]:g}, a lead of "
+        f"{limits['lead'][0]:g}-{limits['lead'][1]:g}), at the trials' start phase, each against the "
         "optimum's own run there (the change in %); where one is faithful and cheaper, the cheapest such run is "
         "re-run with the replicates' start phases (confirmed, 95 %) against the optimum's replicates. Closed: no "
         "run past the edge is faithful, so the feasible region ends at the box. Rises: faithful past it, and no "
@@ -243,7 +241,7 @@ def report(
             f"| {r['speed']:g} | {r['gait']} | {r['duty_factor']:.2f} | {phi} | {lead} | "
             f"{r['stride_duration']:.3f} | {r['stride_frequency']:.2f} | {step} | "
             f"{r['cot']:.3f} ({_fmt(r['cot_low'])}-{_fmt(r['cot_high'])}) | "
-            f"{_fmt(r['cot_positive'])} | {other} | {apart} |{edges(r)}"
+            f"{_fmt(r['cot_positive'])} | {other} | {apart} |{edges(r, design)}"
         )
     if len(second):
         apart = second[second["separated"]]
@@ -322,7 +320,7 @@ def report(
                 f"{r['cot']:.3f} ({_fmt(r['cot_low'])}-{_fmt(r['cot_high'])}) | "
                 f"{r['faithful_replicates']:.0f}/{r['replicates']:.0f}"
                 f"{'' if r['robust'] else ' (not robust)'} | {r['trials']:.0f} ({r['feasible_trials']:.0f}) | "
-                f"{r['runs_to_1pct']:.0f} | {r['search_s']:.0f} |{edges(r)}"
+                f"{r['runs_to_1pct']:.0f} | {r['search_s']:.0f} |{edges(r, design)}"
             )
         else:
             lines.append(
@@ -350,7 +348,7 @@ def report(
             named = "-".join(SYMBOL[n] for n in plane.split("-"))
             lines.append(f"- {v:g} m/s, {named}: {len(ok)}/{len(t)} faithful{where}")
     if past is not None:
-        lines += past_edges(past, optima, design_dt)
+        lines += past_edges(past, optima, design_dt, design)
     lines += ["", "The gallop is a transverse one: the bound with each pair's left foot landing `lead` T after its "
               "right one; the controller plans each of its feet as its own contact group. Not in this map: speeds "
               "between the ones listed. The optimiser against the dense 3-D grid: reports/optimiser_check.md.",

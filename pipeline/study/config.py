@@ -122,6 +122,14 @@ class GaitCheck:
     )
 
 
+#: the patterns the gait map searches, and the timing parameters a search box can hold
+Pattern = Literal["bound", "pronk", "trot", "pace", "gallop"]
+SearchParameter = Literal["duty_factor", "phase_shift", "lead", "stride_ticks"]
+BoxBound = number(ge=0.0, le=1000.0)
+#: the grid of each parameter of a search (the stride duration in whole control ticks)
+SEARCH_STEPS = {"duty_factor": 0.01, "phase_shift": 0.01, "lead": 0.01, "stride_ticks": 1}
+
+
 @section
 class GaitMapDesign:
     """The gait map (pipeline/optimise/gaitmap.py, gaitmap/dvc.yaml): every gait of ``gaits`` optimised at
@@ -132,7 +140,7 @@ class GaitMapDesign:
     cores, 105 min of it the searches; ``gait_map.speeds=[0.5,1.0,...]`` about half of it)."""
 
     speeds: tuple[Speed, ...] = (0.25, 0.5, 0.75, 1.0, 1.25, 1.5, 1.75, 2.0, 2.25, 2.5, 2.75, 3.0)
-    gaits: tuple[Literal["bound", "pronk", "trot", "pace", "gallop"], ...] = (
+    gaits: tuple[Pattern, ...] = (
         "bound",
         "pronk",
         "trot",
@@ -157,6 +165,54 @@ class GaitMapDesign:
     # (README, "The energy-optimal gait per speed")
     top_ramp_from: Speed = 3.0
     top_ramp_gait: Gait = field(default_factory=lambda: Gait(0.20, 0.50, 0.18))
+    # Each gait's search box: per timing parameter (low, high), the stride in whole control ticks (2 ms),
+    # on the grid of ``SEARCH_STEPS``.  The trot's and pace's duty factor 0.14-0.80 and the trot's stride to
+    # 0.60 s: narrower boxes held optima on their edges with cheaper runs past them.  The gallop's lead
+    # from 0.04 of T: twice the faithful test's phase tolerance, so that its left and right feet measurably
+    # land apart.
+    boxes: dict[Pattern, dict[SearchParameter, tuple[BoxBound, BoxBound]]] = field(
+        default_factory=lambda: {
+            "bound": {"duty_factor": (0.14, 0.70), "phase_shift": (0.20, 0.80), "stride_ticks": (70, 220)},
+            "pronk": {"duty_factor": (0.20, 0.60), "stride_ticks": (70, 220)},
+            "trot": {"duty_factor": (0.14, 0.80), "stride_ticks": (70, 300)},
+            "pace": {"duty_factor": (0.14, 0.80), "stride_ticks": (70, 220)},
+            "gallop": {"duty_factor": (0.14, 0.70), "phase_shift": (0.20, 0.80), "lead": (0.04, 0.30),
+                       "stride_ticks": (70, 220)},
+        }
+    )  # fmt: skip
+    # the bound's slices around its optimum: half-widths per parameter (the stride in ticks)
+    slice_half_width: dict[SearchParameter, BoxBound] = field(
+        default_factory=lambda: {"duty_factor": 0.06, "phase_shift": 0.10, "stride_ticks": 20}
+    )
+    # An optimum's parameter is on its box's edge within ``edge_band`` of the parameter's range (at least
+    # one grid step); past an edge, ``edge_probes`` runs, each a further ``edge_step`` of the range beyond
+    # the box, within ``probe_limits``: what a gait of its kind can be and the faithful test can tell apart
+    # (a stride of 0.08-0.8 s; a pair on the ground 5-95 % of it; phi short of the pronk and of the same
+    # bound a stride later; a gallop's lead of 0.04-0.30 T, 0.30 the most the gait's definition allows).
+    edge_band: number(gt=0.0, le=0.5) = 0.02
+    edge_step: number(gt=0.0, le=0.5) = 0.08
+    edge_probes: integer(ge=0, le=10) = 3
+    probe_limits: dict[SearchParameter, tuple[BoxBound, BoxBound]] = field(
+        default_factory=lambda: {"duty_factor": (0.05, 0.95), "phase_shift": (0.02, 0.98), "lead": (0.04, 0.30),
+                                 "stride_ticks": (40, 400)}
+    )  # fmt: skip
+
+    def __post_init__(self) -> None:
+        for gait, box in self.boxes.items():
+            if "duty_factor" not in box or "stride_ticks" not in box:
+                raise ValueError(f"boxes.{gait} must have duty_factor and stride_ticks")
+            if (gait == "gallop") != ("lead" in box):
+                raise ValueError(f"boxes.{gait}: a lead is the gallop's parameter only")
+            for name, (low, high) in box.items():
+                limit = self.probe_limits.get(name)
+                if not low < high:
+                    raise ValueError(f"boxes.{gait}.{name} must be (low, high) with low < high, got ({low}, {high})")
+                if limit is not None and not limit[0] <= low < high <= limit[1]:
+                    raise ValueError(f"boxes.{gait}.{name} must lie within probe_limits.{name} {limit}, "
+                                     f"got ({low}, {high})")  # fmt: skip
+        missing = sorted({g for g in self.gaits} - set(self.boxes))
+        if missing:
+            raise ValueError(f"boxes has no search box for {', '.join(missing)}")
 
     def ramps_on_top_gait(self, speed: float) -> bool:
         """Whether the map's runs at ``speed`` (m/s) ramp to speed on ``top_ramp_gait``."""
