@@ -19,10 +19,27 @@ treadmill:
     torque_noise: 0.2
 
 hydra:
+  help:
+    app_name: gait-run
+    template: |-
+      ${hydra.help.app_name}: one run of the study's configuration, its verdict and COT on stdout; with -m, a
+      multirun and one table of its runs.  Also: ./run py -m pipeline.run ...
+
+      Usage: gait-run [key=value ...] [group=option ...] [-m key=a,b ...]
+      Groups (group=option):
+      $APP_CONFIG_GROUPS
+      Examples: speed=1.5 gait.duty_factor=0.3 gait.stride_duration=0.26 | gait.pattern=trot |
+                controller=paper | actuator=ideal | controller.mpc.force_weight=1e-3 | -m speed=0.5,1.5
+      Every key with its default, unit and range: conf/schema.yaml.  The composed configuration: --cfg job.
+      Hydra's own options: --hydra-help.
   run:
     dir: outputs/hydra/run
   sweep:
-    dir: outputs/hydra/multirun
+    # one folder per multirun (its jobs' folders, and the table of its runs: runs.csv, strides.csv)
+    dir: outputs/hydra/multirun/${now:%Y-%m-%d_%H-%M-%S}
     subdir: ${hydra.job.num}
+  callbacks:
+    table:
+      _target_: pipeline.run.MultirunTable
   job:
     chdir: false

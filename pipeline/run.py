@@ -5,7 +5,9 @@
     python -m pipeline.run controller.stance_law=authors run.save_log=record
 
 Hydra composes ``conf/``; the run is validated before anything is simulated, written to
-``run.out_dir/<name>`` (name from the configuration; see pipeline/study/runs.py) and summarised on stdout.
+``run.out_dir/<name>`` (name from the configuration; see pipeline/study/runs.py) and summarised on stdout,
+with the settings it changed from the default.  A multirun (``-m``) also writes one table of all its runs,
+``runs.csv`` and ``strides.csv`` in its folder (``outputs/hydra/multirun/<date>_<time>/``), and prints it.
 A failing simulation is a result (status "failed" with its reason), not an error: the exit code is 0.
 A bad configuration exits with status 2 and a message naming the parameter.
 """
@@ -18,8 +20,10 @@ from pathlib import Path
 
 import hydra
 import pandas as pd
+from hydra.experimental.callback import Callback
 from omegaconf import DictConfig
 
+from pipeline import ROOT
 from pipeline.analysis.energetics import MEASURES
 from pipeline.sim.simulate import RunResult, simulate
 from pipeline.study.config import ConfigError, study_from_config
@@ -35,10 +39,12 @@ from pipeline.study.runs import (
 )
 
 
-def run_config(cfg: DictConfig) -> dict:
+def run_config(cfg: DictConfig, changed: list[str] = ()) -> dict:
     """Simulate and write one configuration (or, when its run folder is already complete and
-    ``run.rerun`` is false, read it back: an interrupted multirun resumes); returns its metadata."""
+    ``run.rerun`` is false, read it back: an interrupted multirun resumes); returns its metadata.
+    ``changed``: the settings given on the command line, which the summary names."""
     study = study_from_config(cfg)
+    print("settings changed from the default: " + (" ".join(changed) if changed else "none (the default run)"))
     spec = study.run_spec()
     name = run_name(spec)
     path = Path(study.run.out_dir) / name
@@ -61,6 +67,9 @@ def run_config(cfg: DictConfig) -> dict:
         copper = valid["energy_copper"].sum() / valid["energy_electrical"].sum()
         print(f"  copper loss: {copper:.0%} of the electrical energy ({study.energetics.regeneration} regeneration)")
     print(f"written: {path}")
+    job_dir = _job_dir()
+    if job_dir is not None:  # a multirun's job: where its run is, for the multirun's table
+        (job_dir / RUN_FILE).write_text(f"{Path(study.run.out_dir).resolve()}\n{name}\n")
     if study.run.record and len(result.log):
         from pipeline.report.recording import record
 
@@ -81,7 +90,50 @@ def _check_writable(out_dir: Path) -> None:
         raise ConfigError(f"run.out_dir {out_dir} cannot be written: {err.strerror}") from None
 
 
-@hydra.main(config_path="../conf", config_name="config", version_base="1.3")
+#: the file in a multirun job's folder naming its run (its out_dir and name), for ``MultirunTable``
+RUN_FILE = "run.txt"
+
+
+def _job_dir() -> Path | None:
+    """A multirun job's own folder (Hydra's), or None in a single run."""
+    from hydra.core.hydra_config import HydraConfig
+    from hydra.types import RunMode
+
+    if not HydraConfig.initialized() or HydraConfig.get().mode != RunMode.MULTIRUN:
+        return None
+    folder = Path(HydraConfig.get().runtime.output_dir)
+    folder.mkdir(parents=True, exist_ok=True)
+    return folder
+
+
+class MultirunTable(Callback):
+    """At a multirun's end: one table of the runs its jobs wrote (``runs.csv``, ``strides.csv`` in the
+    multirun's folder, as ``pipeline.stages.aggregate`` makes them), and its rows on stdout."""
+
+    def on_multirun_end(self, config: DictConfig, **kwargs) -> None:
+        from pipeline.study.sweep import aggregate
+
+        sweep_dir = Path(config.hydra.sweep.dir)
+        found = sorted(sweep_dir.glob(f"*/{RUN_FILE}"), key=lambda f: int(f.parent.name))
+        runs = [f.read_text().split("\n")[:2] for f in found]
+        if not runs:
+            print(f"multirun: no job wrote a run ({sweep_dir})")
+            return
+        tables = [aggregate(folder, [name]) for folder, name in runs]
+        table = pd.concat([r for r, _ in tables], ignore_index=True)
+        strides = pd.concat([s for _, s in tables], ignore_index=True)
+        table.to_csv(sweep_dir / "runs.csv", index=False)
+        strides.to_csv(sweep_dir / "strides.csv", index=False)
+        columns = [c for c in ("speed", "pattern", "duty_factor", "phase_shift", "stride_duration", "status",
+                               "median_cot", "reason") if c in table]  # fmt: skip
+        print(f"multirun: {len(table)} runs, {sum(table['status'] == 'faithful')} faithful "
+              f"(median COT: eq. 3); table: {sweep_dir / 'runs.csv'}")  # fmt: skip
+        with pd.option_context("display.width", 120, "display.max_colwidth", 40):
+            print(table[columns].to_string(index=False))
+
+
+# an absolute path: a console command (gait-run) runs from .venv/bin, not beside this file
+@hydra.main(config_path=str(ROOT / "conf"), config_name="config", version_base="1.3")
 def main(cfg: DictConfig) -> None:
     from hydra.core.hydra_config import HydraConfig
     from hydra.types import RunMode
@@ -89,7 +141,7 @@ def main(cfg: DictConfig) -> None:
     hc = HydraConfig.get()
     multirun = hc.mode == RunMode.MULTIRUN
     try:
-        run_config(cfg)
+        run_config(cfg, list(hc.overrides.task))
     except ConfigError as err:
         job = f" in job {hc.job.num} ({', '.join(hc.overrides.task)})" if multirun else ""
         print(f"configuration error{job}: {err}", file=sys.stderr)

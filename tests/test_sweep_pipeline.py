@@ -160,6 +160,13 @@ def test_hydra_multirun_then_aggregate(tmp_path):
     stages(["aggregate", "--runs", str(out), "--out", str(tmp_path / "agg")])
     runs = pd.read_csv(tmp_path / "agg" / "runs.csv")
     assert sorted(runs["duty_factor"]) == [0.22, 0.24] and (runs["sim_status"] == "ok").all()
+    # the multirun wrote the same table of its own runs into its folder
+    own = pd.read_csv(tmp_path / "hydra" / "runs.csv")
+    key = ["run"]
+    pd.testing.assert_frame_equal(
+        own.drop(columns="path").sort_values(key, ignore_index=True),
+        runs.drop(columns="path").sort_values(key, ignore_index=True),
+    )
 
 
 @pytest.mark.integration

@@ -3,12 +3,12 @@
 # torque limit (controller/qp.py).  No tanh force ramp (the plan shapes each stance's force).  The pitch
 # reference: a level trunk (pitch.scale 0; 1: the free oscillation the gait's stance impulses drive), weighed
 # softly (mpc.pitch_weight 20 / rad^2).  The plan's forces weighed at 5e-4 per N^2 (mpc.force_weight): the
-# settings the faithful map chose (docs/reference_controller.md, "Choosing the MPC's weights").  Each end's
+# settings the faithful map chose (docs/controller_experiments.md, "The pitch behaviour and choosing the MPC's weights").  Each end's
 # hip reference corrected by the integral of its measured stance-hip error (mpc.hip_integral_gain 10 / s),
 # the pitch rate at each touchdown weighed (mpc.touchdown_rate_weight 1), the swing's trapezoid profile
-# (docs/reference_controller.md, "Holding the hips at speed").  A force per foot in the plan (mpc.groups
+# (docs/controller_experiments.md, "Holding the hips at speed").  A force per foot in the plan (mpc.groups
 # feet: the plan rolls the trunk, which a pair's one force cannot), the speed integral within 1 m/s, and
-# the swing joints' speed governed at 18 rad/s, 3 below the A1's limit (docs/reference_controller.md,
+# the swing joints' speed governed at 18 rad/s, 3 below the A1's limit (docs/controller_experiments.md,
 # "A force per foot").  On the A1's actuator: the hip integral within 6 cm (the single rigid body of the
 # plan misses the legs' reflected rotor inertia, and at 2.5 m/s the stance hip sagged 1.1 cm with the
 # integral held at 3 cm), and the swing's feed-forward compensating the actuator (controller/swing.py).

@@ -218,14 +218,19 @@ def confirm(study_cfg, speed: float, pattern: str, points: list[dict], out: Path
 
 
 def main(argv=None) -> None:
-    parser = argparse.ArgumentParser(description="the energy-optimal timing of a gait at a speed (module docstring)")
-    parser.add_argument("--speed", type=float, required=True)
+    parser = argparse.ArgumentParser(
+        description="The energy-optimal timing of a gait at a speed: Optuna over the gait's search box "
+        "(gait_map.boxes), eq. 3 on the study's plant, faithful runs only; the best points re-run with the "
+        "replicates; the optimum printed and written to OUT/optimum_<gait>_v<speed>.csv.",
+        epilog="example: gait-optimise --speed 1.0 --gait trot --trials 12 'gait_map.boxes.trot.duty_factor=[0.3,0.6]'",
+    )
+    parser.add_argument("--speed", type=float, required=True, help="m/s")
     parser.add_argument("--gait", choices=("bound", "pronk", "trot", "pace", "gallop"), default="bound")
-    parser.add_argument("--trials", type=int, default=40)
-    parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--out", default="data/sim/optimise")
+    parser.add_argument("--trials", type=int, default=40, help="trials of this call (a study resumes from its journal)")
+    parser.add_argument("--seed", type=int, default=0, help="the sampler's seed")
+    parser.add_argument("--out", default="data/sim/optimise", help="the journal, run folders and optimum table")
     parser.add_argument("--confirm", type=int, default=3, help="best points re-run with replicates")
-    parser.add_argument("overrides", nargs="*", help="configuration overrides (Hydra syntax, as pipeline.run)")
+    parser.add_argument("overrides", nargs="*", help="configuration overrides (Hydra syntax, as gait-run)")
     args = parser.parse_args(argv)
     from pipeline.study.config import ConfigError, study_from_config
     from pipeline.study.params import composed
@@ -263,6 +268,11 @@ def main(argv=None) -> None:
     table = confirm(study_cfg, args.speed, args.gait, top, out, workers=workers)
     print(table.round(4).to_string(index=False))
     win = table.loc[table["mean"].idxmin()]
+    saved = out / f"optimum_{args.gait}_v{args.speed:g}.csv"
+    table.assign(gait=args.gait, speed=args.speed, optimum=table.index == table["mean"].idxmin()).to_csv(
+        saved, index=False
+    )
+    print(f"written: {saved} (the confirmed points, the optimum marked)")
     print(
         f"optimum of the {args.gait} at {args.speed} m/s: "
         + ", ".join(f"{k} {win[k]:.3g}" for k in top[0])

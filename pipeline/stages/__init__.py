@@ -39,7 +39,7 @@ def run_stage(description: str, flags: list[str], body: Callable[[argparse.Names
     """Parse the stage's options (``flags``: keys of ``OPTIONS``, or ``(flag, keywords)`` pairs) and run
     ``body(args)``; a configuration error ends the stage with its message (exit status 2), not a
     traceback."""
-    parser = argparse.ArgumentParser(description=description)
+    parser = argparse.ArgumentParser(description=description, formatter_class=argparse.RawDescriptionHelpFormatter)
     for flag in flags:
         name, keywords = (flag, OPTIONS[flag]) if isinstance(flag, str) else flag
         parser.add_argument(name, **keywords)
