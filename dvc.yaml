@@ -12,7 +12,7 @@ stages:
       - pipeline
     params:
       - sim.timestep
-    metrics:
+    outs:
       - reports/smoke.json:
           cache: false
 
@@ -353,10 +353,11 @@ stages:
           cache: false
       - reports/feasibility.md:
           cache: false
-    metrics:
-      - reports/headline.json:
-          cache: false
       - reports/metrics.json:
+          cache: false
+    metrics:
+      # few enough numbers for `dvc metrics show` in 120 columns; the rest in reports/metrics.json
+      - reports/headline.json:
           cache: false
 
   recordings:

@@ -1,4 +1,4 @@
-# The gait map (issue 14): outside the default pipeline, which it would make about 2 hours longer (105.2 min
+# The gait map: outside the default pipeline, which it would make about 2 hours longer (105.2 min
 # of searches measured on 2 cores; the optimiser check about 40 min more).
 #   .venv/bin/dvc repro gaitmap/dvc.yaml          (params: gait_map in conf/config.yaml / params.yaml)
 stages:
@@ -49,7 +49,6 @@ stages:
           cache: false
       - reports/gait_map.csv:
           cache: false
-    metrics:
       - reports/gait_map.json:
           cache: false
     plots:

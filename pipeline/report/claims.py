@@ -301,28 +301,29 @@ def report(
     return "\n".join(lines)
 
 
-def headline(runs: pd.DataFrame, strides: pd.DataFrame, defaults: dict, intervals: pd.DataFrame | None) -> dict:
-    """A few numbers a person compares between experiments (``dvc metrics show reports/headline.json``):
-    the runs' counts, per speed the default gait's median COT and the share of faithful points inside the
-    paper's ranges, and the claims' verdict counts."""
+def faithful_inside(runs: pd.DataFrame, speed: float, defaults: dict) -> float:
+    """The share of the grid's points inside the paper's ranges at ``speed`` whose run is faithful."""
     from pipeline.study.design import in_paper_range
 
-    labelled = runs.assign(param=varied(runs, defaults))
+    at = runs[np.isclose(runs["speed"], speed)]
+    at = at.assign(param=varied(at, defaults))
+    inside = np.array([r["param"] == "default" or (r["param"] in GAIT_PARAMETERS and bool(in_paper_range(
+        speed, r["param"], r[r["param"]]))) for _, r in at.iterrows()], dtype=bool)  # fmt: skip
+    faithful = (at["status"] == "faithful").to_numpy()
+    return round(float((inside & faithful).sum() / max(inside.sum(), 1)), 3)
+
+
+def headline(runs: pd.DataFrame, strides: pd.DataFrame, defaults: dict, intervals: pd.DataFrame | None) -> dict:
+    """A few numbers a person compares between experiments, few enough for ``dvc metrics show`` in 120
+    columns: the faithful runs and all runs, the default gait's median COT (eq. 3) at each speed, and the
+    claims that match the paper; ``reports/metrics.json`` has the rest."""
     out: dict = {"faithful": int((runs["status"] == "faithful").sum()), "runs": int(len(runs))}
     for speed in sorted(runs["speed"].unique()):
-        at = labelled[np.isclose(labelled["speed"], speed)]
-        inside = [r["param"] == "default" or (r["param"] in GAIT_PARAMETERS and bool(in_paper_range(speed, r["param"],
-                  r[r["param"]]))) for _, r in at.iterrows()]  # fmt: skip
-        inside = np.array(inside, dtype=bool)
-        faithful = (at["status"] == "faithful").to_numpy()
         med = medians(runs, strides, speed, "duty_factor", defaults)
         key = round(defaults["duty_factor"], 3)
-        out[f"v{speed:g}"] = {
-            "default_cot": round(float(med[key]), 4) if key in med.index else None,
-            "faithful_inside": round(float((inside & faithful).sum() / max(inside.sum(), 1)), 3),
-        }
+        out[f"cot_{speed:g}"] = round(float(med[key]), 4) if key in med.index else None
     verdicts = pd.Series([v for _, _, v in score(CLAIMS, runs, strides, defaults, intervals)]).value_counts()
-    out["claims"] = {k.replace(" ", "_"): int(v) for k, v in verdicts.items()}
+    out["claims_match"] = int(verdicts.get("match", 0))
     return out
 
 
@@ -346,6 +347,7 @@ def metrics(runs: pd.DataFrame, strides: pd.DataFrame, defaults: dict) -> dict:
         out[key]["default_median_cot"] = (
             float(default.get(round(defaults["duty_factor"], 3), np.nan)) if len(default) else None
         )
+        out[key]["faithful_inside"] = faithful_inside(runs, speed, defaults)
     return out
 
 
