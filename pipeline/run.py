@@ -124,10 +124,24 @@ class MultirunTable(Callback):
         strides = pd.concat([s for _, s in tables], ignore_index=True)
         table.to_csv(sweep_dir / "runs.csv", index=False)
         strides.to_csv(sweep_dir / "strides.csv", index=False)
-        columns = [c for c in ("speed", "pattern", "duty_factor", "phase_shift", "stride_duration", "status",
-                               "median_cot", "reason") if c in table]  # fmt: skip
-        print(f"multirun: {len(table)} runs, {sum(table['status'] == 'faithful')} faithful "
-              f"(median COT: eq. 3); table: {sweep_dir / 'runs.csv'}")  # fmt: skip
+        columns = [
+            c
+            for c in (
+                "speed",
+                "pattern",
+                "duty_factor",
+                "phase_shift",
+                "stride_duration",
+                "status",
+                "median_cot",
+                "reason",
+            )
+            if c in table
+        ]
+        print(
+            f"multirun: {len(table)} runs, {sum(table['status'] == 'faithful')} faithful "
+            f"(median COT: eq. 3); table: {sweep_dir / 'runs.csv'}"
+        )
         with pd.option_context("display.width", 120, "display.max_colwidth", 40):
             print(table[columns].to_string(index=False))
 

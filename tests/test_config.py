@@ -115,8 +115,12 @@ def _leaves_of(hint, value, path):
 
 
 def _bounds(info) -> dict:
-    return {k: getattr(m, k) for m in (info.metadata if info else []) for k in ("gt", "ge", "lt", "le")
-            if getattr(m, k, None) is not None}  # fmt: skip
+    return {
+        k: getattr(m, k)
+        for m in (info.metadata if info else [])
+        for k in ("gt", "ge", "lt", "le")
+        if getattr(m, k, None) is not None
+    }
 
 
 #: the composed default, once (composing conf/ takes Hydra most of a second; each case edits a copy)

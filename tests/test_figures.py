@@ -14,8 +14,11 @@ DEFAULTS = {"duty_factor": 0.22, "phase_shift": 0.5, "stride_duration": 0.22}
 def constructed():
     runs, strides = [], []
     rng = np.random.default_rng(0)
-    grid = {"duty_factor": np.arange(0.14, 0.72, 0.02), "phase_shift": np.arange(0.30, 0.72, 0.02),
-            "stride_duration": np.arange(0.14, 0.42, 0.02)}  # fmt: skip
+    grid = {
+        "duty_factor": np.arange(0.14, 0.72, 0.02),
+        "phase_shift": np.arange(0.30, 0.72, 0.02),
+        "stride_duration": np.arange(0.14, 0.42, 0.02),
+    }
     for speed in (0.5, 1.5):
         for param, values in grid.items():
             for v in values:

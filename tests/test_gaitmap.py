@@ -85,8 +85,14 @@ def test_search_time_leaves_out_the_pause_of_a_resumed_map():
     # two batches of two overlapping trials, then a 1,000 s stop, then a batch on resuming
     t = datetime.datetime(2026, 1, 1)
     s = datetime.timedelta(seconds=1)
-    trials = [(t, t + 3 * s), (t + s, t + 4 * s), (t + 4 * s, t + 6 * s), (t + 5 * s, t + 7 * s),
-              (t + 1007 * s, t + 1010 * s), (t + 1008 * s, t + 1009 * s)]  # fmt: skip
+    trials = [
+        (t, t + 3 * s),
+        (t + s, t + 4 * s),
+        (t + 4 * s, t + 6 * s),
+        (t + 5 * s, t + 7 * s),
+        (t + 1007 * s, t + 1010 * s),
+        (t + 1008 * s, t + 1009 * s),
+    ]
     assert busy_seconds(trials) == 7.0 + 3.0
     assert busy_seconds(reversed(trials)) == 10.0  # the order of the trials does not matter
     assert busy_seconds([(0.0, 2.0), (1.0, 1.5)]) == 2.0  # seconds work as well as datetimes
@@ -431,8 +437,15 @@ def test_the_reports_section_past_the_edges_names_a_gait_that_may_take_a_speed()
         cot_low=lambda t: t["cot"] - 0.01, cot_high=lambda t: t["cot"] + 0.01, stride_ticks=150
     )
     optima.loc[(optima["gait"] == "bound") & (optima["speed"] == 1.0), "stride_ticks"] = 70
-    base = {"gait": "bound", "speed": 1.0, "parameter": "stride_ticks", "side": "low", "bound": 70,
-            "reference_cot": 1.0, "verdict": "falls"}  # fmt: skip
+    base = {
+        "gait": "bound",
+        "speed": 1.0,
+        "parameter": "stride_ticks",
+        "side": "low",
+        "bound": 70,
+        "reference_cot": 1.0,
+        "verdict": "falls",
+    }
     past = pd.DataFrame(
         [
             base

@@ -90,9 +90,19 @@ def test_a_multirun_names_the_bad_job_runs_the_others_and_resumes(tmp_path):
 
     from pipeline.study.params import ROOT
 
-    cmd = [sys.executable, "-m", "pipeline.run", "-m", "speed=0.5,fast", "protocol.hold_time=0.2",
-           "protocol.settle_strides=1", "protocol.record_strides=3", f"run.out_dir={tmp_path / 'runs'}",
-           "run.save_log=false", f"hydra.sweep.dir={tmp_path / 'hydra'}"]  # fmt: skip
+    cmd = [
+        sys.executable,
+        "-m",
+        "pipeline.run",
+        "-m",
+        "speed=0.5,fast",
+        "protocol.hold_time=0.2",
+        "protocol.settle_strides=1",
+        "protocol.record_strides=3",
+        f"run.out_dir={tmp_path / 'runs'}",
+        "run.save_log=false",
+        f"hydra.sweep.dir={tmp_path / 'hydra'}",
+    ]
     first = subprocess.run(cmd, capture_output=True, text=True, cwd=ROOT, timeout=300)
     assert "configuration error in job 1 (speed=fast" in first.stderr and "speed must be a number" in first.stderr
     runs = list((tmp_path / "runs").iterdir())

@@ -19,8 +19,11 @@ def test_each_actuator_level_changes_one_constant():
     base = ActuatorSettings()
     for level in ("armature x2", "Coulomb friction 0", "K_t +20 %", "R -30 %", "viscous damping x10"):
         changed = level_study(study, level).actuator
-        differ = [k for k in ("rotor_inertia", "coulomb_friction", "viscous_damping", "torque_constant",
-                              "winding_resistance") if getattr(changed, k) != getattr(base, k)]  # fmt: skip
+        differ = [
+            k
+            for k in ("rotor_inertia", "coulomb_friction", "viscous_damping", "torque_constant", "winding_resistance")
+            if getattr(changed, k) != getattr(base, k)
+        ]
         assert len(differ) == 1, (level, differ)
     assert level_study(study, "armature x2").actuator.armature == 2 * base.armature
     assert level_study(study, "ideal torque sources").actuator == study.ideal_plant.actuator

@@ -182,10 +182,13 @@ def test_treadmill_ingest_fig5_and_hardware_claims(tiny, tmp_path):
     root, _ = tiny
     params = tmp_path / "params.yaml"
     overrides = SHORT + [
-        "treadmill.duty_factor.start=0.22", "treadmill.duty_factor.stop=0.26",
-        "treadmill.phase_shift.start=0.50", "treadmill.phase_shift.stop=0.50",
-        "treadmill.stride_duration.start=0.22", "treadmill.stride_duration.stop=0.22",
-    ]  # fmt: skip
+        "treadmill.duty_factor.start=0.22",
+        "treadmill.duty_factor.stop=0.26",
+        "treadmill.phase_shift.start=0.50",
+        "treadmill.phase_shift.stop=0.50",
+        "treadmill.stride_duration.start=0.22",
+        "treadmill.stride_duration.stop=0.22",
+    ]
     OmegaConf.save(OmegaConf.create(composed(overrides)), params)
     stages(["treadmill", "--params", str(params), "--out", str(tmp_path / "tm")])
     logs = sorted(p for p in (tmp_path / "tm").iterdir() if p.is_dir())

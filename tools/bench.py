@@ -180,8 +180,7 @@ def sweep_scaling(n: int, rounds: int = 3) -> None:
     from pipeline.study.params import composed
 
     study = study_from_config(composed())
-    specs = [study.run_spec(speed=0.5, gait=Gait(0.20 + 0.01 * i, 0.5, 0.22), protocol=protocol)
-             for i in range(n)]  # fmt: skip
+    specs = [study.run_spec(speed=0.5, gait=Gait(0.20 + 0.01 * i, 0.5, 0.22), protocol=protocol) for i in range(n)]
 
     def sweep(workers: int) -> float:
         with tempfile.TemporaryDirectory() as tmp:

@@ -57,8 +57,12 @@ LOWSTATE = "lowstate.csv"
 FORMAT = "recorder-1"
 SOURCES = ("hardware", "simulated")
 WRAP_LIMIT = 10000  # counts above this are wrapped negatives (the recorder zeroes them)
-FOOT_FORCE_FILES = {"FR": "simforceFeetGlobal2", "FL": "simforceFeetGlobal5", "RR": "simforceFeetGlobal8",
-                    "RL": "simforceFeetGlobal11"}  # fmt: skip
+FOOT_FORCE_FILES = {
+    "FR": "simforceFeetGlobal2",
+    "FL": "simforceFeetGlobal5",
+    "RR": "simforceFeetGlobal8",
+    "RL": "simforceFeetGlobal11",
+}
 OPTIONAL = {"x": "posTorso0", "pitch": "posTorso1", "z": "posTorso2", "vx": "posTorso7", "speed_cmd": "desPosTorso7"}
 EXPECTED_EMPTY = {"desPosTorso8"}
 UNITS = {"t": "s", "x": "m", "pitch": "rad", "z": "m", "vx": "m/s", "speed_cmd": "m/s"}
@@ -143,13 +147,22 @@ def read_sidecar(run: Path) -> Sidecar:
 
 def write_sidecar(run: Path, side: Sidecar) -> None:
     data = {
-        "format": FORMAT, "source": side.source, "robot": side.robot, "mass_kg": side.mass_kg,
+        "format": FORMAT,
+        "source": side.source,
+        "robot": side.robot,
+        "mass_kg": side.mass_kg,
         "belt_speed": side.belt_speed,
-        "gait": {"duty_factor": side.duty_factor, "phase_shift": side.phase_shift,
-                 "stride_duration": side.stride_duration},
-        "date": side.date, "dt": side.dt, "contact_threshold": side.contact_threshold, "notes": side.notes,
+        "gait": {
+            "duty_factor": side.duty_factor,
+            "phase_shift": side.phase_shift,
+            "stride_duration": side.stride_duration,
+        },
+        "date": side.date,
+        "dt": side.dt,
+        "contact_threshold": side.contact_threshold,
+        "notes": side.notes,
         "status": side.status,
-    }  # fmt: skip
+    }
     (Path(run) / SIDECAR).write_text(yaml.safe_dump(data, sort_keys=False))
 
 

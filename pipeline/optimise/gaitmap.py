@@ -86,12 +86,19 @@ def optimum_row(
     study, best, ran = optimise(study_cfg, speed, gait, out, trials, design.seed, workers=workers, known=known)
     done = [t for t in study.trials if t.state.name == "COMPLETE"][:trials]
     values = np.array([t.value if violation(t) <= 0 else np.nan for t in done])
-    trial_rows = [{"gait": gait, "speed": speed, "trial": t.number, **t.params, "value": t.value,
-                   "violation": violation(t)} for t in done]  # fmt: skip
+    trial_rows = [
+        {"gait": gait, "speed": speed, "trial": t.number, **t.params, "value": t.value, "violation": violation(t)}
+        for t in done
+    ]
     # the search's own time, from the journal's timestamps: the same when a resumed map reads its trials back
     search_s = busy_seconds([(t.datetime_start, t.datetime_complete) for t in done])
-    row = {"gait": gait, "speed": speed, "trials": len(done), "feasible_trials": int(np.isfinite(values).sum()),
-           "search_s": search_s}  # fmt: skip
+    row = {
+        "gait": gait,
+        "speed": speed,
+        "trials": len(done),
+        "feasible_trials": int(np.isfinite(values).sum()),
+        "search_s": search_s,
+    }
     if best is not None:
         top = [p for p, _ in best_feasible(study, k=design.confirm)]
         table = confirmed(study_cfg, speed, gait, top, out, workers)
@@ -152,8 +159,11 @@ def slices(
             say(f"gait map slices: no bound optimum at {speed:g} m/s, no slices there")
             continue
         o = opt.iloc[0]
-        centers[speed] = {"duty_factor": float(o["duty_factor"]), "phase_shift": float(o["phase_shift"]),
-                          "stride_ticks": int(o["stride_ticks"])}  # fmt: skip
+        centers[speed] = {
+            "duty_factor": float(o["duty_factor"]),
+            "phase_shift": float(o["phase_shift"]),
+            "stride_ticks": int(o["stride_ticks"]),
+        }
     planes = [(speed, plane) for speed in centers for plane in PLANES]
     for k, (speed, plane) in enumerate(planes, 1):
         center = centers[speed]
@@ -283,23 +293,41 @@ def beyond_edges(
             i += len(ps)
             table = pd.DataFrame({"status": part["status"].to_numpy(), "cot": part["median_cot"].to_numpy(dtype=float)})
             verdict = edge_verdict(reference, table)
-            base = {"gait": gait, "speed": speed, "parameter": name, "side": side, "bound": bound,
-                    "reference_cot": reference, "verdict": verdict}  # fmt: skip
+            base = {
+                "gait": gait,
+                "speed": speed,
+                "parameter": name,
+                "side": side,
+                "bound": bound,
+                "reference_cot": reference,
+                "verdict": verdict,
+            }
             if not ps:
                 rows.append(base | {"value": np.nan, "status": "", "cot": np.nan, "change_pct": np.nan})
                 continue
-            new = [base | {"value": p[name], "status": t["status"], "cot": t["cot"],
-                           "change_pct": 100.0 * (t["cot"] / reference - 1.0)}
-                   for p, (_, t) in zip(ps, table.iterrows(), strict=True)]  # fmt: skip
+            new = [
+                base
+                | {
+                    "value": p[name],
+                    "status": t["status"],
+                    "cot": t["cot"],
+                    "change_pct": 100.0 * (t["cot"] / reference - 1.0),
+                }
+                for p, (_, t) in zip(ps, table.iterrows(), strict=True)
+            ]
             if verdict == "lower":
                 j = int(np.nanargmin([x["cot"] if x["status"] == "faithful" else np.nan for x in new]))
                 c = confirm(at, speed, gait, [ps[j]], out, workers=workers).iloc[0]
                 verdict = confirmed_verdict(
                     float(r["cot"]), float(c["mean"]), int(c["faithful_replicates"]), int(c["replicates"])
                 )
-                new[j] |= {"confirmed_mean": float(c["mean"]), "confirmed_low": float(c["low"]),
-                           "confirmed_high": float(c["high"]), "faithful_replicates": int(c["faithful_replicates"]),
-                           "replicates": int(c["replicates"])}  # fmt: skip
+                new[j] |= {
+                    "confirmed_mean": float(c["mean"]),
+                    "confirmed_low": float(c["low"]),
+                    "confirmed_high": float(c["high"]),
+                    "faithful_replicates": int(c["faithful_replicates"]),
+                    "replicates": int(c["replicates"]),
+                }
                 for x in new:
                     x["verdict"] = verdict
             rows += new
@@ -327,10 +355,14 @@ def known_points(sweep: pd.DataFrame | None, control_dt: float) -> dict[float, d
     """Per speed, the one-at-a-time sweep's best faithful point as a point of the bound's space."""
     if sweep is None or sweep.empty:
         return {}
-    return {float(r["speed"]): {"duty_factor": round(float(r["duty_factor"]), 6),
-                                "phase_shift": round(float(r["phase_shift"]), 6),
-                                "stride_ticks": int(round(float(r["stride_duration"]) / control_dt))}
-            for _, r in one_at_a_time(sweep).iterrows()}  # fmt: skip
+    return {
+        float(r["speed"]): {
+            "duty_factor": round(float(r["duty_factor"]), 6),
+            "phase_shift": round(float(r["phase_shift"]), 6),
+            "stride_ticks": int(round(float(r["stride_duration"]) / control_dt)),
+        }
+        for _, r in one_at_a_time(sweep).iterrows()
+    }
 
 
 def gait_map(study_cfg, out: Path, sweep: pd.DataFrame | None = None, say: Callable[[str], None] = print) -> GaitMap:
@@ -409,13 +441,24 @@ def runners_up(optima: pd.DataFrame) -> pd.DataFrame:
     rows = []
     for _, best in cheapest(optima).iterrows():
         others = ok[np.isclose(ok["speed"], best["speed"]) & (ok["gait"] != best["gait"])].sort_values("cot")
-        row = {"speed": best["speed"], "gait": best["gait"], "runner_up": None, "runner_up_cot": np.nan,
-               "runner_up_low": np.nan, "runner_up_high": np.nan, "separated": False}  # fmt: skip
+        row = {
+            "speed": best["speed"],
+            "gait": best["gait"],
+            "runner_up": None,
+            "runner_up_cot": np.nan,
+            "runner_up_low": np.nan,
+            "runner_up_high": np.nan,
+            "separated": False,
+        }
         if len(others):
             o = others.iloc[0]
-            row |= {"runner_up": o["gait"], "runner_up_cot": float(o["cot"]), "runner_up_low": float(o["cot_low"]),
-                    "runner_up_high": float(o["cot_high"]),
-                    "separated": bool(float(best["cot_high"]) < float(o["cot_low"]))}  # fmt: skip
+            row |= {
+                "runner_up": o["gait"],
+                "runner_up_cot": float(o["cot"]),
+                "runner_up_low": float(o["cot_low"]),
+                "runner_up_high": float(o["cot_high"]),
+                "separated": bool(float(best["cot_high"]) < float(o["cot_low"])),
+            }
         rows.append(row)
     return pd.DataFrame(rows)
 
@@ -437,8 +480,11 @@ def crossovers(optima: pd.DataFrame) -> list[dict]:
         d0 = cot(a["gait"], a["speed"]) - cot(b["gait"], a["speed"])
         d1 = cot(a["gait"], b["speed"]) - cot(b["gait"], b["speed"])
         cross = a["speed"] + (b["speed"] - a["speed"]) * d0 / (d0 - d1) if np.isfinite(d0 + d1) and d0 != d1 else np.nan
-        missing = [f"{g} at {v:g} m/s" for g, v in ((b["gait"], a["speed"]), (a["gait"], b["speed"]))
-                   if not np.isfinite(cot(g, v))]  # fmt: skip
+        missing = [
+            f"{g} at {v:g} m/s"
+            for g, v in ((b["gait"], a["speed"]), (a["gait"], b["speed"]))
+            if not np.isfinite(cot(g, v))
+        ]
         out.append(
             {
                 "from": a["gait"],

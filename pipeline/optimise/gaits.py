@@ -76,9 +76,16 @@ def run_points(
 
     base = study_cfg.run_spec()
     phases = start_phases or [base.protocol.start_phase]
-    specs = [dataclasses.replace(base, speed=speed, gait=gait_of(base.gait, pattern, p, base.sim.control_dt),
-                                 protocol=dataclasses.replace(base.protocol, start_phase=phase))
-             for p in points for phase in phases]  # fmt: skip
+    specs = [
+        dataclasses.replace(
+            base,
+            speed=speed,
+            gait=gait_of(base.gait, pattern, p, base.sim.control_dt),
+            protocol=dataclasses.replace(base.protocol, start_phase=phase),
+        )
+        for p in points
+        for phase in phases
+    ]
     # where the runs go: the sweeps' launcher (``sweep.launcher``: this machine's processes, or a SLURM job
     # array of each batch of trials, ``workers`` of them at a time)
     names = run_many(
@@ -156,8 +163,12 @@ def optimise(
     # the start: the study's gait for the bound, the gait check's (faithful at 1 m/s) for the others
     others = {g.pattern: g for g in study_cfg.gait_check.gaits}
     g, dt = (others.get(pattern, study_cfg.gait) if pattern != "bound" else study_cfg.gait), study_cfg.sim.control_dt
-    start = {"duty_factor": g.duty_factor, "phase_shift": g.phase_shift, "lead": g.lead,
-             "stride_ticks": round(g.stride_duration / dt)}  # fmt: skip
+    start = {
+        "duty_factor": g.duty_factor,
+        "phase_shift": g.phase_shift,
+        "lead": g.lead,
+        "stride_ticks": round(g.stride_duration / dt),
+    }
     starts = [{d.name: start[d.name] for d in space}]
     for p in known:  # each start once, in order
         p = {d.name: p[d.name] for d in space}

@@ -68,8 +68,11 @@ def grid_check(study_cfg, out: Path) -> GridCheck:
     grid = pd.DataFrame(points).assign(status=runs["status"].to_numpy(), median_cot=runs["median_cot"].to_numpy())
     ok = grid[grid["status"] == "faithful"]
     best = float(ok["median_cot"].min())
-    start = {"duty_factor": study_cfg.gait.duty_factor, "phase_shift": study_cfg.gait.phase_shift,
-             "stride_ticks": round(study_cfg.gait.stride_duration / study_cfg.sim.control_dt)}  # fmt: skip
+    start = {
+        "duty_factor": study_cfg.gait.duty_factor,
+        "phase_shift": study_cfg.gait.phase_shift,
+        "stride_ticks": round(study_cfg.gait.stride_duration / study_cfg.sim.control_dt),
+    }
     seeds, trials = [], []
     for seed in range(design.check_seeds):
         study = open_study(out / "check.journal", study_name("check_box", study_cfg, speed, seed, space), seed)
@@ -100,8 +103,11 @@ def grid_check(study_cfg, out: Path) -> GridCheck:
 def _at_edges(point, space) -> str:
     """The clause ", on the box's edge in ...": the parameters of ``point`` at a bound of ``space`` ("" if none)."""
     names = {"duty_factor": "gamma", "phase_shift": "phi", "stride_ticks": "T"}
-    edges = [f"{names[d.name]} (its {'lowest' if abs(point[d.name] - d.low) < 1e-9 else 'highest'} value)"
-             for d in space if min(abs(point[d.name] - d.low), abs(point[d.name] - d.high)) < 1e-9]  # fmt: skip
+    edges = [
+        f"{names[d.name]} (its {'lowest' if abs(point[d.name] - d.low) < 1e-9 else 'highest'} value)"
+        for d in space
+        if min(abs(point[d.name] - d.low), abs(point[d.name] - d.high)) < 1e-9
+    ]
     if not edges:
         return ""
     return f", on the box's edge in {' and '.join(edges)}: the optimum may lie outside the paper's range"
@@ -131,13 +137,18 @@ def report(check: GridCheck, study_cfg) -> str:
         "",
         "| seed | runs to 1 % | its best COT | distinct points tried |",
         "|---|---|---|---|",
-    ]  # fmt: skip
+    ]
     for _, r in s.iterrows():
         runs = "never" if pd.isna(r["runs_to_1pct"]) else f"{r['runs_to_1pct']:.0f}"
         lines.append(f"| {r['seed']:.0f} | {runs} | {r['best']:.4f} | {r['distinct_points']:.0f} |")
-    lines += ["", "The grid's faithful runs per phase shift (of the gamma x T points at that phi) and the lowest "
-              "median COT among them:", "", "| phi | faithful | lowest COT | at gamma | at T (s) |",
-              "|---|---|---|---|---|"]  # fmt: skip
+    lines += [
+        "",
+        "The grid's faithful runs per phase shift (of the gamma x T points at that phi) and the lowest "
+        "median COT among them:",
+        "",
+        "| phi | faithful | lowest COT | at gamma | at T (s) |",
+        "|---|---|---|---|---|",
+    ]
     for phi, part in g.groupby("phase_shift"):
         good = part[part["status"] == "faithful"]
         if len(good):

@@ -97,8 +97,9 @@ def minimise(
 
 def best_feasible(study: optuna.Study, k: int = 1) -> list[tuple[dict, float]]:
     """The ``k`` best feasible finished trials as (params, value), best first; [] if there is none."""
-    ok = [t for t in study.get_trials(deepcopy=False, states=(optuna.trial.TrialState.COMPLETE,))
-          if violation(t) <= 0.0]  # fmt: skip
+    ok = [
+        t for t in study.get_trials(deepcopy=False, states=(optuna.trial.TrialState.COMPLETE,)) if violation(t) <= 0.0
+    ]
     ok.sort(key=lambda t: t.value)
     return [(t.params, t.value) for t in ok[:k]]
 

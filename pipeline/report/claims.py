@@ -307,8 +307,14 @@ def faithful_inside(runs: pd.DataFrame, speed: float, defaults: dict) -> float:
 
     at = runs[np.isclose(runs["speed"], speed)]
     at = at.assign(param=varied(at, defaults))
-    inside = np.array([r["param"] == "default" or (r["param"] in GAIT_PARAMETERS and bool(in_paper_range(
-        speed, r["param"], r[r["param"]]))) for _, r in at.iterrows()], dtype=bool)  # fmt: skip
+    inside = np.array(
+        [
+            r["param"] == "default"
+            or (r["param"] in GAIT_PARAMETERS and bool(in_paper_range(speed, r["param"], r[r["param"]])))
+            for _, r in at.iterrows()
+        ],
+        dtype=bool,
+    )
     faithful = (at["status"] == "faithful").to_numpy()
     return round(float((inside & faithful).sum() / max(inside.sum(), 1)), 3)
 

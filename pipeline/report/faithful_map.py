@@ -72,8 +72,7 @@ def inside_counts(runs: pd.DataFrame, defaults: dict[str, float]) -> pd.DataFram
 
 def _counts_table(title: str, counts: pd.DataFrame) -> list[str]:
     header = "| speed (m/s) | faithful inside the paper's ranges | whole grid: faithful / unfaithful / failed |"
-    lines = [f"**{title}**", "", header,
-             "|---|---|---|"]  # fmt: skip
+    lines = [f"**{title}**", "", header, "|---|---|---|"]
     for c in counts.to_dict("records"):
         share = c["inside_faithful"] / c["inside"] if c["inside"] else math.nan
         lines.append(
@@ -176,8 +175,9 @@ def missed_inside(runs: pd.DataFrame, defaults: dict[str, float]) -> list[str]:
 
     lines = []
     for speed in sorted(at["speed"].unique()):
-        missed = [r for _, r in at[np.isclose(at["speed"], speed) & (at["status"] != "faithful")].iterrows()
-                  if inside(r)]  # fmt: skip
+        missed = [
+            r for _, r in at[np.isclose(at["speed"], speed) & (at["status"] != "faithful")].iterrows() if inside(r)
+        ]
         lines.append(
             f"- {speed:g} m/s: " + ("none" if not missed else f"{len(missed)}: " + "; ".join(map(point, missed)))
         )
@@ -199,8 +199,11 @@ def failure_reasons(runs: pd.DataFrame) -> list[str]:
 
 def change_table(baseline: pd.DataFrame, changes: dict[str, tuple[str, pd.DataFrame]]) -> list[str]:
     """Each change's runs against the paper's law at the same grid points."""
-    lines = ["| change | what | grid points | faithful | unfaithful | failed | ran (not failed): mean speed error "
-             "| mean hip error (cm) |", "|---|---|---|---|---|---|---|---|"]  # fmt: skip
+    lines = [
+        "| change | what | grid points | faithful | unfaithful | failed | ran (not failed): mean speed error "
+        "| mean hip error (cm) |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
     keys = ["speed", "duty_factor", "phase_shift", "stride_duration"]
     for name, (what, runs) in {"none (as published)": ("", None), **changes}.items():
         if runs is None:
@@ -344,8 +347,10 @@ def map_figure(studies: dict[str, pd.DataFrame], defaults: dict[str, float], out
             ax.set_xlabel(SYMBOL[param], fontsize=8)
             if r == 0:
                 ax.set_title(f"{speed:g} m/s")
-    handles = [plt.Line2D([], [], marker=m, color=col, ls="", mfc=col if m == "s" else "none", label=s)
-               for s, (m, col) in style.items()]  # fmt: skip
+    handles = [
+        plt.Line2D([], [], marker=m, color=col, ls="", mfc=col if m == "s" else "none", label=s)
+        for s, (m, col) in style.items()
+    ]
     handles.append(plt.Rectangle((0, 0), 1, 1, color="0.9", label="the paper's feasible range"))
     fig.legend(handles=handles, loc="lower center", ncol=len(handles), fontsize=8, frameon=False)
     fig.suptitle("Does the robot do the gait it is told? Faithful, unfaithful and failed runs of the paper's grid")

@@ -36,8 +36,12 @@ from pipeline.report.anchor import ANCHOR_MASS, TRAJECTORY_OPTIMISATION  # noqa:
 
 SYMBOL = {"duty_factor": "γ", "phase_shift": "φ", "lead": "lead", "stride_ticks": "T"}
 COLORS = {"bound": "tab:red", "pronk": "tab:purple", "trot": "tab:blue", "pace": "tab:green", "gallop": "tab:orange"}
-LABEL = {"duty_factor": "duty factor $\\gamma$", "phase_shift": "phase shift $\\phi$",
-         "stride_ticks": "stride duration $T$ (s)", "stride_duration": "stride duration $T$ (s)"}  # fmt: skip
+LABEL = {
+    "duty_factor": "duty factor $\\gamma$",
+    "phase_shift": "phase shift $\\phi$",
+    "stride_ticks": "stride duration $T$ (s)",
+    "stride_duration": "stride duration $T$ (s)",
+}
 
 
 def comparison(optima: pd.DataFrame, sweep: pd.DataFrame) -> pd.DataFrame:
@@ -50,12 +54,17 @@ def comparison(optima: pd.DataFrame, sweep: pd.DataFrame) -> pd.DataFrame:
         row = {"speed": v, "trajectory_optimisation_cot": anchor}
         if len(o) and np.isfinite(o["cot"].iloc[0]):
             o = o.iloc[0]
-            row |= {"optimum": f"{o['duty_factor']:.2f} / {o['phase_shift']:.2f} / {o['stride_duration']:.3f}",
-                    "optimum_cot": o["cot"], "optimum_cot_positive": o["cot_positive"]}  # fmt: skip
+            row |= {
+                "optimum": f"{o['duty_factor']:.2f} / {o['phase_shift']:.2f} / {o['stride_duration']:.3f}",
+                "optimum_cot": o["cot"],
+                "optimum_cot_positive": o["cot_positive"],
+            }
         if len(b):
             b = b.iloc[0]
-            row |= {"sweep_best": f"{b['duty_factor']:.2f} / {b['phase_shift']:.2f} / {b['stride_duration']:.3f}",
-                    "sweep_best_cot": b["median_cot"]}  # fmt: skip
+            row |= {
+                "sweep_best": f"{b['duty_factor']:.2f} / {b['phase_shift']:.2f} / {b['stride_duration']:.3f}",
+                "sweep_best_cot": b["median_cot"],
+            }
         if "optimum_cot" in row and "sweep_best_cot" in row:
             row["optimum_vs_sweep_pct"] = 100 * (row["optimum_cot"] / row["sweep_best_cot"] - 1)
         if "optimum_cot" in row:
@@ -71,9 +80,13 @@ def edges(r, design) -> str:
     return f" {', '.join(f'{SYMBOL[n]} {side}' for n, side in at_edges(point, r['gait'], design))} |"
 
 
-VERDICT = {"closed": "closed: no faithful run past it", "rises": "rises: faithful past it, not cheaper",
-           "falls": "falls: cheaper past it, robust", "fragile": "cheaper past it, not robust",
-           "limit": "the gait's or the faithful test's limit"}  # fmt: skip
+VERDICT = {
+    "closed": "closed: no faithful run past it",
+    "rises": "rises: faithful past it, not cheaper",
+    "falls": "falls: cheaper past it, robust",
+    "fragile": "cheaper past it, not robust",
+    "limit": "the gait's or the faithful test's limit",
+}
 COUNTED = (
     ("closed", "closed"),
     ("rises", "rise"),
@@ -245,11 +258,15 @@ def report(
         )
     if len(second):
         apart = second[second["separated"]]
-        lines += ["", f"Apart: the cheapest optimum's 95 % interval lies wholly below the runner-up's (the next "
-                  f"cheapest robust optimum of another gait at that speed). That holds at {len(apart)} of "
-                  f"{len(second)} speeds" + (f" ({', '.join(f'{v:g}' for v in apart.index)} m/s)" if len(apart) else "")
-                  + "; at the others the replicates do not tell the two gaits apart, and the crossovers below "
-                  "between such speeds are not resolved."]  # fmt: skip
+        lines += [
+            "",
+            f"Apart: the cheapest optimum's 95 % interval lies wholly below the runner-up's (the next "
+            f"cheapest robust optimum of another gait at that speed). That holds at {len(apart)} of "
+            f"{len(second)} speeds"
+            + (f" ({', '.join(f'{v:g}' for v in apart.index)} m/s)" if len(apart) else "")
+            + "; at the others the replicates do not tell the two gaits apart, and the crossovers below "
+            "between such speeds are not resolved.",
+        ]
     if swing is not None:
         limits = [f"at most {100 * swing.step_height:g} cm"]
         if swing.step_acceleration is not None:
@@ -266,8 +283,11 @@ def report(
                 "holds for that foot clearance (docs/reference_controller.md measures what a higher step "
                 "costs at the 0.5 m/s optimum)."
             )
-        lines += ["", "Swing step: the height of each swing's bump at the optimum's swing time (1 - γ) T by the "
-                  f"swing law (`controller.swing.step_height`: {', '.join(limits)})." + note]  # fmt: skip
+        lines += [
+            "",
+            "Swing step: the height of each swing's bump at the optimum's swing time (1 - γ) T by the "
+            f"swing law (`controller.swing.step_height`: {', '.join(limits)})." + note,
+        ]
     none = sorted(set(optima["speed"]) - set(best["speed"]))
     if none:
         lines += ["", f"No gait had a robust optimum at {', '.join(f'{v:g}' for v in none)} m/s."]
@@ -291,14 +311,19 @@ def report(
             + (f"{', '.join(f'{v:g}' for v in speeds)} m/s" if speeds else "none")
             + (f" (none at {', '.join(f'{v:g}' for v in gone)})" if gone else "")
         )
-    lines += ["", "## The bound's optimum, the paper's sweep and the trajectory optimisation", "",
-              "γ / φ / T (s). The sweep's best is its lowest faithful median COT (one parameter varied at a time "
-              "around the default). The anchor is the eq. 3 COT (absolute mechanical work) of the same group's "
-              f"optimised trajectory of the two-flight bound on ideal actuators (no controller, no tracking "
-              f"losses; its model {ANCHOR_MASS} kg), so it is compared with our eq. 3 COT.", "",
-              "| speed | optimum | COT | positive-work COT | sweep's best | COT | optimum vs sweep | anchor (eq. 3) | "
-              "optimum / anchor |",
-              "|---|---|---|---|---|---|---|---|---|"]  # fmt: skip
+    lines += [
+        "",
+        "## The bound's optimum, the paper's sweep and the trajectory optimisation",
+        "",
+        "γ / φ / T (s). The sweep's best is its lowest faithful median COT (one parameter varied at a time "
+        "around the default). The anchor is the eq. 3 COT (absolute mechanical work) of the same group's "
+        f"optimised trajectory of the two-flight bound on ideal actuators (no controller, no tracking "
+        f"losses; its model {ANCHOR_MASS} kg), so it is compared with our eq. 3 COT.",
+        "",
+        "| speed | optimum | COT | positive-work COT | sweep's best | COT | optimum vs sweep | anchor (eq. 3) | "
+        "optimum / anchor |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
     for _, r in comparison(optima, sweep).iterrows():
         lines.append(
             f"| {r['speed']:g} | {r.get('optimum', '—')} | {_fmt(r.get('optimum_cot'))} | "
@@ -306,10 +331,14 @@ def report(
             f"{_fmt(r.get('sweep_best_cot'))} | {_fmt(r.get('optimum_vs_sweep_pct'), 1)} % | "
             f"{r['trajectory_optimisation_cot']:.2f} | {_fmt(r.get('optimum_vs_anchor'))} |"
         )
-    lines += ["", "## Every optimum", "",
-              "| gait | speed | γ | φ | lead | T (s) | COT (95 %) | replicates faithful | trials (feasible) | "
-              "runs to 1 % of best | search time (s) | at the search space's edge |",
-              "|---|---|---|---|---|---|---|---|---|---|---|---|"]  # fmt: skip
+    lines += [
+        "",
+        "## Every optimum",
+        "",
+        "| gait | speed | γ | φ | lead | T (s) | COT (95 %) | replicates faithful | trials (feasible) | "
+        "runs to 1 % of best | search time (s) | at the search space's edge |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|",
+    ]
     for _, r in optima.iterrows():
         if np.isfinite(r.get("cot", np.nan)):
             phi = _fmt(r["phase_shift"], 2) if r["gait"] in ("bound", "gallop") else "—"
@@ -328,9 +357,14 @@ def report(
                 f"{r['search_s']:.0f} | |"
             )
     if len(cut):
-        lines += ["", "## Slices around the bound's optimum", "",
-                  f"{len(cut)} runs on {design.slice_points} x {design.slice_points} grids "
-                  "(reports/figures/fig_gait_map_slices.png); faithful share per plane:", ""]  # fmt: skip
+        lines += [
+            "",
+            "## Slices around the bound's optimum",
+            "",
+            f"{len(cut)} runs on {design.slice_points} x {design.slice_points} grids "
+            "(reports/figures/fig_gait_map_slices.png); faithful share per plane:",
+            "",
+        ]
         for (v, plane), t in cut.groupby(["speed", "plane"], sort=False):
             ok = t[t["status"] == "faithful"]
             where = ""
@@ -349,10 +383,13 @@ def report(
             lines.append(f"- {v:g} m/s, {named}: {len(ok)}/{len(t)} faithful{where}")
     if past is not None:
         lines += past_edges(past, optima, design_dt, design)
-    lines += ["", "The gallop is a transverse one: the bound with each pair's left foot landing `lead` T after its "
-              "right one; the controller plans each of its feet as its own contact group. Not in this map: speeds "
-              "between the ones listed. The optimiser against the dense 3-D grid: reports/optimiser_check.md.",
-              ""]  # fmt: skip
+    lines += [
+        "",
+        "The gallop is a transverse one: the bound with each pair's left foot landing `lead` T after its "
+        "right one; the controller plans each of its feet as its own contact group. Not in this map: speeds "
+        "between the ones listed. The optimiser against the dense 3-D grid: reports/optimiser_check.md.",
+        "",
+    ]
     return "\n".join(lines)
 
 
@@ -493,17 +530,25 @@ def metrics(optima: pd.DataFrame, sweep: pd.DataFrame, past: pd.DataFrame | None
     """The map's headline numbers (reports/gait_map.json; ``edges``: the count of each verdict past the
     search box's edges)."""
     best = cheapest(optima)
-    out = {"search_min": round(float(optima["search_s"].sum()) / 60, 2),
-           "runs_per_optimisation": int(optima["trials"].median()),
-           "cheapest": {f"{r['speed']:g}": {"gait": r["gait"], "cot": round(float(r["cot"]), 4),
-                                            "runner_up": u["runner_up"] if isinstance(u["runner_up"], str) else None,
-                                            "separated": bool(u["separated"])}
-                        for (_, r), (_, u) in zip(best.iterrows(), runners_up(optima).iterrows(), strict=True)},
-           "crossovers": [{k: v for k, v in c.items()} for c in crossovers(optima)],
-           "feasible_speeds": feasible_ranges(optima)}  # fmt: skip
+    out = {
+        "search_min": round(float(optima["search_s"].sum()) / 60, 2),
+        "runs_per_optimisation": int(optima["trials"].median()),
+        "cheapest": {
+            f"{r['speed']:g}": {
+                "gait": r["gait"],
+                "cot": round(float(r["cot"]), 4),
+                "runner_up": u["runner_up"] if isinstance(u["runner_up"], str) else None,
+                "separated": bool(u["separated"]),
+            }
+            for (_, r), (_, u) in zip(best.iterrows(), runners_up(optima).iterrows(), strict=True)
+        },
+        "crossovers": [{k: v for k, v in c.items()} for c in crossovers(optima)],
+        "feasible_speeds": feasible_ranges(optima),
+    }
     if past is not None and not past.empty:
         out["edges"] = edge_counts(past)
     comp = comparison(optima, sweep)
-    out["bound_vs_sweep_pct"] = {f"{r['speed']:g}": round(float(r.get("optimum_vs_sweep_pct", np.nan)), 2)
-                                 for _, r in comp.iterrows()}  # fmt: skip
+    out["bound_vs_sweep_pct"] = {
+        f"{r['speed']:g}": round(float(r.get("optimum_vs_sweep_pct", np.nan)), 2) for _, r in comp.iterrows()
+    }
     return json.loads(json.dumps(out, default=float).replace("NaN", "null"))

@@ -199,8 +199,12 @@ def report(plants: dict[str, Study], defaults: dict[str, float], speeds, regener
             cells = []
             for plant in plants:
                 for m in MEASURES:
-                    r = best[(best["plant"] == plant) & (best["measure"] == m) & np.isclose(best["speed"], v)
-                             & (best["param"] == p)].iloc[0]  # fmt: skip
+                    r = best[
+                        (best["plant"] == plant)
+                        & (best["measure"] == m)
+                        & np.isclose(best["speed"], v)
+                        & (best["param"] == p)
+                    ].iloc[0]
                     cells.append(f"{_f(r['best'])} ({_f(r['best_cot'])})")
             lines.append(f"| {v:g} | {SYMBOL[p]} | " + " | ".join(cells) + f" | {_flips(best, v, p)} |")
     verdicts = claim_verdicts(plants, defaults)
@@ -221,8 +225,11 @@ def report(plants: dict[str, Study], defaults: dict[str, float], speeds, regener
         cells = [v[(v["plant"] == p) & (v["measure"] == m)]["verdict"].iloc[0] for p in plants for m in MEASURES]
         lines.append(f"| {c.speed:g} | {SYMBOL[c.param]} | {c.text} | " + " | ".join(cells) + " |")
         eq3 = v[v["measure"] == "cot"].set_index("plant")["verdict"]
-        changed = v[(v["verdict"] != v["plant"].map(eq3)) & (v["verdict"] != "not tested")
-                    & (v["plant"].map(eq3) != "not tested")]  # fmt: skip
+        changed = v[
+            (v["verdict"] != v["plant"].map(eq3))
+            & (v["verdict"] != "not tested")
+            & (v["plant"].map(eq3) != "not tested")
+        ]
         # a flip of a verdict that eq. 3 resolved, or of a trend: not the optimum's 'not resolved' of a measure
         # without intervals
         changed = changed[~((changed["verdict"] == "not resolved") & (c.kind == "optimal"))]

@@ -63,9 +63,12 @@ def ranking(picks: pd.DataFrame, results: dict[str, tuple[pd.DataFrame, pd.DataF
         for speed, pair in picks.groupby("speed"):
             row = {"level": level, "speed": float(speed)}
             for _, p in pair.iterrows():
-                hit = runs[np.isclose(runs["speed"], speed) & (runs["pattern"] == p["gait"])
-                           & np.isclose(runs["duty_factor"], p["duty_factor"])
-                           & np.isclose(runs["stride_duration"], p["stride_duration"])]  # fmt: skip
+                hit = runs[
+                    np.isclose(runs["speed"], speed)
+                    & (runs["pattern"] == p["gait"])
+                    & np.isclose(runs["duty_factor"], p["duty_factor"])
+                    & np.isclose(runs["stride_duration"], p["stride_duration"])
+                ]
                 key = f"rank{int(p['rank'])}"
                 row[key] = p["gait"]
                 ok = hit[hit["status"] == "faithful"]
@@ -100,16 +103,27 @@ def _ranking_lines(table: pd.DataFrame) -> list[str]:
     ]
     for speed, t in table.groupby("speed"):
         first, second = t["rank1"].iloc[0], t["rank2"].iloc[0]
-        lines += [f"**{speed:g} m/s: the map's {first} (first) and {second}**", "",
-                  f"| level | {first} eq. 3 | {second} eq. 3 | cheaper, eq. 3 | {first} electrical | "
-                  f"{second} electrical | cheaper, electrical |", "|---|---|---|---|---|---|---|"]  # fmt: skip
+        lines += [
+            f"**{speed:g} m/s: the map's {first} (first) and {second}**",
+            "",
+            f"| level | {first} eq. 3 | {second} eq. 3 | cheaper, eq. 3 | {first} electrical | "
+            f"{second} electrical | cheaper, electrical |",
+            "|---|---|---|---|---|---|---|",
+        ]
         for _, r in t.iterrows():
-            cells = [_num(r["rank1_cot"]), _num(r["rank2_cot"]), _name(r["cheaper_cot"]),
-                     _num(r["rank1_cot_electrical"]), _num(r["rank2_cot_electrical"]),
-                     _name(r["cheaper_cot_electrical"])]  # fmt: skip
+            cells = [
+                _num(r["rank1_cot"]),
+                _num(r["rank2_cot"]),
+                _name(r["cheaper_cot"]),
+                _num(r["rank1_cot_electrical"]),
+                _num(r["rank2_cot_electrical"]),
+                _name(r["cheaper_cot_electrical"]),
+            ]
             lines.append(f"| {r['level']} | " + " | ".join(cells) + " |")
-        flips = {m: t[t[f"cheaper_{m}"].notna() & (t[f"cheaper_{m}"] != first)]["level"].tolist()
-                 for m in ("cot", "cot_electrical")}  # fmt: skip
+        flips = {
+            m: t[t[f"cheaper_{m}"].notna() & (t[f"cheaper_{m}"] != first)]["level"].tolist()
+            for m in ("cot", "cot_electrical")
+        }
         words = []
         for m, name in (("cot", "eq. 3"), ("cot_electrical", "the electrical energy")):
             both = int(t[f"cheaper_{m}"].notna().sum())

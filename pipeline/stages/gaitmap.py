@@ -11,8 +11,14 @@ from pathlib import Path
 
 from pipeline.stages import run_stage
 
-FLAGS = ["--params", "--out", "--sweep", ("--report", dict(required=True)), ("--figures", dict(required=True)),
-         ("--metrics", dict(required=True))]  # fmt: skip
+FLAGS = [
+    "--params",
+    "--out",
+    "--sweep",
+    ("--report", dict(required=True)),
+    ("--figures", dict(required=True)),
+    ("--metrics", dict(required=True)),
+]
 
 
 def _body(args) -> None:

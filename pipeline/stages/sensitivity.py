@@ -51,8 +51,10 @@ def _body(args) -> None:
     tables = {}
     for measure in ("cot", "cot_electrical"):
         table = report.summarise(levels, defaults, measure=measure)
-        extra = [report.measure_row(*levels["baseline"], defaults, name, column, measure)
-                 for name, column in MEASURE_LEVELS.items()]  # fmt: skip
+        extra = [
+            report.measure_row(*levels["baseline"], defaults, name, column, measure)
+            for name, column in MEASURE_LEVELS.items()
+        ]
         tables[measure] = pd.concat([table, pd.DataFrame(extra)], ignore_index=True)
         tables[measure].to_csv(out / f"sensitivity_{measure}.csv", index=False)
     ranking = None
