@@ -112,7 +112,8 @@ def test_the_cache_writes_once_and_recomputes_a_broken_snapshot(tmp_path, monkey
     monkeypatch.setattr(warmstart, "_MEMO", warmstart.OrderedDict())
     data = warmstart.warm_start(spec, tmp_path)
     (path,) = tmp_path.glob("*.snapshot")
-    assert zlib.decompress(path.read_bytes()) == data and len(made) == 1
+    head = len(warmstart.MAGIC) + 32  # the tag and the HMAC, then the compressed pickle
+    assert zlib.decompress(path.read_bytes()[head:]) == data and len(made) == 1
     warmstart._MEMO.clear()
     assert warmstart.warm_start(spec, tmp_path) == data and len(made) == 1  # read back
     path.write_bytes(path.read_bytes()[:1000])  # truncated

@@ -23,6 +23,7 @@ from omegaconf import OmegaConf
 
 from controller.gait import Gait
 from pipeline.analysis.sweeps import GAIT_PARAMETERS
+from pipeline.study import MachineError
 from pipeline.study.design import SweepSpec
 from robot.schema import ConfigError, validate
 
@@ -49,6 +50,9 @@ def run_stage(description: str, flags: list[str], body: Callable[[argparse.Names
     except ConfigError as err:
         print(f"configuration error: {err}", file=sys.stderr)
         sys.exit(2)
+    except MachineError as err:
+        print(f"machine error: {err}", file=sys.stderr)
+        sys.exit(3)
 
 
 def report_config(path: str) -> tuple[dict[str, float], SweepSpec]:

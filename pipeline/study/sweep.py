@@ -13,6 +13,7 @@ import multiprocessing
 import os
 import shutil
 import signal
+import sys
 import time
 import traceback
 from collections.abc import Callable, Iterable
@@ -29,7 +30,7 @@ from controller.gait import Gait
 from pipeline.analysis.energetics import EnergySettings
 from pipeline.analysis.faithful import FaithfulCriteria, judge
 from pipeline.sim.simulate import RunResult, RunSpec, simulate
-from pipeline.study import warmstart
+from pipeline.study import MachineError, warmstart
 from pipeline.study.runs import (
     energy_of,
     incomplete,
@@ -44,6 +45,9 @@ from pipeline.study.tables import write_tables
 from pipeline.study.warmstart import warm_start
 from robot.schema import ConfigError, plain
 
+#: faults of the machine, not of the robot: a run they stop is no result
+MACHINE_FAULTS = (OSError, MemoryError)
+
 
 def _failed_result(spec: RunSpec, reason: str, **extra) -> RunResult:
     meta = {"status": "failed", "reason": reason, **extra, "spec": plain(asdict(spec))}
@@ -57,22 +61,40 @@ def _run_one(
     (``pipeline.study.warmstart``) or, without one, from the stand.  While it runs,
     ``out_dir/.running-<name>`` holds the worker's pid: a run whose worker dies leaves it behind."""
     marker = Path(out_dir) / f".running-{name}"
-    marker.write_text(str(os.getpid()))
     try:
-        result = simulate(spec, start=warm_start(spec, warm) if warm else None)
-        energy = energy_of(result, energy_settings)
-    except Exception as err:  # a crash of the simulation code is a failed run, not a failed sweep
-        result, energy = _failed_result(spec, f"exception: {err!r}", traceback=traceback.format_exc()), None
-    write_run(result, out_dir, name, log="none" if result.log.empty else log, energy=energy)
+        marker.write_text(str(os.getpid()))
+        try:
+            result = simulate(spec, start=warm_start(spec, warm) if warm else None)
+            energy = energy_of(result, energy_settings)
+        except MACHINE_FAULTS:
+            raise
+        except Exception as err:  # a crash of the simulation code is a failed run, not a failed sweep
+            result, energy = _failed_result(spec, f"exception: {err!r}", traceback=traceback.format_exc()), None
+        write_run(result, out_dir, name, log="none" if result.log.empty else log, energy=energy)
+    except MACHINE_FAULTS as err:
+        # the machine's fault (a full disk, no memory, an unreadable file): no result, nothing complete kept
+        raise MachineError(f"run {name}: {type(err).__name__}: {err}") from None
     marker.unlink(missing_ok=True)
     return name, result.meta["status"], result.meta.get("reason", "")
+
+
+#: the exit code of a run alone stopped by a fault of the machine (``_run_one_alone``; EX_TEMPFAIL)
+MACHINE_EXIT = 75
+
+
+def _run_one_alone(*args) -> None:
+    try:
+        _run_one(*args)
+    except MachineError as err:
+        print(err, file=sys.stderr)
+        sys.exit(MACHINE_EXIT)
 
 
 def _alone(args: tuple) -> tuple[str, str, str] | int:
     """Run one run in a process of its own: its result, or the process's exit code if it died (negative:
     killed by that signal)."""
     ctx = multiprocessing.get_context()
-    proc = ctx.Process(target=_run_one, args=args)
+    proc = ctx.Process(target=_run_one_alone, args=args)
     proc.start()
     proc.join()
     name, _, out_dir = args[0], args[1], Path(args[2])
@@ -170,6 +192,14 @@ def run_many(
                     finished(*fut.result())
                 except BrokenProcessPool:
                     broken = True
+                except MachineError as err:
+                    pool.shutdown(wait=True, cancel_futures=True)
+                    bar.close()
+                    done = sum(is_complete(out_dir / n) for n in names)
+                    raise MachineError(
+                        f"{err}; the sweep stopped with {done} of {total} runs complete (the same command "
+                        "resumes once the fault is gone)"
+                    ) from None
         pending = [n for n in pending if not is_complete(out_dir / n)]
         if not broken:
             break
@@ -177,6 +207,8 @@ def run_many(
         for n in [n for n in pending if (out_dir / f".running-{n}").exists()]:
             (out_dir / f".running-{n}").unlink()
             outcome = _alone(args_of(n))
+            if outcome == MACHINE_EXIT:
+                raise MachineError(f"run {n}: a fault of the machine (its message above); the sweep stopped")
             if isinstance(outcome, int):
                 reason = f"the worker process died while simulating this run ({_death(outcome)}), twice"
                 write_run(_failed_result(named[n], reason), out_dir, n, log="none")

@@ -1,0 +1,82 @@
+"""What is read from disk is checked before it is believed, and a fault of the machine is an error, never
+a result: a warm start is unpickled only with this clone's signature; a full disk stops a sweep with no
+complete folder of the run it hit, and the sweep resumed afterwards gives the uninterrupted sweep's bytes."""
+
+from __future__ import annotations
+
+import errno
+import pickle
+import zlib
+
+import pytest
+
+from controller.bounding import ControllerParams
+from controller.gait import Gait
+from controller.protocol import ProtocolSettings
+from pipeline.sim.simulate import RunSpec
+from pipeline.study import MachineError, sweep, warmstart
+from pipeline.study.runs import is_complete
+
+#: the impulse law, a short protocol: the cheapest runs, for the machinery
+SPEC = RunSpec(
+    speed=0.5,
+    controller=ControllerParams(),
+    protocol=ProtocolSettings(hold_time=0.3, transition_strides=2, settle_strides=1, record_strides=3),
+)
+
+
+class _Planted:
+    """A pickle that, loaded, writes a file: what a planted snapshot could run."""
+
+    def __init__(self, target: str) -> None:
+        self.target = target
+
+    def __reduce__(self):
+        return (open, (self.target, "w"))
+
+
+def test_a_planted_snapshot_is_never_unpickled(tmp_path, monkeypatch, capsys):
+    monkeypatch.setattr(warmstart, "_MEMO", warmstart.OrderedDict())
+    target = tmp_path / "pwned"
+    path = tmp_path / "cache" / f"{warmstart.warm_key(SPEC)}.snapshot"
+    path.parent.mkdir()
+    planted = zlib.compress(pickle.dumps(_Planted(str(target))))
+    for attempt in (planted, warmstart.MAGIC + b"\0" * 32 + planted):  # unsigned, and signed with another key
+        path.write_bytes(attempt)
+        warmstart._MEMO.clear()
+        data = warmstart.warm_start(SPEC, path.parent)
+        assert not target.exists()
+        assert "not signed by this clone's key, never loaded" in capsys.readouterr().err
+        assert data == warmstart.snapshot(SPEC)  # computed again, and the file replaced by a signed one
+        assert path.read_bytes().startswith(warmstart.MAGIC) and warmstart._read(path) == data
+
+
+def test_the_clones_key_is_private_and_kept(tmp_path):
+    key_file = tmp_path / "key"
+    key = warmstart._key(key_file)
+    assert len(key) == 32 and warmstart._key(key_file) == key
+    assert key_file.stat().st_mode & 0o777 == 0o600
+    key_file.write_bytes(b"short")
+    with pytest.raises(OSError, match="not a warm-start key"):
+        warmstart._key(key_file)
+
+
+def test_a_full_disk_stops_the_sweep_and_keeps_no_complete_folder(tmp_path, monkeypatch):
+    specs = [RunSpec(**{**SPEC.__dict__, "gait": Gait(duty_factor=g)}) for g in (0.22, 0.26)]
+    names = sweep.run_many(specs, tmp_path / "clean", workers=1, log="none", quiet=True, warm=False)
+    real = sweep.write_run
+
+    def full_disk(result, out_dir, name, **kwargs):
+        if name == names[1]:
+            raise OSError(errno.ENOSPC, "No space left on device")
+        return real(result, out_dir, name, **kwargs)
+
+    monkeypatch.setattr(sweep, "write_run", full_disk)  # the pool's workers fork from this process
+    with pytest.raises(MachineError, match="No space left on device.*the sweep stopped with 1 of 2 runs complete"):
+        sweep.run_many(specs, tmp_path / "full", workers=1, log="none", quiet=True, warm=False)
+    assert is_complete(tmp_path / "full" / names[0]) and not (tmp_path / "full" / names[1]).exists()
+    monkeypatch.setattr(sweep, "write_run", real)
+    assert sweep.run_many(specs, tmp_path / "full", workers=1, log="none", quiet=True, warm=False) == names
+    for name in names:
+        for f in ("meta.json", "strides.csv", "energy.csv", "complete.json"):
+            assert (tmp_path / "full" / name / f).read_bytes() == (tmp_path / "clean" / name / f).read_bytes()
