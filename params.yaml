@@ -1,4 +1,5 @@
 # Composed from conf/ by python -m pipeline.study.params; do not edit by hand.
+schema: schema-d35392737b19
 speed: 0.5
 robot:
   name: a1_xacro_gazebo

@@ -80,3 +80,46 @@ def test_a_full_disk_stops_the_sweep_and_keeps_no_complete_folder(tmp_path, monk
     for name in names:
         for f in ("meta.json", "strides.csv", "energy.csv", "complete.json"):
             assert (tmp_path / "full" / name / f).read_bytes() == (tmp_path / "clean" / name / f).read_bytes()
+
+
+@pytest.mark.parametrize(
+    "text, message",
+    [
+        (None, "does not exist"),
+        ("", "is empty"),
+        ("speed: [1,\n gait: x\n", "line 3: not valid YAML"),
+        ("- a\n- b\n", "must be a mapping"),
+        ("speed: 0.5\n", "has no schema key, this code's configuration schema is"),
+        ("schema: schema-abc\nspeed: 0.5\n", "has schema schema-abc, this code's configuration schema is"),
+    ],
+    ids=["missing", "empty", "yaml", "list", "older", "other"],
+)
+def test_a_params_file_is_refused_with_one_line(tmp_path, text, message):
+    from pipeline.study.config import ConfigError, load_params
+
+    path = tmp_path / "params.yaml"
+    if text is not None:
+        path.write_text(text)
+    with pytest.raises(ConfigError, match=message) as err:
+        load_params(path)
+    assert "\n" not in str(err.value)
+
+
+def test_a_stage_names_the_bad_params_file_and_exits_2(tmp_path, capsys):
+    from pipeline.stages import sweep as stage
+
+    with pytest.raises(SystemExit) as end:
+        stage.main(["--params", str(tmp_path / "missing.yaml"), "--out", str(tmp_path / "out")])
+    assert end.value.code == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err == [
+        f"configuration error: params file {tmp_path / 'missing.yaml'} does not exist (./run params writes params.yaml)"
+    ]
+
+
+def test_the_composed_params_carry_this_schema_and_load():
+    from pipeline.study.config import SCHEMA_KEY, schema_id, study_from_config
+    from pipeline.study.params import composed
+
+    data = composed()
+    assert data[SCHEMA_KEY] == schema_id() and study_from_config(data) is not None

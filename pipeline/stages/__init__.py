@@ -18,8 +18,7 @@ from __future__ import annotations
 import argparse
 import sys
 from collections.abc import Callable
-
-from omegaconf import OmegaConf
+from pathlib import Path
 
 from controller.gait import Gait
 from pipeline.analysis.sweeps import GAIT_PARAMETERS
@@ -55,13 +54,30 @@ def run_stage(description: str, flags: list[str], body: Callable[[argparse.Names
         sys.exit(3)
 
 
+def read_params(path: str) -> dict:
+    """A params file as plain data: one line naming the file (and the line) where it is missing, not YAML,
+    empty or not a mapping.  The stages that simulate check its schema too (``pipeline.study.config.
+    load_params``); the report stages read only ``gait`` and ``sweep``, each validated by its dataclass."""
+    import yaml
+
+    try:
+        data = yaml.safe_load(Path(path).read_text())
+    except FileNotFoundError:
+        raise ConfigError(f"params file {path} does not exist (./run params writes params.yaml)") from None
+    except yaml.YAMLError as err:
+        mark = getattr(err, "problem_mark", None)
+        where = f" line {mark.line + 1}" if mark is not None else ""
+        raise ConfigError(f"params file {path}{where}: not valid YAML ({getattr(err, 'problem', err)})") from None
+    if not isinstance(data, dict):
+        raise ConfigError(f"params file {path} is empty or not a mapping of configuration sections")
+    return data
+
+
 def report_config(path: str) -> tuple[dict[str, float], SweepSpec]:
     """(the gait {duty_factor, phase_shift, stride_duration}, the sweep design) of a params file, each
     validated by its dataclass: all the report stages read of the configuration (nothing of the
     simulator)."""
-    data = OmegaConf.to_container(OmegaConf.load(path), resolve=True)
-    if not isinstance(data, dict):
-        raise ConfigError(f"{path}: not a mapping of configuration sections")
+    data = read_params(path)
     gait = validate(Gait, data.get("gait", {}), prefix="gait.")
     sweep = validate(SweepSpec, data.get("sweep", {}), prefix="sweep.")
     numbers = {k: getattr(gait, k) for k in GAIT_PARAMETERS}

@@ -5,7 +5,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from pipeline.stages import report_config, run_stage
+from pipeline.stages import read_params, report_config, run_stage
 
 EXTRA = [
     ("--metrics", dict(required=True)),
@@ -53,13 +53,11 @@ def _body(args) -> None:
     if args.feasibility:
         outputs.append((args.feasibility, feasibility.report(runs, strides, defaults)))
     if args.measures:
-        from omegaconf import OmegaConf
-
         from pipeline.analysis.energetics import EnergySettings
         from pipeline.report import measures
         from robot.schema import validate
 
-        data = OmegaConf.to_container(OmegaConf.load(args.params), resolve=True)
+        data = read_params(args.params)
         regeneration = validate(EnergySettings, data.get("energetics", {}), prefix="energetics.").regeneration
         plants = {"the A1's actuator": studies["reference, A1 actuator"]}
         if args.ideal:

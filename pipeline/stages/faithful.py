@@ -22,15 +22,14 @@ FLAGS = [
 
 def _body(args) -> None:
     import pandas as pd
-    from omegaconf import OmegaConf
 
     from pipeline.report.faithful_map import map_figure, report
     from pipeline.stages.paper_law_changes import slug
-    from pipeline.study.config import PAPER_LAW_CHANGES, study_from_config
+    from pipeline.study.config import PAPER_LAW_CHANGES, load_params
     from pipeline.study.tables import read_tables
 
     defaults, _ = report_config(args.params)
-    study = study_from_config(OmegaConf.load(args.params))
+    study = load_params(args.params)
     main, _ = read_tables(Path(args.sweep), require_runs=True)
     ideal, _ = read_tables(Path(args.ideal), require_runs=True)
     paper_law, _ = read_tables(Path(args.paper_law), require_runs=True)

@@ -23,13 +23,12 @@ FLAGS = [
 
 def _body(args) -> None:
     import pandas as pd
-    from omegaconf import OmegaConf
 
     from pipeline.optimise.gaitmap import gait_map
     from pipeline.report import gaitmap as report
-    from pipeline.study.config import study_from_config
+    from pipeline.study.config import load_params
 
-    study = study_from_config(OmegaConf.load(args.params))
+    study = load_params(args.params)
     out, figures = Path(args.out), Path(args.figures)
     sweep = pd.read_csv(Path(args.sweep) / "runs.csv")
     result = gait_map(study, out, sweep)

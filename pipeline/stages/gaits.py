@@ -6,16 +6,14 @@ from __future__ import annotations
 import dataclasses
 from pathlib import Path
 
-from omegaconf import OmegaConf
-
 from pipeline.stages import run_stage
 
 
 def _body(args) -> None:
-    from pipeline.study.config import study_from_config
+    from pipeline.study.config import load_params
     from pipeline.study.sweep import paper_sweep
 
-    study = study_from_config(OmegaConf.load(args.params))
+    study = load_params(args.params)
     check = study.gait_check
     specs = [dataclasses.replace(study.run_spec(), speed=check.speed, gait=g) for g in check.gaits]
     paper_sweep(study, Path(args.out), specs)

@@ -12,12 +12,11 @@ FLAGS = ["--params", "--out", ("--report", dict(required=True)), ("--figure", di
 
 
 def _body(args) -> None:
-    from omegaconf import OmegaConf
 
     from pipeline.optimise import gridcheck
-    from pipeline.study.config import study_from_config
+    from pipeline.study.config import load_params
 
-    study = study_from_config(OmegaConf.load(args.params))
+    study = load_params(args.params)
     out = Path(args.out)
     check = gridcheck.grid_check(study, out)
     check.grid.to_csv(out / "grid.csv", index=False)

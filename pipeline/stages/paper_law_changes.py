@@ -5,8 +5,6 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from omegaconf import OmegaConf
-
 from pipeline.stages import run_stage
 
 
@@ -15,10 +13,10 @@ def slug(name: str) -> str:
 
 
 def _body(args) -> None:
-    from pipeline.study.config import PAPER_LAW_CHANGES, study_from_config
+    from pipeline.study.config import PAPER_LAW_CHANGES, load_params
     from pipeline.study.sweep import paper_range_specs, paper_sweep
 
-    study = study_from_config(OmegaConf.load(args.params))
+    study = load_params(args.params)
     for change in PAPER_LAW_CHANGES:
         changed = study.paper_law_study(change)
         print(f"paper's law, change: {change}")

@@ -12,16 +12,15 @@ from pipeline.stages import report_config, run_stage
 
 def _body(args) -> None:
     import pandas as pd
-    from omegaconf import OmegaConf
 
     from pipeline.report.claims import CLAIMS
-    from pipeline.study.config import study_from_config
+    from pipeline.study.config import load_params
     from pipeline.study.replicates import design, intervals, replicate_specs
     from pipeline.study.sweep import aggregate, prune_runs, run_many
     from pipeline.study.tables import read_tables
 
     defaults, _ = report_config(args.params)
-    study = study_from_config(OmegaConf.load(args.params)).plant_study(args.plant)
+    study = load_params(args.params).plant_study(args.plant)
     runs, strides = read_tables(Path(args.sweep), require_runs=True)
     picks = design(CLAIMS, runs, strides, defaults, study.replicates.near)
     specs = replicate_specs(study, picks, study.replicates)

@@ -25,10 +25,9 @@ def slug(level: str) -> str:
 
 def _body(args) -> None:
     import pandas as pd
-    from omegaconf import OmegaConf
 
     from pipeline.report import sensitivity as report
-    from pipeline.study.config import study_from_config
+    from pipeline.study.config import load_params
     from pipeline.study.sensitivity import (
         FACTORS,
         MEASURE_LEVELS,
@@ -41,7 +40,7 @@ def _body(args) -> None:
     from pipeline.study.sweep import paper_sweep
 
     defaults, _ = report_config(args.params)
-    study = study_from_config(OmegaConf.load(args.params))
+    study = load_params(args.params)
     out = Path(args.out)
     levels = {}
     for level in FACTORS:

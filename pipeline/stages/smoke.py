@@ -5,16 +5,14 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from omegaconf import OmegaConf
-
 from pipeline.stages import run_stage
 
 
 def _body(args) -> None:
     from pipeline.sim.smoke import check
-    from pipeline.study.config import study_from_config
+    from pipeline.study.config import load_params
 
-    metrics = check(study_from_config(OmegaConf.load(args.params)).sim.timestep, 4.0)
+    metrics = check(load_params(args.params).sim.timestep, 4.0)
     out = Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(json.dumps(metrics, indent=2) + "\n")

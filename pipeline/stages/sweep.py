@@ -11,8 +11,6 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from omegaconf import OmegaConf
-
 from pipeline.stages import run_stage
 
 STUDY = (
@@ -22,10 +20,10 @@ STUDY = (
 
 
 def _body(args) -> None:
-    from pipeline.study.config import study_from_config
+    from pipeline.study.config import load_params
     from pipeline.study.sweep import paper_sweep
 
-    study = study_from_config(OmegaConf.load(args.params))
+    study = load_params(args.params)
     if args.study == "paper_law":
         study = study.paper_law_study()
     elif args.study == "ideal":

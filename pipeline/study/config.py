@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import field
+from pathlib import Path
 from typing import Any, Literal
 
 from omegaconf import DictConfig, OmegaConf
@@ -299,9 +300,65 @@ def _container(cfg: Any) -> dict:
     return cfg
 
 
+#: the key of a params file that names the configuration schema it was written for (``schema_id``)
+SCHEMA_KEY = "schema"
+
+
+def _paths(data: Any, prefix: str = "") -> list[str]:
+    if isinstance(data, dict):
+        return [p for k, v in data.items() for p in _paths(v, f"{prefix}{k}.")] or [prefix]
+    return [prefix]
+
+
+def schema_id() -> str:
+    """The configuration schema's identity: a hash of every parameter's path (not of its value), written into
+    params files, so that a file of an older or newer schema is refused instead of being filled in with
+    today's defaults."""
+    import hashlib
+
+    from robot.schema import plain
+
+    paths = sorted(_paths(plain(dataclasses.asdict(StudyConfig()))))
+    return "schema-" + hashlib.sha256("\n".join(paths).encode()).hexdigest()[:12]  # a string in any YAML
+
+
+def load_params(path: str | Path) -> StudyConfig:
+    """The validated ``StudyConfig`` of a params file (params.yaml, or one ``./run params --out`` wrote); a
+    ``ConfigError`` of one line where the file is missing, not YAML (its line), empty, of another schema or
+    holds a bad value."""
+    import yaml
+
+    path = Path(path)
+    try:
+        text = path.read_text()
+    except FileNotFoundError:
+        raise ConfigError(f"params file {path} does not exist (./run params writes params.yaml)") from None
+    except OSError as err:
+        raise ConfigError(f"params file {path} cannot be read: {err.strerror}") from None
+    try:
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as err:
+        mark = getattr(err, "problem_mark", None)
+        where = f" line {mark.line + 1}" if mark is not None else ""
+        raise ConfigError(f"params file {path}{where}: not valid YAML ({getattr(err, 'problem', err)})") from None
+    if data is None:
+        raise ConfigError(f"params file {path} is empty (./run params writes params.yaml)")
+    if not isinstance(data, dict):
+        raise ConfigError(f"params file {path} must be a mapping of configuration sections")
+    found, expected = data.get(SCHEMA_KEY), schema_id()
+    if found != expected:
+        said = f"schema {found}" if found is not None else "no schema key"
+        raise ConfigError(
+            f"params file {path} has {said}, this code's configuration schema is {expected}: it was written by "
+            "another version of the code (./run params rewrites params.yaml from conf/; ./run params --out "
+            f"{path.name} with your overrides rewrites yours)"
+        )
+    return study_from_config(data)
+
+
 def study_from_config(cfg: Any) -> StudyConfig:
     """The validated ``StudyConfig`` of a composed configuration (Hydra's cfg, params.yaml, a dict)."""
-    data = {k: v for k, v in _container(cfg).items() if k != "hydra"}
+    data = {k: v for k, v in _container(cfg).items() if k not in ("hydra", SCHEMA_KEY)}
     try:
         return _ADAPTER.validate_python(data)
     except ValidationError as err:

@@ -19,7 +19,7 @@ import yaml
 from hydra import compose, initialize_config_dir
 from omegaconf import OmegaConf
 
-from pipeline.study.config import StudyConfig
+from pipeline.study.config import SCHEMA_KEY, StudyConfig, schema_id
 from robot.schema import schema_defaults
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -42,7 +42,7 @@ def composed(overrides: list[str] | None = None) -> dict:
     """``conf/`` composed by Hydra (with ``overrides``), as plain data."""
     with initialize_config_dir(config_dir=str(CONF), version_base="1.3"):
         cfg = compose(config_name="config", overrides=overrides or [])
-    return OmegaConf.to_container(cfg, resolve=True)
+    return {SCHEMA_KEY: schema_id()} | OmegaConf.to_container(cfg, resolve=True)
 
 
 def params_text(overrides: list[str] | None = None) -> str:
