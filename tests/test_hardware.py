@@ -159,6 +159,27 @@ def broken(path, tmp_path, change):
             ),
             "source must be one of",
         ),
+        # checked against physics and against itself
+        (
+            lambda p: (p / "tauM4.txt").write_text("1e308\n" + (p / "tauM4.txt").read_text().split("\n", 1)[1]),
+            "tau_FL_thigh sample 1 is 1e\\+308 N m, beyond 100.5",
+        ),
+        (
+            lambda p: (p / "dq2.txt").write_text("99\n" + (p / "dq2.txt").read_text().split("\n", 1)[1]),
+            "qd_FR_calf sample 1 is 99 rad/s, beyond 63",
+        ),
+        (
+            lambda p: (p / "run.yaml").write_text(
+                (p / "run.yaml").read_text().replace("belt_speed: 0.5", "belt_speed: 1.0")
+            ),
+            "the sidecar's belt_speed 1 m/s and the log's own speed_cmd 0.5 m/s .* differ by more than 10%",
+        ),
+        (
+            lambda p: (p / "run.yaml").write_text(
+                (p / "run.yaml").read_text().replace("belt_speed: 0.5", "belt_speed: 0")
+            ),
+            "belt_speed must be in \\(0, 10\\) m/s, got 0",
+        ),
     ],
 )
 def test_broken_logs_are_reported(treadmill_run, tmp_path, change, message):
@@ -268,3 +289,65 @@ def test_no_valid_run_still_gives_a_figure_and_claims(tmp_path):
     assert "No valid treadmill run" in text
     message_figure(tmp_path / "f.png", "no valid treadmill run", runs)
     assert (tmp_path / "f.png").stat().st_size > 1000
+
+
+def test_every_entry_of_a_logs_root_is_listed_and_links_out_are_refused(treadmill_run, tmp_path):
+    from pipeline.hardware.ingest import ingest
+
+    path, _ = treadmill_run
+    root = tmp_path / "logs"
+    root.mkdir()
+    shutil.copytree(path, root / "good")
+    secret = tmp_path / "secret.txt"
+    secret.write_text("password\n")
+    (root / "out").symlink_to(path)  # a run folder, but a link out of the root
+    shutil.copytree(path, root / "linked")
+    (root / "linked" / "q0.txt").unlink()
+    (root / "linked" / "q0.txt").symlink_to(secret)  # a file inside a run that links out
+    (root / "dangling").symlink_to(tmp_path / "nothing")
+    (root / ".hidden").mkdir()
+    (root / "notes.txt").write_text("stray\n")
+    (root / "empty").mkdir()
+    runs, _ = ingest([root])
+    status = dict(zip(runs["run"].str.split("/").str[1], runs["status"], strict=True))
+    reason = dict(zip(runs["run"].str.split("/").str[1], runs["reason"], strict=True))
+    assert status["good"] in ("faithful", "unfaithful")
+    assert status["out"] == "invalid" and "a link out of the logs root" in reason["out"]
+    assert status["linked"] == "invalid" and "q0.txt links out of the logs root" in reason["linked"]
+    assert status["dangling"] == "invalid" and status["empty"] == "invalid"
+    assert status[".hidden"] == "skipped" and status["notes.txt"] == "skipped"
+    assert not runs["reason"].astype(str).str.contains("password").any()  # nothing of the linked file quoted
+
+
+def test_two_roots_with_one_run_id_are_an_error(treadmill_run, tmp_path):
+    from pipeline.hardware.ingest import ingest
+
+    path, _ = treadmill_run
+    for side in ("a", "b"):
+        shutil.copytree(path, tmp_path / side / "logs" / "run1")
+    with pytest.raises(LogError, match="two runs have the ID logs/run1"):
+        ingest([tmp_path / "a" / "logs", tmp_path / "b" / "logs"])
+
+
+def test_lowstate_ticks_with_a_gap_or_another_unit_are_refused(treadmill_run, tmp_path):
+    path, _ = treadmill_run
+    table, side = read_recorder(path)
+    for ticks, message in (
+        ((table["t"] * 1e6).round().astype(int).to_numpy(), None),
+        ((table["t"] * 1e3).round().astype(int).to_numpy(), None),
+        (np.arange(len(table)) * 7, "advance by 7, which is neither 1"),
+        (np.r_[np.arange(10), np.arange(13, len(table) + 3)], "tick 13 after 9: 1 gap"),
+    ):
+        run = tmp_path / f"ls{len(list(tmp_path.iterdir()))}"
+        run.mkdir()
+        write_sidecar(run, side)
+        rows = {"tick": ticks}
+        for j in JOINTS:
+            rows |= {f"q_{j}": table[f"q_{j}"], f"dq_{j}": table[f"qd_{j}"], f"tauEst_{j}": table[f"tau_{j}"]}
+        rows |= {f"footForce_{leg}": table[f"foot_force_{leg}"] for leg in LEGS}
+        pd.DataFrame(rows).to_csv(run / "lowstate.csv", index=False)
+        if message is None:
+            read_lowstate(run)
+        else:
+            with pytest.raises(LogError, match=message):
+                read_lowstate(run)

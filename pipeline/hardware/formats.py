@@ -49,7 +49,7 @@ import numpy as np
 import pandas as pd
 import yaml
 
-from robot.constants import JOINTS, LEGS
+from robot.constants import JOINTS, LEGS, TORQUE_LIMIT, VELOCITY_LIMIT
 
 SIDECAR = "run.yaml"
 SIDECAR_REQUIRED = ("format", "source", "robot", "mass_kg", "belt_speed", "gait", "date")
@@ -65,6 +65,14 @@ FOOT_FORCE_FILES = {
 }
 OPTIONAL = {"x": "posTorso0", "pitch": "posTorso1", "z": "posTorso2", "vx": "posTorso7", "speed_cmd": "desPosTorso7"}
 EXPECTED_EMPTY = {"desPosTorso8"}
+#: a log is checked against itself (``check_log``): its joint torques within this multiple of the A1's
+#: ``TORQUE_LIMIT``, joint speeds within this multiple of its ``VELOCITY_LIMIT`` (beyond them a sample is
+#: not a measurement) and angles within a turn; the sidecar's belt speed against the log's own median
+#: commanded speed (within ``COMMAND_TOLERANCE``) and estimated speed (``ESTIMATE_TOLERANCE``: the estimate
+#: swings within a stride)
+SIGNAL_MULTIPLE = 3.0
+COMMAND_TOLERANCE = 0.10
+ESTIMATE_TOLERANCE = 0.30
 UNITS = {"t": "s", "x": "m", "pitch": "rad", "z": "m", "vx": "m/s", "speed_cmd": "m/s"}
 UNITS.update(
     {f"q_{j}": "rad" for j in JOINTS} | {f"qd_{j}": "rad/s" for j in JOINTS} | {f"tau_{j}": "N m" for j in JOINTS}
@@ -132,7 +140,7 @@ def read_sidecar(run: Path) -> Sidecar:
         source=data["source"],
         robot=str(data["robot"]),
         mass_kg=number("mass_kg", data["mass_kg"], 0.0, 1000.0, " kg"),
-        belt_speed=number("belt_speed", data["belt_speed"], -1e-12, 10.0, " m/s"),
+        belt_speed=number("belt_speed", data["belt_speed"], 0.0, 10.0, " m/s"),
         duty_factor=number("gait.duty_factor", gait["duty_factor"], 0.0, 1.0),
         phase_shift=number("gait.phase_shift", gait["phase_shift"], 0.0, 1.0),
         stride_duration=number("gait.stride_duration", gait["stride_duration"], 0.0, 10.0, " s"),
@@ -221,7 +229,37 @@ def _check_counts(name: str, values: np.ndarray) -> None:
         )
 
 
+def check_log(columns: dict[str, np.ndarray], side: Sidecar, origin: str) -> None:
+    """A ``LogError`` naming the signal, the sample and both numbers where the log contradicts physics or its
+    own sidecar: a torque, joint speed or angle no A1 joint can have (``SIGNAL_MULTIPLE`` of its limits), a
+    non-finite sample, or a belt speed its commanded or estimated speed does not bear out."""
+    bounds = {"tau": SIGNAL_MULTIPLE * TORQUE_LIMIT, "qd": SIGNAL_MULTIPLE * VELOCITY_LIMIT, "q": 2.0 * np.pi}
+    for name, values in columns.items():
+        bad = np.flatnonzero(~np.isfinite(values))
+        if len(bad):
+            raise LogError(f"{origin}: {name} sample {int(bad[0]) + 1} is {values[bad[0]]}, not a number")
+        kind = name.split("_")[0]
+        if kind in bounds:
+            over = np.flatnonzero(np.abs(values) > bounds[kind])
+            if len(over):
+                i = int(over[0])
+                raise LogError(
+                    f"{origin}: {name} sample {i + 1} is {values[i]:g} {UNITS.get(name, '')}, beyond "
+                    f"{bounds[kind]:g} (no A1 joint can: not a measurement)"
+                )
+    half = slice(len(next(iter(columns.values()))) // 2, None)  # after the start, where speed is held
+    for name, tolerance in (("speed_cmd", COMMAND_TOLERANCE), ("vx", ESTIMATE_TOLERANCE)):
+        if name in columns:
+            own = float(np.median(columns[name][half]))
+            if abs(own / side.belt_speed - 1.0) > tolerance:
+                raise LogError(
+                    f"{origin}: the sidecar's belt_speed {side.belt_speed:g} m/s and the log's own {name} "
+                    f"{own:.3g} m/s (median, second half) differ by more than {tolerance:.0%}"
+                )
+
+
 def _table(columns: dict[str, np.ndarray], side: Sidecar, origin: str) -> pd.DataFrame:
+    check_log(columns, side, origin)
     n = len(next(iter(columns.values())))
     table = pd.DataFrame({"t": np.arange(n) * side.dt, **columns})
     if "x" not in table:
@@ -343,6 +381,25 @@ def read_lowstate(run: str | Path) -> tuple[pd.DataFrame, Sidecar]:
     if len(steps) and np.any(steps <= 0):
         i = int(np.flatnonzero(steps <= 0)[0])
         raise LogError(f"{path}:{i + 3}: tick {ticks[i + 1]:g} does not increase (previous {ticks[i]:g})")
+    if len(steps):
+        # time is the sample count times dt: the ticks must advance by one step, a counter's 1 or dt in ms or
+        # in us (a step of another size contradicts dt), and a longer step is a gap that would shift every
+        # sample after it
+        step = float(np.median(steps))
+        units = {1.0: "a counter", round(side.dt * 1e3, 9): "ms", round(side.dt * 1e6, 9): "us"}
+        if not any(np.isclose(step, u) for u in units):
+            raise LogError(
+                f"{path}: the ticks advance by {step:g}, which is neither 1 (a counter) nor the sidecar's dt "
+                f"{side.dt:g} s in ms ({side.dt * 1e3:g}) or us ({side.dt * 1e6:g})"
+            )
+        gaps = np.flatnonzero(steps > 1.5 * step)
+        if len(gaps):
+            i = int(gaps[0])
+            missing = int(np.sum(np.round(steps[gaps] / step) - 1))
+            raise LogError(
+                f"{path}:{i + 3}: tick {ticks[i + 1]:g} after {ticks[i]:g}: {len(gaps)} gap(s) in the ticks, "
+                f"{missing} samples missing in all"
+            )
     columns = {}
     for j in JOINTS:
         columns[f"q_{j}"], columns[f"qd_{j}"], columns[f"tau_{j}"] = col[f"q_{j}"], col[f"dq_{j}"], col[f"tauEst_{j}"]

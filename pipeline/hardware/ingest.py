@@ -43,9 +43,39 @@ def check_odometry(energy: pd.DataFrame, belt_speed: float, x_source: str) -> pd
     return e
 
 
+def entries(root: Path) -> list[tuple[Path, str]]:
+    """Every entry under ``root``, each with "" (a run folder to read) or why it is not read: a link that
+    leaves the root (or dangles), a folder or file inside a run that links out of it, a hidden entry, a
+    stray file, a folder without a sidecar.  The keep file of an empty root (``.gitkeep``) is not listed."""
+    top = root.resolve()
+    out = []
+    for path in sorted(root.iterdir()):
+        if path.name == ".gitkeep":
+            continue
+        if path.is_symlink():
+            target = path.resolve()
+            if not target.exists():
+                out.append((path, "a dangling link"))
+                continue
+            if not target.is_relative_to(top):
+                out.append((path, f"a link out of the logs root (to {target}): refused"))
+                continue
+        if path.name.startswith("."):
+            out.append((path, "skipped: a hidden entry"))
+        elif not path.is_dir():
+            out.append((path, "skipped: a file, not a run folder"))
+        elif not (path / "run.yaml").exists():
+            out.append((path, "a folder without a run.yaml sidecar"))
+        else:
+            leaving = [f for f in sorted(path.rglob("*")) if f.is_symlink() and not f.resolve().is_relative_to(top)]
+            out.append((path, f"{leaving[0].name} links out of the logs root: refused" if leaving else ""))
+    return out
+
+
 def ingest(roots: list[Path], criteria: FaithfulCriteria | None = None) -> tuple[pd.DataFrame, pd.DataFrame]:
-    """Every run directory (one with a run.yaml) under ``roots`` -> (runs, strides) tables.  A log that
-    does not validate is a row with status "invalid" and the error as its reason (never dropped); a valid
+    """Every run directory (one with a run.yaml) under ``roots`` -> (runs, strides) tables.  Every entry is
+    a row (``entries``): a log that does not validate, or an entry that is not a run, is "invalid" or
+    "skipped" with the reason (never dropped); two runs with one ID are an error; a valid
     one's status is its verdict (``pipeline.analysis.faithful``: the gait measured from the foot-force
     contacts against the sidecar's, the speed; faithful, unfaithful with the missed checks, or failed)."""
     criteria = criteria or FaithfulCriteria()
@@ -53,9 +83,25 @@ def ingest(roots: list[Path], criteria: FaithfulCriteria | None = None) -> tuple
     missing = [str(r) for r in roots if not r.is_dir()]
     if missing:
         raise LogError(f"no such log folder: {', '.join(missing)}")
+    seen: dict[str, Path] = {}
     for root in roots:
-        for path in sorted(p for p in root.iterdir() if p.is_dir() and not p.name.startswith(".")):
+        for path, why in entries(root):
             row = {"run": f"{root.name}/{path.name}", "path": str(path)}
+            if why:  # not a run: listed with the reason, never silently passed over
+                runs.append(
+                    {
+                        **row,
+                        "status": "skipped" if why.startswith("skipped") else "invalid",
+                        "reason": why,
+                        "source": "unknown",
+                    }
+                )
+                if not why.startswith("skipped"):
+                    print(f"invalid log: {path}: {why}")
+                continue
+            if row["run"] in seen:
+                raise LogError(f"two runs have the ID {row['run']}: {seen[row['run']]} and {path} (rename a root)")
+            seen[row["run"]] = path
             try:
                 table, side = read_run(path)
             except LogError as err:

@@ -16,11 +16,11 @@ def _body(args) -> None:
     defaults, _ = report_config(args.params)
     runs, strides = read_tables(Path(args.hardware))
     real = runs[runs.get("source", pd.Series(dtype=str)) == "hardware"] if len(runs) else runs
-    use = real if len(real) else runs[runs["status"] != "invalid"] if len(runs) else runs
+    use = real if len(real) else runs[~runs["status"].isin(["invalid", "skipped"])] if len(runs) else runs
     label = "hardware logs" if len(real) else "SIMULATED treadmill\n(actuator model; no hardware logs yet)"
     s = strides[strides["run"].isin(use["run"])] if len(strides) else strides
     Path(args.out).parent.mkdir(parents=True, exist_ok=True)
-    if not len(use) or not (use["status"] != "invalid").any():
+    if not len(use) or not (~use["status"].isin(["invalid", "skipped"])).any():
         from pipeline.report.figures import message_figure
 
         label = "no valid treadmill run"
