@@ -123,3 +123,40 @@ def test_the_composed_params_carry_this_schema_and_load():
 
     data = composed()
     assert data[SCHEMA_KEY] == schema_id() and study_from_config(data) is not None
+
+
+@pytest.mark.integration
+def test_one_ctrl_c_stops_a_two_worker_sweep_and_its_workers(tmp_path):
+    """SIGINT to the sweep's process group (what Ctrl-C in a terminal sends): the stage ends within seconds
+    with one line saying what finished and how to resume, its workers gone, nothing half-written kept."""
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    import psutil
+    from omegaconf import OmegaConf
+
+    from pipeline.study.params import ROOT, composed
+    from pipeline.study.runs import incomplete
+
+    params = tmp_path / "params.yaml"
+    OmegaConf.save(OmegaConf.create(composed(["sweep=tiny", "protocol.record_strides=20"])), params)
+    out = tmp_path / "sweep"
+    cmd = [sys.executable, "-m", "pipeline.stages.sweep", "--params", str(params), "--out", str(out)]
+    proc = subprocess.Popen(cmd, cwd=ROOT, stderr=subprocess.PIPE, text=True, start_new_session=True)
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline and len(psutil.Process(proc.pid).children(recursive=True)) < 2:
+        time.sleep(0.2)
+    workers = psutil.Process(proc.pid).children(recursive=True)
+    assert len(workers) >= 2, "the sweep's workers never started"
+    time.sleep(3.0)  # runs under way
+    os.killpg(proc.pid, signal.SIGINT)
+    t0 = time.monotonic()
+    _, err = proc.communicate(timeout=30)
+    assert proc.returncode == 130 and time.monotonic() - t0 < 10
+    assert err.strip().splitlines()[-1].startswith("interrupted: ") and "the same command resumes" in err
+    assert not any(w.is_running() and w.status() != psutil.STATUS_ZOMBIE for w in workers)
+    runs = out / "runs"
+    assert all(incomplete(f) in ("", "not run") for f in runs.iterdir() if not f.name.startswith("."))

@@ -52,6 +52,9 @@ def run_stage(description: str, flags: list[str], body: Callable[[argparse.Names
     except MachineError as err:
         print(f"machine error: {err}", file=sys.stderr)
         sys.exit(3)
+    except KeyboardInterrupt as err:  # Ctrl-C: a sweep's says what finished and how to resume
+        print(str(err) or "interrupted", file=sys.stderr)
+        sys.exit(130)
 
 
 def read_params(path: str) -> dict:

@@ -78,6 +78,26 @@ def _run_one(
     return name, result.meta["status"], result.meta.get("reason", "")
 
 
+class Interrupted(KeyboardInterrupt):
+    """A sweep stopped by the user (Ctrl-C): its message says what finished and how to resume."""
+
+
+def _leave_interrupts_to_the_sweep() -> None:
+    """In a worker: Ctrl-C (SIGINT to the terminal's process group) is the sweep's to handle, which stops
+    the workers itself (``_stop``), so that no worker dies half-way through writing."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+def _stop(pool: ProcessPoolExecutor) -> None:
+    """Stop a pool's workers now (their runs under way are lost: each writes its folder atomically at its
+    end) and the pending runs with them."""
+    for proc in list(getattr(pool, "_processes", {}).values()):
+        proc.terminate()
+    for proc in list(getattr(pool, "_processes", {}).values()):
+        proc.join(timeout=5)
+    pool.shutdown(wait=False, cancel_futures=True)
+
+
 #: the exit code of a run alone stopped by a fault of the machine (``_run_one_alone``; EX_TEMPFAIL)
 MACHINE_EXIT = 75
 
@@ -185,21 +205,31 @@ def run_many(
         pending = []
     while pending:
         broken = False
-        with ProcessPoolExecutor(max_workers=workers) as pool:
+        pool = ProcessPoolExecutor(max_workers=workers, initializer=_leave_interrupts_to_the_sweep)
+        with pool:
             futures = {pool.submit(_run_one, *args_of(n)): n for n in pending}
-            for fut in as_completed(futures):
-                try:
-                    finished(*fut.result())
-                except BrokenProcessPool:
-                    broken = True
-                except MachineError as err:
-                    pool.shutdown(wait=True, cancel_futures=True)
-                    bar.close()
-                    done = sum(is_complete(out_dir / n) for n in names)
-                    raise MachineError(
-                        f"{err}; the sweep stopped with {done} of {total} runs complete (the same command "
-                        "resumes once the fault is gone)"
-                    ) from None
+            try:
+                for fut in as_completed(futures):
+                    try:
+                        finished(*fut.result())
+                    except BrokenProcessPool:
+                        broken = True
+            except KeyboardInterrupt:
+                _stop(pool)
+                bar.close()
+                done = sum(is_complete(out_dir / n) for n in names)
+                raise Interrupted(
+                    f"interrupted: {done} of {total} runs complete in {out_dir}, the runs under way stopped and "
+                    "nothing of them kept; the same command resumes"
+                ) from None
+            except MachineError as err:
+                pool.shutdown(wait=True, cancel_futures=True)
+                bar.close()
+                done = sum(is_complete(out_dir / n) for n in names)
+                raise MachineError(
+                    f"{err}; the sweep stopped with {done} of {total} runs complete (the same command "
+                    "resumes once the fault is gone)"
+                ) from None
         pending = [n for n in pending if not is_complete(out_dir / n)]
         if not broken:
             break
