@@ -160,3 +160,15 @@ def test_one_ctrl_c_stops_a_two_worker_sweep_and_its_workers(tmp_path):
     assert not any(w.is_running() and w.status() != psutil.STATUS_ZOMBIE for w in workers)
     runs = out / "runs"
     assert all(incomplete(f) in ("", "not run") for f in runs.iterdir() if not f.name.startswith("."))
+
+
+def test_a_sweep_whose_runs_all_fail_writes_its_tables_and_says_so(tmp_path, capsys):
+    from pipeline.study.config import study_from_config
+    from pipeline.study.params import composed
+
+    # the trunk "too low" from the first tick: every run fails at once
+    study = study_from_config(composed(["sweep=tiny", "controller=impulse", "protocol.failure.min_height=0.9"]))
+    runs, strides = sweep.paper_sweep(study, tmp_path)
+    assert len(runs) > 1 and (runs["status"] == "failed").all() and runs["median_cot"].isna().all()
+    assert (tmp_path / "runs.csv").exists() and (tmp_path / "strides.csv").exists()
+    assert "every one of its" in capsys.readouterr().out

@@ -391,7 +391,10 @@ def aggregate(
                 cmd_stride_duration=row["stride_duration"],
             )
             strides.append(s)
-    return pd.DataFrame(runs), (pd.concat(strides, ignore_index=True) if strides else pd.DataFrame())
+    table = pd.DataFrame(runs)
+    if "median_cot" not in table:  # no run recorded a stride (all failed early): the column, empty
+        table["median_cot"] = np.nan
+    return table, (pd.concat(strides, ignore_index=True) if strides else pd.DataFrame())
 
 
 def _verdict(meta: dict, strides: pd.DataFrame, criteria: FaithfulCriteria) -> dict:
@@ -468,6 +471,8 @@ def paper_sweep(study, out: Path, specs: list | None = None) -> tuple[pd.DataFra
         print(f"sweep: removed {stale} run folders of an earlier code or configuration from {out / 'runs'}")
     size = sum(p.stat().st_size for n in names for p in (out / "runs" / n).rglob("*") if p.is_file())
     counts = runs["status"].value_counts()
+    if len(runs) and counts.get("failed", 0) == len(runs):
+        print(f"sweep: every one of its {len(runs)} runs failed (the tables are written; the reasons are in runs.csv)")
     print(summary_table(runs, base.gait))
     print(
         f"sweep: {len(runs)} runs, {counts.get('faithful', 0)} faithful, {counts.get('unfaithful', 0)} unfaithful, "
