@@ -14,19 +14,7 @@ from omegaconf import OmegaConf
 
 from pipeline.study.params import ROOT, composed
 
-TINY = [
-    "sweep=tiny",
-    "protocol.hold_time=0.4",
-    "protocol.transition_strides=2",
-    "protocol.settle_strides=2",
-    "protocol.record_strides=4",
-    "treadmill.duty_factor.start=0.22",
-    "treadmill.duty_factor.stop=0.22",
-    "treadmill.phase_shift.start=0.50",
-    "treadmill.phase_shift.stop=0.50",
-    "treadmill.stride_duration.start=0.22",
-    "treadmill.stride_duration.stop=0.26",
-]
+TINY = ["sweep=tiny"]  # conf/sweep/tiny.yaml: the tiny study, one word
 
 
 def _tiny_copy(path: Path, env: dict) -> Path:

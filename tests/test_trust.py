@@ -172,3 +172,13 @@ def test_a_sweep_whose_runs_all_fail_writes_its_tables_and_says_so(tmp_path, cap
     assert len(runs) > 1 and (runs["status"] == "failed").all() and runs["median_cot"].isna().all()
     assert (tmp_path / "runs.csv").exists() and (tmp_path / "strides.csv").exists()
     assert "every one of its" in capsys.readouterr().out
+
+
+def test_the_tiny_study_is_one_word():
+    from pipeline.study.config import study_from_config, sweep_specs_from_config
+    from pipeline.study.params import composed
+
+    tiny = composed(["sweep=tiny"])
+    study = study_from_config(tiny)
+    assert study.protocol.record_strides == 4 and study.sweep.speeds == (0.5,)
+    assert len(sweep_specs_from_config(tiny)) <= 5 and study.treadmill.duty_factor.start == 0.22

@@ -33,8 +33,10 @@ PARAMS_HEADER = "# Composed from conf/ by python -m pipeline.study.params; do no
 
 
 def schema_text() -> str:
+    """``conf/schema.yaml``: the schema's identity (``schema_id``: every params file composed from conf/, by
+    this module or by DVC's Hydra composition, carries it) and every parameter with its default."""
     return SCHEMA_HEADER + yaml.safe_dump(
-        schema_defaults(StudyConfig), sort_keys=False, width=110, default_flow_style=None
+        {SCHEMA_KEY: schema_id()} | schema_defaults(StudyConfig), sort_keys=False, width=110, default_flow_style=None
     )
 
 
@@ -42,7 +44,7 @@ def composed(overrides: list[str] | None = None) -> dict:
     """``conf/`` composed by Hydra (with ``overrides``), as plain data."""
     with initialize_config_dir(config_dir=str(CONF), version_base="1.3"):
         cfg = compose(config_name="config", overrides=overrides or [])
-    return {SCHEMA_KEY: schema_id()} | OmegaConf.to_container(cfg, resolve=True)
+    return OmegaConf.to_container(cfg, resolve=True)
 
 
 def params_text(overrides: list[str] | None = None) -> str:
