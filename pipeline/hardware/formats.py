@@ -248,7 +248,12 @@ def check_log(columns: dict[str, np.ndarray], side: Sidecar, origin: str) -> Non
                     f"{bounds[kind]:g} (no A1 joint can: not a measurement)"
                 )
     half = slice(len(next(iter(columns.values()))) // 2, None)  # after the start, where speed is held
-    for name, tolerance in (("speed_cmd", COMMAND_TOLERANCE), ("vx", ESTIMATE_TOLERANCE)):
+    # the commanded speed says what the belt was set to whatever the robot did; the estimate only where there
+    # is no command, and not for a run its sidecar calls failed (a robot that did not hold the speed)
+    checks = [("speed_cmd", COMMAND_TOLERANCE)] if "speed_cmd" in columns else []
+    if not checks and side.status == "ok":
+        checks = [("vx", ESTIMATE_TOLERANCE)]
+    for name, tolerance in checks:
         if name in columns:
             own = float(np.median(columns[name][half]))
             if abs(own / side.belt_speed - 1.0) > tolerance:
