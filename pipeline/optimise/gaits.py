@@ -228,6 +228,21 @@ def confirm(study_cfg, speed: float, pattern: str, points: list[dict], out: Path
     return pd.DataFrame(rows)
 
 
+def _count(low: int):
+    """An argparse type: a whole number of at least ``low``."""
+
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"must be a whole number, got {text!r}") from None
+        if value < low:
+            raise argparse.ArgumentTypeError(f"must be at least {low}, got {value}")
+        return value
+
+    return parse
+
+
 def main(argv=None) -> None:
     parser = argparse.ArgumentParser(
         description="The energy-optimal timing of a gait at a speed: Optuna over the gait's search box "
@@ -237,10 +252,12 @@ def main(argv=None) -> None:
     )
     parser.add_argument("--speed", type=float, required=True, help="m/s")
     parser.add_argument("--gait", choices=("bound", "pronk", "trot", "pace", "gallop"), default="bound")
-    parser.add_argument("--trials", type=int, default=40, help="trials of this call (a study resumes from its journal)")
-    parser.add_argument("--seed", type=int, default=0, help="the sampler's seed")
+    parser.add_argument(
+        "--trials", type=_count(1), default=40, help="trials of this call (a study resumes from its journal)"
+    )
+    parser.add_argument("--seed", type=_count(0), default=0, help="the sampler's seed")
     parser.add_argument("--out", default="data/sim/optimise", help="the journal, run folders and optimum table")
-    parser.add_argument("--confirm", type=int, default=3, help="best points re-run with replicates")
+    parser.add_argument("--confirm", type=_count(1), default=3, help="best points re-run with replicates")
     parser.add_argument("overrides", nargs="*", help="configuration overrides (Hydra syntax, as gait-run)")
     args = parser.parse_args(argv)
     from pipeline.study.config import ConfigError, study_from_config

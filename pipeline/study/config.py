@@ -276,7 +276,7 @@ class StudyConfig:
         try:
             return RunSpec(**values)
         except ValidationError as err:
-            raise ConfigError(describe(err, RunSpec)) from None
+            raise ConfigError(one_line(describe(err, RunSpec))) from None
 
 
 _ADAPTER = TypeAdapter(StudyConfig)
@@ -298,6 +298,21 @@ def _container(cfg: Any) -> dict:
     if not isinstance(cfg, dict):
         raise ConfigError(f"the configuration must be a mapping of sections, got {cfg!r}")
     return cfg
+
+
+def one_line(message: str) -> str:
+    """A message of one line: a pydantic dump nested in it ("gait: 1 validation error for PeriodicGait /
+    Value error, stride_duration ... [type=...] / For further information ...") reduced to its sentence."""
+    import re
+
+    message = re.sub(
+        r"\d+ validation errors? for \w+\s+(?:Value error, )?(.*?)\s*\[type=[^\]]*\]"
+        r"(?:\s*For further information visit \S+)?",
+        r"\1",
+        message,
+        flags=re.S,
+    )
+    return " ".join(message.split())
 
 
 #: the key of a params file that names the configuration schema it was written for (``schema_id``)
@@ -362,7 +377,7 @@ def study_from_config(cfg: Any) -> StudyConfig:
     try:
         return _ADAPTER.validate_python(data)
     except ValidationError as err:
-        raise ConfigError(describe(err, StudyConfig)) from None
+        raise ConfigError(one_line(describe(err, StudyConfig))) from None
 
 
 def spec_from_config(cfg: Any) -> RunSpec:
@@ -384,7 +399,7 @@ def grid_specs(base: RunSpec, grids: dict[str, Grid | None], speeds: list[float]
                     gait = dataclasses.replace(base.gait, **{param: x})
                     specs.append(dataclasses.replace(base, speed=v, gait=gait))
                 except ValidationError as err:
-                    raise ConfigError(describe(err, RunSpec, prefix=f"{where}.{param} value {x}: ")) from None
+                    raise ConfigError(one_line(describe(err, RunSpec, prefix=f"{where}.{param} value {x}: "))) from None
     return specs
 
 

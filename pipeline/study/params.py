@@ -20,7 +20,7 @@ from hydra import compose, initialize_config_dir
 from omegaconf import OmegaConf
 
 from pipeline.study.config import SCHEMA_KEY, StudyConfig, schema_id
-from robot.schema import schema_defaults
+from robot.schema import ConfigError, schema_defaults
 
 ROOT = Path(__file__).resolve().parents[2]
 CONF = ROOT / "conf"
@@ -41,9 +41,19 @@ def schema_text() -> str:
 
 
 def composed(overrides: list[str] | None = None) -> dict:
-    """``conf/`` composed by Hydra (with ``overrides``), as plain data."""
-    with initialize_config_dir(config_dir=str(CONF), version_base="1.3"):
-        cfg = compose(config_name="config", overrides=overrides or [])
+    """``conf/`` composed by Hydra (with ``overrides``), as plain data; an override Hydra cannot apply (no
+    such parameter or group option, bad syntax) is a ``ConfigError`` of one line naming it."""
+    from hydra.errors import HydraException
+    from omegaconf.errors import OmegaConfBaseException
+
+    try:
+        with initialize_config_dir(config_dir=str(CONF), version_base="1.3"):
+            cfg = compose(config_name="config", overrides=overrides or [])
+    except (HydraException, OmegaConfBaseException) as err:
+        first = str(err).strip().splitlines()[0] if str(err).strip() else type(err).__name__
+        raise ConfigError(
+            f"{first} (every parameter, its default and range: conf/schema.yaml; the groups: conf/)"
+        ) from None
     return OmegaConf.to_container(cfg, resolve=True)
 
 
