@@ -82,5 +82,6 @@ def test_failing_simulation_is_a_result():
 @pytest.mark.integration
 @pytest.mark.parametrize("speed", [0.5, 1.5, 2.5])
 def test_thirty_strides_at_the_paper_speeds(speed):
-    spec = RunSpec(speed=speed, controller=IMPULSE)
+    """The study's run at each of the paper's speeds: the reference controller on the A1's actuator."""
+    spec = study_spec(speed=speed)
     check_bound(simulate(spec), spec, 30)
