@@ -18,11 +18,10 @@ from __future__ import annotations
 import argparse
 import sys
 from collections.abc import Callable
-from pathlib import Path
 
 from controller.gait import Gait
 from pipeline.analysis.sweeps import GAIT_PARAMETERS
-from pipeline.study import MachineError
+from pipeline.study import MachineError, read_params_file
 from pipeline.study.design import SweepSpec
 from robot.schema import ConfigError, validate
 
@@ -58,22 +57,11 @@ def run_stage(description: str, flags: list[str], body: Callable[[argparse.Names
 
 
 def read_params(path: str) -> dict:
-    """A params file as plain data: one line naming the file (and the line) where it is missing, not YAML,
-    empty or not a mapping.  The stages that simulate check its schema too (``pipeline.study.config.
-    load_params``); the report stages read only ``gait`` and ``sweep``, each validated by its dataclass."""
-    import yaml
-
-    try:
-        data = yaml.safe_load(Path(path).read_text())
-    except FileNotFoundError:
-        raise ConfigError(f"params file {path} does not exist (./run params writes params.yaml)") from None
-    except yaml.YAMLError as err:
-        mark = getattr(err, "problem_mark", None)
-        where = f" line {mark.line + 1}" if mark is not None else ""
-        raise ConfigError(f"params file {path}{where}: not valid YAML ({getattr(err, 'problem', err)})") from None
-    if not isinstance(data, dict):
-        raise ConfigError(f"params file {path} is empty or not a mapping of configuration sections")
-    return data
+    """A params file as plain data (``pipeline.study.read_params_file``: one line naming the file where it is
+    missing, not YAML, empty or not a mapping).  The stages that simulate check its schema too
+    (``pipeline.study.config.load_params``); the report stages read only ``gait`` and ``sweep``, each
+    validated by its dataclass."""
+    return read_params_file(path)
 
 
 def report_config(path: str) -> tuple[dict[str, float], SweepSpec]:

@@ -341,25 +341,10 @@ def load_params(path: str | Path) -> StudyConfig:
     """The validated ``StudyConfig`` of a params file (params.yaml, or one ``./run params --out`` wrote); a
     ``ConfigError`` of one line where the file is missing, not YAML (its line), empty, of another schema or
     holds a bad value."""
-    import yaml
+    from pipeline.study import read_params_file
 
     path = Path(path)
-    try:
-        text = path.read_text()
-    except FileNotFoundError:
-        raise ConfigError(f"params file {path} does not exist (./run params writes params.yaml)") from None
-    except OSError as err:
-        raise ConfigError(f"params file {path} cannot be read: {err.strerror}") from None
-    try:
-        data = yaml.safe_load(text)
-    except yaml.YAMLError as err:
-        mark = getattr(err, "problem_mark", None)
-        where = f" line {mark.line + 1}" if mark is not None else ""
-        raise ConfigError(f"params file {path}{where}: not valid YAML ({getattr(err, 'problem', err)})") from None
-    if data is None:
-        raise ConfigError(f"params file {path} is empty (./run params writes params.yaml)")
-    if not isinstance(data, dict):
-        raise ConfigError(f"params file {path} must be a mapping of configuration sections")
+    data = read_params_file(path)
     found, expected = data.get(SCHEMA_KEY), schema_id()
     if found != expected:
         said = f"schema {found}" if found is not None else "no schema key"

@@ -88,6 +88,10 @@ def _leave_interrupts_to_the_sweep() -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
+def _complete(out_dir: Path, names: list[str]) -> int:
+    return sum(is_complete(out_dir / n) for n in names)
+
+
 def _stop(pool: ProcessPoolExecutor) -> None:
     """Stop a pool's workers now (their runs under way are lost: each writes its folder atomically at its
     end) and the pending runs with them."""
@@ -217,18 +221,16 @@ def run_many(
             except KeyboardInterrupt:
                 _stop(pool)
                 bar.close()
-                done = sum(is_complete(out_dir / n) for n in names)
                 raise Interrupted(
-                    f"interrupted: {done} of {total} runs complete in {out_dir}, the runs under way stopped and "
-                    "nothing of them kept; the same command resumes"
+                    f"interrupted: {_complete(out_dir, names)} of {total} runs complete in {out_dir}, the runs "
+                    "under way stopped and nothing of them kept; the same command resumes"
                 ) from None
             except MachineError as err:
                 pool.shutdown(wait=True, cancel_futures=True)
                 bar.close()
-                done = sum(is_complete(out_dir / n) for n in names)
                 raise MachineError(
-                    f"{err}; the sweep stopped with {done} of {total} runs complete (the same command "
-                    "resumes once the fault is gone)"
+                    f"{err}; the sweep stopped with {_complete(out_dir, names)} of {total} runs complete (the "
+                    "same command resumes once the fault is gone)"
                 ) from None
         pending = [n for n in pending if not is_complete(out_dir / n)]
         if not broken:
