@@ -182,3 +182,24 @@ def test_the_tiny_study_is_one_word():
     study = study_from_config(tiny)
     assert study.protocol.record_strides == 4 and study.sweep.speeds == (0.5,)
     assert len(sweep_specs_from_config(tiny)) <= 5 and study.treadmill.duty_factor.start == 0.22
+
+
+def test_a_same_size_edit_of_a_run_folder_is_recomputed_with_the_reason(tmp_path, capsys):
+    from pipeline.study.runs import incomplete
+
+    (name,) = sweep.run_many([SPEC], tmp_path, workers=1, log="none", quiet=True, warm=False)
+    folder = tmp_path / name
+    original = {f.name: f.read_bytes() for f in folder.iterdir()}
+    energy = folder / "energy.csv"
+    text = energy.read_text()
+    digit = next(i for i, c in enumerate(text) if c.isdigit() and i > text.index("\n"))
+    energy.write_text(text[:digit] + str((int(text[digit]) + 1) % 10) + text[digit + 1 :])  # one digit
+    assert incomplete(folder) == "energy.csv changed since it was written (its SHA-256)"
+    sweep.run_many([SPEC], tmp_path, workers=1, log="none", quiet=False, warm=False)
+    assert f"recomputing {name} (energy.csv changed since it was written" in capsys.readouterr().out
+    assert {f.name: f.read_bytes() for f in folder.iterdir() if f.name != "timing.json"} == {
+        k: v for k, v in original.items() if k != "timing.json"
+    }
+    meta = folder / "meta.json"
+    meta.write_bytes(b"x" * meta.stat().st_size)  # same-size garbage
+    assert incomplete(folder) == "meta.json changed since it was written (its SHA-256)"

@@ -72,9 +72,11 @@ def write_run(
         if log == "record":
             frame = frame[frame["phase"] >= PHASES.index("settle")]
         frame.reset_index(drop=True).to_parquet(tmp / "log.parquet", compression="zstd", index=False)
-    # the completeness marker: every file's size, checked on resume; then the clocks, which it leaves out
+    # the completeness marker: every file's size and SHA-256, checked on resume; then the clocks, which it
+    # leaves out
     files = {p.name: p.stat().st_size for p in sorted(tmp.iterdir())}
-    (tmp / MARKER).write_text(json.dumps({"files": files}, sort_keys=True) + "\n")
+    digests = {p.name: _sha256(p) for p in sorted(tmp.iterdir())}
+    (tmp / MARKER).write_text(json.dumps({"files": files, "sha256": digests}, sort_keys=True) + "\n")
     (tmp / TIMING).write_text(json.dumps(clocks, indent=2, sort_keys=True) + "\n")
     if final.exists():
         shutil.rmtree(final)
@@ -91,10 +93,17 @@ TIMING = "timing.json"
 CLOCKS = ("wall_time_s", "timing_s")
 
 
+def _sha256(path: Path) -> str:
+    import hashlib
+
+    return hashlib.sha256(path.read_bytes()).hexdigest()
+
+
 def incomplete(path: str | Path) -> str:
     """Why a run folder is not a complete run ("" if it is): no folder, no completeness marker (a
-    folder of an older code or a write that stopped), or a file missing or of another size than written
-    (truncated or corrupted since)."""
+    folder of an older code or a write that stopped), or a file missing, of another size or with other
+    content than written (truncated, corrupted or edited since: its SHA-256; folders written before the
+    marker held hashes are checked by size)."""
     path = Path(path)
     if not path.is_dir():
         return "not run"
@@ -102,8 +111,9 @@ def incomplete(path: str | Path) -> str:
     if not marker.is_file():
         return f"no {MARKER}"
     try:
-        files = json.loads(marker.read_text())["files"]
-    except (ValueError, KeyError, OSError):
+        written = json.loads(marker.read_text())
+        files, digests = written["files"], written.get("sha256", {})
+    except (ValueError, KeyError, OSError, AttributeError, TypeError):
         return f"{MARKER} unreadable"
     for name, size in files.items():
         f = path / name
@@ -111,6 +121,8 @@ def incomplete(path: str | Path) -> str:
             return f"{name} missing"
         if f.stat().st_size != size:
             return f"{name} is {f.stat().st_size} bytes, {size} were written"
+        if name in digests and _sha256(f) != digests[name]:
+            return f"{name} changed since it was written (its SHA-256)"
     return ""
 
 
