@@ -18,7 +18,7 @@ SUFFIXES = (".py", ".md", ".yaml", ".toml", ".cfg")
 PATH = re.compile(r"(?<![\w./-])((?:robot|controller|pipeline|conf|docs|tests|tools|gaitmap|sensitivity)/[\w./-]*\w)")
 SECTION = re.compile(r"(docs/[\w-]+\.md)`?,\s*\n?\s*(?:#\s*)?\"([^\"]+)\"")
 GENERATED = ("data/", "reports/", "outputs/")
-OUTSIDE = re.compile(r"shared/reference|controller\.md section|a1_model\.md|hardware_logs\.md|\.\./shared")
+OUTSIDE = re.compile(r"shared[/]reference|controller\.md section|a1_model\.md|hardware_logs\.md|\.\.[/]shared")
 
 
 def _files() -> list[str]:
