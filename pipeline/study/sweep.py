@@ -83,8 +83,9 @@ class Interrupted(KeyboardInterrupt):
 
 
 def _leave_interrupts_to_the_sweep() -> None:
-    """In a worker: Ctrl-C (SIGINT to the terminal's process group) is the sweep's to handle, which stops
-    the workers itself (``_stop``), so that no worker dies half-way through writing."""
+    """In a worker: Ctrl-C (SIGINT to the terminal's process group) is the sweep's to handle: it stops the
+    workers itself (``_stop``) and says once what finished; a run under way is lost whole, since each run
+    folder is written atomically at its end."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
