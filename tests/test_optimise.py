@@ -167,15 +167,13 @@ def test_the_trials_go_where_the_sweeps_runs_go(monkeypatch, tmp_path):
     assert seen == [("local", 2), ("slurm", 16)]
 
 
-def test_the_optimiser_command_refuses_slurm_where_there_is_none(capsys):
-    import shutil
-
+def test_the_optimiser_command_refuses_slurm_where_there_is_none(capsys, monkeypatch):
     import pytest
 
+    import pipeline.study.sweep
     from pipeline.optimise.gaits import main
 
-    if shutil.which("sbatch"):
-        pytest.skip("this machine has SLURM")
+    monkeypatch.setattr(pipeline.study.sweep, "slurm_available", lambda: False)  # as on a machine without it
     with pytest.raises(SystemExit) as stop:
         main(["--speed", "1.8", "sweep.launcher=slurm"])
     assert stop.value.code == 2 and "sweep.launcher=slurm needs a SLURM cluster" in capsys.readouterr().err

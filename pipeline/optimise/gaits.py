@@ -260,6 +260,7 @@ def main(argv=None) -> None:
     parser.add_argument("--confirm", type=_count(1), default=3, help="best points re-run with replicates")
     parser.add_argument("overrides", nargs="*", help="configuration overrides (Hydra syntax, as gait-run)")
     args = parser.parse_args(argv)
+    from pipeline.study import MachineError
     from pipeline.study.config import ConfigError, study_from_config
     from pipeline.study.params import composed
     from pipeline.study.sweep import check_launcher
@@ -288,7 +289,17 @@ def main(argv=None) -> None:
         )
     )
     workers = study_cfg.gait_map.workers
-    study, best, _ = optimise(study_cfg, args.speed, args.gait, out, args.trials, args.seed, workers=workers)
+    try:
+        study, best, _ = optimise(study_cfg, args.speed, args.gait, out, args.trials, args.seed, workers=workers)
+    except MachineError as err:
+        print(f"machine error: {err}", file=sys.stderr)
+        sys.exit(3)
+    except KeyboardInterrupt as err:  # trials under way stay in the journal, asked again on resuming
+        print(
+            f"{err or 'interrupted'}; the same command resumes the study from {out / 'studies.journal'}",
+            file=sys.stderr,
+        )
+        sys.exit(130)
     if best is None:
         print("no faithful run found")
         return

@@ -5,8 +5,17 @@ Why Optuna's TPE sampler, driven from a stage (``pipeline.stages.optimise``) rat
 sweeper: the sweeper 1.3 pins optuna < 3 and runs one Hydra job per trial (a process start and a
 configuration composition per run), while a batch of trials here is one call of the sweep's worker pool;
 TPE takes a constraint (CMA-ES does not), so a failed or unfaithful run is a violation, not a made-up
-cost.  The study lives in a journal file (``JournalFileBackend``): a killed optimisation resumes where it
-stopped, and several processes may append to one study.
+cost.
+
+The study lives in a journal file (``JournalFileBackend``, appended under its lock): a killed optimisation
+resumes where it stopped, and several processes (two shells, the tasks of a cluster array) may run one
+study at once.  Each trial under way carries its owner (host, process) and a heartbeat, written every
+``HEARTBEAT_S`` seconds while it is evaluated (Optuna's ``BaseHeartbeat`` on the journal storage).  A
+trial under way whose owner is a dead process of this host, or whose heartbeat is older than
+``GRACE_S``, is stale: Optuna's ``fail_stale_trials`` fails it and its point is asked again.  The live
+trials of other processes are left alone and counted as pending, so that processes sharing a study stop at
+its number of trials together.  A journal is checked before it is read (``check_journal``): a record cut
+off by a killed write is dropped, a line that is not a record is an error naming the file and the line.
 
 The objective is a batch function ``evaluate([params, ...]) -> [(value, violation), ...]``: ``value`` the
 cost (any finite number for an infeasible point), ``violation`` <= 0 when the point is feasible.
@@ -14,16 +23,153 @@ cost (any finite number for an infeasible point), ``violation`` <= 0 when the po
 
 from __future__ import annotations
 
+import json
 import logging
-from collections.abc import Callable, Sequence
+import os
+import socket
+import threading
+import time
+import uuid
+import warnings
+from collections.abc import Callable, Iterator, Sequence
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 
 import optuna
-from optuna.storages import JournalStorage
-from optuna.storages.journal import JournalFileBackend
+from optuna.exceptions import UpdateFinishedTrialError
+from optuna.storages import JournalStorage, fail_stale_trials
+from optuna.storages._heartbeat import BaseHeartbeat  # the documented base of a heartbeat storage
+from optuna.storages.journal import JournalFileBackend, JournalFileSymlinkLock
+from optuna.trial import FrozenTrial, TrialState
+
+from pipeline.study import MachineError
 
 Evaluate = Callable[[list[dict]], list[tuple[float, float]]]
+
+#: seconds between the heartbeats of a trial under way
+HEARTBEAT_S = 10.0
+#: seconds without a heartbeat after which a trial under way is stale (its owner gone)
+GRACE_S = 60.0
+#: this process's name in the journal: host, process id and a token (process ids are reused)
+OWNER = f"{socket.gethostname()}:{os.getpid()}:{uuid.uuid4().hex[:8]}"
+
+
+class JournalError(MachineError):
+    """A journal file that cannot be read as Optuna's journal (a fault of the disk or of a hand, not of
+    the robot)."""
+
+
+def check_journal(path: Path) -> None:
+    """Check every record of the journal ``path`` before Optuna replays it.  A last line without its end
+    (a write cut off when its process was killed) is dropped under the journal's lock, with a line
+    saying so; the trial it recorded is asked again.  Any other line that is not a JSON record with an
+    ``op_code`` raises ``JournalError`` naming the file and the line."""
+    if not path.exists() or path.stat().st_size == 0:
+        return
+    data = path.read_bytes()
+    if not data.endswith(b"\n"):
+        lock = JournalFileSymlinkLock(str(path))
+        lock.acquire()  # the lock of Optuna's appends: no write is under way while the file is cut
+        try:
+            data = path.read_bytes()
+            cut = data.rfind(b"\n") + 1
+            if cut < len(data):
+                with open(path, "r+b") as f:
+                    f.truncate(cut)
+                    os.fsync(f.fileno())
+                print(
+                    f"journal {path}: its last line ({len(data) - cut} bytes) was cut off by a killed write;"
+                    " dropped, its trial is asked again",
+                    flush=True,
+                )
+                data = data[:cut]
+        finally:
+            lock.release()
+    for number, line in enumerate(data.splitlines(), start=1):
+        try:
+            record = json.loads(line)
+        except (json.JSONDecodeError, UnicodeDecodeError) as err:
+            raise JournalError(f"journal {path} line {number}: not a journal record ({err})") from None
+        if not isinstance(record, dict) or not isinstance(record.get("op_code"), int):
+            raise JournalError(f"journal {path} line {number}: not a journal record (no op_code)")
+
+
+def _owner_is_dead(owner: str) -> bool:
+    """Whether ``owner`` (``OWNER`` of some process) is a process of this host that no longer runs."""
+    host, _, rest = owner.partition(":")
+    pid_text, _, token = rest.partition(":")
+    if host != socket.gethostname() or not pid_text.isdigit():
+        return False  # another host's process: its heartbeat decides
+    if owner == OWNER:
+        return False
+    pid = int(pid_text)
+    if pid == os.getpid():
+        return True  # this process id, another token: a process before this one, gone
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return True
+    except PermissionError:
+        return False
+    return False
+
+
+class SharedJournalStorage(JournalStorage, BaseHeartbeat):
+    """Optuna's journal storage with a heartbeat: a trial's heartbeat is a system attribute in the journal,
+    so every process reading the journal sees it."""
+
+    def __init__(self, path: Path, heartbeat_s: float = HEARTBEAT_S, grace_s: float = GRACE_S) -> None:
+        super().__init__(JournalFileBackend(str(path)))
+        self.heartbeat_s, self.grace_s = heartbeat_s, grace_s
+
+    def record_heartbeat(self, trial_id: int) -> None:
+        self.set_trial_system_attr(trial_id, "heartbeat", time.time())
+
+    def is_stale(self, trial: FrozenTrial, now: float) -> bool:
+        owner = trial.system_attrs.get("owner")
+        if owner is not None and _owner_is_dead(owner):
+            return True
+        start = trial.datetime_start.timestamp() if trial.datetime_start else now
+        return now - trial.system_attrs.get("heartbeat", start) > self.grace_s
+
+    def _get_stale_trial_ids(self, study_id: int) -> list[int]:
+        now = time.time()
+        running = self.get_all_trials(study_id, deepcopy=False, states=(TrialState.RUNNING,))
+        return [t._trial_id for t in running if self.is_stale(t, now)]
+
+    def get_heartbeat_interval(self) -> int | None:
+        return max(1, round(self.heartbeat_s))
+
+    def get_heartbeat_stale_trial_callback(self) -> Callable[[optuna.Study, FrozenTrial], None] | None:
+        def ask_again(study: optuna.Study, trial: FrozenTrial) -> None:
+            if trial.params:
+                study.enqueue_trial(trial.params)
+            print(f"  trial {trial.number} of {study.study_name}: its process is gone; its point is asked again")
+
+        return ask_again
+
+
+@contextmanager
+def _heartbeat(storage: SharedJournalStorage, trials: Sequence[optuna.Trial]) -> Iterator[None]:
+    """Beat for ``trials`` every ``storage.heartbeat_s`` seconds while the block runs."""
+    stop = threading.Event()
+
+    def beat() -> None:
+        while not stop.wait(storage.heartbeat_s):
+            for t in trials:
+                try:
+                    storage.record_heartbeat(t._trial_id)
+                except UpdateFinishedTrialError:
+                    pass  # failed as stale by another process meanwhile; its tell says so
+
+    thread = threading.Thread(target=beat, daemon=True, name="optuna-heartbeat")
+    thread.start()
+    try:
+        yield
+    finally:
+        stop.set()
+        thread.join()
 
 
 @dataclass(frozen=True)
@@ -41,17 +187,29 @@ def _suggest(trial: optuna.Trial, d: Dimension):
     return trial.suggest_float(d.name, d.low, d.high, step=d.step)
 
 
-def open_study(path: Path, name: str, seed: int, startup_trials: int = 10) -> optuna.Study:
-    """The study ``name`` in the journal file ``path`` (created, or loaded to resume)."""
+def open_study(
+    path: Path,
+    name: str,
+    seed: int,
+    startup_trials: int = 10,
+    heartbeat_s: float = HEARTBEAT_S,
+    grace_s: float = GRACE_S,
+) -> optuna.Study:
+    """The study ``name`` in the journal file ``path`` (created, or loaded to resume), the journal checked
+    first (``check_journal``)."""
     path.parent.mkdir(parents=True, exist_ok=True)
-    storage = JournalStorage(JournalFileBackend(str(path)))
+    check_journal(path)
+    storage = SharedJournalStorage(path, heartbeat_s, grace_s)
     optuna.logging.set_verbosity(logging.WARNING)
     # an existing study is loaded, not created with load_if_exists: that appends a creation record to the
     # journal on every opening, so a study read back would change its journal file
     if name in {s.study_name for s in storage.get_all_studies()}:
         study = optuna.load_study(study_name=name, storage=storage)
     else:
-        study = optuna.create_study(study_name=name, storage=storage, direction="minimize")
+        try:
+            study = optuna.create_study(study_name=name, storage=storage, direction="minimize")
+        except optuna.exceptions.DuplicatedStudyError:  # another process created it meanwhile
+            study = optuna.load_study(study_name=name, storage=storage)
     # the violation is the trial's constraint (Trial.set_constraint): TPE ranks feasible trials first.  A
     # resumed study's sampler is seeded past the trials it holds, or its random start-up points would repeat
     # the first ones; the same journal and seed still give the same points.
@@ -60,6 +218,24 @@ def open_study(path: Path, name: str, seed: int, startup_trials: int = 10) -> op
 
 
 Progress = Callable[[int, int, float | None], None]  # (trials done, trials wanted, best feasible value)
+
+
+@contextmanager
+def _quiet() -> Iterator[None]:
+    # Optuna warns that a heartbeat storage is meant for Study.optimize (the heartbeat here is this
+    # module's own, ``_heartbeat``) and that fail_stale_trials is experimental (stable since Optuna 2.9)
+    with warnings.catch_warnings():
+        warnings.filterwarnings("ignore", message="Heartbeat of storage")
+        warnings.filterwarnings("ignore", category=optuna.exceptions.ExperimentalWarning)
+        yield
+
+
+def _ask(study: optuna.Study) -> optuna.Trial:
+    with _quiet():
+        trial = study.ask()
+    study._storage.set_trial_system_attr(trial._trial_id, "owner", OWNER)
+    study._storage.record_heartbeat(trial._trial_id)
+    return trial
 
 
 def minimise(
@@ -73,33 +249,45 @@ def minimise(
 ) -> optuna.Study:
     """Run ``study`` until it holds ``trials`` finished trials: ``batch`` points asked at a time, evaluated
     together, told back; ``starts`` (the paper's default, the best point of a sweep) are the first points of
-    a new study."""
+    a new study.  Trials under way in other live processes count as pending: this process waits for them
+    rather than asking past the number wanted."""
+    storage: SharedJournalStorage = study._storage
     if not study.trials:
         for start in starts:
             study.enqueue_trial(start)
-    # trials a killed run left unfinished are asked again
-    for t in study.get_trials(deepcopy=False, states=(optuna.trial.TrialState.RUNNING,)):
-        study.enqueue_trial(t.params)
-        study.tell(t.number, state=optuna.trial.TrialState.FAIL)
     while True:
-        done = len(study.get_trials(deepcopy=False, states=(optuna.trial.TrialState.COMPLETE,)))
-        if done >= trials:
+        with _quiet():
+            fail_stale_trials(study)  # trials of a killed process: failed, their points asked again
+        complete = len(study.get_trials(deepcopy=False, states=(TrialState.COMPLETE,)))
+        if complete >= trials:
             return study
-        asked = [study.ask() for _ in range(min(batch, trials - done))]
+        pending = len(study.get_trials(deepcopy=False, states=(TrialState.RUNNING,)))
+        n = min(batch, trials - complete - pending)
+        if n <= 0:  # the rest is under way in other processes
+            time.sleep(storage.heartbeat_s / 2)
+            continue
+        asked = [_ask(study) for _ in range(n)]
         points = [{d.name: _suggest(t, d) for d in space} for t in asked]
-        for t, (value, violation) in zip(asked, evaluate(points), strict=True):
-            t.set_constraint("violation", float(violation))
-            study.tell(t, float(value))
+        with _heartbeat(storage, asked):
+            results = evaluate(points)
+        told = 0
+        for t, (value, violation) in zip(asked, results, strict=True):
+            try:
+                t.set_constraint("violation", float(violation))
+                study.tell(t, float(value))
+                told += 1
+            except UpdateFinishedTrialError:
+                # another process took this trial for stale (this one paused past the grace period) and
+                # asked its point again: the result is dropped, the point's new trial counts
+                print(f"  trial {t.number} of {study.study_name}: failed as stale by another process; not told")
         if progress is not None:
             best = best_feasible(study)
-            progress(done + len(asked), trials, best[0][1] if best else None)
+            progress(complete + told, trials, best[0][1] if best else None)
 
 
 def best_feasible(study: optuna.Study, k: int = 1) -> list[tuple[dict, float]]:
     """The ``k`` best feasible finished trials as (params, value), best first; [] if there is none."""
-    ok = [
-        t for t in study.get_trials(deepcopy=False, states=(optuna.trial.TrialState.COMPLETE,)) if violation(t) <= 0.0
-    ]
+    ok = [t for t in study.get_trials(deepcopy=False, states=(TrialState.COMPLETE,)) if violation(t) <= 0.0]
     ok.sort(key=lambda t: t.value)
     return [(t.params, t.value) for t in ok[:k]]
 
