@@ -203,3 +203,36 @@ def test_a_same_size_edit_of_a_run_folder_is_recomputed_with_the_reason(tmp_path
     meta = folder / "meta.json"
     meta.write_bytes(b"x" * meta.stat().st_size)  # same-size garbage
     assert incomplete(folder) == "meta.json changed since it was written (its SHA-256)"
+
+
+def test_a_folder_whose_files_run_code_must_be_this_users_alone(tmp_path):
+    import os
+    import stat
+
+    from pipeline.study import private_folder
+
+    made = tmp_path / "cache" / "numba"
+    private_folder(made)  # made, readable by its owner only
+    assert stat.S_IMODE(made.stat().st_mode) == 0o700
+    shared = tmp_path / "shared"
+    shared.mkdir()
+    os.chmod(shared, 0o777)
+    with pytest.raises(MachineError) as err:
+        private_folder(shared)
+    assert (
+        str(err.value) == f"folder {shared} is writable by others (mode drwxrwxrwx): its files would run as "
+        f"this user's code; chmod go-w {shared}"
+    )
+    os.chmod(shared, 0o755)
+    private_folder(shared)  # readable by others is fine: nothing there can be changed by them
+
+
+def test_a_sweep_refuses_a_numba_cache_others_can_write(tmp_path, monkeypatch):
+    import os
+
+    cache = tmp_path / "numba"
+    cache.mkdir()
+    os.chmod(cache, 0o775)
+    monkeypatch.setenv("NUMBA_CACHE_DIR", str(cache))
+    with pytest.raises(MachineError, match=f"folder {cache} is writable by others"):
+        sweep.run_many([SPEC], tmp_path / "out", workers=1, log="none", quiet=True, warm=False)

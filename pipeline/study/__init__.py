@@ -7,6 +7,34 @@ class MachineError(RuntimeError):
     complete runs once the fault is gone."""
 
 
+def private_folder(path) -> None:
+    """Make the folder ``path`` (mode 0700) or check the one there: owned by this user and writable by no
+    one else.  For the folders whose files run code when they are loaded (numba's compiled kernels, which
+    numba reads with pickle; submitit's job pickles) or sign what does (the warm starts' key): anyone who
+    can write there could run code as this user.  A ``MachineError`` of one line naming the folder and the
+    fix where the check fails."""
+    import os
+    import stat
+    from pathlib import Path
+
+    path = Path(path)
+    try:
+        path.mkdir(mode=0o700, parents=True, exist_ok=True)
+        info = path.stat()
+    except OSError as err:
+        raise MachineError(f"folder {path} cannot be made: {err.strerror}") from None
+    if info.st_uid != os.getuid():
+        raise MachineError(
+            f"folder {path} belongs to user id {info.st_uid}, not this user ({os.getuid()}): its files would run "
+            "as this user's code; remove it (it is a cache) or use a clone of your own"
+        )
+    if info.st_mode & (stat.S_IWGRP | stat.S_IWOTH):
+        raise MachineError(
+            f"folder {path} is writable by others (mode {stat.filemode(info.st_mode)}): its files would run as "
+            f"this user's code; chmod go-w {path}"
+        )
+
+
 def read_params_file(path) -> dict:
     """A params file as plain data; a ``robot.schema.ConfigError`` of one line naming the file (and the line)
     where it is missing, unreadable, not YAML, empty or not a mapping."""

@@ -30,7 +30,7 @@ from controller.gait import Gait
 from pipeline.analysis.energetics import EnergySettings
 from pipeline.analysis.faithful import FaithfulCriteria, judge
 from pipeline.sim.simulate import RunResult, RunSpec, simulate
-from pipeline.study import MachineError, warmstart
+from pipeline.study import MachineError, private_folder, warmstart
 from pipeline.study.runs import (
     energy_of,
     incomplete,
@@ -156,7 +156,8 @@ def run_many(
     them in ``workers`` processes here; "slurm" submits them as a SLURM job array through submitit with
     the multirun launcher's settings (``conf/hydra/launcher/cluster.yaml``); "submitit_local" takes the
     same code path on this machine (submitit's local executor, for tests).  A cluster job that dies or
-    runs out of time is a failed run with the reason.
+    runs out of time is a fault of the cluster: its run is not kept, and the sweep stops with a
+    ``MachineError`` once the array's other jobs are done.
 
     A worker process that dies (killed by a signal, or a crash of native code) breaks the process pool:
     the runs that were running then are each run again alone, and one whose process dies again is
@@ -165,6 +166,8 @@ def run_many(
     warm_folder = str(warmstart.WARM_DIR if warm is True else warm) if warm else None
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
+    if os.environ.get("NUMBA_CACHE_DIR"):  # numba loads its cached kernels with pickle
+        private_folder(os.environ["NUMBA_CACHE_DIR"])
     named = {}
     for spec in specs:
         named.setdefault(run_name(spec), spec)
@@ -206,7 +209,10 @@ def run_many(
 
     pending = list(todo)
     if launcher != "local" and pending:
-        _run_on_submitit(pending, args_of, finished, named, out_dir, launcher)
+        try:
+            _run_on_submitit(pending, args_of, finished, named, out_dir, launcher, bar.write)
+        finally:
+            bar.close()  # before the stop's message
         pending = []
     while pending:
         broken = False
@@ -296,25 +302,53 @@ def submitit_executor(folder: Path, launcher: str):
     return executor
 
 
-def _run_on_submitit(pending, args_of, finished, named, out_dir: Path, launcher: str) -> None:
-    """The runs ``pending`` as one submitit job array (logs under ``out_dir/.submitit``)."""
+def _run_on_submitit(pending, args_of, finished, named, out_dir: Path, launcher: str, say=print) -> None:
+    """The runs ``pending`` as one submitit job array (logs under ``out_dir/.submitit``).  A job that dies
+    (cancelled, out of time, its node lost) is a fault of the cluster, not of the robot: nothing of its run
+    is kept, the array's other jobs finish, and then the sweep stops with a ``MachineError`` naming the
+    lost runs and their reasons; the same command runs them again."""
     import submitit
 
+    private_folder(out_dir / ".submitit")  # the jobs unpickle what is written there
     executor = submitit_executor(out_dir / ".submitit", launcher)
     columns = list(zip(*(args_of(n) for n in pending), strict=True))
     jobs = executor.map_array(_run_one, *columns)
     name_of = {job.job_id: n for job, n in zip(jobs, pending, strict=True)}
-    for job in submitit.helpers.as_completed(jobs, poll_frequency=2.0):
-        n = name_of[job.job_id]
-        try:
-            outcome = job.result()
-        except Exception as err:  # the job died: killed, out of time, a node lost
-            first = str(err).strip().splitlines()[0] if str(err).strip() else type(err).__name__
-            reason = f"the {launcher} job {job.job_id} died: {first}"
-            write_run(_failed_result(named[n], reason), out_dir, n, log="none")
-            (out_dir / f".running-{n}").unlink(missing_ok=True)
-            outcome = (n, "failed", reason)
-        finished(*outcome)
+    lost = []
+    try:
+        for job in submitit.helpers.as_completed(jobs, poll_frequency=2.0):
+            n = name_of[job.job_id]
+            try:
+                outcome = job.result()
+            except Exception as err:  # the job died
+                first = str(err).strip().splitlines()[0] if str(err).strip() else type(err).__name__
+                lost.append(f"{n} (the {launcher} job {job.job_id} died: {_job_state(job) or first})")
+                say(f"  lost: {lost[-1]}")
+                (out_dir / f".running-{n}").unlink(missing_ok=True)
+                continue
+            finished(*outcome)
+    except KeyboardInterrupt:  # Ctrl-C: the array's jobs are cancelled, not left to run on
+        for job in jobs:
+            job.cancel(check=False)
+        raise Interrupted(
+            f"interrupted: {_complete(out_dir, list(named))} of {len(named)} runs complete in {out_dir}, the "
+            "array's other jobs cancelled and nothing of them kept; the same command resumes"
+        ) from None
+    if lost:
+        raise MachineError(
+            f"{len(lost)} of {len(pending)} cluster jobs died, nothing of their runs kept (first: {lost[0]}); "
+            f"{_complete(out_dir, list(named))} of {len(named)} runs complete, the same command runs the rest"
+        )
+
+
+def _job_state(job) -> str:
+    """The scheduler's state of a dead job ("CANCELLED by 0", "TIMEOUT", "OUT_OF_MEMORY"), or "" where it
+    has none to tell (submitit's local executor, a scheduler that cannot be asked)."""
+    try:
+        state = job.state
+    except Exception:  # the scheduler cannot be asked: the job's own error says what it can
+        return ""
+    return state if state and state not in ("UNKNOWN", "FINISHED", "COMPLETED") else ""
 
 
 def _remove_stale_temporaries(out_dir: Path) -> None:

@@ -39,6 +39,7 @@ import piqp
 
 from pipeline import ROOT
 from pipeline.sim.simulate import RunSpec, prefix_spec, snapshot
+from pipeline.study import private_folder
 from pipeline.study.runs import spec_digest
 
 #: the default cache folder (git-ignored; not a DVC output)
@@ -62,10 +63,10 @@ MAGIC = b"gait-warm-start-1\n"
 
 def _key(path: Path = KEY_FILE) -> bytes:
     """This clone's signing key, made (atomically, mode 0600) when there is none."""
+    private_folder(path.parent)
     try:
         key = path.read_bytes()
     except FileNotFoundError:
-        path.parent.mkdir(parents=True, exist_ok=True)
         tmp = path.with_name(f".{path.name}.{os.getpid()}")
         fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o600)
         with os.fdopen(fd, "wb") as f:
