@@ -42,14 +42,18 @@ WORKER = textwrap.dedent(
         time.sleep(sleep)
         return [((p["x"] - 0.3) ** 2, -1.0) for p in points]
     study = open_study(path, "toy", seed, heartbeat_s=0.2, grace_s=5.0)
+    print("ready", flush=True)
+    go = path.with_suffix(".go")  # a start barrier: processes started together run together
+    while not go.exists() and len(sys.argv) > 5:
+        time.sleep(0.05)
     minimise(study, (Dimension("x", 0.0, 1.0, 0.01),), evaluate, trials, batch=2)
     """
 )
 
 
-def _worker(path: Path, trials: int, seed: int, sleep: float) -> subprocess.Popen:
+def _worker(path: Path, trials: int, seed: int, sleep: float, barrier: bool = False) -> subprocess.Popen:
     return subprocess.Popen(
-        [sys.executable, "-c", WORKER, str(path), str(trials), str(seed), str(sleep)],
+        [sys.executable, "-c", WORKER, str(path), str(trials), str(seed), str(sleep), *(["wait"] if barrier else [])],
         cwd=ROOT,
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
@@ -67,7 +71,11 @@ def _states(path: Path) -> dict[TrialState, list]:
 
 def test_two_optimisers_on_one_journal_account_for_every_trial(tmp_path):
     path = tmp_path / "s.journal"
-    procs = [_worker(path, 12, seed, 0.3) for seed in (1, 2)]
+    # one study is one seed (the study's name carries it): both processes open it with the same one
+    procs = [_worker(path, 12, 1, 0.3, barrier=True) for _ in range(2)]
+    for p in procs:
+        assert p.stdout.readline().strip() == "ready"
+    path.with_suffix(".go").touch()
     for p in procs:
         _, err = p.communicate(timeout=120)
         assert p.returncode == 0, err
@@ -79,12 +87,16 @@ def test_two_optimisers_on_one_journal_account_for_every_trial(tmp_path):
     assert all(t.value == pytest.approx(value(t.params["x"])) for t in done)  # each value its own point's
     owners = {t.system_attrs["owner"] for t in done}
     assert len(owners) == 2  # both processes ran trials
+    # each point once, though both samplers began from one seed: the start point given once, the samplers
+    # seeded apart once they saw each other
+    points = [t.params["x"] for t in done]
+    assert len(set(points)) >= len(points) - 2  # at most the first batch, asked by both at one moment
 
 
 def test_a_killed_optimisers_trials_are_asked_again(tmp_path):
     path = tmp_path / "s.journal"
     proc = _worker(path, 6, 1, 30.0)  # killed in its first evaluation
-    assert proc.stdout.readline().strip() == "evaluating"
+    assert [proc.stdout.readline().strip() for _ in range(2)] == ["ready", "evaluating"]
     proc.kill()
     proc.wait()
     running = _states(path)[TrialState.RUNNING]
@@ -140,6 +152,25 @@ def test_a_record_cut_off_by_a_killed_write_is_dropped(tmp_path, capsys):
     assert path.read_bytes() == whole and len(study.trials) == 4
     minimise(study, SPACE, evaluate, trials=6, batch=2)  # and the study goes on
     assert len(open_study(path, "toy", 1).get_trials(states=(TrialState.COMPLETE,))) == 6
+
+
+def test_a_cut_off_record_is_dropped_before_the_next_append(tmp_path, capsys):
+    # a process killed mid-write while another goes on: the next append must not be glued onto the fragment
+    path = tmp_path / "s.journal"
+    study = open_study(path, "toy", 1)
+    minimise(study, SPACE, evaluate, trials=2, batch=2)
+    whole = path.read_bytes()
+    with open(path, "ab") as f:
+        f.write(b'{"op_code": 5, "worker_id": "x", "tri')
+    minimise(study, SPACE, evaluate, trials=4, batch=2)  # the live process appends on
+    assert "a cut-off record dropped" in capsys.readouterr().out
+    assert path.read_bytes().startswith(whole) and b'"tri{' not in path.read_bytes()
+    assert len(open_study(path, "toy", 1).get_trials(states=(TrialState.COMPLETE,))) == 4
+
+
+def test_the_heartbeat_must_fit_the_grace_period(tmp_path):
+    with pytest.raises(ValueError, match="must be under half the grace period"):
+        SharedJournalStorage(tmp_path / "s.journal", heartbeat_s=40.0, grace_s=60.0)
 
 
 @pytest.mark.parametrize(

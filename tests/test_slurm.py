@@ -27,7 +27,7 @@ pytestmark = pytest.mark.slurm
 
 ROOT = Path(__file__).resolve().parents[1]
 SCRIPT = ROOT / "tools" / "slurm_cluster.sh"
-DAEMONS = ("munged", "mariadbd", "slurmdbd", "slurmctld", "slurmd", "sbatch", "sacct", "scancel")
+DAEMONS = ("munged", "mariadbd", "mariadb", "slurmdbd", "slurmctld", "slurmd", "sbatch", "sacct", "scancel", "squeue")
 # the tiny study on ideal torque sources (as the end-to-end tests): the cluster path is under test here
 SHORT = ["sweep=tiny", "actuator=ideal"]
 
@@ -40,12 +40,14 @@ def cluster(tmp_path_factory):
     if os.geteuid() != 0:
         pytest.skip("the single-node cluster's daemons run as root, and this user is not")
     folder = tmp_path_factory.mktemp("slurm")
-    started = subprocess.run([SCRIPT, "start", folder], capture_output=True, text=True, timeout=300)
-    assert started.returncode == 0, f"the cluster did not start: {started.stderr[-3000:]}"
-    with pytest.MonkeyPatch.context() as env:
-        env.setenv("SLURM_CONF", str(folder / "slurm.conf"))
-        yield folder
-        subprocess.run([SCRIPT, "stop", folder], capture_output=True, timeout=120)
+    try:
+        started = subprocess.run([SCRIPT, "start", folder], capture_output=True, text=True, timeout=300)
+        assert started.returncode == 0, f"the cluster did not start: {started.stderr[-3000:]}"
+        with pytest.MonkeyPatch.context() as env:
+            env.setenv("SLURM_CONF", str(folder / "slurm.conf"))
+            yield folder
+    finally:
+        subprocess.run([SCRIPT, "stop", folder], capture_output=True, timeout=300)
 
 
 def states() -> dict[str, str]:
@@ -85,6 +87,7 @@ def stage(params: Path, out: Path) -> subprocess.CompletedProcess:
 
 
 def test_the_sweep_stage_as_a_job_array_gives_the_local_sweep(cluster, tmp_path):
+    before = set(states())
     tables = {}
     for launcher in ("local", "slurm"):
         params = tmp_path / f"{launcher}.yaml"
@@ -93,7 +96,7 @@ def test_the_sweep_stage_as_a_job_array_gives_the_local_sweep(cluster, tmp_path)
         assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-2000:]
         tables[launcher] = folder_bytes(tmp_path / launcher)
     assert tables["slurm"] == tables["local"]
-    seen = states()
+    seen = {k: v for k, v in states().items() if k not in before}
     print("jobs:", seen)
     assert seen and set(seen.values()) == {"COMPLETED"}
     assert any("_" in job for job in seen)  # array tasks

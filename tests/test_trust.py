@@ -51,6 +51,34 @@ def test_a_planted_snapshot_is_never_unpickled(tmp_path, monkeypatch, capsys):
         assert path.read_bytes().startswith(warmstart.MAGIC) and warmstart._read(path) == data
 
 
+def test_a_refused_key_folder_stops_the_sweep_and_keeps_no_failed_run(tmp_path, monkeypatch):
+    import os
+
+    key = tmp_path / "cache" / "warm_start.key"
+    key.parent.mkdir()
+    os.chmod(key.parent, 0o777)
+    monkeypatch.setattr(warmstart, "KEY_FILE", key)
+    with pytest.raises(MachineError, match="is writable by others"):
+        sweep.run_many([SPEC], tmp_path / "out", workers=1, log="none", quiet=True, warm=tmp_path / "warm")
+    assert not [p for p in (tmp_path / "out").iterdir() if not p.name.startswith(".")]
+    # and where the folder is refused in a worker (checked there too): a machine error, not a failed run
+    monkeypatch.setattr(warmstart, "_key", lambda path=key: (_ for _ in ()).throw(MachineError("refused")))
+    with pytest.raises(MachineError, match="refused"):
+        sweep._run_one("a_run", SPEC, str(tmp_path / "out"), "none", sweep.EnergySettings(), str(tmp_path / "w2"))
+    assert not (tmp_path / "out" / "a_run").exists()
+
+
+@pytest.mark.parametrize("content", [b"\x80\x05garbage", pickle.dumps({"not": "a run"})])
+def test_a_signed_snapshot_that_does_not_load_is_computed_again(tmp_path, monkeypatch, capsys, content):
+    # a cache corrupted before it was signed: a corrupt cache, not a failed run
+    monkeypatch.setattr(warmstart, "_MEMO", warmstart.OrderedDict())
+    path = tmp_path / f"{warmstart.warm_key(SPEC)}.snapshot"
+    path.write_bytes(warmstart._signed(zlib.compress(content)))
+    data = warmstart.warm_start(SPEC, tmp_path)
+    assert "signed but does not load" in capsys.readouterr().err
+    assert data == warmstart.snapshot(SPEC) and warmstart._read(path) == data
+
+
 def test_the_clones_key_is_private_and_kept(tmp_path):
     key_file = tmp_path / "key"
     key = warmstart._key(key_file)
@@ -115,6 +143,85 @@ def test_a_stage_names_the_bad_params_file_and_exits_2(tmp_path, capsys):
     assert err == [
         f"configuration error: params file {tmp_path / 'missing.yaml'} does not exist (./run params writes params.yaml)"
     ]
+
+
+def _params(path, **changes):
+    """A complete params file (the default's) with ``changes``: section -> dict of keys (None: drop the
+    section; a value None inside: drop the key)."""
+    import yaml
+
+    from pipeline.study.params import composed
+
+    data = composed()
+    for section, keys in changes.items():
+        if keys is None:
+            data.pop(section)
+            continue
+        for k, v in keys.items():
+            if v is None:
+                data[section].pop(k)
+            else:
+                data[section][k] = v
+    path.write_text(yaml.safe_dump(data))
+    return path
+
+
+@pytest.mark.parametrize(
+    "changes, message",
+    [
+        ({"actuator": None}, "lacks the section actuator: a params file holds every setting"),
+        ({"gait": {"lead": None}}, "lacks gait.lead: a params file holds every setting"),
+        ({"sweep": {"speeds": []}}, "sweep: speeds must hold at least one speed, got []"),
+    ],
+    ids=["section", "key", "no-speeds"],
+)
+def test_an_incomplete_or_empty_design_is_refused_and_nothing_removed(tmp_path, capsys, changes, message):
+    from pipeline.stages import sweep as stage
+
+    out = tmp_path / "out"
+    kept = out / "runs" / "v0.50_a_run_of_before"
+    kept.mkdir(parents=True)
+    (kept / "meta.json").write_text("{}")
+    (out / "runs.csv").write_text("run\n")
+    with pytest.raises(SystemExit) as end:
+        stage.main(["--params", str(_params(tmp_path / "p.yaml", **changes)), "--out", str(out)])
+    assert end.value.code == 2
+    (line,) = capsys.readouterr().err.strip().splitlines()
+    assert line.startswith("configuration error:") and message in line
+    assert (kept / "meta.json").read_text() == "{}" and (out / "runs.csv").read_text() == "run\n"
+
+
+def test_a_sweep_of_no_runs_removes_no_run_folder(tmp_path):
+    (tmp_path / "a_run").mkdir()
+    assert sweep.prune_runs(tmp_path, []) == 0 and (tmp_path / "a_run").is_dir()
+
+
+def test_a_stage_that_cannot_write_its_output_says_so_in_one_line(tmp_path, capsys):
+    from pipeline.stages import sweep as stage
+
+    blocker = tmp_path / "a_file"
+    blocker.write_text("")
+    with pytest.raises(SystemExit) as end:
+        stage.main(["--params", str(_params(tmp_path / "p.yaml")), "--out", str(blocker / "out")])
+    assert end.value.code == 3
+    (line,) = capsys.readouterr().err.strip().splitlines()
+    assert line == f"machine error: {blocker / 'out' / 'runs'}: Not a directory"
+
+
+@pytest.mark.parametrize(
+    "override, message",
+    [
+        ("gait.dutyfactor=0.3", "no parameter gait.dutyfactor (did you mean gait.duty_factor?)"),
+        ("actuator=nonesuch", "Could not find 'actuator/nonesuch' (options: a1, ideal)"),
+    ],
+)
+def test_an_override_hydra_cannot_apply_is_named_in_one_line(override, message):
+    from pipeline.study.config import ConfigError
+    from pipeline.study.params import composed
+
+    with pytest.raises(ConfigError) as err:
+        composed([override])
+    assert str(err.value).startswith(message) and "\n" not in str(err.value)
 
 
 def test_the_composed_params_carry_this_schema_and_load():
@@ -205,10 +312,11 @@ def test_a_same_size_edit_of_a_run_folder_is_recomputed_with_the_reason(tmp_path
     assert incomplete(folder) == "meta.json changed since it was written (its SHA-256)"
 
 
-def test_a_folder_whose_files_run_code_must_be_this_users_alone(tmp_path):
+def test_a_folder_whose_files_run_code_must_be_this_users_alone(tmp_path, monkeypatch):
     import os
     import stat
 
+    import pipeline.study
     from pipeline.study import private_folder
 
     made = tmp_path / "cache" / "numba"
@@ -225,6 +333,21 @@ def test_a_folder_whose_files_run_code_must_be_this_users_alone(tmp_path):
     )
     os.chmod(shared, 0o755)
     private_folder(shared)  # readable by others is fine: nothing there can be changed by them
+    # group-writable: refused where the group has others in it, not where it is the user's private group
+    os.chmod(shared, 0o775)
+    monkeypatch.setattr(pipeline.study, "_own_group", lambda gid: False)
+    with pytest.raises(MachineError, match="is writable by others"):
+        private_folder(shared)
+    monkeypatch.setattr(pipeline.study, "_own_group", lambda gid: True)
+    private_folder(shared)
+    # every folder it makes is private, whatever the umask
+    old = os.umask(0o002)
+    try:
+        private_folder(tmp_path / "a" / "b" / "c")
+    finally:
+        os.umask(old)
+    for folder in ("a", "a/b", "a/b/c"):
+        assert stat.S_IMODE((tmp_path / folder).stat().st_mode) == 0o700, folder
 
 
 def test_a_sweep_refuses_a_numba_cache_others_can_write(tmp_path, monkeypatch):
@@ -232,7 +355,7 @@ def test_a_sweep_refuses_a_numba_cache_others_can_write(tmp_path, monkeypatch):
 
     cache = tmp_path / "numba"
     cache.mkdir()
-    os.chmod(cache, 0o775)
+    os.chmod(cache, 0o757)
     monkeypatch.setenv("NUMBA_CACHE_DIR", str(cache))
     with pytest.raises(MachineError, match=f"folder {cache} is writable by others"):
         sweep.run_many([SPEC], tmp_path / "out", workers=1, log="none", quiet=True, warm=False)

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # A single-node SLURM cluster on this machine, for the SLURM test tier: MUNGE authentication, a MariaDB
 # accounting database behind slurmdbd (sacct, which submitit reads job states from), slurmctld and one
-# slurmd with this machine's CPUs, all on loopback, all state under DIR.  Needs root and Debian's packages
+# slurmd with this machine's CPUs, addressed on loopback (127.0.0.1), all state under DIR.  Needs root and Debian's packages
 # slurm-wlm, slurmdbd, mariadb-server and munge (`tools/slurm_cluster.sh install`).
 #
 #   tools/slurm_cluster.sh install     Debian's packages (apt-get)
@@ -52,6 +52,8 @@ start() {
         fi
     done
     mkdir -p "$DIR"/{state,spool,db,run}
+    # whatever ends the start early (a failed command, a daemon that does not come up) stops what it started
+    trap 'if [ "${started:-0}" != 1 ]; then echo "slurm_cluster: start failed; stopping what it started" >&2; stop; fi' EXIT
     local host
     host=$(hostname -s)
 
@@ -68,10 +70,12 @@ start() {
 
     # the accounting database
     if [ ! -d "$DIR/db/mysql" ]; then
-        mariadb-install-db --user=root --datadir="$DIR/db" --auth-root-authentication-method=normal >"$DIR/db-install.log" 2>&1
+        mariadb-install-db --user=root --datadir="$DIR/db" --auth-root-authentication-method=normal \
+            >"$DIR/db-install.log" 2>&1 || die "the database could not be made (see $DIR/db-install.log)"
     fi
     mariadbd --user=root --datadir="$DIR/db" --socket="$DIR/run/db.sock" --port=$DB_PORT \
-        --bind-address=127.0.0.1 --pid-file="$DIR/run/db.pid" --log-error="$DIR/db.log" &
+        --bind-address=127.0.0.1 --pid-file="$DIR/run/db.pid" --log-error="$DIR/db.log" \
+        </dev/null >>"$DIR/db.out" 2>&1 &
     wait_for 30 mariadb mariadb --socket="$DIR/run/db.sock" -e "select 1"
     mariadb --socket="$DIR/run/db.sock" -e "CREATE USER IF NOT EXISTS 'slurm'@'127.0.0.1' IDENTIFIED BY 'slurm';
         GRANT ALL ON slurm_acct_db.* TO 'slurm'@'127.0.0.1'; FLUSH PRIVILEGES;"
@@ -79,6 +83,7 @@ start() {
     cat >"$DIR/slurmdbd.conf" <<EOF
 AuthType=auth/munge
 DbdHost=localhost
+DbdAddr=127.0.0.1
 DbdPort=$DBD_PORT
 SlurmUser=root
 StorageType=accounting_storage/mysql
@@ -94,10 +99,11 @@ EOF
 
     # the node as slurmd sees it (CPUs, sockets, memory)
     local node
-    node=$(slurmd -C | head -1)
+    node=$(slurmd -C | head -1) || die "slurmd -C could not describe this node"
+    node="$node NodeAddr=127.0.0.1"
     cat >"$DIR/slurm.conf" <<EOF
 ClusterName=$CLUSTER
-SlurmctldHost=$host
+SlurmctldHost=$host(127.0.0.1)
 SlurmctldPort=$CTLD_PORT
 SlurmdPort=$SLURMD_PORT
 SlurmUser=root
@@ -121,7 +127,7 @@ AccountingStoragePort=$DBD_PORT
 SchedulerType=sched/backfill
 SchedulerParameters=sched_interval=2
 MinJobAge=300
-KillWait=5
+KillWait=2
 $node State=UNKNOWN
 PartitionName=debug Nodes=ALL Default=YES MaxTime=INFINITE State=UP
 EOF
@@ -133,13 +139,25 @@ EOF
     wait_for 30 slurmctld scontrol ping
     slurmd
     wait_for 30 "the node" bash -c "sinfo -h -o %T | grep -qx idle"
+    started=1
     echo "SLURM_CONF=$SLURM_CONF"
 }
 
-stop() {
+stop() { # each daemon asked to end, then waited for (killed after 20 s)
     export SLURM_CONF="$DIR/slurm.conf"
-    for pid in "$DIR"/run/slurmd.pid "$DIR"/run/slurmctld.pid "$DIR"/run/slurmdbd.pid "$DIR"/run/db.pid; do
-        [ -s "$pid" ] && kill "$(cat "$pid")" 2>/dev/null || true
+    local pids=()
+    for file in "$DIR"/run/slurmd.pid "$DIR"/run/slurmctld.pid "$DIR"/run/slurmdbd.pid "$DIR"/run/db.pid; do
+        if [ -s "$file" ]; then
+            pids+=("$(cat "$file")")
+            kill "${pids[-1]}" 2>/dev/null || true
+        fi
+    done
+    for pid in "${pids[@]}"; do
+        for _ in $(seq 80); do
+            kill -0 "$pid" 2>/dev/null || break
+            sleep 0.25
+        done
+        kill -9 "$pid" 2>/dev/null || true
     done
     if [ -e "$DIR/run/munge.started" ] && [ -s /run/munge/munged.pid ]; then
         kill "$(cat /run/munge/munged.pid)" 2>/dev/null || true

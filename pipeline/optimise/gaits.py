@@ -294,6 +294,11 @@ def main(argv=None) -> None:
     except MachineError as err:
         print(f"machine error: {err}", file=sys.stderr)
         sys.exit(3)
+    except OSError as err:  # the journal or the run folders cannot be written
+        from pipeline.stages import os_error
+
+        print(f"machine error: {os_error(err)}", file=sys.stderr)
+        sys.exit(3)
     except KeyboardInterrupt as err:  # trials under way stay in the journal, asked again on resuming
         print(
             f"{err or 'interrupted'}; the same command resumes the study from {out / 'studies.journal'}",

@@ -51,8 +51,21 @@ Evaluate = Callable[[list[dict]], list[tuple[float, float]]]
 HEARTBEAT_S = 10.0
 #: seconds without a heartbeat after which a trial under way is stale (its owner gone)
 GRACE_S = 60.0
+
+
+def _host() -> str:
+    """This host as its processes see it: the host name, its boot and this process id namespace (two
+    containers of one host name have separate process ids; a reboot reuses them)."""
+    try:
+        boot = Path("/proc/sys/kernel/random/boot_id").read_text().strip()[:8]
+        space = os.stat("/proc/self/ns/pid").st_ino
+    except OSError:
+        return socket.gethostname()
+    return f"{socket.gethostname()}/{boot}/{space}"
+
+
 #: this process's name in the journal: host, process id and a token (process ids are reused)
-OWNER = f"{socket.gethostname()}:{os.getpid()}:{uuid.uuid4().hex[:8]}"
+OWNER = f"{_host()}:{os.getpid()}:{uuid.uuid4().hex[:8]}"
 
 
 class JournalError(MachineError):
@@ -99,7 +112,7 @@ def _owner_is_dead(owner: str) -> bool:
     """Whether ``owner`` (``OWNER`` of some process) is a process of this host that no longer runs."""
     host, _, rest = owner.partition(":")
     pid_text, _, token = rest.partition(":")
-    if host != socket.gethostname() or not pid_text.isdigit():
+    if host != _host() or not pid_text.isdigit():
         return False  # another host's process: its heartbeat decides
     if owner == OWNER:
         return False
@@ -115,12 +128,42 @@ def _owner_is_dead(owner: str) -> bool:
     return False
 
 
+class _Backend(JournalFileBackend):
+    """Optuna's journal file, whose appends first drop a last record cut off by a killed write (under the
+    append lock, so no live write is cut): otherwise the next record would be glued onto it and the
+    journal unreadable for every process."""
+
+    def append_logs(self, logs: list[dict]) -> None:
+        lock = self._lock
+        lock.acquire()
+        try:
+            with open(self._file_path, "r+b") as f:
+                size = f.seek(0, os.SEEK_END)
+                if size:
+                    f.seek(max(0, size - 1))
+                    if f.read(1) != b"\n":
+                        f.seek(0)
+                        cut = f.read().rfind(b"\n") + 1
+                        f.truncate(cut)
+                        print(f"journal {self._file_path}: a cut-off record dropped ({size - cut} bytes)")
+                text = "\n".join(json.dumps(log, separators=(",", ":")) for log in logs) + "\n"
+                f.seek(0, os.SEEK_END)
+                f.write(text.encode("utf-8"))
+                f.flush()
+                os.fsync(f.fileno())
+        finally:
+            lock.release()
+
+
 class SharedJournalStorage(JournalStorage, BaseHeartbeat):
     """Optuna's journal storage with a heartbeat: a trial's heartbeat is a system attribute in the journal,
-    so every process reading the journal sees it."""
+    so every process reading the journal sees it.  ``grace_s`` must leave room for two heartbeats and for
+    the 30 s after which Optuna breaks a stalled process's append lock."""
 
     def __init__(self, path: Path, heartbeat_s: float = HEARTBEAT_S, grace_s: float = GRACE_S) -> None:
-        super().__init__(JournalFileBackend(str(path)))
+        if not 0 < heartbeat_s < grace_s / 2:
+            raise ValueError(f"the heartbeat ({heartbeat_s} s) must be under half the grace period ({grace_s} s)")
+        super().__init__(_Backend(str(path)))
         self.heartbeat_s, self.grace_s = heartbeat_s, grace_s
 
     def record_heartbeat(self, trial_id: int) -> None:
@@ -130,7 +173,7 @@ class SharedJournalStorage(JournalStorage, BaseHeartbeat):
         owner = trial.system_attrs.get("owner")
         if owner is not None and _owner_is_dead(owner):
             return True
-        start = trial.datetime_start.timestamp() if trial.datetime_start else now
+        start = trial.datetime_start.timestamp() if trial.datetime_start else 0.0
         return now - trial.system_attrs.get("heartbeat", start) > self.grace_s
 
     def _get_stale_trial_ids(self, study_id: int) -> list[int]:
@@ -145,7 +188,9 @@ class SharedJournalStorage(JournalStorage, BaseHeartbeat):
         def ask_again(study: optuna.Study, trial: FrozenTrial) -> None:
             if trial.params:
                 study.enqueue_trial(trial.params)
-            print(f"  trial {trial.number} of {study.study_name}: its process is gone; its point is asked again")
+            print(
+                f"  trial {trial.number} of {study.study_name}: its process is gone or silent; its point is asked again"
+            )
 
         return ask_again
 
@@ -154,6 +199,7 @@ class SharedJournalStorage(JournalStorage, BaseHeartbeat):
 def _heartbeat(storage: SharedJournalStorage, trials: Sequence[optuna.Trial]) -> Iterator[None]:
     """Beat for ``trials`` every ``storage.heartbeat_s`` seconds while the block runs."""
     stop = threading.Event()
+    failed: list[BaseException] = []
 
     def beat() -> None:
         while not stop.wait(storage.heartbeat_s):
@@ -162,6 +208,9 @@ def _heartbeat(storage: SharedJournalStorage, trials: Sequence[optuna.Trial]) ->
                     storage.record_heartbeat(t._trial_id)
                 except UpdateFinishedTrialError:
                     pass  # failed as stale by another process meanwhile; its tell says so
+                except BaseException as err:  # the journal cannot be written: said after the batch
+                    failed.append(err)
+                    return
 
     thread = threading.Thread(target=beat, daemon=True, name="optuna-heartbeat")
     thread.start()
@@ -170,6 +219,9 @@ def _heartbeat(storage: SharedJournalStorage, trials: Sequence[optuna.Trial]) ->
     finally:
         stop.set()
         thread.join()
+    if failed:
+        err = failed[0]
+        raise MachineError(f"the optimiser's journal cannot be written: {type(err).__name__}: {err}") from err
 
 
 @dataclass(frozen=True)
@@ -203,13 +255,16 @@ def open_study(
     optuna.logging.set_verbosity(logging.WARNING)
     # an existing study is loaded, not created with load_if_exists: that appends a creation record to the
     # journal on every opening, so a study read back would change its journal file
+    created = False
     if name in {s.study_name for s in storage.get_all_studies()}:
         study = optuna.load_study(study_name=name, storage=storage)
     else:
         try:
             study = optuna.create_study(study_name=name, storage=storage, direction="minimize")
+            created = True
         except optuna.exceptions.DuplicatedStudyError:  # another process created it meanwhile
             study = optuna.load_study(study_name=name, storage=storage)
+    study._opened = _Opened(created, seed, startup_trials)
     # the violation is the trial's constraint (Trial.set_constraint): TPE ranks feasible trials first.  A
     # resumed study's sampler is seeded past the trials it holds, or its random start-up points would repeat
     # the first ones; the same journal and seed still give the same points.
@@ -218,6 +273,17 @@ def open_study(
 
 
 Progress = Callable[[int, int, float | None], None]  # (trials done, trials wanted, best feasible value)
+
+
+@dataclass
+class _Opened:
+    """How this process opened its study: whether it created it (and so gives its start points), and the
+    sampler's settings (to seed it apart when other processes share the study)."""
+
+    created: bool
+    seed: int
+    startup_trials: int
+    shared: bool = False
 
 
 @contextmanager
@@ -252,7 +318,10 @@ def minimise(
     a new study.  Trials under way in other live processes count as pending: this process waits for them
     rather than asking past the number wanted."""
     storage: SharedJournalStorage = study._storage
-    if not study.trials:
+    opened = getattr(study, "_opened", _Opened(True, 0, 10))
+    if not study.trials and not opened.created:
+        time.sleep(1.0)  # a process that created the study at the same moment is giving its start points
+    if not study.trials:  # the start points, given once: by the process that created the study
         for start in starts:
             study.enqueue_trial(start)
     while True:
@@ -261,7 +330,13 @@ def minimise(
         complete = len(study.get_trials(deepcopy=False, states=(TrialState.COMPLETE,)))
         if complete >= trials:
             return study
-        pending = len(study.get_trials(deepcopy=False, states=(TrialState.RUNNING,)))
+        running = study.get_trials(deepcopy=False, states=(TrialState.RUNNING,))
+        if not opened.shared and any(t.system_attrs.get("owner") != OWNER for t in running):
+            # another process runs this study: a sampler seeded as its own would propose its points
+            opened.shared = True
+            apart = opened.seed + len(study.trials) + int(OWNER.rsplit(":", 1)[-1], 16)
+            study.sampler = optuna.samplers.TPESampler(seed=apart % 2**31, n_startup_trials=opened.startup_trials)
+        pending = len(running)
         n = min(batch, trials - complete - pending)
         if n <= 0:  # the rest is under way in other processes
             time.sleep(storage.heartbeat_s / 2)
@@ -274,9 +349,12 @@ def minimise(
         for t, (value, violation) in zip(asked, results, strict=True):
             try:
                 t.set_constraint("violation", float(violation))
-                study.tell(t, float(value))
+                frozen = study.tell(t, float(value), skip_if_finished=True)
+            except (UpdateFinishedTrialError, ValueError):
+                frozen = None
+            if frozen is not None and frozen.state == TrialState.COMPLETE:
                 told += 1
-            except UpdateFinishedTrialError:
+            else:
                 # another process took this trial for stale (this one paused past the grace period) and
                 # asked its point again: the result is dropped, the point's new trial counts
                 print(f"  trial {t.number} of {study.study_name}: failed as stale by another process; not told")

@@ -51,9 +51,18 @@ def run_stage(description: str, flags: list[str], body: Callable[[argparse.Names
     except MachineError as err:
         print(f"machine error: {err}", file=sys.stderr)
         sys.exit(3)
+    except OSError as err:  # a path the stage cannot write or read (not a folder, a read-only disk, full)
+        print(f"machine error: {os_error(err)}", file=sys.stderr)
+        sys.exit(3)
     except KeyboardInterrupt as err:  # Ctrl-C: a sweep's says what finished and how to resume
         print(str(err) or "interrupted", file=sys.stderr)
         sys.exit(130)
+
+
+def os_error(err: OSError) -> str:
+    """An ``OSError`` in one line: the path and the system's reason."""
+    where = f"{err.filename}: " if err.filename else ""
+    return f"{where}{err.strerror or err}"
 
 
 def read_params(path: str) -> dict:

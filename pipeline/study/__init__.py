@@ -8,18 +8,26 @@ class MachineError(RuntimeError):
 
 
 def private_folder(path) -> None:
-    """Make the folder ``path`` (mode 0700) or check the one there: owned by this user and writable by no
-    one else.  For the folders whose files run code when they are loaded (numba's compiled kernels, which
-    numba reads with pickle; submitit's job pickles) or sign what does (the warm starts' key): anyone who
-    can write there could run code as this user.  A ``MachineError`` of one line naming the folder and the
-    fix where the check fails."""
+    """Make the folder ``path`` (each folder made, mode 0700) or check the one there: owned by this user and
+    writable by no one else (a group-writable folder passes where the group is the user's own private
+    group, as under Debian's umask 002).  For the folders whose files run code when they are loaded
+    (numba's compiled kernels, which numba reads with pickle; submitit's job pickles) or sign what does
+    (the warm starts' key): anyone who can write there could run code as this user.  A ``MachineError`` of
+    one line naming the folder and the fix where the check fails."""
     import os
     import stat
     from pathlib import Path
 
-    path = Path(path)
+    path = Path(path).absolute()
+    missing = []
+    for folder in (path, *path.parents):
+        if folder.exists():
+            break
+        missing.append(folder)
     try:
-        path.mkdir(mode=0o700, parents=True, exist_ok=True)
+        for folder in reversed(missing):
+            folder.mkdir(exist_ok=True)
+            os.chmod(folder, 0o700)
         info = path.stat()
     except OSError as err:
         raise MachineError(f"folder {path} cannot be made: {err.strerror}") from None
@@ -28,11 +36,24 @@ def private_folder(path) -> None:
             f"folder {path} belongs to user id {info.st_uid}, not this user ({os.getuid()}): its files would run "
             "as this user's code; remove it (it is a cache) or use a clone of your own"
         )
-    if info.st_mode & (stat.S_IWGRP | stat.S_IWOTH):
+    if info.st_mode & stat.S_IWOTH or (info.st_mode & stat.S_IWGRP and not _own_group(info.st_gid)):
         raise MachineError(
             f"folder {path} is writable by others (mode {stat.filemode(info.st_mode)}): its files would run as "
             f"this user's code; chmod go-w {path}"
         )
+
+
+def _own_group(gid: int) -> bool:
+    """Whether ``gid`` is this user's private group: named as the user, with no other members."""
+    import grp
+    import os
+    import pwd
+
+    try:
+        group, user = grp.getgrgid(gid), pwd.getpwuid(os.getuid())
+    except KeyError:
+        return False
+    return group.gr_name == user.pw_name and set(group.gr_mem) <= {user.pw_name}
 
 
 def read_params_file(path) -> dict:

@@ -325,6 +325,13 @@ def _paths(data: Any, prefix: str = "") -> list[str]:
     return [prefix]
 
 
+def schema_paths() -> list[str]:
+    """Every parameter's dotted path (``gait.duty_factor``), sorted."""
+    from robot.schema import plain
+
+    return sorted(p.rstrip(".") for p in _paths(plain(dataclasses.asdict(StudyConfig()))))
+
+
 def schema_id() -> str:
     """The configuration schema's identity: a hash of every parameter's path (not of its value), written into
     params files, so that a file of an older or newer schema is refused instead of being filled in with
@@ -353,7 +360,33 @@ def load_params(path: str | Path) -> StudyConfig:
             "another version of the code (./run params rewrites params.yaml from conf/; ./run params --out "
             f"{path.name} with your overrides rewrites yours)"
         )
+    missing = missing_settings(data)
+    if missing:
+        sections = sorted({m.split(".")[0] for m in missing} - set(data))
+        what = f"the section {sections[0]}" if sections else missing[0]
+        more = len(sections) - 1 if sections else len(missing) - 1
+        raise ConfigError(
+            f"params file {path} lacks {what}{f' and {more} more' if more else ''}: a params file holds every "
+            "setting, or the code's "
+            f"defaults would fill in what it does not say (./run params --out {path.name} writes a complete one)"
+        )
     return study_from_config(data)
+
+
+def missing_settings(data: dict) -> list[str]:
+    """The settings of the schema that the params file's ``data`` does not hold (dotted paths, sorted).  A
+    setting the file holds as a section where the default is empty, or as empty where the default is a
+    section (a grid switched off), counts as held."""
+    held = [p.rstrip(".") for p in _paths({k: v for k, v in data.items() if k not in ("hydra", SCHEMA_KEY)})]
+    held_set = set(held)
+    from robot.schema import plain
+
+    out = []
+    for p in sorted(q.rstrip(".") for q in _paths(plain(dataclasses.asdict(StudyConfig())))):
+        if p in held_set or any(q.startswith(p + ".") or p.startswith(q + ".") for q in held):
+            continue
+        out.append(p)
+    return out
 
 
 def study_from_config(cfg: Any) -> StudyConfig:

@@ -69,3 +69,10 @@ class SweepSpec:
     # runs of Fig. 4 (absolute joint power over one stride): speed and stride durations
     power_speed: Speed = 0.5
     power_stride_durations: tuple[StrideDuration, ...] = (0.14, 0.24, 0.36)
+
+    def __post_init__(self) -> None:
+        # an empty design would be a sweep of no runs, whose clean-up removes every run folder there
+        if not self.speeds:
+            raise ValueError("speeds must hold at least one speed, got []")
+        if not self.power_stride_durations:
+            raise ValueError("power_stride_durations must hold at least one stride duration, got []")

@@ -50,11 +50,37 @@ def composed(overrides: list[str] | None = None) -> dict:
         with initialize_config_dir(config_dir=str(CONF), version_base="1.3"):
             cfg = compose(config_name="config", overrides=overrides or [])
     except (HydraException, OmegaConfBaseException) as err:
-        first = str(err).strip().splitlines()[0] if str(err).strip() else type(err).__name__
-        raise ConfigError(
-            f"{first} (every parameter, its default and range: conf/schema.yaml; the groups: conf/)"
-        ) from None
+        raise ConfigError(_override_error(err)) from None
     return OmegaConf.to_container(cfg, resolve=True)
+
+
+def _override_error(err: Exception) -> str:
+    """Hydra's error for an override it cannot apply, in one line: an unknown parameter named with the
+    nearest known ones, an unknown group option with the group's options."""
+    import difflib
+
+    from omegaconf.errors import ConfigAttributeError, ConfigKeyError
+
+    text = str(err).strip()
+    lines = text.splitlines()
+    first = lines[0] if lines else type(err).__name__
+    cause = err.__cause__
+    if isinstance(cause, (ConfigAttributeError, ConfigKeyError)) and getattr(cause, "full_key", None):
+        from pipeline.study.config import schema_paths
+
+        key = cause.full_key
+        near = difflib.get_close_matches(key, schema_paths(), n=2, cutoff=0.7)
+        first = f"no parameter {key}" + (f" (did you mean {' or '.join(near)}?)" if near else "")
+    elif "Available options in" in text:
+        start = next(i for i, line in enumerate(lines) if "Available options" in line) + 1
+        options = []
+        for line in lines[start:]:
+            if not line.strip() or line.startswith("Config search path"):
+                break
+            options.append(line.strip())
+        prefix = "In 'config': "
+        first = f"{first.removeprefix(prefix)} (options: {', '.join(options)})"
+    return f"{first}; every parameter, its default and range: conf/schema.yaml; the groups: conf/"
 
 
 def params_text(overrides: list[str] | None = None) -> str:

@@ -66,11 +66,13 @@ def _run_one(
         try:
             result = simulate(spec, start=warm_start(spec, warm) if warm else None)
             energy = energy_of(result, energy_settings)
-        except MACHINE_FAULTS:
+        except (MachineError, *MACHINE_FAULTS):
             raise
         except Exception as err:  # a crash of the simulation code is a failed run, not a failed sweep
             result, energy = _failed_result(spec, f"exception: {err!r}", traceback=traceback.format_exc()), None
         write_run(result, out_dir, name, log="none" if result.log.empty else log, energy=energy)
+    except MachineError as err:
+        raise MachineError(f"run {name}: {err}") from None
     except MACHINE_FAULTS as err:
         # the machine's fault (a full disk, no memory, an unreadable file): no result, nothing complete kept
         raise MachineError(f"run {name}: {type(err).__name__}: {err}") from None
@@ -168,6 +170,8 @@ def run_many(
     out_dir.mkdir(parents=True, exist_ok=True)
     if os.environ.get("NUMBA_CACHE_DIR"):  # numba loads its cached kernels with pickle
         private_folder(os.environ["NUMBA_CACHE_DIR"])
+    if warm_folder:
+        private_folder(warmstart.KEY_FILE.parent)  # the key that signs the warm starts
     named = {}
     for spec in specs:
         named.setdefault(run_name(spec), spec)
@@ -321,8 +325,7 @@ def _run_on_submitit(pending, args_of, finished, named, out_dir: Path, launcher:
             try:
                 outcome = job.result()
             except Exception as err:  # the job died
-                first = str(err).strip().splitlines()[0] if str(err).strip() else type(err).__name__
-                lost.append(f"{n} (the {launcher} job {job.job_id} died: {_job_state(job) or first})")
+                lost.append(f"{n} (the {launcher} job {job.job_id} died: {_death_of_job(err)})")
                 say(f"  lost: {lost[-1]}")
                 (out_dir / f".running-{n}").unlink(missing_ok=True)
                 continue
@@ -341,14 +344,18 @@ def _run_on_submitit(pending, args_of, finished, named, out_dir: Path, launcher:
         )
 
 
-def _job_state(job) -> str:
-    """The scheduler's state of a dead job ("CANCELLED by 0", "TIMEOUT", "OUT_OF_MEMORY"), or "" where it
-    has none to tell (submitit's local executor, a scheduler that cannot be asked)."""
-    try:
-        state = job.state
-    except Exception:  # the scheduler cannot be asked: the job's own error says what it can
-        return ""
-    return state if state and state not in ("UNKNOWN", "FINISHED", "COMPLETED") else ""
+def _death_of_job(err: Exception) -> str:
+    """Why a cluster job gave no result, in a few words: the scheduler's state for a job that never
+    finished (submitit's ``UncompletedJobError`` says it: "CANCELLED by 0", "TIMEOUT"), the last line of
+    the job's own traceback for one whose code raised (``FailedJobError``)."""
+    import re
+
+    text = str(err).strip()
+    state = re.search(r"\(state: ([^)]*)\)", text)
+    if state:
+        return state.group(1)
+    lines = [line.strip() for line in text.splitlines() if line.strip()]
+    return lines[-1] if lines else type(err).__name__
 
 
 def _remove_stale_temporaries(out_dir: Path) -> None:
@@ -455,6 +462,8 @@ def prune_runs(root: Path, keep: list[str]) -> int:
     reads.  Hidden entries (temporary folders, running markers, submitit's logs) are left to their owners.
     Returns how many were removed."""
     wanted = set(keep)
+    if not wanted:  # a sweep of no runs keeps what is there: it has nothing to replace it with
+        return 0
     stale = [p for p in root.iterdir() if p.is_dir() and not p.name.startswith(".") and p.name not in wanted]
     for p in stale:
         shutil.rmtree(p)

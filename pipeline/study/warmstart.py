@@ -27,6 +27,7 @@ import fcntl
 import hashlib
 import hmac
 import os
+import pickle
 import secrets
 import sys
 import zlib
@@ -88,8 +89,9 @@ def _signed(compressed: bytes) -> bytes:
 
 def _read(path: Path) -> bytes | None:
     """The snapshot in ``path``, or None where the file cannot be read, is not signed by this clone's key
-    (planted, from another clone, or changed) or fails zlib's checksum (truncated or corrupted): each is
-    computed again."""
+    (planted, from another clone, or changed), fails zlib's checksum (truncated or corrupted) or, signed,
+    does not unpickle to a run's state (a cache corrupted before it was signed): each is computed again.
+    Only a signed file is unpickled."""
     try:
         raw = path.read_bytes()
     except OSError:
@@ -100,9 +102,19 @@ def _read(path: Path) -> bytes | None:
         print(f"warm start {path}: not signed by this clone's key, never loaded; computed again", file=sys.stderr)
         return None
     try:
-        return zlib.decompress(compressed)
+        data = zlib.decompress(compressed)
     except zlib.error:
         return None
+    try:  # signed by this clone, and still a run state this code can continue (a corrupt cache otherwise)
+        loads = hasattr(pickle.loads(data), "adopt")
+    except Exception as err:
+        loads, why = False, f"{type(err).__name__}: {err}"
+    else:
+        why = "not a run's state"
+    if not loads:
+        print(f"warm start {path}: signed but does not load ({why}); computed again", file=sys.stderr)
+        return None
+    return data
 
 
 def warm_start(spec: RunSpec, folder: str | Path = WARM_DIR) -> bytes:
