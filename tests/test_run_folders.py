@@ -59,6 +59,9 @@ def test_truncated_emptied_or_missing_files_are_found(tmp_path):
     assert incomplete(path) == f"no {MARKER}"
     (path / MARKER).write_text("{")
     assert incomplete(path) == f"{MARKER} unreadable"
+    # an older version's marker (sizes, no SHA-256) cannot vouch for the content: the folder is run again
+    (path / MARKER).write_text('{"files": {"meta.json": 10}}\n')
+    assert incomplete(path) == f"{MARKER} holds no SHA-256 of its files (written by an older version)"
 
 
 def test_stale_temporaries_are_removed(tmp_path):

@@ -102,8 +102,8 @@ def _sha256(path: Path) -> str:
 def incomplete(path: str | Path) -> str:
     """Why a run folder is not a complete run ("" if it is): no folder, no completeness marker (a
     folder of an older code or a write that stopped), or a file missing, of another size or with other
-    content than written (truncated, corrupted or edited since: its SHA-256; folders written before the
-    marker held hashes are checked by size)."""
+    content than written (truncated, corrupted or edited since: its SHA-256).  A marker without the
+    files' SHA-256 (an older version's) cannot vouch for their content: that folder is run again."""
     path = Path(path)
     if not path.is_dir():
         return "not run"
@@ -112,16 +112,18 @@ def incomplete(path: str | Path) -> str:
         return f"no {MARKER}"
     try:
         written = json.loads(marker.read_text())
-        files, digests = written["files"], written.get("sha256", {})
+        files, digests = written["files"], written.get("sha256")
     except (ValueError, KeyError, OSError, AttributeError, TypeError):
         return f"{MARKER} unreadable"
+    if not isinstance(digests, dict) or set(digests) != set(files):
+        return f"{MARKER} holds no SHA-256 of its files (written by an older version)"
     for name, size in files.items():
         f = path / name
         if not f.is_file():
             return f"{name} missing"
         if f.stat().st_size != size:
             return f"{name} is {f.stat().st_size} bytes, {size} were written"
-        if name in digests and _sha256(f) != digests[name]:
+        if _sha256(f) != digests[name]:
             return f"{name} changed since it was written (its SHA-256)"
     return ""
 
