@@ -101,7 +101,15 @@ def test_a_tiny_experiment_and_the_way_back(tmp_path):
     # nothing computed was deleted: the experiment's outputs come back from the cache, with nothing to run
     names = subprocess.run(["dvc", "exp", "list", "--name-only"], cwd=copy, capture_output=True, text=True, env=env)
     (name,) = names.stdout.split()
-    proc = subprocess.run(["dvc", "exp", "apply", name], cwd=copy, capture_output=True, text=True, env=env, timeout=600)
+    # the recipe in docs/reproducibility.md: exp apply (which also asks for the gait map's outputs, never
+    # computed here), then the default pipeline's outputs from the cache
+    subprocess.run(["dvc", "exp", "apply", name], cwd=copy, capture_output=True, text=True, env=env, timeout=600)
+    proc = subprocess.run(
+        ["dvc", "checkout", "--allow-missing", "dvc.yaml"], cwd=copy, capture_output=True, text=True, env=env
+    )
     assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
+    assert (
+        "protocol.record_strides=5" in "".join(experiment) and "record_strides: 5" in (copy / "params.yaml").read_text()
+    )
     status = subprocess.run(["dvc", "status", "dvc.yaml"], cwd=copy, capture_output=True, text=True, env=env)
     assert "up to date" in status.stdout, status.stdout[-3000:]
