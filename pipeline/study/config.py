@@ -379,10 +379,8 @@ def missing_settings(data: dict) -> list[str]:
     section (a grid switched off), counts as held."""
     held = [p.rstrip(".") for p in _paths({k: v for k, v in data.items() if k not in ("hydra", SCHEMA_KEY)})]
     held_set = set(held)
-    from robot.schema import plain
-
     out = []
-    for p in sorted(q.rstrip(".") for q in _paths(plain(dataclasses.asdict(StudyConfig())))):
+    for p in schema_paths():
         if p in held_set or any(q.startswith(p + ".") or p.startswith(q + ".") for q in held):
             continue
         out.append(p)
