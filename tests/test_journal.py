@@ -148,7 +148,7 @@ def test_a_record_cut_off_by_a_killed_write_is_dropped(tmp_path, capsys):
     whole = path.read_bytes()
     path.write_bytes(whole + b'{"op_code": 5, "worker_id": "x", "trial_id": 3, "sta')
     study = open_study(path, "toy", 1)
-    assert "was cut off by a killed write; dropped" in capsys.readouterr().out
+    assert "a record cut off by a killed write dropped" in capsys.readouterr().out
     assert path.read_bytes() == whole and len(study.trials) == 4
     minimise(study, SPACE, evaluate, trials=6, batch=2)  # and the study goes on
     assert len(open_study(path, "toy", 1).get_trials(states=(TrialState.COMPLETE,))) == 6
@@ -163,7 +163,7 @@ def test_a_cut_off_record_is_dropped_before_the_next_append(tmp_path, capsys):
     with open(path, "ab") as f:
         f.write(b'{"op_code": 5, "worker_id": "x", "tri')
     minimise(study, SPACE, evaluate, trials=4, batch=2)  # the live process appends on
-    assert "a cut-off record dropped" in capsys.readouterr().out
+    assert "a record cut off by a killed write dropped" in capsys.readouterr().out
     assert path.read_bytes().startswith(whole) and b'"tri{' not in path.read_bytes()
     assert len(open_study(path, "toy", 1).get_trials(states=(TrialState.COMPLETE,))) == 4
 

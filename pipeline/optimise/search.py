@@ -73,33 +73,40 @@ class JournalError(MachineError):
     the robot)."""
 
 
+def _drop_cut_off_record(f, path) -> None:
+    """In the journal file ``f`` (open "r+b", its append lock held, so no live write is under way): drop a
+    last line without its end, a record cut off when its writer was killed, saying so.  Otherwise the
+    next record would be glued onto it and the journal unreadable for every process."""
+    size = f.seek(0, os.SEEK_END)
+    if not size:
+        return
+    f.seek(size - 1)
+    if f.read(1) == b"\n":
+        return
+    f.seek(0)
+    cut = f.read().rfind(b"\n") + 1
+    f.truncate(cut)
+    f.flush()
+    os.fsync(f.fileno())
+    print(f"journal {path}: a record cut off by a killed write dropped ({size - cut} bytes)", flush=True)
+
+
 def check_journal(path: Path) -> None:
     """Check every record of the journal ``path`` before Optuna replays it.  A last line without its end
-    (a write cut off when its process was killed) is dropped under the journal's lock, with a line
-    saying so; the trial it recorded is asked again.  Any other line that is not a JSON record with an
-    ``op_code`` raises ``JournalError`` naming the file and the line."""
+    (``_drop_cut_off_record``) is dropped under the journal's lock; a trial it started is failed as stale
+    and its point asked again.  Any other line that is not a JSON record with an integer ``op_code``
+    raises ``JournalError`` naming the file and the line."""
     if not path.exists() or path.stat().st_size == 0:
         return
-    data = path.read_bytes()
-    if not data.endswith(b"\n"):
+    if not path.read_bytes().endswith(b"\n"):
         lock = JournalFileSymlinkLock(str(path))
-        lock.acquire()  # the lock of Optuna's appends: no write is under way while the file is cut
+        lock.acquire()  # the lock of Optuna's appends
         try:
-            data = path.read_bytes()
-            cut = data.rfind(b"\n") + 1
-            if cut < len(data):
-                with open(path, "r+b") as f:
-                    f.truncate(cut)
-                    os.fsync(f.fileno())
-                print(
-                    f"journal {path}: its last line ({len(data) - cut} bytes) was cut off by a killed write;"
-                    " dropped, its trial is asked again",
-                    flush=True,
-                )
-                data = data[:cut]
+            with open(path, "r+b") as f:
+                _drop_cut_off_record(f, path)
         finally:
             lock.release()
-    for number, line in enumerate(data.splitlines(), start=1):
+    for number, line in enumerate(path.read_bytes().splitlines(), start=1):
         try:
             record = json.loads(line)
         except (json.JSONDecodeError, UnicodeDecodeError) as err:
@@ -129,23 +136,15 @@ def _owner_is_dead(owner: str) -> bool:
 
 
 class _Backend(JournalFileBackend):
-    """Optuna's journal file, whose appends first drop a last record cut off by a killed write (under the
-    append lock, so no live write is cut): otherwise the next record would be glued onto it and the
-    journal unreadable for every process."""
+    """Optuna's journal file, whose appends first drop a last record cut off by a killed write
+    (``_drop_cut_off_record``, under the append lock)."""
 
     def append_logs(self, logs: list[dict]) -> None:
         lock = self._lock
         lock.acquire()
         try:
             with open(self._file_path, "r+b") as f:
-                size = f.seek(0, os.SEEK_END)
-                if size:
-                    f.seek(max(0, size - 1))
-                    if f.read(1) != b"\n":
-                        f.seek(0)
-                        cut = f.read().rfind(b"\n") + 1
-                        f.truncate(cut)
-                        print(f"journal {self._file_path}: a cut-off record dropped ({size - cut} bytes)")
+                _drop_cut_off_record(f, self._file_path)
                 text = "\n".join(json.dumps(log, separators=(",", ":")) for log in logs) + "\n"
                 f.seek(0, os.SEEK_END)
                 f.write(text.encode("utf-8"))
