@@ -1,5 +1,5 @@
 # Composed from conf/ by python -m pipeline.study.params; do not edit by hand.
-schema: schema-d35392737b19
+schema: schema-28e7b03ba48b
 speed: 0.5
 robot:
   name: a1_xacro_gazebo
@@ -152,6 +152,7 @@ controller:
     steps: 20
     period_ticks: 6
     aligned: true
+    solve_offset: 0
     hip_height_weight: 300000.0
     pitch_weight: 20.0
     pitch_rate_weight: 0.5
@@ -235,6 +236,10 @@ protocol:
     stride_duration: 0.22
     pattern: bound
     lead: 0.0
+  push:
+  - 0.0
+  - 0.0
+  push_duration: 0.1
   failure:
     max_tilt_deg: 60.0
     min_height: 0.15
@@ -452,6 +457,7 @@ paper_law:
       steps: 20
       period_ticks: 6
       aligned: true
+      solve_offset: 0
       hip_height_weight: 200000.0
       pitch_weight: 20.0
       pitch_rate_weight: 0.5
@@ -530,10 +536,18 @@ gait_check:
     stride_duration: 0.22
     pattern: gallop
     lead: 0.08
+  - duty_factor: 0.6
+    phase_shift: 0.5
+    stride_duration: 0.4
+    pattern: walk
+    lead: 0.25
 replicates:
   count: 5
   phase_step: 0.02
   near: 0.1
+  solve_offsets: true
+  mass_step: 0.02
+  push: 2.0
 gait_map:
   speeds:
   - 0.25
@@ -554,6 +568,7 @@ gait_map:
   - trot
   - pace
   - gallop
+  - walk
   trials_per_parameter: 15
   seed: 0
   confirm: 2
@@ -618,6 +633,16 @@ gait_map:
       stride_ticks:
       - 70
       - 220
+    walk:
+      duty_factor:
+      - 0.52
+      - 0.85
+      lead:
+      - 0.1
+      - 0.4
+      stride_ticks:
+      - 100
+      - 400
   slice_half_width:
     duty_factor: 0.06
     phase_shift: 0.1
@@ -634,7 +659,7 @@ gait_map:
     - 0.98
     lead:
     - 0.04
-    - 0.3
+    - 0.49
     stride_ticks:
     - 40
     - 400

@@ -190,7 +190,15 @@ PATTERNS = {
     # a transverse gallop: the bound with each pair's feet landing apart, the left one ``lead`` T after
     # the right one, front and rear (the left legs lead)
     "gallop": ((0, 0, 1, 1), (0, 1, 0, 1)),
+    # a lateral-sequence walk: the trot's diagonals with each rear foot landing ``lead`` T after its
+    # diagonal front foot, so the feet land in the order FR, RL, FL, RR (phi 0.5, lead 0.25: a beat
+    # every quarter stride); duty factor above 0.5, so three feet carry the trunk part of the stride
+    "walk": ((0, 1, 1, 0), (0, 0, 1, 1)),
 }
+
+
+#: the patterns with a lead, and its range (a fraction of T, the low end excluded)
+LEAD_LIMITS = {"gallop": (0.0, 0.3), "walk": (0.0, 0.49)}
 
 
 @section
@@ -202,20 +210,38 @@ class Gait:
     ``pattern`` names other gaits of two leg pairs with the same parameters (``PATTERNS``): the second
     pair lands (1 - phi) T after the first (FR's) pair, every leg with duty factor gamma; a trot pairs the
     diagonals, a pace the sides, a pronk lands all four together, a gallop is a bound whose left feet land
-    ``lead`` T after the right ones (phi: RR's touchdown to FR's next).  The study is of the bound."""
+    ``lead`` T after the right ones (phi: RR's touchdown to FR's next), a walk a trot whose rear feet land
+    ``lead`` T after their diagonal front feet (four beats; phi 0.5 spaces the two diagonals evenly).  The
+    study is of the bound."""
 
     duty_factor: Fraction = 0.22
     phase_shift: Fraction = 0.50
     stride_duration: StrideDuration = 0.22
-    pattern: Literal["bound", "trot", "pace", "pronk", "gallop"] = "bound"
-    # the gallop's lag of each pair's left foot behind its right one, a fraction of T (other patterns: 0)
-    lead: number(ge=0.0, le=0.3) = 0.0
+    pattern: Literal["bound", "trot", "pace", "pronk", "gallop", "walk"] = "bound"
+    # the lag of a leg behind the first foot of its pair, a fraction of T: the gallop's left feet (at most
+    # 0.3) and the walk's rear feet (below 0.5, where the walk would become a pace); other patterns: 0
+    lead: number(ge=0.0, lt=0.5) = 0.0
 
     def __post_init__(self) -> None:
-        if self.pattern != "gallop" and self.lead != 0.0:
-            raise GaitParameterError(f"gait.lead {self.lead} is the gallop's; a {self.pattern} needs lead 0")
-        if self.pattern == "gallop" and self.lead == 0.0:
-            raise GaitParameterError("gait.lead 0 makes the gallop a bound; a gallop needs a lead in (0, 0.3]")
+        if self.pattern not in LEAD_LIMITS and self.lead != 0.0:
+            raise GaitParameterError(
+                f"gait.lead {self.lead} is the gallop's and the walk's; a {self.pattern} needs lead 0"
+            )
+        if self.pattern in LEAD_LIMITS:
+            low, high = LEAD_LIMITS[self.pattern]
+            if self.lead == 0.0:
+                other = "bound" if self.pattern == "gallop" else "trot"
+                raise GaitParameterError(
+                    f"gait.lead 0 makes the {self.pattern} a {other}; a {self.pattern} needs a lead in "
+                    f"({low:g}, {high:g}]"
+                )
+            if not low < self.lead <= high:
+                raise GaitParameterError(f"gait.lead {self.lead} is outside the {self.pattern}'s ({low:g}, {high:g}]")
+        if self.pattern == "walk" and not self.duty_factor > 0.5:
+            raise GaitParameterError(
+                f"gait.duty_factor {self.duty_factor} is no walk's: a walk keeps three feet down part of the "
+                "stride, duty factor above 0.5"
+            )
 
     def _offsets(self) -> tuple[float, ...]:
         """Each leg's touchdown after FR's, a fraction of T, not yet wrapped to [0, 1)."""

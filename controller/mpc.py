@@ -39,6 +39,9 @@ class MPCParameters:
     steps: integer(ge=4, le=MAX_STEPS) = 20  # prediction steps over the horizon
     period_ticks: integer(ge=1, le=100) = 6  # control ticks between solves
     aligned: bool = True  # the solves at the same ticks of every stride (``PredictiveStance.due``)
+    # the tick of the stride, modulo period_ticks, on which the aligned solves fall (a replicate's
+    # perturbation, ``pipeline.study.replicates``: which phases of the stride the plans start at)
+    solve_offset: integer(ge=0, le=99) = 0
     hip_height_weight: Gain = 2.0e5  # per m^2, stance hip height against eq. 2
     pitch_weight: Gain = 20.0  # per rad^2: the pitch behaviour (0: the trunk pitches freely)
     pitch_rate_weight: Gain = 0.5  # per (rad/s)^2
@@ -84,6 +87,12 @@ class MPCParameters:
     # the plan's contact groups: "pairs" (two feet the gait schedules together share one force, at their
     # midpoint; roll is the per-tick roll PD's) or "feet" (a force per foot: the plan rolls the trunk too)
     groups: Literal["pairs", "feet"] = "pairs"
+
+    def __post_init__(self) -> None:
+        if self.solve_offset >= self.period_ticks:
+            raise ValueError(f"solve_offset {self.solve_offset} must be below period_ticks {self.period_ticks}")
+        if self.solve_offset and not self.aligned:
+            raise ValueError("solve_offset places the aligned solves; it needs aligned true")
 
 
 def settings_record(
@@ -271,13 +280,14 @@ class PredictiveStance:
         """Whether this tick solves: whenever there is no plan; with ``stride_tick`` (the tick's index in its
         stride) on every ``period_ticks``-th tick of the stride, so that every stride is planned at the same
         phases (a period that does not divide the stride would otherwise move the solves from stride to
-        stride, and the start of bounding would choose among the resulting gaits); else every
+        stride, and the start of bounding would choose among the resulting gaits), ``solve_offset`` ticks
+        after the stride's multiples of the period; else every
         ``period_ticks`` ticks."""
         if not self.plan[0]["valid"]:
             return True
         if stride_tick is None:
             return self._since >= self.params.period_ticks
-        return stride_tick % self.params.period_ticks == 0 and self._since > 0
+        return (stride_tick - self.params.solve_offset) % self.params.period_ticks == 0 and self._since > 0
 
     def solve(
         self,

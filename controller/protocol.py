@@ -8,7 +8,9 @@ Phases, on the simulation clock:
 ``hold``    keep the target speed at the default gait for ``hold_time`` s (a sweep can snapshot here);
 ``switch``  the gait moves to the gait under test over ``transition_strides`` strides (parameters
             interpolated, one gait per stride), starting at the next stride boundary;
-``settle``  ``settle_strides`` strides of the gait under test, not recorded;
+``settle``  ``settle_strides`` strides of the gait under test, not recorded; a push (``push``, N s in the
+            world's x and y) on the trunk over its first ``push_duration`` s, when given, tests that the
+            gait recovers before the recording;
 ``record``  ``record_strides`` strides recorded, then ``done``.
 
 A run fails, with the first reason found, when the trunk tilts beyond ``max_tilt`` from vertical, the
@@ -55,6 +57,10 @@ class ProtocolSettings:
     settle_strides: integer(ge=0, le=10000) = 10
     record_strides: integer(ge=1, le=10000) = 30
     ramp_gait: Gait = field(default_factory=Gait)  # the gait of the ramp to speed
+    # an impulse on the trunk at the start of the settle phase, N s along the world's x and y, spread
+    # evenly over push_duration s (a replicate's perturbation, ``pipeline.study.replicates``; 0: none)
+    push: tuple[number(ge=-50.0, le=50.0, unit="N s"), number(ge=-50.0, le=50.0, unit="N s")] = (0.0, 0.0)
+    push_duration: number(gt=0.0, le=1.0, unit="s") = 0.1
     failure: FailureCriteria = field(default_factory=FailureCriteria)
 
 
@@ -84,6 +90,14 @@ class Protocol:
 
     def _enter(self, phase: str, t: float) -> None:
         self.phase, self.phase_start = phase, t
+
+    def push_force(self, t: float) -> tuple[float, float]:
+        """The push's force on the trunk at ``t`` (N, world x and y): the impulse over its duration from
+        the start of the settle phase, else none."""
+        if self.phase != "settle" or t - self.phase_start >= self.s.push_duration - 1e-9:
+            return 0.0, 0.0
+        px, py = self.s.push
+        return px / self.s.push_duration, py / self.s.push_duration
 
     def switch_due(self, t: float) -> bool:
         """The hold ends at ``t``: this tick's ``update`` enters "switch"."""

@@ -129,7 +129,7 @@ class SwingParameters:
     # +-limit, and a joint already moving faster than the limit gets none of the Cartesian force's torque
     # that would speed it up further.  Late in a fast swing the thigh retracts while the trunk pitches,
     # and the joint, relative to the trunk, overshot the A1's 21 rad/s at touchdown (2.5 m/s, gamma 0.18:
-    # 22.2 rad/s; at 17: 20.6, docs/reference_controller.md).  None: no governor.
+    # 22.2 rad/s; at 17: 20.6, docs/controller_experiments.md, "Probes at those misses").  None: no governor.
     joint_speed_limit: number(gt=0.0, le=30.0, unit="rad/s") | None = None
     # The actuator's share of the swing joints' feed-forward (not in the authors' code): the joint's
     # reflected rotor inertia times its planned acceleration (the foot's along the swing trajectory,

@@ -108,12 +108,36 @@ def test_a_transition_from_the_bound_to_a_gallop_moves_the_left_feet_forward_by_
 
 
 def test_only_the_gallop_takes_a_lead():
-    with pytest.raises(ConfigError, match="gait.lead 0.1 is the gallop's; a trot needs lead 0"):
+    with pytest.raises(ConfigError, match="gait.lead 0.1 is the gallop's and the walk's; a trot needs lead 0"):
         validate(Gait, dict(duty_factor=0.4, phase_shift=0.5, stride_duration=0.3, pattern="trot", lead=0.1))
     # a gallop without a lead would be a bound run under the gallop's name
     with pytest.raises(
         ConfigError, match="gait.lead 0 makes the gallop a bound; a gallop needs a lead in \\(0, 0.3\\]"
     ):
         validate(Gait, dict(duty_factor=0.2, phase_shift=0.5, stride_duration=0.3, pattern="gallop"))
-    with pytest.raises(ConfigError, match="lead must be in \\[0, 0.3\\]"):
+    with pytest.raises(ConfigError, match="gait.lead 0.4 is outside the gallop's \\(0, 0.3\\]"):
         validate(Gait, dict(duty_factor=0.2, phase_shift=0.5, stride_duration=0.3, pattern="gallop", lead=0.4))
+    with pytest.raises(ConfigError, match="lead must be in \\[0, 0.5\\)"):
+        validate(Gait, dict(duty_factor=0.7, phase_shift=0.5, stride_duration=0.5, pattern="walk", lead=0.5))
+
+
+def test_the_walk_lands_its_feet_one_at_a_time_in_the_lateral_sequence():
+    walk = Gait(0.6, 0.5, 0.4, "walk", lead=0.25)
+    gait = walk.periodic(0.002)
+    # FR, then RL a quarter stride later, FL at half, RR at three quarters: each hind foot lands before
+    # the fore foot on its own side (FL after RL, FR after RR)
+    assert gait.offsets == pytest.approx((0.0, 0.5, 0.75, 0.25))
+    t, contact = sampled(gait)
+    np.testing.assert_allclose(contact.mean(axis=0), 0.6, atol=1e-3)
+    feet_down = contact.sum(axis=1)
+    # four beats: never airborne, never on one foot; three feet down 4 (gamma - 0.5) of the stride
+    assert feet_down.min() == 2 and feet_down.max() == 3
+    assert (feet_down == 3).mean() == pytest.approx(4 * (0.6 - 0.5), abs=2e-3)
+    assert gait.flight_phases() == []
+
+
+def test_a_walk_needs_three_feet_down_and_a_lead():
+    with pytest.raises(ConfigError, match="duty_factor 0.5 is no walk's"):
+        validate(Gait, dict(duty_factor=0.5, phase_shift=0.5, stride_duration=0.5, pattern="walk", lead=0.25))
+    with pytest.raises(ConfigError, match="gait.lead 0 makes the walk a trot; a walk needs a lead in \\(0, 0.49\\]"):
+        validate(Gait, dict(duty_factor=0.7, phase_shift=0.5, stride_duration=0.5, pattern="walk"))

@@ -263,3 +263,38 @@ def test_a_hip_bias_moves_only_the_hip_references():
     expected[:, 5] += np.where(w0[:, 5] > 0, 0.01, 0.0)
     expected[:, 6] += np.where(w0[:, 6] > 0, -0.02, 0.0)
     assert np.allclose(ref1, expected, atol=1e-15)
+
+
+def test_a_walks_four_feet_are_four_contact_groups():
+    """The walk lands its feet one at a time (FR, RL, FL, RR): no two share a touchdown, so each is its
+    own group, with its own offset, and three of them overlap part of the stride."""
+    gait = Gait(0.6, 0.5, 0.4, "walk", lead=0.25).periodic()
+    r = contact_groups(gait.duty_factors, gait.offsets)[0]
+    assert r["count"] == 4
+    assert sorted(tuple(int(x) for x in r["legs"][g] if x >= 0) for g in range(4)) == [(0,), (1,), (2,), (3,)]
+    np.testing.assert_allclose(sorted(r["offset"][:4]), [0.0, 0.25, 0.5, 0.75])
+
+
+@pytest.mark.parametrize("offset", [0, 1, 5])
+def test_the_aligned_solves_fall_on_the_ticks_of_their_offset(offset):
+    """``PredictiveStance.due`` with a plan in hand: on the stride's ticks k with k = offset (mod
+    period), the ticks counted from the stride's start, and on no other; with no plan, always."""
+    from controller.mpc import PredictiveStance
+
+    params = MPCParameters(period_ticks=6, solve_offset=offset)
+    _, rec, _ = model_inputs(params)
+    mpc = PredictiveStance(params, rec)
+    assert mpc.due(stride_tick=3)  # no plan yet
+    mpc.plan[0]["valid"] = True
+    mpc._since = 1
+    due = [k for k in range(110) if mpc.due(stride_tick=k)]
+    assert due == list(range(offset, 110, 6))
+
+
+def test_a_solve_offset_is_within_the_period_and_needs_aligned_solves():
+    from robot.schema import ConfigError, validate
+
+    with pytest.raises(ConfigError, match="solve_offset 6 must be below period_ticks 6"):
+        validate(MPCParameters, dict(solve_offset=6))
+    with pytest.raises(ConfigError, match="solve_offset places the aligned solves; it needs aligned true"):
+        validate(MPCParameters, dict(solve_offset=2, aligned=False))

@@ -120,3 +120,39 @@ def test_speed_window_is_the_mean_of_the_last_second():
     reasons = (mon.check(0.3, 1.0, v, True, "", 0, 1.5, True) for v in speeds)
     first, why = next((k, why) for k, why in enumerate(reasons) if why is not None)
     assert first == expected and "speed not held" in why
+
+
+def test_the_push_is_its_impulse_over_the_settle_phases_start():
+    """``Protocol.push_force``: the impulse over ``push_duration`` from the start of the settle phase, none
+    before or after; in the plant a force on the trunk of a robot in the air (no contact, joints unforced)
+    changes its whole momentum by exactly the impulse (Newton's second law, gravity only along z)."""
+    settings = ProtocolSettings(stand_time=0.0, hold_time=0.0, settle_strides=5, push=(1.0, -2.0), push_duration=0.1)
+    p = Protocol(settings, 0.5)
+    p.update(0.0, 0, False)
+    assert p.push_force(0.0) == (0.0, 0.0)
+    p._enter("settle", 3.0)
+    assert p.push_force(3.0) == pytest.approx((10.0, -20.0)) and p.push_force(3.099) == pytest.approx((10.0, -20.0))
+    assert p.push_force(3.1) == (0.0, 0.0) and p.push_force(3.5) == (0.0, 0.0)
+
+    model = build_mujoco_model()
+    plant = Plant(model)
+    reset_to_stand(model, plant.data, plant.index, height=1.0)
+    plant.apply(joint_command(np.zeros(12), STAND_POSE, np.zeros(12), np.zeros(12), np.zeros(12)))
+    mass = float(model.body_subtreemass[plant.index.trunk_body])
+
+    def momentum():  # of the state now (after a step, MuJoCo's derived quantities are the step's start's)
+        mujoco.mj_forward(model, plant.data)
+        mujoco.mj_subtreeVel(model, plant.data)
+        return mass * plant.data.subtree_linvel[plant.index.trunk_body].copy()
+
+    before = momentum()
+    for k in range(50):  # 0.1 s of 2 ms ticks
+        plant.push(*p.push_force(3.0 + k * 0.002))
+        plant.advance(0.002)
+    plant.push(*p.push_force(3.1))
+    plant.advance(0.002)
+    change = momentum() - before
+    # to parts per million: the push also turns the legs about the trunk, and MuJoCo's implicit-fast
+    # integration conserves momentum through that only so far (unpushed, the drift is 1e-16 N s)
+    np.testing.assert_allclose(change[:2], (1.0, -2.0), rtol=1e-5, atol=1e-9)
+    assert change[2] == pytest.approx(-mass * 9.81 * 0.102, rel=1e-5)  # gravity's, over the 51 ticks

@@ -76,6 +76,29 @@ def test_the_reference_controller_gallops():
     assert result.meta["mpc_failures"] == 0 and result.meta["mpc_solves"] > 0
 
 
+@pytest.mark.integration
+@pytest.mark.parametrize("speed", [0.25, 0.5, 0.75])
+def test_the_reference_controller_walks(speed):
+    """The lateral-sequence walk (gamma 0.6, lead 0.25, T 0.4 s) on the study's plant: 30 recorded strides
+    faithful, the feet landing one at a time in the order FR, RL, FL, RR, and, from the physics-step
+    contacts, three feet down part of every stride and never fewer than two."""
+    import numpy as np
+
+    from pipeline.analysis.gait import debounce, step_contacts
+    from pipeline.sim.simulate import PHASES
+
+    result, verdict = run(Gait(0.6, 0.5, 0.4, "walk", lead=0.25), speed=speed, record=30)
+    assert verdict["status"] == "faithful", verdict["checks"]
+    assert len(result.strides) >= 30
+    for leg, offset in (("RL", 0.25), ("FL", 0.5), ("RR", 0.75)):
+        assert abs(verdict[f"measured_offset_{leg}"] - offset) <= 0.02
+    log = result.log[result.log["phase"] == PHASES.index("record")]
+    sim = study_from_config(composed(None)).sim
+    _, contact = step_contacts(log, sim.steps_per_tick, sim.timestep)
+    down = debounce(contact, round(0.010 / sim.timestep)).sum(axis=1)  # the faithful test's chatter gap
+    assert down.min() >= 2 and 0.2 <= (down >= 3).mean() <= 0.6, np.bincount(down)
+
+
 def test_another_gait_needs_the_reference_controller():
     from pipeline.sim.simulate import RunSpec
 

@@ -206,6 +206,18 @@ def at_edges(point: dict, gait: str, design) -> list[tuple[str, str]]:
     return out
 
 
+def is_gait(gait: str, point: dict) -> bool:
+    """Whether ``point`` is a gait of ``gait``'s kind (``controller.gait.Gait``'s checks: a walk's duty
+    factor above 0.5, a lead in its pattern's range)."""
+    from controller.gait import Gait, GaitParameterError
+
+    try:
+        Gait(point["duty_factor"], point.get("phase_shift", 0.5), 0.2, gait, point.get("lead", 0.0))
+    except (GaitParameterError, ValueError):
+        return False
+    return True
+
+
 def edge_probes(point: dict, gait: str, design) -> list[tuple[str, str, list[dict]]]:
     """For each edge ``point`` is on (``at_edges``): (name, side, the points past that bound: ``point`` with
     the parameter ``edge_step``, 2 ``edge_step``, ... of its range beyond the bound, ``edge_probes`` of them
@@ -220,7 +232,7 @@ def edge_probes(point: dict, gait: str, design) -> list[tuple[str, str, list[dic
         for k in range(1, design.edge_probes + 1):
             v = bound + sign * k * design.edge_step * (d.high - d.low)
             v = int(round(v)) if d.integer else round(round(v / d.step) * d.step, 6)
-            if not lo <= v <= hi:
+            if not lo <= v <= hi or not is_gait(gait, point | {name: v}):
                 break
             points.append(point | {name: v})
         out.append((name, side, points))

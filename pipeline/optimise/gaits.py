@@ -26,6 +26,7 @@ import numpy as np
 import optuna
 import pandas as pd
 
+from controller.gait import PATTERNS
 from pipeline.optimise.search import Dimension, best_feasible, minimise, open_study
 
 
@@ -65,27 +66,22 @@ def run_points(
     points: list[dict],
     out: Path,
     workers: int,
-    start_phases: list[float] | None = None,
+    replicates: bool = False,
     quiet: bool = True,
 ):
-    """The runs of ``points`` of ``pattern``'s space at ``speed`` (each at every one of ``start_phases`` if
-    given, point by point) through the sweep's pool and run folders: (runs, strides) as ``aggregate``;
-    ``quiet=False`` shows the sweep's progress bar (for many points at once)."""
+    """The runs of ``points`` of ``pattern``'s space at ``speed`` (with ``replicates``, each point's
+    replicates of ``study_cfg.replicates``, point by point: ``pipeline.study.replicates.replicate_runs``)
+    through the sweep's pool and run folders: (runs, strides) as ``aggregate``; ``quiet=False`` shows the
+    sweep's progress bar (for many points at once)."""
+    from pipeline.study.replicates import replicate_runs
     from pipeline.study.runs import run_name
     from pipeline.study.sweep import aggregate, run_many
 
     base = study_cfg.run_spec()
-    phases = start_phases or [base.protocol.start_phase]
-    specs = [
-        dataclasses.replace(
-            base,
-            speed=speed,
-            gait=gait_of(base.gait, pattern, p, base.sim.control_dt),
-            protocol=dataclasses.replace(base.protocol, start_phase=phase),
-        )
-        for p in points
-        for phase in phases
-    ]
+    specs = []
+    for p in points:
+        spec = dataclasses.replace(base, speed=speed, gait=gait_of(base.gait, pattern, p, base.sim.control_dt))
+        specs += replicate_runs(spec, study_cfg.replicates) if replicates else [spec]
     # where the runs go: the sweeps' launcher (``sweep.launcher``: this machine's processes, or a SLURM job
     # array of each batch of trials, ``workers`` of them at a time)
     names = run_many(
@@ -198,13 +194,13 @@ def optimise(
 
 
 def confirm(study_cfg, speed: float, pattern: str, points: list[dict], out: Path, workers: int = 2) -> pd.DataFrame:
-    """The best points run again with the replicates' start-phase perturbation: each one's 95 % interval."""
-    from pipeline.study.replicates import interval, start_phases
+    """The best points run again with the replicates' perturbations (``pipeline.study.replicates``): each
+    one's 95 % interval."""
+    from pipeline.study.replicates import interval
 
-    phases = start_phases(study_cfg.protocol.start_phase, study_cfg.replicates)
     rows = []
     for p in points:
-        runs, strides = run_points(study_cfg, speed, pattern, [p], out, workers, start_phases=phases)
+        runs, strides = run_points(study_cfg, speed, pattern, [p], out, workers, replicates=True)
         faithful = runs[runs["status"] == "faithful"]
         ok = faithful["median_cot"].to_numpy()
         mean, low, high = interval(ok)
@@ -251,7 +247,7 @@ def main(argv=None) -> None:
         epilog="example: gait-optimise --speed 1.0 --gait trot --trials 12 'gait_map.boxes.trot.duty_factor=[0.3,0.6]'",
     )
     parser.add_argument("--speed", type=float, required=True, help="m/s")
-    parser.add_argument("--gait", choices=("bound", "pronk", "trot", "pace", "gallop"), default="bound")
+    parser.add_argument("--gait", choices=tuple(PATTERNS), default="bound")
     parser.add_argument(
         "--trials", type=_count(1), default=40, help="trials of this call (a study resumes from its journal)"
     )

@@ -110,7 +110,7 @@ def measured_table(runs: pd.DataFrame) -> list[str]:
         name = (
             f"{r.get('pattern', 'bound')} {r['speed']:.1f} m/s, gamma {r['duty_factor']:.2f} "
             f"phi {r['phase_shift']:.2f} T {r['stride_duration']:.2f}"
-            + (f" lead {r['lead']:.2f}" if r.get("pattern") == "gallop" else "")
+            + (f" lead {r['lead']:.2f}" if r.get("pattern") in ("gallop", "walk") else "")
         )
         lines.append(
             f"| {name} | {r['status']} | {_f(r, 'measured_duty_factor', 3)} | {_f(r, 'measured_phase_error', 3)} | "

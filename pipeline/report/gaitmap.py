@@ -20,6 +20,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
+from controller.gait import LEAD_LIMITS  # noqa: E402
 from pipeline.optimise.gaitmap import (  # noqa: E402
     PLANES,
     at_edges,
@@ -35,7 +36,14 @@ from pipeline.optimise.gaits import search_space  # noqa: E402
 from pipeline.report.anchor import ANCHOR_MASS, TRAJECTORY_OPTIMISATION  # noqa: E402
 
 SYMBOL = {"duty_factor": "γ", "phase_shift": "φ", "lead": "lead", "stride_ticks": "T"}
-COLORS = {"bound": "tab:red", "pronk": "tab:purple", "trot": "tab:blue", "pace": "tab:green", "gallop": "tab:orange"}
+COLORS = {
+    "bound": "tab:red",
+    "pronk": "tab:purple",
+    "trot": "tab:blue",
+    "pace": "tab:green",
+    "gallop": "tab:orange",
+    "walk": "tab:brown",
+}
 LABEL = {
     "duty_factor": "duty factor $\\gamma$",
     "phase_shift": "phase shift $\\phi$",
@@ -239,7 +247,7 @@ def report(
     steps = best.apply(lambda r: 100 * step_of(r, swing), axis=1) if swing is not None and len(best) else None
     for i, r in best.iterrows():
         phi = _fmt(r["phase_shift"], 2) if r["gait"] in ("bound", "gallop") else "—"
-        lead = _fmt(r["lead"], 2) if r["gait"] == "gallop" and "lead" in r else "—"
+        lead = _fmt(r["lead"], 2) if r["gait"] in LEAD_LIMITS and "lead" in r else "—"
         step = _fmt(steps[i], 1) if steps is not None else "—"
         two = second.loc[r["speed"]]
         has = isinstance(two["runner_up"], str)  # a gait's name, else no other gait was robust here
@@ -342,7 +350,7 @@ def report(
     for _, r in optima.iterrows():
         if np.isfinite(r.get("cot", np.nan)):
             phi = _fmt(r["phase_shift"], 2) if r["gait"] in ("bound", "gallop") else "—"
-            lead = _fmt(r["lead"], 2) if r["gait"] == "gallop" and "lead" in r else "—"
+            lead = _fmt(r["lead"], 2) if r["gait"] in LEAD_LIMITS and "lead" in r else "—"
             lines.append(
                 f"| {r['gait']} | {r['speed']:g} | {r['duty_factor']:.2f} | {phi} | {lead} | "
                 f"{r['stride_duration']:.3f} | "
@@ -462,7 +470,7 @@ def figure_timing(optima: pd.DataFrame, out: Path) -> None:
         ok = robust(optima)
         for g in dict.fromkeys(optima["gait"]):
             t = ok[ok["gait"] == g].sort_values("speed")
-            if col == "phase_shift" and g not in ("bound", "gallop") or col == "lead" and g != "gallop":
+            if col == "phase_shift" and g not in ("bound", "gallop") or col == "lead" and g not in LEAD_LIMITS:
                 continue
             if col not in t:
                 continue

@@ -122,7 +122,7 @@ def write_pictures(run: Path, out: Path, strides: int = 2, frames_per_stride: in
     what = (
         f"{gait['pattern']} at {meta['spec']['speed']} m/s: duty factor {gait['duty_factor']}, phase shift "
         f"{gait['phase_shift']}, stride {gait['stride_duration']} s"
-        + (f", lead {gait['lead']}" if gait.get("pattern") == "gallop" else "")
+        + (f", lead {gait['lead']}" if gait.get("pattern") in ("gallop", "walk") else "")
     )
     rows = stride_rows(log, recorded, strides, frames_per_stride)
     images = render_frames(log, rows)

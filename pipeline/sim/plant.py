@@ -308,6 +308,11 @@ class Plant:
         commands are not changed once made)."""
         self._command = tick
 
+    def push(self, fx: float, fy: float) -> None:
+        """A force (N, world x and y) on the trunk at its centre of mass from the next physics step on,
+        until changed (MuJoCo's ``xfrc_applied``, part of the state a warm start carries)."""
+        self._data.xfrc_applied[self.index.trunk_body, :2] = (fx, fy)
+
     def advance(self, control_dt: float) -> None:
         """The physics of one control tick: the applied command into the actuators, MuJoCo's steps with
         the per-step accounting, the read-outs and the next state.  Raises ``mujoco.FatalError`` on a

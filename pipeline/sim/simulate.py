@@ -150,7 +150,8 @@ def max_run_time(spec: RunSpec, ramp_duration: float) -> float:
 
 def prefix_spec(spec: RunSpec) -> RunSpec:
     """The part of ``spec`` that decides a run up to the end of its hold, when the gait under test is
-    requested: ``spec`` with the gait under test and the stride counts after the hold at their defaults.
+    requested: ``spec`` with the gait under test, the stride counts and the push after the hold at their
+    defaults.
     Runs whose prefix specs are equal share that part bitwise: one warm start (``snapshot``) serves them."""
     d = ProtocolSettings()
     protocol = replace(
@@ -158,6 +159,8 @@ def prefix_spec(spec: RunSpec) -> RunSpec:
         transition_strides=d.transition_strides,
         settle_strides=d.settle_strides,
         record_strides=d.record_strides,
+        push=d.push,
+        push_duration=d.push_duration,
     )
     return replace(spec, gait=Gait(), protocol=protocol)
 
@@ -242,6 +245,7 @@ class _Run:
         controller, state, status, reason = self.controller, self.state, self.status, self.reason
         threshold = spec.sim.contact_threshold
         latency = spec.sim.latency_ticks
+        pushes = spec.protocol.push != (0.0, 0.0)
         perf = wallclock.perf_counter
         t_physics = t_qp = t_mpc = t_controller = 0.0
         stopped = False
@@ -287,6 +291,8 @@ class _Run:
                 t_qp += dq
                 t_mpc += dm
                 t_controller += perf() - c2 - dq - dm
+            if pushes:
+                plant.push(*protocol.push_force(t))
             if latency:
                 pending.append(tick)
                 plant.apply(pending.pop(0))

@@ -1,7 +1,7 @@
-"""Stage replicates: the configurations the claims read, run again with the start-phase perturbation
-(pipeline/study/replicates.py) on the sweep's plant (--plant), into OUT/runs; OUT/replicates.csv (one row
-per replicate, the sweep's own run the first) and OUT/intervals.csv (each configuration's 95 % interval of
-its COT)."""
+"""Stage replicates: the configurations the claims read, run again with the replicates' perturbations (the
+start phase, the MPC's replanning phase, the mass, a push: pipeline/study/replicates.py) on the sweep's
+plant (--plant), into OUT/runs; OUT/replicates.csv (one row per replicate, the sweep's own run the first)
+and OUT/intervals.csv (each configuration's 95 % interval of its COT)."""
 
 from __future__ import annotations
 

@@ -19,7 +19,7 @@ from omegaconf import DictConfig, OmegaConf
 from pydantic import TypeAdapter, ValidationError
 
 from controller.bounding import ControllerParams
-from controller.gait import Gait
+from controller.gait import LEAD_LIMITS, Gait
 from controller.protocol import ProtocolSettings
 from pipeline.analysis.energetics import EnergySettings
 from pipeline.analysis.faithful import FaithfulCriteria
@@ -120,11 +120,12 @@ class GaitCheck:
         Gait(0.40, 0.50, 0.30, "trot"),
         Gait(0.50, 0.50, 0.30, "pace"),
         Gait(0.22, 0.50, 0.22, "gallop", 0.08),
+        Gait(0.60, 0.50, 0.40, "walk", 0.25),
     )
 
 
 #: the patterns the gait map searches, and the timing parameters a search box can hold
-Pattern = Literal["bound", "pronk", "trot", "pace", "gallop"]
+Pattern = Literal["bound", "pronk", "trot", "pace", "gallop", "walk"]
 SearchParameter = Literal["duty_factor", "phase_shift", "lead", "stride_ticks"]
 BoxBound = number(ge=0.0, le=1000.0)
 #: the grid of each parameter of a search (the stride duration in whole control ticks)
@@ -147,6 +148,7 @@ class GaitMapDesign:
         "trot",
         "pace",
         "gallop",
+        "walk",
     )
     trials_per_parameter: integer(ge=2, le=1000) = 15
     seed: integer(ge=0, le=2**31 - 1) = 0
@@ -170,7 +172,9 @@ class GaitMapDesign:
     # on the grid of ``SEARCH_STEPS``.  The trot's and pace's duty factor 0.14-0.80 and the trot's stride to
     # 0.60 s: narrower boxes held optima on their edges with cheaper runs past them.  The gallop's lead
     # from 0.04 of T: twice the faithful test's phase tolerance, so that its left and right feet measurably
-    # land apart.
+    # land apart.  The walk (lateral sequence, phi 0.5): a duty factor above 0.5, so three feet carry the
+    # trunk part of the stride; its rear feet's lead 0.10-0.40 of T (0.25: a beat every quarter stride;
+    # towards 0 it becomes a trot, towards 0.5 a pace); strides of 0.2-0.8 s.
     boxes: dict[Pattern, dict[SearchParameter, tuple[BoxBound, BoxBound]]] = field(
         default_factory=lambda: {
             "bound": {"duty_factor": (0.14, 0.70), "phase_shift": (0.20, 0.80), "stride_ticks": (70, 220)},
@@ -179,6 +183,7 @@ class GaitMapDesign:
             "pace": {"duty_factor": (0.14, 0.80), "stride_ticks": (70, 220)},
             "gallop": {"duty_factor": (0.14, 0.70), "phase_shift": (0.20, 0.80), "lead": (0.04, 0.30),
                        "stride_ticks": (70, 220)},
+            "walk": {"duty_factor": (0.52, 0.85), "lead": (0.10, 0.40), "stride_ticks": (100, 400)},
         }
     )  # fmt: skip
     # the bound's slices around its optimum: half-widths per parameter (the stride in ticks)
@@ -189,12 +194,13 @@ class GaitMapDesign:
     # one grid step); past an edge, ``edge_probes`` runs, each a further ``edge_step`` of the range beyond
     # the box, within ``probe_limits``: what a gait of its kind can be and the faithful test can tell apart
     # (a stride of 0.08-0.8 s; a pair on the ground 5-95 % of it; phi short of the pronk and of the same
-    # bound a stride later; a gallop's lead of 0.04-0.30 T, 0.30 the most the gait's definition allows).
+    # bound a stride later; a lead of 0.04-0.49 T).  A probe must also be a gait of its kind
+    # (``controller.gait.Gait``: a gallop's lead at most 0.30 T, a walk's duty factor above 0.5).
     edge_band: number(gt=0.0, le=0.5) = 0.02
     edge_step: number(gt=0.0, le=0.5) = 0.08
     edge_probes: integer(ge=0, le=10) = 3
     probe_limits: dict[SearchParameter, tuple[BoxBound, BoxBound]] = field(
-        default_factory=lambda: {"duty_factor": (0.05, 0.95), "phase_shift": (0.02, 0.98), "lead": (0.04, 0.30),
+        default_factory=lambda: {"duty_factor": (0.05, 0.95), "phase_shift": (0.02, 0.98), "lead": (0.04, 0.49),
                                  "stride_ticks": (40, 400)}
     )  # fmt: skip
 
@@ -202,8 +208,10 @@ class GaitMapDesign:
         for gait, box in self.boxes.items():
             if "duty_factor" not in box or "stride_ticks" not in box:
                 raise ValueError(f"boxes.{gait} must have duty_factor and stride_ticks")
-            if (gait == "gallop") != ("lead" in box):
-                raise ValueError(f"boxes.{gait}: a lead is the gallop's parameter only")
+            if (gait in LEAD_LIMITS) != ("lead" in box):
+                raise ValueError(f"boxes.{gait}: a lead is the gallop's and the walk's parameter, and theirs only")
+            if "lead" in box and not box["lead"][1] <= LEAD_LIMITS[gait][1]:
+                raise ValueError(f"boxes.{gait}.lead must end at {LEAD_LIMITS[gait][1]:g} at most, got {box['lead']}")
             for name, (low, high) in box.items():
                 limit = self.probe_limits.get(name)
                 if not low < high:

@@ -2,12 +2,24 @@
 
 COT per stride of a faithful run is a limit cycle's (the spread over its 30 strides is under 0.5 % in
 most runs), so the boxes say nothing about how much a configuration's COT would move if the same gait
-were reached differently.  A replicate is the same configuration run again with one physical
-perturbation: the moment within the stride at which the standing robot starts to bound
-(``protocol.start_phase``, the study's 0.61 shifted by multiples of ``ReplicateDesign.phase_step``),
-which changes the whole transient (ramp, hold, gait change, settling) the recorded strides follow.  Each
-replicate's COT is its median over its recorded strides; a configuration's 95 % interval is the
-t-interval of the replicates' mean (``interval``).
+were reached differently, or by a robot a little different.  A replicate is the same configuration run
+again with small physical and controller perturbations (``replicate_spec``), each of which a real robot
+has and a single simulated run fixes:
+
+* the moment within the stride at which the standing robot starts to bound (``protocol.start_phase``,
+  the study's 0.61 shifted by multiples of ``ReplicateDesign.phase_step``), which changes the whole
+  transient (ramp, hold, gait change, settling) the recorded strides follow;
+* the phase of the stride at which the MPC replans (``controller.mpc.solve_offset``, spread over its
+  period): the plans, and the forces they ask for, change with it;
+* the robot's mass and inertia, every body's scaled by 1 +- ``mass_step`` (``sim.mass_scale``; the
+  controller keeps its nominal model, as a robot carrying a little more or less than its model does);
+* a sideways push on the trunk at the start of the settle phase (``protocol.push``, +-``push`` N s).
+
+Replicate 0 is the configuration itself.  From replicate 1 on, the signs of the start-phase shift, the
+mass change and the push follow the rows of a two-level factorial design (+-, +-, +-; ``SIGNS``), so that
+over four replicates no perturbation is confounded with another.  Each replicate's COT is its median over
+its recorded strides; a configuration's 95 % interval is the t-interval of the replicates' mean
+(``interval``), and ``prediction`` the 95 % interval in which one more replicate would fall.
 
 Which configurations (``design``): those the claims' verdicts read: every value of a claimed optimum's
 line whose median COT in the sweep lies within ``near`` of the line's lowest, and every trend's two
@@ -34,6 +46,35 @@ class ReplicateDesign:
     count: integer(ge=2, le=10) = 5  # replicates per configuration, the sweep's run counted as the first
     phase_step: number(gt=0.0, le=0.2) = 0.02  # start-phase shift between replicates (fraction of a stride)
     near: number(ge=0.0, le=1.0) = 0.10  # values of an optimum's line within this of its lowest median
+    solve_offsets: bool = True  # the MPC's replanning phase spread over the replicates
+    mass_step: number(ge=0.0, le=0.1) = 0.02  # every body's mass and inertia scaled by 1 +- this
+    push: number(ge=0.0, le=20.0, unit="N s") = 2.0  # the sideways push at the settle phase's start
+
+
+#: replicate k >= 1: the signs of (start-phase shift, mass change, push), row (k - 1) % 4; the start
+#: phase's shift grows by a step every two replicates (``start_phases``)
+SIGNS = ((1, 1, 1), (-1, -1, 1), (1, -1, -1), (-1, 1, -1))
+
+
+def replicate_spec(spec, k: int, design: ReplicateDesign):
+    """The RunSpec of replicate ``k`` of ``spec`` (module docstring; 0: ``spec`` itself)."""
+    if k == 0:
+        return spec
+    _, mass_sign, push_sign = SIGNS[(k - 1) % 4]
+    phase = start_phases(spec.protocol.start_phase, dataclasses.replace(design, count=k + 1))[k]
+    protocol = dataclasses.replace(spec.protocol, start_phase=phase, push=(0.0, push_sign * design.push))
+    sim = dataclasses.replace(spec.sim, mass_scale=round(spec.sim.mass_scale * (1.0 + mass_sign * design.mass_step), 6))
+    controller = spec.controller
+    if design.solve_offsets and controller.stance_law == "mpc":
+        period = controller.mpc.period_ticks
+        mpc = dataclasses.replace(controller.mpc, solve_offset=(k * period // max(design.count, 2)) % period)
+        controller = dataclasses.replace(controller, mpc=mpc)
+    return dataclasses.replace(spec, protocol=protocol, sim=sim, controller=controller)
+
+
+def replicate_runs(spec, design: ReplicateDesign) -> list:
+    """The RunSpecs of all ``design.count`` replicates of ``spec``, itself first."""
+    return [replicate_spec(spec, k, design) for k in range(design.count)]
 
 
 def start_phases(base: float, design: ReplicateDesign) -> list[float]:
@@ -46,6 +87,17 @@ def start_phases(base: float, design: ReplicateDesign) -> list[float]:
                 out.append(round((base + sign * k * design.phase_step) % 1.0, 6))
         k += 1
     return out
+
+
+def prediction(values: np.ndarray) -> tuple[float, float]:
+    """(low, high): the 95 % prediction interval of one more value like ``values`` (mean +- t s
+    sqrt(1 + 1/n); NaN if fewer than two)."""
+    x = np.asarray(values, dtype=float)
+    x = x[np.isfinite(x)]
+    if len(x) < 2:
+        return np.nan, np.nan
+    half = T95.get(len(x) - 1, 1.96) * x.std(ddof=1) * np.sqrt(1.0 + 1.0 / len(x))
+    return float(x.mean() - half), float(x.mean() + half)
 
 
 def interval(values: np.ndarray) -> tuple[float, float, float]:
@@ -114,7 +166,5 @@ def replicate_specs(study, picks: list[tuple[float, dict]], design_: ReplicateDe
     base = study.run_spec()
     for speed, gait in picks:
         g = dataclasses.replace(base.gait, **{k: v for k, v in gait.items()})
-        for phase in start_phases(base.protocol.start_phase, design_)[1:]:
-            protocol = dataclasses.replace(base.protocol, start_phase=phase)
-            specs.append(dataclasses.replace(base, speed=speed, gait=g, protocol=protocol))
+        specs += replicate_runs(dataclasses.replace(base, speed=speed, gait=g), design_)[1:]
     return specs
