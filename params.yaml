@@ -1,5 +1,5 @@
 # Composed from conf/ by python -m pipeline.study.params; do not edit by hand.
-schema: schema-28e7b03ba48b
+schema: schema-aafd68cddf51
 speed: 0.5
 robot:
   name: a1_xacro_gazebo
@@ -571,7 +571,13 @@ gait_map:
   - walk
   trials_per_parameter: 15
   seed: 0
-  confirm: 2
+  measure: cot_electrical
+  plant: realistic
+  other_plant: true
+  clearance: 0.03
+  confirm: 3
+  neighbour_step: 0.03
+  neighbour_stride: 0.04
   slice_speeds:
   - 0.5
   - 1.5

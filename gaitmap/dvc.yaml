@@ -1,11 +1,13 @@
-# The gait map: outside the default pipeline, which it would make about 2 hours longer (105.2 min
-# of searches measured on 2 cores; the optimiser check about 40 min more).
+# The gait maps: outside the default pipeline, which they would make hours longer.  Each searches every
+# gait's timing at every speed on the A1's actuator (gait_map.plant) for one energy measure: gait_map for
+# the electrical COT (what the battery pays; gait_map.measure), gait_map_eq3 for the paper's eq. 3; each
+# optimum is evaluated under every measure and on ideal torque sources.
 #   .venv/bin/dvc repro gaitmap/dvc.yaml          (params: gait_map in conf/config.yaml / params.yaml)
 stages:
   gait_map:
     wdir: ..
     cmd: >-
-      .venv/bin/python -m pipeline.stages.gaitmap --params params.yaml --out data/sim/gait_map
+      .venv/bin/python -m pipeline.stages.gaitmap --params params.yaml --measure cot_electrical --out data/sim/gait_map
       --sweep data/sim/paper --report reports/gait_map.md --figures reports/figures
       --metrics reports/gait_map.json
     deps:
@@ -45,6 +47,7 @@ stages:
       - data/sim/gait_map/trials.csv
       - data/sim/gait_map/slices.csv
       - data/sim/gait_map/edges.csv
+      - data/sim/gait_map/local.csv
       - reports/gait_map.md:
           cache: false
       - reports/gait_map.csv:
@@ -57,6 +60,63 @@ stages:
       - reports/figures/fig_gait_map_timing.png:
           cache: false
       - reports/figures/fig_gait_map_slices.png:
+          cache: false
+  gait_map_eq3:
+    wdir: ..
+    cmd: >-
+      .venv/bin/python -m pipeline.stages.gaitmap --params params.yaml --measure cot --out data/sim/gait_map_eq3
+      --sweep data/sim/paper --report reports/gait_map_eq3.md --figures reports/figures
+      --metrics reports/gait_map_eq3.json
+    deps:
+      - robot
+      - controller
+      - pipeline/__init__.py
+      - pipeline/sim
+      - pipeline/study
+      - pipeline/analysis
+      - pipeline/optimise
+      - pipeline/report/__init__.py
+      - pipeline/report/anchor.py
+      - pipeline/report/gaitmap.py
+      - pipeline/stages/__init__.py
+      - pipeline/stages/gaitmap.py
+      - data/sim/paper/runs.csv
+    params:
+      - params.yaml:
+          - gait
+          - controller
+          - sim
+          - scene
+          - actuator
+          - protocol
+          - energetics
+          - faithful
+          - replicates
+          - gait_map
+    outs:
+      - data/sim/gait_map_eq3/runs:
+          persist: true
+          cache: false
+      - data/sim/gait_map_eq3/studies.journal:
+          persist: true
+          cache: false
+      - data/sim/gait_map_eq3/optima.csv
+      - data/sim/gait_map_eq3/trials.csv
+      - data/sim/gait_map_eq3/slices.csv
+      - data/sim/gait_map_eq3/edges.csv
+      - data/sim/gait_map_eq3/local.csv
+      - reports/gait_map_eq3.md:
+          cache: false
+      - reports/gait_map_eq3.csv:
+          cache: false
+      - reports/gait_map_eq3.json:
+          cache: false
+    plots:
+      - reports/figures/fig_gait_map_eq3.png:
+          cache: false
+      - reports/figures/fig_gait_map_eq3_timing.png:
+          cache: false
+      - reports/figures/fig_gait_map_eq3_slices.png:
           cache: false
   optimiser_check:
     wdir: ..

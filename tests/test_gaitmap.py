@@ -166,7 +166,7 @@ def test_the_report_and_figures_of_a_small_map(tmp_path):
     assert f"The cheapest optima at 2 m/s are short swings stepping {low}-{low} cm" in text  # only the gallop's
     assert "(not robust)" in text  # the fragile pronk at 2.0 m/s
     for name, draw in (
-        ("cot", lambda p: report.figure_cot(optima, sweep, p)),
+        ("cot", lambda p: report.figure_cot(optima, sweep, p, GaitMapDesign())),
         ("timing", lambda p: report.figure_timing(optima, p)),
     ):
         draw(tmp_path / f"{name}.png")
@@ -241,7 +241,7 @@ def test_each_search_also_starts_at_the_gaits_optimum_at_the_previous_speed(monk
 
     seen = []
 
-    def optimum_row(at, gait, speed, out, trials, workers, known=()):
+    def optimum_row(study_cfg, gait, speed, out, trials, workers, known=()):
         seen.append((gait, speed, [dict(p) for p in known]))
         if gait == "pronk" and speed == 0.5:  # no faithful pronk at 0.5 m/s
             return {"gait": gait, "speed": speed, "cot": np.nan}, [], 0
@@ -323,6 +323,7 @@ def test_the_map_ramps_on_its_top_ramp_gait_from_its_top_speed_and_on_the_studys
     from pipeline.study.config import StudyConfig
 
     study = StudyConfig()
+    study = dataclasses.replace(study, gait_map=dataclasses.replace(study.gait_map, clearance=None))
     top = study.gait_map.top_ramp_gait
     assert top != study.protocol.ramp_gait
     below = study.gait_map_study(2.75)
@@ -333,8 +334,8 @@ def test_the_map_ramps_on_its_top_ramp_gait_from_its_top_speed_and_on_the_studys
 
     seen = {}
 
-    def optimum_row(at, gait, speed, out, trials, workers, known=()):
-        seen[speed] = at.run_spec().protocol.ramp_gait
+    def optimum_row(study_cfg, gait, speed, out, trials, workers, known=()):
+        seen[speed] = study_cfg.gait_map_study(speed).run_spec().protocol.ramp_gait
         return {"gait": gait, "speed": speed, "cot": np.nan}, [], 0
 
     monkeypatch.setattr(gm, "optimum_row", optimum_row)
@@ -494,3 +495,165 @@ def test_the_reports_section_past_the_edges_names_a_gait_that_may_take_a_speed()
         "Not robust, but cheaper than the speed's cheapest gait: 1 m/s: the bound past its T bound (0.970, 4/5" in text
     )
     assert "| falls" not in text and "cheaper past it, not robust" in text
+
+
+# --- the map on the realistic robot: measures, plants, selection, local optimality ------------------------
+
+
+def test_the_maps_study_is_on_its_plant_with_its_clearance_for_every_gait():
+    import dataclasses
+
+    from pipeline.study.config import StudyConfig
+
+    study = StudyConfig()
+    at = study.gait_map_study(1.0)
+    assert at.actuator == study.actuator  # the realistic plant: the study's own actuator
+    swing = at.controller.swing
+    assert (
+        swing.step_height == study.gait_map.clearance and swing.step_acceleration is None and swing.step_speed is None
+    )
+    ideal = study.gait_map_study(1.0, "ideal")
+    assert ideal.actuator == study.ideal_plant.actuator and ideal.controller == at.controller
+    own = dataclasses.replace(study, gait_map=dataclasses.replace(study.gait_map, clearance=None, plant="ideal"))
+    assert own.gait_map_study(1.0).controller == study.controller and own.gait_map_study(1.0).actuator == ideal.actuator
+    # every gait's swing steps the same height whatever its swing time (the policy's point)
+    from controller.swing import step_height
+
+    for swing_time in (0.06, 0.12, 0.4):
+        assert step_height(swing.step_height, 0.0, 0.0, swing_time) == study.gait_map.clearance
+
+
+def test_a_runs_median_under_a_measure_is_over_its_valid_strides():
+    from pipeline.optimise.gaits import run_medians
+
+    runs = pd.DataFrame({"run": ["a", "b", "c"], "median_cot": [2.0, 5.0, np.nan]})
+    strides = pd.DataFrame(
+        {
+            "run": ["a"] * 4 + ["b"] * 3,
+            "valid": [1, 1, 1, 0, 1, 1, 1],
+            "cot": [1.0, 2.0, 3.0, 99.0, 4.0, 5.0, 6.0],
+            "cot_electrical": [0.5, 0.7, 0.6, 99.0, 1.0, 3.0, 2.0],
+        }
+    )
+    np.testing.assert_array_equal(run_medians(runs, strides, "cot"), [2.0, 5.0, np.nan])  # aggregate's median_cot
+    np.testing.assert_array_equal(run_medians(runs, strides, "cot_electrical"), [0.6, 2.0, np.nan])
+    with pytest.raises(ValueError, match="measure must be one of cot, cot_positive, cot_electrical"):
+        run_medians(runs, strides, "cot_heat")
+
+
+def test_an_optimums_neighbours_step_each_parameter_both_ways_within_what_the_gait_can_be():
+    from pipeline.optimise.gaitmap import neighbours
+
+    design = GaitMapDesign()
+    near = neighbours({"duty_factor": 0.3, "phase_shift": 0.5, "stride_ticks": 110}, "bound", design, 0.002)
+    assert [(n, side) for n, side, _ in near] == [
+        (n, s) for n in ("duty_factor", "phase_shift", "stride_ticks") for s in "-+"
+    ]
+    got = {(n, side): p[n] for n, side, p in near}
+    assert got[("duty_factor", "-")] == pytest.approx(0.27) and got[("phase_shift", "+")] == pytest.approx(0.53)
+    assert (got[("stride_ticks", "-")], got[("stride_ticks", "+")]) == (106, 114)  # 4 % of 110 ticks: 4
+    # a short stride still moves by a tick; a walk's duty factor stays above 0.5
+    short = neighbours({"duty_factor": 0.2, "stride_ticks": 12}, "pronk", design, 0.002)
+    assert {p["stride_ticks"] for n, _, p in short if n == "stride_ticks"} <= {11, 13} or not short
+    walk = neighbours({"duty_factor": 0.52, "lead": 0.25, "stride_ticks": 200}, "walk", design, 0.002)
+    assert [p["duty_factor"] for n, _, p in walk if n == "duty_factor"] == [pytest.approx(0.55)]
+
+
+def test_an_optimum_holds_unless_a_faithful_neighbour_is_cheaper_by_more_than_its_half_width():
+    from pipeline.optimise.gaitmap import local_verdict
+
+    table = pd.DataFrame({"status": ["faithful", "unfaithful", "faithful"], "cot": [1.02, 0.50, 0.985]})
+    # the unfaithful run at 0.50 does not count; 0.985 is 1.5 % below the reference
+    assert local_verdict(1.0, 0.02, table) == "holds"
+    assert local_verdict(1.0, 0.01, table) == "cheaper neighbour"
+    assert local_verdict(1.0, 0.0, table.iloc[[0, 1]]) == "holds"
+    assert local_verdict(1.0, 0.0, table.iloc[[1]]) == "holds"  # no faithful neighbour
+
+
+def model_optima() -> pd.DataFrame:
+    """Two gaits at two speeds under the models: at 1.0 m/s the trot wins under every model, apart on the
+    realistic plant; at 2.0 m/s the bound wins on the realistic plant and the trot on the ideal one."""
+    rows = []
+    values = {  # (gait, speed) -> {plant: (mean, half)}
+        ("trot", 1.0): {"realistic": (1.0, 0.02), "ideal": (0.6, 0.05)},
+        ("bound", 1.0): {"realistic": (1.2, 0.02), "ideal": (0.62, 0.05)},
+        ("trot", 2.0): {"realistic": (1.3, 0.02), "ideal": (0.5, 0.01)},
+        ("bound", 2.0): {"realistic": (1.1, 0.02), "ideal": (0.7, 0.01)},
+    }
+    for (g, v), by in values.items():
+        row = {"gait": g, "speed": v, "robust": True}
+        for plant, (mean, half) in by.items():
+            for m in ("cot", "cot_positive", "cot_electrical"):
+                row |= {f"{m}_{plant}": mean, f"{m}_{plant}_low": mean - half, f"{m}_{plant}_high": mean + half}
+            row[f"robust_{plant}"] = True
+        row |= {"cot": row["cot_electrical_realistic"], "cot_low": row["cot_electrical_realistic_low"]}
+        row["cot_high"] = row["cot_electrical_realistic_high"]
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def test_the_verdict_per_speed_says_whether_every_model_has_the_same_winner():
+    from pipeline.analysis.energetics import SHORT
+    from pipeline.optimise.gaitmap import model_verdicts, verdict_line
+
+    verdicts = model_verdicts(model_optima())
+    assert len(verdicts) == 2 * 6
+    at1 = verdicts[verdicts["speed"] == 1.0]
+    assert set(at1["gait"]) == {"trot"}
+    # apart on the realistic plant (0.98-1.02 below 1.18-1.22), not on the ideal (0.55-0.65 against 0.57-0.67)
+    assert at1.groupby("plant")["apart"].all().to_dict() == {"ideal": False, "realistic": True}
+    assert verdict_line(verdicts, 1.0, SHORT) == "the trot under every model (6), apart from the runner-up under 3"
+    line = verdict_line(verdicts, 2.0, SHORT)
+    assert line.startswith("the winner depends on the model: ")
+    assert (
+        "eq. 3 on the realistic plant, positive work on the realistic plant, electrical on the realistic plant: bound"
+        in line
+    )
+    assert line.endswith(
+        "eq. 3 on the ideal plant, positive work on the ideal plant, electrical on the ideal plant: trot"
+    )
+    assert verdict_line(verdicts, 3.0, SHORT) == "no gait robust under any model"
+
+
+def test_a_gait_unfaithful_on_one_plant_does_not_win_there():
+    from pipeline.optimise.gaitmap import model_verdicts
+
+    optima = model_optima()
+    optima.loc[(optima["gait"] == "trot") & (optima["speed"] == 2.0), "robust_ideal"] = False
+    v = model_verdicts(optima)
+    won = v[(v["speed"] == 2.0) & (v["plant"] == "ideal")]
+    assert set(won["gait"]) == {"bound"} and won["runner_up"].isna().all()
+
+
+def test_the_report_has_the_models_and_the_local_check(tmp_path):
+    from pipeline.report import gaitmap as report
+
+    optima = model_optima().assign(
+        duty_factor=0.3, phase_shift=0.5, stride_duration=0.3, stride_frequency=1 / 0.3, stride_ticks=150,
+        faithful_replicates=5, replicates=5, trials=30, feasible_trials=20, runs_to_1pct=12, search_s=50.0,
+        trial_rank=[1, 2, 1, 1], winner_trial_cot=[0.99, 1.15, 1.25, 1.08],
+    )  # fmt: skip
+    local = pd.DataFrame(
+        [
+            {"gait": "trot", "speed": 1.0, "parameter": "duty_factor", "side": "-", "status": "faithful",
+             "cot": 0.95, "reference": 1.0, "half_width": 0.02, "change_pct": -5.0, "reproduces": True,
+             "verdict": "cheaper neighbour"},
+            {"gait": "bound", "speed": 1.0, "parameter": "stride_ticks", "side": "+", "status": "faithful",
+             "cot": 1.25, "reference": 1.2, "half_width": 0.02, "change_pct": 4.2, "reproduces": True,
+             "verdict": "holds"},
+        ]
+    )  # fmt: skip
+    sweep = pd.DataFrame(columns=["speed", "status", "median_cot", "duty_factor", "phase_shift", "stride_duration"])
+    text = report.report(optima, pd.DataFrame(), sweep, GaitMapDesign(), local=local)
+    assert "# The gait map (electrical COT, realistic plant)" in text
+    assert "| 1 | **trot** 1.000 (0.980-1.020); bound 1.200 (1.180-1.220); apart |" in text
+    assert "the trot under every model (6), apart from the runner-up under 3 |" in text
+    assert "Of 4 optima, 1 are not the search's best single trial" in text
+    assert "2 of 2 re-runs reproduce their trial's value exactly; 1 of 2 optima hold" in text
+    assert "- trot at 1 m/s: γ - is 5.0 % cheaper (half-width 2.0 %)" in text
+    m = report.metrics(optima, sweep, local=local)
+    assert m["local"] == {"optima": 2, "hold": 1, "reproduce": 2} and m["trials_per_search"] == {
+        "trot": 30,
+        "bound": 30,
+    }
+    assert m["verdicts"]["2"].startswith("the winner depends on the model")

@@ -31,7 +31,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from pipeline.optimise.gaits import confirm, optimise, run_points, search_space
+from pipeline.optimise.gaits import MEASURE_COLUMNS, confirm, optimise, run_medians, run_points, search_space
 from pipeline.optimise.search import best_feasible, violation
 
 #: the planes (x, y) of the bound's slices around its optimum
@@ -77,13 +77,35 @@ def confirmed(study_cfg, speed: float, pattern: str, top: list[dict], out: Path,
     return table.sort_values(["all_faithful", "mean"], ascending=[False, True], kind="stable")
 
 
+def model_columns(row, plant: str) -> dict:
+    """The columns of one confirmed point (a row of ``gaits.confirm``) on ``plant`` in an optimum's row: per
+    measure of ``MEASURE_COLUMNS`` its replicates' mean ``<measure>_<plant>`` with ``_low``, ``_high`` (95 %
+    interval of the mean) and ``_plow``, ``_phigh`` (95 % prediction interval of one more replicate), and
+    ``faithful_<plant>``, ``replicates_<plant>``, ``robust_<plant>`` (every replicate faithful there)."""
+    out = {}
+    for m in MEASURE_COLUMNS:
+        for part, suffix in (("mean", ""), ("low", "_low"), ("high", "_high"), ("plow", "_plow"), ("phigh", "_phigh")):
+            out[f"{m}_{plant}{suffix}"] = float(row[f"{m}_{part}"])
+    faithful, replicates = int(row["faithful_replicates"]), int(row["replicates"])
+    out |= {f"faithful_{plant}": faithful, f"replicates_{plant}": replicates, f"robust_{plant}": faithful == replicates}
+    return out
+
+
+def other_plant(plant: str) -> str:
+    return "ideal" if plant == "realistic" else "realistic"
+
+
 def optimum_row(
     study_cfg, gait: str, speed: float, out: Path, trials: int, workers: int, known: Sequence[dict] = ()
 ) -> tuple[dict, list[dict], int]:
     """One (gait, speed) of the map: (its optimum row, its trials' rows, the trials this call ran);
-    ``known``: starts after the gait's default (``gaits.optimise``)."""
+    ``study_cfg``: the study's configuration (the map's at ``speed``: ``StudyConfig.gait_map_study``);
+    ``known``: starts after the gait's default (``gaits.optimise``).  The optimum is chosen by its
+    replicates among the search's ``gait_map.confirm`` best points (``confirmed``), then evaluated under
+    every measure and, with ``gait_map.other_plant``, its replicates run again on the other plant."""
     design = study_cfg.gait_map
-    study, best, ran = optimise(study_cfg, speed, gait, out, trials, design.seed, workers=workers, known=known)
+    at = study_cfg.gait_map_study(speed)
+    study, best, ran = optimise(at, speed, gait, out, trials, design.seed, workers=workers, known=known)
     done = [t for t in study.trials if t.state.name == "COMPLETE"][:trials]
     values = np.array([t.value if violation(t) <= 0 else np.nan for t in done])
     trial_rows = [
@@ -95,32 +117,43 @@ def optimum_row(
     row = {
         "gait": gait,
         "speed": speed,
+        "measure": design.measure,
+        "plant": design.plant,
         "trials": len(done),
         "feasible_trials": int(np.isfinite(values).sum()),
         "search_s": search_s,
     }
     if best is not None:
-        top = [p for p, _ in best_feasible(study, k=design.confirm)]
-        table = confirmed(study_cfg, speed, gait, top, out, workers)
+        ranked = best_feasible(study, k=design.confirm)
+        top = [p for p, _ in ranked]
+        table = confirmed(at, speed, gait, top, out, workers)
         win = table.iloc[0]
+        point = {k: win[k] for k in top[0]}
         dt = study_cfg.sim.control_dt
         row |= {
             "duty_factor": float(win["duty_factor"]),
             "phase_shift": float(win["phase_shift"]) if "phase_shift" in win else np.nan,
-            "lead": float(win["lead"]) if "lead" in win else np.nan,  # the gallop's
+            "lead": float(win["lead"]) if "lead" in win else np.nan,  # the gallop's and the walk's
             "stride_duration": float(win["stride_duration"]),
             "stride_frequency": 1.0 / float(win["stride_duration"]),
             "stride_ticks": int(round(float(win["stride_duration"]) / dt)),
-            "cot": float(win["mean"]),
+            "cot": float(win["mean"]),  # the searched measure on the searched plant
             "cot_low": float(win["low"]),
             "cot_high": float(win["high"]),
-            "cot_positive": float(win["mean_positive"]),
             "faithful_replicates": int(win["faithful_replicates"]),
             "robust": bool(win["all_faithful"]),  # every replicate faithful: the optimum counts in the map
             "replicates": int(win["replicates"]),
-            "best_trial_cot": float(best[1]),
+            "best_trial_cot": float(ranked[0][1]),
+            # the winner's place among the candidates by their single runs (1: the best trial was kept)
+            "trial_rank": 1 + next(i for i, p in enumerate(top) if p == point),
+            "winner_trial_cot": float(dict((tuple(p.items()), v) for p, v in ranked)[tuple(point.items())]),
             "runs_to_1pct": within(float(np.nanmin(values)), values),
         }
+        row |= model_columns(win, design.plant)
+        if design.other_plant:
+            there = other_plant(design.plant)
+            elsewhere = confirm(study_cfg.gait_map_study(speed, there), speed, gait, [point], out, workers=workers)
+            row |= model_columns(elsewhere.iloc[0], there)
     return row, trial_rows, ran
 
 
@@ -171,8 +204,9 @@ def slices(
             center, plane, design.slice_points, search_space(design, "bound"), design.slice_half_width
         )
         say(f"gait map slices {k}/{len(planes)}: {plane[0]} x {plane[1]} at {speed:g} m/s, {len(points)} runs")
-        runs, _ = run_points(study_cfg.gait_map_study(speed), speed, "bound", points, out, workers, quiet=False)
-        for p, (_, r) in zip(points, runs.iterrows(), strict=True):
+        runs, strides = run_points(study_cfg.gait_map_study(speed), speed, "bound", points, out, workers, quiet=False)
+        values = run_medians(runs, strides, design.measure)
+        for p, (_, r), value in zip(points, runs.iterrows(), values, strict=True):
             rows.append(
                 {
                     "speed": speed,
@@ -183,7 +217,7 @@ def slices(
                     "y_value": p[plane[1]],
                     **p,
                     "status": r["status"],
-                    "cot": r.get("median_cot", np.nan),
+                    "cot": value,
                 }
             )
     table = pd.DataFrame(rows)
@@ -295,15 +329,16 @@ def beyond_edges(
         )
         done += len(points) - 1
         at = study_cfg.gait_map_study(speed)
-        runs, _ = run_points(at, speed, gait, points, out, workers)
-        reference = float(runs["median_cot"].iloc[0])
+        runs, strides = run_points(at, speed, gait, points, out, workers)
+        values = run_medians(runs, strides, study_cfg.gait_map.measure)
+        reference = float(values[0])
         i = 1
         for name, side, ps in probes:
             d = next(x for x in search_space(study_cfg.gait_map, gait) if x.name == name)
             bound = d.low if side == "low" else d.high
             part = runs.iloc[i : i + len(ps)]
+            table = pd.DataFrame({"status": part["status"].to_numpy(), "cot": values[i : i + len(ps)]})
             i += len(ps)
-            table = pd.DataFrame({"status": part["status"].to_numpy(), "cot": part["median_cot"].to_numpy(dtype=float)})
             verdict = edge_verdict(reference, table)
             base = {
                 "gait": gait,
@@ -354,6 +389,87 @@ def edge_counts(past: pd.DataFrame) -> dict[str, int]:
     return {k: int(v) for k, v in verdicts.value_counts().items()}
 
 
+def neighbours(point: dict, gait: str, design, control_dt: float) -> list[tuple[str, str, dict]]:
+    """The neighbours of ``point`` in ``gait``'s space (``design``: the gait map's): per timing parameter
+    (name, "-" | "+", the point with that parameter ``neighbour_step`` lower or higher, the stride
+    ``neighbour_stride`` of itself shorter or longer, at least one control tick), on the parameter's grid,
+    within ``probe_limits`` and a gait of its kind; outside the search box too (a neighbour past the box's
+    edge is still a neighbour)."""
+    out = []
+    for d in search_space(design, gait):
+        lo, hi = design.probe_limits[d.name]
+        for side, sign in (("-", -1), ("+", 1)):
+            if d.integer:
+                v = int(point[d.name]) + sign * max(1, round(point[d.name] * design.neighbour_stride))
+            else:
+                v = round(round((point[d.name] + sign * design.neighbour_step) / d.step) * d.step, 6)
+            if lo <= v <= hi and is_gait(gait, point | {d.name: v}):
+                out.append((d.name, side, point | {d.name: v}))
+    return out
+
+
+def local_verdict(reference: float, half_width: float, table: pd.DataFrame) -> str:
+    """Whether an optimum is a local one, from its neighbours' single runs (``table``: status, cot) against
+    the optimum's own run at the same start phase (``reference``): "holds" when no faithful neighbour is
+    cheaper than it by more than ``half_width`` (its replicates' 95 % half-width: closer than that, the
+    replicates cannot tell the two apart), else "cheaper neighbour"."""
+    ok = table[table["status"] == "faithful"]
+    if ok.empty or not float(ok["cot"].min()) < reference - half_width:
+        return "holds"
+    return "cheaper neighbour"
+
+
+def local_check(
+    study_cfg, optima: pd.DataFrame, trials: pd.DataFrame, out: Path, workers: int, say: Callable[[str], None] = print
+) -> pd.DataFrame:
+    """Every robust optimum re-run at its trial's start phase and its neighbours (``neighbours``) run there
+    too.  One row per neighbour: gait, speed, parameter, side, value, status, cot (the map's measure), the
+    optimum's run ``reference`` and its search trial's ``trial_value`` (``reproduces``: the two equal, as a
+    deterministic run must be), its replicates' ``half_width``, the neighbour's ``change_pct`` against the
+    reference, and the optimum's ``verdict`` (``local_verdict``)."""
+    design = study_cfg.gait_map
+    rows = []
+    jobs = list(robust(optima).iterrows())
+    for k, (_, r) in enumerate(jobs, 1):
+        gait, speed = r["gait"], float(r["speed"])
+        point = point_of(r.to_dict(), gait, design)
+        near = neighbours(point, gait, design, study_cfg.sim.control_dt)
+        say(f"gait map local check {k}/{len(jobs)}: {gait} at {speed:g} m/s, {len(near)} neighbours")
+        runs, strides = run_points(
+            study_cfg.gait_map_study(speed), speed, gait, [point] + [p for *_, p in near], out, workers
+        )
+        values = run_medians(runs, strides, design.measure)
+        mine = trials[(trials["gait"] == gait) & np.isclose(trials["speed"], speed)]
+        for name, v in point.items():
+            mine = mine[np.isclose(mine[name].astype(float), float(v))]
+        trial_value = float(mine["value"].iloc[0]) if len(mine) else np.nan
+        reference = float(values[0])
+        half = (float(r["cot_high"]) - float(r["cot_low"])) / 2.0
+        table = pd.DataFrame({"status": runs["status"].to_numpy()[1:], "cot": values[1:]})
+        verdict = local_verdict(reference, half, table)
+        for (name, side, p), (_, t) in zip(near, table.iterrows(), strict=True):
+            rows.append(
+                {
+                    "gait": gait,
+                    "speed": speed,
+                    "parameter": name,
+                    "side": side,
+                    "value": p[name],
+                    "status": t["status"],
+                    "cot": t["cot"],
+                    "reference": reference,
+                    "trial_value": trial_value,
+                    "reproduces": bool(
+                        np.isfinite(trial_value) and abs(reference - trial_value) <= 1e-9 * abs(trial_value)
+                    ),
+                    "half_width": half,
+                    "change_pct": 100.0 * (t["cot"] / reference - 1.0),
+                    "verdict": verdict,
+                }
+            )
+    return pd.DataFrame(rows)
+
+
 @dataclasses.dataclass
 class GaitMap:
     optima: pd.DataFrame
@@ -361,6 +477,7 @@ class GaitMap:
     slices: pd.DataFrame
     wall_s: float
     edges: pd.DataFrame = dataclasses.field(default_factory=pd.DataFrame)
+    local: pd.DataFrame = dataclasses.field(default_factory=pd.DataFrame)
 
 
 def known_points(sweep: pd.DataFrame | None, control_dt: float) -> dict[float, dict]:
@@ -390,7 +507,6 @@ def gait_map(study_cfg, out: Path, sweep: pd.DataFrame | None = None, say: Calla
     read_back = 0  # the searches this invocation read back from the journal
     for k, (gait, speed) in enumerate(jobs, 1):
         budget = budgets[k - 1]
-        at = study_cfg.gait_map_study(speed)
         say(f"gait map {k}/{len(jobs)}: {gait} at {speed:g} m/s, {budget} trials")
         # the starts after the gait's default: for the bound the paper's sweep's best at this speed, then
         # (continuation in speed) the gait's optimum at the previous speed, where the optimum's basin
@@ -399,7 +515,7 @@ def gait_map(study_cfg, out: Path, sweep: pd.DataFrame | None = None, say: Calla
         sweep_best = next((p for v, p in known.items() if np.isclose(v, speed)), None) if gait == "bound" else None
         starts = [p for p in (sweep_best, previous.get(gait)) if p is not None]
         t_job = time.perf_counter()
-        row, rows, new = optimum_row(at, gait, speed, out, budget, design.workers, known=starts)
+        row, rows, new = optimum_row(study_cfg, gait, speed, out, budget, design.workers, known=starts)
         ran += new
         optima.append(row)
         trials += rows
@@ -427,7 +543,10 @@ def gait_map(study_cfg, out: Path, sweep: pd.DataFrame | None = None, say: Calla
     cut = slices(study_cfg, optima, out, design.workers, say)
     say("gait map: runs past the search box's edges")
     past = beyond_edges(study_cfg, optima, out, design.workers, say)
-    return GaitMap(optima, pd.DataFrame(trials), cut, time.perf_counter() - t0, past)
+    say("gait map: every optimum against its neighbours")
+    trials = pd.DataFrame(trials)
+    local = local_check(study_cfg, optima, trials, out, design.workers, say)
+    return GaitMap(optima, trials, cut, time.perf_counter() - t0, past, local)
 
 
 def robust(optima: pd.DataFrame) -> pd.DataFrame:
@@ -513,3 +632,69 @@ def feasible_ranges(optima: pd.DataFrame) -> dict[str, list[float]]:
     """Per gait, the speeds at which it had a robust optimum."""
     ok = robust(optima)
     return {g: sorted(float(v) for v in ok.loc[ok["gait"] == g, "speed"]) for g in dict.fromkeys(optima["gait"])}
+
+
+#: the models every optimum is judged under: (measure column, plant), the searched one among them
+MODELS = tuple((m, p) for p in ("realistic", "ideal") for m in MEASURE_COLUMNS)
+
+
+def model_view(optima: pd.DataFrame, measure: str, plant: str) -> pd.DataFrame:
+    """``optima`` as judged under ``measure`` on ``plant``: its ``cot``, ``cot_low``, ``cot_high`` and
+    ``robust`` columns those of that model (``model_columns``); empty when the map has no such columns (a
+    map without ``other_plant``, or rows without an optimum)."""
+    key = f"{measure}_{plant}"
+    if key not in optima:
+        return optima.iloc[:0]
+    view = optima.drop(columns=[c for c in ("cot", "cot_low", "cot_high", "robust") if c in optima])
+    return view.assign(
+        cot=optima[key], cot_low=optima[f"{key}_low"], cot_high=optima[f"{key}_high"], robust=optima[f"robust_{plant}"]
+    )
+
+
+def model_verdicts(optima: pd.DataFrame) -> pd.DataFrame:
+    """Per speed and model (``MODELS``) of which the map has columns: the cheapest robust gait, its mean and
+    95 % interval, the runner-up's, and whether they are ``apart`` (the cheapest's interval wholly below the
+    runner-up's; ``runners_up``'s ``separated``)."""
+    rows = []
+    for measure, plant in MODELS:
+        view = model_view(optima, measure, plant)
+        if view.empty:
+            continue
+        best = cheapest(view).set_index("speed")
+        for _, r in runners_up(view).iterrows():
+            b = best.loc[r["speed"]]
+            rows.append(
+                {
+                    "speed": float(r["speed"]),
+                    "measure": measure,
+                    "plant": plant,
+                    "gait": r["gait"],
+                    "cot": float(b["cot"]),
+                    "cot_low": float(b["cot_low"]),
+                    "cot_high": float(b["cot_high"]),
+                    "runner_up": r["runner_up"],
+                    "runner_up_cot": r["runner_up_cot"],
+                    "runner_up_low": r["runner_up_low"],
+                    "runner_up_high": r["runner_up_high"],
+                    "apart": bool(r["separated"]),
+                }
+            )
+    return pd.DataFrame(rows)
+
+
+def verdict_line(verdicts: pd.DataFrame, speed: float, short: dict[str, str]) -> str:
+    """One line for ``speed`` from ``model_verdicts``' rows: the same winner under every model (and under how
+    many it is apart from the runner-up), or which models' winners differ (``short``: a measure's name)."""
+    here = verdicts[np.isclose(verdicts["speed"], speed)]
+    if here.empty:
+        return "no gait robust under any model"
+    winners = dict.fromkeys(here["gait"])
+    apart = int(here["apart"].sum())
+    if len(winners) == 1:
+        gait = next(iter(winners))
+        return f"the {gait} under every model ({len(here)}), apart from the runner-up under {apart}"
+    by = [
+        f"{', '.join(f'{short[m]} on the {p} plant' for m, p in zip(g['measure'], g['plant'], strict=True))}: {gait}"
+        for gait, g in here.groupby("gait", sort=False)
+    ]
+    return "the winner depends on the model: " + "; ".join(by)

@@ -101,14 +101,33 @@ def run_points(
     return rows, strides
 
 
+#: the COT measures every optimum is evaluated under (``pipeline.analysis.energetics.MEASURES``' columns)
+MEASURE_COLUMNS = ("cot", "cot_positive", "cot_electrical")
+
+
+def run_medians(runs: pd.DataFrame, strides: pd.DataFrame, measure: str) -> np.ndarray:
+    """Per row of ``runs`` (as ``run_points``), the median of ``measure`` (a column of ``MEASURE_COLUMNS``)
+    over the run's valid recorded strides; NaN for a run without one.  For "cot" this is ``aggregate``'s
+    ``median_cot``."""
+    if measure not in MEASURE_COLUMNS:
+        raise ValueError(f"measure must be one of {', '.join(MEASURE_COLUMNS)}, got {measure!r}")
+    if strides is None or strides.empty or measure not in strides:
+        return np.full(len(runs), np.nan)
+    kept = strides[strides["valid"].astype(bool)]
+    medians = kept.groupby("run")[measure].median()
+    return runs["run"].map(medians).to_numpy(dtype=float)
+
+
 def evaluator(study_cfg, speed: float, pattern: str, out: Path, workers: int):
-    """The batch objective of ``pattern`` at ``speed`` for ``optimise.search.minimise``."""
+    """The batch objective of ``pattern`` at ``speed`` for ``optimise.search.minimise``: a run's median
+    COT under ``gait_map.measure``."""
+    measure = study_cfg.gait_map.measure
 
     def evaluate(points: list[dict]) -> list[tuple[float, float]]:
-        runs, _ = run_points(study_cfg, speed, pattern, points, out, workers)
+        runs, strides = run_points(study_cfg, speed, pattern, points, out, workers)
+        values = run_medians(runs, strides, measure)
         results = []
-        for _, r in runs.iterrows():
-            cot = r.get("median_cot", np.nan)
+        for (_, r), cot in zip(runs.iterrows(), values, strict=True):
             value = float(cot) if np.isfinite(cot) else INFEASIBLE_COST
             violation = 0.0 if r["status"] == "faithful" else (2.0 if r["status"] == "failed" else 1.0)
             results.append((value, violation))
@@ -194,33 +213,32 @@ def optimise(
 
 
 def confirm(study_cfg, speed: float, pattern: str, points: list[dict], out: Path, workers: int = 2) -> pd.DataFrame:
-    """The best points run again with the replicates' perturbations (``pipeline.study.replicates``): each
-    one's 95 % interval."""
-    from pipeline.study.replicates import interval
+    """The best points run again with the replicates' perturbations (``pipeline.study.replicates``): per
+    point its replicates' count, how many were faithful, and under each of ``MEASURE_COLUMNS`` the faithful
+    replicates' mean, its 95 % interval (``<measure>_low``, ``_high``) and the 95 % prediction interval of
+    one more replicate (``_plow``, ``_phigh``); ``mean``, ``low``, ``high``: those of ``gait_map.measure``."""
+    from pipeline.study.replicates import interval, prediction
 
     rows = []
     for p in points:
         runs, strides = run_points(study_cfg, speed, pattern, [p], out, workers, replicates=True)
-        faithful = runs[runs["status"] == "faithful"]
-        ok = faithful["median_cot"].to_numpy()
-        mean, low, high = interval(ok)
-        positive = np.nan
-        if len(faithful):  # the positive-work COT (the trajectory optimisation's measure), median per run
-            kept = strides[strides["run"].isin(faithful["run"]) & strides["valid"].astype(bool)]
-            positive = float(kept.groupby("run")["cot_positive"].median().mean())
+        faithful = (runs["status"] == "faithful").to_numpy()
         T = gait_of(study_cfg.gait, pattern, p, study_cfg.sim.control_dt).stride_duration
-        rows.append(
-            {
-                **p,
-                "stride_duration": T,
-                "faithful_replicates": len(ok),
-                "replicates": len(runs),
-                "mean": mean,
-                "low": low,
-                "high": high,
-                "mean_positive": positive,
+        row = {**p, "stride_duration": T, "faithful_replicates": int(faithful.sum()), "replicates": len(runs)}
+        for measure in MEASURE_COLUMNS:
+            values = run_medians(runs, strides, measure)[faithful]
+            mean, low, high = interval(values)
+            plow, phigh = prediction(values)
+            row |= {
+                f"{measure}_mean": mean,
+                f"{measure}_low": low,
+                f"{measure}_high": high,
+                f"{measure}_plow": plow,
+                f"{measure}_phigh": phigh,
             }
-        )
+        m = study_cfg.gait_map.measure
+        row |= {"mean": row[f"{m}_mean"], "low": row[f"{m}_low"], "high": row[f"{m}_high"]}
+        rows.append(row)
     return pd.DataFrame(rows)
 
 

@@ -21,19 +21,23 @@ import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
 from controller.gait import LEAD_LIMITS  # noqa: E402
-from pipeline.optimise.gaitmap import (  # noqa: E402
+from pipeline.analysis.energetics import MEASURES, SHORT  # noqa: E402
+from pipeline.optimise.gaitmap import (  # noqa: E402  # noqa: E402
     PLANES,
     at_edges,
     cheapest,
     crossovers,
     edge_counts,
     feasible_ranges,
+    model_verdicts,
     one_at_a_time,
     robust,
     runners_up,
+    verdict_line,
 )
 from pipeline.optimise.gaits import search_space  # noqa: E402
 from pipeline.report.anchor import ANCHOR_MASS, TRAJECTORY_OPTIMISATION  # noqa: E402
+from pipeline.study.config import PLANTS  # noqa: E402
 
 SYMBOL = {"duty_factor": "γ", "phase_shift": "φ", "lead": "lead", "stride_ticks": "T"}
 COLORS = {
@@ -62,10 +66,11 @@ def comparison(optima: pd.DataFrame, sweep: pd.DataFrame) -> pd.DataFrame:
         row = {"speed": v, "trajectory_optimisation_cot": anchor}
         if len(o) and np.isfinite(o["cot"].iloc[0]):
             o = o.iloc[0]
+            # eq. 3 on the A1's actuator (the sweep's model) and on ideal torque sources (the anchor's)
             row |= {
                 "optimum": f"{o['duty_factor']:.2f} / {o['phase_shift']:.2f} / {o['stride_duration']:.3f}",
-                "optimum_cot": o["cot"],
-                "optimum_cot_positive": o["cot_positive"],
+                "optimum_cot": o.get("cot_realistic", np.nan),
+                "optimum_cot_ideal": o.get("cot_ideal", np.nan),
             }
         if len(b):
             b = b.iloc[0]
@@ -75,8 +80,8 @@ def comparison(optima: pd.DataFrame, sweep: pd.DataFrame) -> pd.DataFrame:
             }
         if "optimum_cot" in row and "sweep_best_cot" in row:
             row["optimum_vs_sweep_pct"] = 100 * (row["optimum_cot"] / row["sweep_best_cot"] - 1)
-        if "optimum_cot" in row:
-            row["optimum_vs_anchor"] = row["optimum_cot"] / anchor
+        if "optimum_cot_ideal" in row:
+            row["optimum_vs_anchor"] = row["optimum_cot_ideal"] / anchor
         rows.append(row)
     return pd.DataFrame(rows)
 
@@ -206,6 +211,87 @@ def _fmt(x, digits=3) -> str:
     return "—" if x is None or (isinstance(x, float) and not np.isfinite(x)) else f"{x:.{digits}f}"
 
 
+def models_section(optima: pd.DataFrame) -> list[str]:
+    """Per speed, the cheapest gait under each measure and plant (``gaitmap.model_verdicts``) and the verdict:
+    the same winner under every model, or which choice flips it."""
+    verdicts = model_verdicts(optima)
+    lines = ["", "## Under every measure and plant", ""]
+    if verdicts.empty:
+        return lines + ["No optimum was evaluated under the other measures and plants."]
+    models = list(dict.fromkeys(zip(verdicts["measure"], verdicts["plant"], strict=True)))
+    lines += [
+        "Every optimum of this map evaluated under each energy measure, and its replicates run again on the other "
+        "plant. Per model: the cheapest robust gait, its replicate mean (95 % interval), the runner-up's, and "
+        "whether the two are apart (the cheapest's interval wholly below the runner-up's; else the replicates "
+        "do not tell them apart). The timing of each gait is this map's optimum, found for the searched model; "
+        "under another model each gait's own optimum may lie elsewhere (the other maps).",
+        "",
+        "| speed (m/s) | " + " | ".join(f"{SHORT[m]}, {p}" for m, p in models) + " | verdict |",
+        "|---|" + "---|" * (len(models) + 1),
+    ]
+    for v in sorted(verdicts["speed"].unique()):
+        cells = []
+        for m, p in models:
+            r = verdicts[np.isclose(verdicts["speed"], v) & (verdicts["measure"] == m) & (verdicts["plant"] == p)]
+            if r.empty:
+                cells.append("—")
+                continue
+            r = r.iloc[0]
+            two = (
+                f"; {r['runner_up']} {r['runner_up_cot']:.3f} ({_fmt(r['runner_up_low'])}-{_fmt(r['runner_up_high'])})"
+                if isinstance(r["runner_up"], str)
+                else "; no runner-up"
+            )
+            apart = "apart" if r["apart"] else "not apart"
+            cells.append(f"**{r['gait']}** {r['cot']:.3f} ({_fmt(r['cot_low'])}-{_fmt(r['cot_high'])}){two}; {apart}")
+        lines.append(f"| {v:g} | " + " | ".join(cells) + f" | {verdict_line(verdicts, v, SHORT)} |")
+    return lines
+
+
+def selection_section(optima: pd.DataFrame) -> list[str]:
+    """How selecting by replicates changed the optima: how often the best single trial was not kept, and how
+    far the kept optimum's replicate mean lies above its own single run (the best trial's optimism)."""
+    ok = optima[np.isfinite(optima.get("cot", pd.Series(dtype=float)))]
+    lines = ["", "## Selection by replicates", ""]
+    if ok.empty or "trial_rank" not in ok:
+        return lines + ["No optimum was selected by replicates."]
+    moved = ok[ok["trial_rank"] > 1]
+    above = 100 * (ok["cot"] / ok["winner_trial_cot"] - 1)
+    lines.append(
+        f"Of {len(ok)} optima, {len(moved)} are not the search's best single trial (another of its best "
+        "candidates had the lower replicate mean). The kept optimum's replicate mean lies "
+        f"{above.min():+.1f} to {above.max():+.1f} % from its own single run (median {above.median():+.1f} %): "
+        "a single run's COT is one draw of the perturbations the replicates sample."
+    )
+    return lines
+
+
+def local_section(local: pd.DataFrame, design) -> list[str]:
+    """The report's section on every optimum against its neighbours (``gaitmap.local_check``)."""
+    lines = ["", "## Local optimality", ""]
+    if local.empty:
+        return lines + ["No robust optimum to check."]
+    per = local.groupby(["gait", "speed"], sort=False)
+    verdict = per["verdict"].first()
+    reproduces = per["reproduces"].first()
+    lines.append(
+        f"Every robust optimum re-run at its trial's start phase, and its neighbours (γ, φ, lead ±"
+        f"{design.neighbour_step:g}, T ±{100 * design.neighbour_stride:g} %, at least a tick) run there: "
+        f"{int(reproduces.sum())} of {len(reproduces)} re-runs reproduce their trial's value exactly; "
+        f"{int((verdict == 'holds').sum())} of {len(verdict)} optima hold (no faithful neighbour cheaper by more "
+        "than the optimum's replicate half-width)."
+    )
+    bad = local[(local["verdict"] != "holds")]
+    for (g, v), t in bad.groupby(["gait", "speed"], sort=False):
+        ok = t[t["status"] == "faithful"]
+        low = ok.loc[ok["cot"].idxmin()]
+        lines.append(
+            f"- {g} at {v:g} m/s: {SYMBOL[low['parameter']]} {low['side']} is {-low['change_pct']:.1f} % cheaper "
+            f"(half-width {100 * low['half_width'] / low['reference']:.1f} %)"
+        )
+    return lines
+
+
 def report(
     optima: pd.DataFrame,
     cut: pd.DataFrame,
@@ -214,32 +300,44 @@ def report(
     design_dt: float = 0.002,
     swing=None,
     past: pd.DataFrame | None = None,
+    local: pd.DataFrame | None = None,
 ) -> str:
     """The markdown report (``design_dt``: the control period, s, of the stride ticks; ``swing``: the swing
     legs' parameters, ``controller.swing.SwingParameters``, for each optimum's step height; ``past``: the
-    runs past the search box's edges, ``gaitmap.beyond_edges``)."""
-    lines = ["# The gait map: the energy-optimal gait and timing per speed", ""]
+    runs past the search box's edges, ``gaitmap.beyond_edges``; ``local``: every optimum against its
+    neighbours, ``gaitmap.local_check``)."""
+    plant, measure = design.plant, design.measure
+    name = SHORT[measure]
+    lines = [f"# The gait map ({name} COT, {plant} plant): the energy-optimal gait and timing per speed", ""]
+    clearance = (
+        f"every swing of every gait steps {100 * design.clearance:g} cm (`gait_map.clearance`: no gait saves or "
+        "pays for its foot clearance)"
+        if design.clearance is not None
+        else "each swing steps by the controller's own law"
+    )
     lines += [
+        f"Searched: the {name} COT ({MEASURES[measure]}) on the {plant} plant ({PLANTS[plant]}). "
         f"Each gait's timing optimised at each speed on the reference controller (Optuna TPE, "
         f"{design.trials_per_parameter} trials per timing parameter, seed {design.seed}; failed and unfaithful "
         "runs are constraint violations; each search starts at the gait's default (the bound's: the study's "
         "default gait), the bound's also at the paper's one-at-a-time sweep's best point where the sweep ran "
-        "that speed, and every gait's at its optimum at the previous speed), the best "
-        f"{design.confirm} points re-run with the replicates' "
-        "start-phase perturbation (95 % t-interval of the replicates' median COT); the optimum kept is the "
-        "lowest mean, those whose replicates are all faithful first; an optimum with an unfaithful replicate is "
-        "not robust and counts for no gait below. Every run ramps to speed on the study's ramp gait, from "
-        f"{design.top_ramp_from:g} m/s up on the bound gamma {design.top_ramp_gait.duty_factor:g}, T "
-        f"{design.top_ramp_gait.stride_duration:g} s (gait_map.top_ramp_gait: the study's reaches the joint "
-        "speed limit there). COT: paper eq. 3. Time on this machine (2 cores): the "
-        f"searches {optima['search_s'].sum() / 60:.1f} min in all (the time the trials ran, from the study journal's "
-        "timestamps: the same when a resumed map reads them back, without the pauses of a map that was stopped).",
+        f"that speed, and every gait's at its optimum at the previous speed). The search's best {design.confirm} "
+        "points by their single runs are re-run with the replicates (each perturbing the start phase, the MPC's "
+        "replanning phase, the mass and a sideways push; `pipeline/study/replicates.py`), and the optimum is the "
+        "lowest replicate mean among those whose replicates are all faithful: an optimum with an unfaithful "
+        f"replicate is not robust and counts for no gait below. Swings: {clearance}. Every run ramps to speed "
+        f"on the study's ramp gait, from {design.top_ramp_from:g} m/s up on the bound gamma "
+        f"{design.top_ramp_gait.duty_factor:g}, T {design.top_ramp_gait.stride_duration:g} s "
+        "(gait_map.top_ramp_gait: the study's reaches the joint speed limit there). Time on this machine "
+        f"(2 cores): the searches {optima['search_s'].sum() / 60:.1f} min in all (the time the trials ran, from the "
+        "study journal's timestamps: the same when a resumed map reads them back, without the pauses of a map "
+        "that was stopped).",
         "",
-        "## Cheapest gait per speed",
+        f"## Cheapest gait per speed ({name} COT, {plant} plant)",
         "",
-        "| speed (m/s) | gait | γ | φ | lead | T (s) | f (Hz) | swing step (cm) | COT (95 %) | positive-work COT | "
-        "runner-up (COT 95 %) | apart | at the search space's edge |",
-        "|---|---|---|---|---|---|---|---|---|---|---|---|---|",
+        f"| speed (m/s) | gait | γ | φ | lead | T (s) | f (Hz) | swing step (cm) | {name} COT (95 %) | "
+        "runner-up (95 %) | apart | at the search space's edge |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     best = cheapest(optima)
     second = runners_up(optima).set_index("speed")
@@ -262,7 +360,7 @@ def report(
             f"| {r['speed']:g} | {r['gait']} | {r['duty_factor']:.2f} | {phi} | {lead} | "
             f"{r['stride_duration']:.3f} | {r['stride_frequency']:.2f} | {step} | "
             f"{r['cot']:.3f} ({_fmt(r['cot_low'])}-{_fmt(r['cot_high'])}) | "
-            f"{_fmt(r['cot_positive'])} | {other} | {apart} |{edges(r, design)}"
+            f"{other} | {apart} |{edges(r, design)}"
         )
     if len(second):
         apart = second[second["separated"]]
@@ -299,6 +397,8 @@ def report(
     none = sorted(set(optima["speed"]) - set(best["speed"]))
     if none:
         lines += ["", f"No gait had a robust optimum at {', '.join(f'{v:g}' for v in none)} m/s."]
+    lines += models_section(optima)
+    lines += selection_section(optima)
     lines += ["", "## Crossovers", ""]
     cross = crossovers(optima)
     if not cross:
@@ -323,19 +423,21 @@ def report(
         "",
         "## The bound's optimum, the paper's sweep and the trajectory optimisation",
         "",
-        "γ / φ / T (s). The sweep's best is its lowest faithful median COT (one parameter varied at a time "
-        "around the default). The anchor is the eq. 3 COT (absolute mechanical work) of the same group's "
-        f"optimised trajectory of the two-flight bound on ideal actuators (no controller, no tracking "
-        f"losses; its model {ANCHOR_MASS} kg), so it is compared with our eq. 3 COT.",
+        "γ / φ / T (s); every COT here eq. 3. The bound's optimum of this map (its replicate means) on the A1's "
+        "actuator and on ideal torque sources. The sweep's best is its lowest faithful median COT (one parameter "
+        "varied at a time around the default, the A1's actuator, the controller's own swing law). The anchor is "
+        "the eq. 3 COT (absolute mechanical work) of the same group's optimised trajectory of the two-flight "
+        f"bound on ideal actuators (no controller, no tracking losses; its model {ANCHOR_MASS} kg), so it is "
+        "compared with the optimum on ideal torque sources.",
         "",
-        "| speed | optimum | COT | positive-work COT | sweep's best | COT | optimum vs sweep | anchor (eq. 3) | "
-        "optimum / anchor |",
+        "| speed | optimum | eq. 3, A1 actuator | eq. 3, ideal | sweep's best | eq. 3, A1 actuator | optimum vs "
+        "sweep | anchor (eq. 3) | optimum (ideal) / anchor |",
         "|---|---|---|---|---|---|---|---|---|",
     ]
     for _, r in comparison(optima, sweep).iterrows():
         lines.append(
             f"| {r['speed']:g} | {r.get('optimum', '—')} | {_fmt(r.get('optimum_cot'))} | "
-            f"{_fmt(r.get('optimum_cot_positive'))} | {r.get('sweep_best', '—')} | "
+            f"{_fmt(r.get('optimum_cot_ideal'))} | {r.get('sweep_best', '—')} | "
             f"{_fmt(r.get('sweep_best_cot'))} | {_fmt(r.get('optimum_vs_sweep_pct'), 1)} % | "
             f"{r['trajectory_optimisation_cot']:.2f} | {_fmt(r.get('optimum_vs_anchor'))} |"
         )
@@ -391,6 +493,8 @@ def report(
             lines.append(f"- {v:g} m/s, {named}: {len(ok)}/{len(t)} faithful{where}")
     if past is not None:
         lines += past_edges(past, optima, design_dt, design)
+    if local is not None:
+        lines += local_section(local, design)
     lines += [
         "",
         "The gallop is a transverse one: the bound with each pair's left foot landing `lead` T after its "
@@ -401,9 +505,11 @@ def report(
     return "\n".join(lines)
 
 
-def figure_cot(optima: pd.DataFrame, sweep: pd.DataFrame, out: Path) -> None:
-    """COT against speed per gait (the confirmed optima with their intervals), the sweep's best bound and
-    the trajectory-optimisation anchor (eq. 3, as the optima)."""
+def figure_cot(optima: pd.DataFrame, sweep: pd.DataFrame, out: Path, design) -> None:
+    """The map's COT (``design``: the gait map's measure and plant) against speed per gait (the confirmed
+    optima with their intervals); where the map is of eq. 3 on the A1's actuator, the sweep's best bound; where
+    its optima were run on ideal torque sources, the bound's eq. 3 there beside the trajectory-optimisation
+    anchor (eq. 3 on ideal actuators)."""
     fig, ax = plt.subplots(figsize=(10.5, 4.6))
     ok = robust(optima)
     for g in dict.fromkeys(optima["gait"]):
@@ -422,26 +528,26 @@ def figure_cot(optima: pd.DataFrame, sweep: pd.DataFrame, out: Path) -> None:
             ms=5,
             capsize=3,
             color=COLORS.get(g),
-            label=f"{g}: optimum (eq. 3)",
+            label=f"{g}: optimum",
         )
-        if g == "bound":
-            ax.plot(
-                t["speed"], t["cot_positive"], ls=":", marker=".", color=COLORS[g], label="bound: positive-work COT"
-            )
-    best = one_at_a_time(sweep)
-    ax.plot(
-        best["speed"],
-        best["median_cot"],
-        "s",
-        mfc="none",
-        color="black",
-        ms=7,
-        label="bound: best of the one-at-a-time sweep",
-    )
-    v, c = zip(*TRAJECTORY_OPTIMISATION.items(), strict=True)
-    ax.plot(v, c, "D", color="grey", ms=7, label="two-flight bound: trajectory optimisation (eq. 3)")
+    if design.measure == "cot" and design.plant == "realistic":  # the sweep's model: eq. 3, the A1's actuator
+        best = one_at_a_time(sweep)
+        ax.plot(
+            best["speed"],
+            best["median_cot"],
+            "s",
+            color="black",
+            ms=7,
+            label="bound: best of the one-at-a-time sweep",
+        )
+    bound = ok[ok["gait"] == "bound"].sort_values("speed")
+    if "cot_ideal" in bound and len(bound):  # the anchor's model: eq. 3 on ideal actuators
+        ax.plot(bound["speed"], bound["cot_ideal"], ls=":", marker=".", color=COLORS["bound"],
+                label="bound's optimum: eq. 3 on ideal torque sources")  # fmt: skip
+        v, c = zip(*TRAJECTORY_OPTIMISATION.items(), strict=True)
+        ax.plot(v, c, "D", color="grey", ms=7, label="two-flight bound: trajectory optimisation (eq. 3, ideal)")
     ax.set_xlabel("forward speed (m/s)")
-    ax.set_ylabel("cost of transport")
+    ax.set_ylabel(f"{SHORT[design.measure]} COT, {design.plant} plant")
     ax.set_ylim(bottom=0)
     ax.plot([], [], "o", mfc="none", color="0.3", label="optimum with an unfaithful replicate (not robust)")
     ax.set_title("Energy-optimal timing of each gait per speed (reference controller, faithful runs)", fontsize=10)
@@ -534,13 +640,18 @@ def _axis(name: str, value, control_dt: float) -> str:
     return f"{value * control_dt:.3f}" if name == "stride_ticks" else f"{value:.2f}"
 
 
-def metrics(optima: pd.DataFrame, sweep: pd.DataFrame, past: pd.DataFrame | None = None) -> dict:
-    """The map's headline numbers (reports/gait_map.json; ``edges``: the count of each verdict past the
-    search box's edges)."""
+def metrics(
+    optima: pd.DataFrame, sweep: pd.DataFrame, past: pd.DataFrame | None = None, local: pd.DataFrame | None = None
+) -> dict:
+    """The map's headline numbers (reports/gait_map.json; ``past``: the count of each verdict past the
+    search box's edges; ``local``: of the local check)."""
     best = cheapest(optima)
     out = {
+        "measure": str(optima["measure"].iloc[0]) if "measure" in optima and len(optima) else None,
+        "plant": str(optima["plant"].iloc[0]) if "plant" in optima and len(optima) else None,
         "search_min": round(float(optima["search_s"].sum()) / 60, 2),
-        "runs_per_optimisation": int(optima["trials"].median()),
+        # the trials each gait's searches ran (the budget that ran, per gait: the most of any of its speeds)
+        "trials_per_search": {g: int(t) for g, t in optima.groupby("gait", sort=False)["trials"].max().items()},
         "cheapest": {
             f"{r['speed']:g}": {
                 "gait": r["gait"],
@@ -555,6 +666,16 @@ def metrics(optima: pd.DataFrame, sweep: pd.DataFrame, past: pd.DataFrame | None
     }
     if past is not None and not past.empty:
         out["edges"] = edge_counts(past)
+    if local is not None and not local.empty:
+        per = local.groupby(["gait", "speed"], sort=False)
+        out["local"] = {
+            "optima": int(per.ngroups),
+            "hold": int((per["verdict"].first() == "holds").sum()),
+            "reproduce": int(per["reproduces"].first().sum()),
+        }
+    verdicts = model_verdicts(optima)
+    if not verdicts.empty:
+        out["verdicts"] = {f"{v:g}": verdict_line(verdicts, v, SHORT) for v in sorted(verdicts["speed"].unique())}
     comp = comparison(optima, sweep)
     out["bound_vs_sweep_pct"] = {
         f"{r['speed']:g}": round(float(r.get("optimum_vs_sweep_pct", np.nan)), 2) for _, r in comp.iterrows()

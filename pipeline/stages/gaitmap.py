@@ -1,8 +1,9 @@
 """Stage gait_map (gaitmap/dvc.yaml, outside the default pipeline): every gait of ``gait_map.gaits``
-optimised at every speed of ``gait_map.speeds`` (pipeline/optimise/gaitmap.py) into OUT (run folders and
-the Optuna journal, so an interrupted map resumes), the tables OUT/optima.csv, OUT/trials.csv,
-OUT/slices.csv, OUT/edges.csv (the runs past the search box's edges) and reports/gait_map.csv, the report,
-three figures and the metrics."""
+optimised at every speed of ``gait_map.speeds`` (pipeline/optimise/gaitmap.py) for ``--measure`` (default
+``gait_map.measure``) on ``gait_map.plant`` into OUT (run folders and the Optuna journal, so an interrupted
+map resumes), the tables OUT/optima.csv, OUT/trials.csv, OUT/slices.csv, OUT/edges.csv (the runs past the
+search box's edges), OUT/local.csv (every optimum against its neighbours) and the report's .csv sibling,
+the report, three figures named after it and the metrics."""
 
 from __future__ import annotations
 
@@ -13,6 +14,14 @@ from pipeline.stages import run_stage
 
 FLAGS = [
     "--params",
+    (
+        "--measure",
+        dict(
+            default=None,
+            choices=("cot", "cot_positive", "cot_electrical"),
+            help="the COT measure the searches minimise (gait_map.measure unless given)",
+        ),
+    ),
     "--out",
     "--sweep",
     ("--report", dict(required=True)),
@@ -22,6 +31,8 @@ FLAGS = [
 
 
 def _body(args) -> None:
+    import dataclasses
+
     import pandas as pd
 
     from pipeline.optimise.gaitmap import gait_map
@@ -29,6 +40,8 @@ def _body(args) -> None:
     from pipeline.study.config import load_params
 
     study = load_params(args.params)
+    if args.measure is not None:
+        study = dataclasses.replace(study, gait_map=dataclasses.replace(study.gait_map, measure=args.measure))
     out, figures = Path(args.out), Path(args.figures)
     sweep = pd.read_csv(Path(args.sweep) / "runs.csv")
     result = gait_map(study, out, sweep)
@@ -36,6 +49,7 @@ def _body(args) -> None:
     result.trials.to_csv(out / "trials.csv", index=False)
     result.slices.to_csv(out / "slices.csv", index=False)
     result.edges.to_csv(out / "edges.csv", index=False)
+    result.local.to_csv(out / "local.csv", index=False)
     Path(args.report).parent.mkdir(parents=True, exist_ok=True)
     result.optima.round(5).to_csv(Path(args.report).with_suffix(".csv"), index=False)
     Path(args.report).write_text(
@@ -45,15 +59,18 @@ def _body(args) -> None:
             sweep,
             study.gait_map,
             study.sim.control_dt,
-            study.controller.swing,
+            study.gait_map_study(study.gait_map.speeds[0]).controller.swing,
             result.edges,
+            result.local,
         )
     )
     figures.mkdir(parents=True, exist_ok=True)
-    report.figure_cot(result.optima, sweep, figures / "fig_gait_map.png")
-    report.figure_timing(result.optima, figures / "fig_gait_map_timing.png")
-    report.figure_slices(result.slices, result.optima, figures / "fig_gait_map_slices.png", study.sim.control_dt)
-    Path(args.metrics).write_text(json.dumps(report.metrics(result.optima, sweep, result.edges), indent=2) + "\n")
+    stem = Path(args.report).stem  # the figures named after the report (gait_map_eq3.md: fig_gait_map_eq3*.png)
+    report.figure_cot(result.optima, sweep, figures / f"fig_{stem}.png", study.gait_map)
+    report.figure_timing(result.optima, figures / f"fig_{stem}_timing.png")
+    report.figure_slices(result.slices, result.optima, figures / f"fig_{stem}_slices.png", study.sim.control_dt)
+    metrics = report.metrics(result.optima, sweep, result.edges, result.local)
+    Path(args.metrics).write_text(json.dumps(metrics, indent=2) + "\n")
     print(
         f"gait map ({result.wall_s / 60:.1f} min) written to {args.report}, {figures}/fig_gait_map*.png, {args.metrics}"
     )

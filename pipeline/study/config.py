@@ -152,7 +152,28 @@ class GaitMapDesign:
     )
     trials_per_parameter: integer(ge=2, le=1000) = 15
     seed: integer(ge=0, le=2**31 - 1) = 0
-    confirm: integer(ge=1, le=10) = 2
+    # What the searches minimise, on which plant (``PLANTS``): the median per-stride COT of a run under
+    # ``measure`` (``pipeline.analysis.energetics.MEASURES``: "cot_electrical", what the battery pays;
+    # "cot", the paper's eq. 3; "cot_positive").  Every optimum is also evaluated under the other measures
+    # and, with ``other_plant``, on the other plant (its replicates run again there).
+    measure: Literal["cot", "cot_positive", "cot_electrical"] = "cot_electrical"
+    plant: Literal["realistic", "ideal"] = "realistic"
+    other_plant: bool = True
+    # The swing-clearance policy: every gait's every swing steps this high (m; the step's acceleration and
+    # speed limits off), so that no gait saves or pays for its foot clearance; None: the controller's own
+    # law (``controller.swing``: 8 cm lowered with the square of a short swing's time, which gave the
+    # bound 0.9-2.9 cm and the trot 8 cm).
+    clearance: number(ge=0.0, le=0.15, unit="m") | None = 0.03
+    # the ``confirm`` best feasible points of each search (by their single runs) re-run with the
+    # replicates (``ReplicateDesign``); the optimum is the lowest replicate mean among those whose
+    # replicates are all faithful
+    confirm: integer(ge=1, le=10) = 3
+    # The local check of every optimum: re-run at its trial's own start phase, its value must be the
+    # trial's; its neighbours (each timing parameter +- ``neighbour_step``, the stride +- ``neighbour_stride``
+    # of itself, at least a tick), single runs at that start phase: none faithful may be cheaper than the
+    # optimum's run by more than the optimum's replicate half-width.
+    neighbour_step: number(gt=0.0, le=0.2) = 0.03
+    neighbour_stride: number(gt=0.0, le=0.5) = 0.04
     slice_speeds: tuple[Speed, ...] = (0.5, 1.5, 2.5)
     slice_points: integer(ge=3, le=21) = 5
     workers: integer(ge=1, le=512) = 2
@@ -269,13 +290,22 @@ class StudyConfig:
         protocol = dataclasses.replace(self.protocol, ramp_gait=self.paper_law.ramp_gait)
         return dataclasses.replace(self.plant_study("ideal"), controller=controller, protocol=protocol)
 
-    def gait_map_study(self, speed: float) -> StudyConfig:
-        """This configuration at ``speed`` as the gait map and its optimiser run it: from
-        ``gait_map.top_ramp_from`` up, ramped to speed on ``gait_map.top_ramp_gait``."""
-        protocol = self.protocol
-        if self.gait_map.ramps_on_top_gait(speed):
-            protocol = dataclasses.replace(protocol, ramp_gait=self.gait_map.top_ramp_gait)
-        return dataclasses.replace(self, speed=speed, protocol=protocol)
+    def gait_map_study(self, speed: float, plant: str | None = None) -> StudyConfig:
+        """This configuration at ``speed`` as the gait map and its optimiser run it: on ``plant`` (None:
+        ``gait_map.plant``), every swing stepping ``gait_map.clearance`` high where that is set, and from
+        ``gait_map.top_ramp_from`` up ramped to speed on ``gait_map.top_ramp_gait``."""
+        design = self.gait_map
+        study = self.plant_study(plant or design.plant)
+        protocol = study.protocol
+        if design.ramps_on_top_gait(speed):
+            protocol = dataclasses.replace(protocol, ramp_gait=design.top_ramp_gait)
+        controller = study.controller
+        if design.clearance is not None:
+            swing = dataclasses.replace(
+                controller.swing, step_height=design.clearance, step_speed=None, step_acceleration=None
+            )
+            controller = dataclasses.replace(controller, swing=swing)
+        return dataclasses.replace(study, speed=speed, protocol=protocol, controller=controller)
 
     def run_spec(self, **changes: Any) -> RunSpec:
         """The ``RunSpec`` of a single run of this configuration (``changes``: fields replaced)."""
