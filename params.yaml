@@ -1,5 +1,5 @@
 # Composed from conf/ by python -m pipeline.study.params; do not edit by hand.
-schema: schema-aafd68cddf51
+schema: schema-13671d85a275
 speed: 0.5
 robot:
   name: a1_xacro_gazebo
@@ -578,6 +578,17 @@ gait_map:
   confirm: 3
   neighbour_step: 0.03
   neighbour_stride: 0.04
+  noise_seeds:
+  - 1
+  - 2
+  noise_speeds:
+  - 0.5
+  - 1.5
+  - 2.5
+  noise_gaits:
+  - bound
+  - trot
+  hip_check: true
   slice_speeds:
   - 0.5
   - 1.5

@@ -48,6 +48,8 @@ stages:
       - data/sim/gait_map/slices.csv
       - data/sim/gait_map/edges.csv
       - data/sim/gait_map/local.csv
+      - data/sim/gait_map/noise.csv
+      - data/sim/gait_map/hips.csv
       - reports/gait_map.md:
           cache: false
       - reports/gait_map.csv:
@@ -105,6 +107,8 @@ stages:
       - data/sim/gait_map_eq3/slices.csv
       - data/sim/gait_map_eq3/edges.csv
       - data/sim/gait_map_eq3/local.csv
+      - data/sim/gait_map_eq3/noise.csv
+      - data/sim/gait_map_eq3/hips.csv
       - reports/gait_map_eq3.md:
           cache: false
       - reports/gait_map_eq3.csv:

@@ -251,7 +251,7 @@ def test_each_search_also_starts_at_the_gaits_optimum_at_the_previous_speed(monk
     monkeypatch.setattr(gm, "optimum_row", optimum_row)
     monkeypatch.setattr(gm, "slices", lambda *a: pd.DataFrame())
     study = StudyConfig()
-    design = dataclasses.replace(study.gait_map, speeds=(0.5, 1.0, 1.5), gaits=("bound", "pronk"))
+    design = dataclasses.replace(study.gait_map, speeds=(0.5, 1.0, 1.5), gaits=("bound", "pronk"), noise_seeds=())
     sweep = pd.DataFrame(
         {
             "speed": [1.0],
@@ -340,7 +340,7 @@ def test_the_map_ramps_on_its_top_ramp_gait_from_its_top_speed_and_on_the_studys
 
     monkeypatch.setattr(gm, "optimum_row", optimum_row)
     monkeypatch.setattr(gm, "slices", lambda *a: pd.DataFrame())
-    design = dataclasses.replace(study.gait_map, speeds=(2.5, 3.0), gaits=("trot",))
+    design = dataclasses.replace(study.gait_map, speeds=(2.5, 3.0), gaits=("trot",), noise_seeds=())
     gm.gait_map(dataclasses.replace(study, gait_map=design), tmp_path, say=lambda _: None)
     assert seen == {2.5: study.protocol.ramp_gait, 3.0: top}
 
@@ -657,3 +657,69 @@ def test_the_report_has_the_models_and_the_local_check(tmp_path):
         "bound": 30,
     }
     assert m["verdicts"]["2"].startswith("the winner depends on the model")
+
+
+def test_the_search_noise_is_the_spread_of_the_seeds_robust_optima():
+    from pipeline.optimise.gaitmap import noise_spread
+
+    noise = pd.DataFrame(
+        {
+            "gait": ["bound"] * 3 + ["trot"] * 3,
+            "speed": [1.0] * 6,
+            "seed": [0, 1, 2] * 2,
+            "cot": [1.00, 1.05, 1.02, 0.9, np.nan, 0.95],
+            "robust": [True, True, True, True, False, False],
+        }
+    )
+    s = noise_spread(noise).set_index("gait")
+    assert s.loc["bound", "spread"] == pytest.approx(0.05) and s.loc["bound", "robust"] == 3
+    assert s.loc["trot", "robust"] == 1 and np.isnan(s.loc["trot", "spread"])  # one robust seed: no spread
+
+
+def test_a_level_hip_is_eq2_without_its_dip():
+    from controller.stance import slip_height
+    from pipeline.optimise.gaitmap import level_hip
+    from pipeline.study.config import StudyConfig
+
+    study = StudyConfig()
+    level = level_hip(study).controller.slip
+    assert (level.a3, level.a4) == (study.controller.slip.a3, study.controller.slip.a4)
+    for s in (0.0, 0.3, 0.5, 0.9):
+        z, zd = slip_height(s * 0.1, 0.1, 1.5, level.a1, level.a2, level.a3, level.a4)
+        assert z == pytest.approx(level.a3 - level.a4 * 1.5) and zd == 0.0
+
+
+def test_the_hip_check_says_whether_the_two_cheapest_keep_their_order(monkeypatch, tmp_path):
+    import dataclasses
+
+    import pipeline.optimise.gaitmap as gm
+    from pipeline.study.config import StudyConfig
+
+    study = StudyConfig()
+    study = dataclasses.replace(study, gait_map=dataclasses.replace(study.gait_map, gaits=("bound", "trot", "pace")))
+    # under the level hips: at 1.0 m/s the trot (cheapest) stays cheaper; at 2.0 it becomes dearer than the bound
+    level = {(1.0, "trot"): 0.95, (1.0, "bound"): 1.3, (2.0, "trot"): 1.4, (2.0, "bound"): 1.2}
+
+    def confirm(at, speed, gait, points, out, workers):
+        assert at.controller.slip.a1 == 0.0 and at.controller.slip.a2 == 0.0
+        c = level[(speed, gait)]
+        return pd.DataFrame([{"mean": c, "low": c - 0.01, "high": c + 0.01, "faithful_replicates": 5, "replicates": 5}])
+
+    monkeypatch.setattr(gm, "confirm", confirm)
+    optima = pd.DataFrame(
+        [
+            {"gait": g, "speed": v, "cot": c, "robust": True, "duty_factor": 0.3, "phase_shift": 0.5, "lead": np.nan,
+             "stride_ticks": 150}
+            for (v, g), c in {(1.0, "trot"): 1.0, (1.0, "bound"): 1.2, (1.0, "pace"): 1.5, (2.0, "trot"): 1.1,
+                              (2.0, "bound"): 1.15}.items()
+        ]
+    )  # fmt: skip
+    table = gm.hip_check(study, optima, tmp_path, 2, say=lambda _: None)
+    assert list(zip(table["speed"], table["gait"], table["rank"], strict=True)) == [
+        (1.0, "trot", 1), (1.0, "bound", 2), (2.0, "trot", 1), (2.0, "bound", 2)
+    ]  # fmt: skip
+    assert table.groupby("speed")["holds"].first().to_dict() == {1.0: True, 2.0: False}
+    from pipeline.report import gaitmap as report
+
+    text = "\n".join(report.hips_section(table))
+    assert "the order holds at 1 of 2 speeds" in text and "| 2 | trot | 1.100 | 1.400 (1.390-1.410) | flips |" in text

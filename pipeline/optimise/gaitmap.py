@@ -96,7 +96,13 @@ def other_plant(plant: str) -> str:
 
 
 def optimum_row(
-    study_cfg, gait: str, speed: float, out: Path, trials: int, workers: int, known: Sequence[dict] = ()
+    study_cfg,
+    gait: str,
+    speed: float,
+    out: Path,
+    trials: int,
+    workers: int,
+    known: Sequence[dict] = (),
 ) -> tuple[dict, list[dict], int]:
     """One (gait, speed) of the map: (its optimum row, its trials' rows, the trials this call ran);
     ``study_cfg``: the study's configuration (the map's at ``speed``: ``StudyConfig.gait_map_study``);
@@ -470,6 +476,111 @@ def local_check(
     return pd.DataFrame(rows)
 
 
+def search_noise(
+    study_cfg, optima: pd.DataFrame, starts: dict, out: Path, workers: int, say: Callable[[str], None] = print
+) -> pd.DataFrame:
+    """The searches of ``gait_map.noise_gaits`` at ``gait_map.noise_speeds`` (those the map has) run again from
+    each of ``gait_map.noise_seeds``, with the map's starts (``starts``: (gait, speed) -> the starts after the
+    gait's default) and budget, without the other plant.  One row per (gait, speed, seed), the map's own
+    seed's from ``optima``: the optimum's point, its replicate mean ``cot`` (95 % ``cot_low``, ``cot_high``),
+    ``robust``, the search's best trial and ``trials``."""
+    design = study_cfg.gait_map
+    jobs = [
+        (g, float(v))
+        for g in design.noise_gaits
+        for v in design.noise_speeds
+        if g in design.gaits and any(np.isclose(v, w) for w in design.speeds)
+    ]
+    keep = ["gait", "speed", "duty_factor", "phase_shift", "lead", "stride_duration", "cot", "cot_low", "cot_high",
+            "robust", "best_trial_cot", "trials"]  # fmt: skip
+    rows = []
+    for k, (gait, speed) in enumerate(jobs, 1):
+        mine = optima[(optima["gait"] == gait) & np.isclose(optima["speed"], speed)]
+        if len(mine):
+            rows.append({c: mine.iloc[0].get(c, np.nan) for c in keep} | {"seed": design.seed})
+        budget = design.trials_per_parameter * len(search_space(design, gait))
+        for seed in design.noise_seeds:
+            say(f"gait map search noise {k}/{len(jobs)}: {gait} at {speed:g} m/s, seed {seed}, {budget} trials")
+            again = dataclasses.replace(study_cfg, gait_map=dataclasses.replace(design, seed=seed, other_plant=False))
+            row, _, _ = optimum_row(again, gait, speed, out, budget, workers, known=starts.get((gait, speed), ()))
+            rows.append({c: row.get(c, np.nan) for c in keep} | {"seed": seed})
+    return pd.DataFrame(rows)
+
+
+def noise_spread(noise: pd.DataFrame) -> pd.DataFrame:
+    """Per (gait, speed) of ``search_noise``'s table: the seeds, how many found a robust optimum, and the
+    spread of their replicate means (the highest over the lowest, less 1; NaN with fewer than two)."""
+    rows = []
+    for (g, v), t in noise.groupby(["gait", "speed"], sort=False):
+        ok = t[np.isfinite(t["cot"].astype(float)) & (t["robust"] == True)]  # noqa: E712 (NaN rows)
+        cots = ok["cot"].astype(float)
+        rows.append(
+            {
+                "gait": g,
+                "speed": v,
+                "seeds": len(t),
+                "robust": len(ok),
+                "lowest": float(cots.min()) if len(ok) else np.nan,
+                "highest": float(cots.max()) if len(ok) else np.nan,
+                "spread": float(cots.max() / cots.min() - 1.0) if len(ok) >= 2 else np.nan,
+            }
+        )
+    return pd.DataFrame(rows)
+
+
+def level_hip(study_cfg):
+    """``study_cfg`` with eq. 2's dip removed from the hip reference (``controller.slip`` a1 = a2 = 0): every
+    stance holds the hips at eq. 2's offset, a3 - a4 v."""
+    c = study_cfg.controller
+    return dataclasses.replace(
+        study_cfg, controller=dataclasses.replace(c, slip=dataclasses.replace(c.slip, a1=0.0, a2=0.0))
+    )
+
+
+def hip_check(
+    study_cfg, optima: pd.DataFrame, out: Path, workers: int, say: Callable[[str], None] = print
+) -> pd.DataFrame:
+    """At every speed with two robust gaits: the two cheapest gaits' optima run again, with their replicates,
+    under a level hip reference (``level_hip``).  One row per optimum: speed, gait, rank (1: the cheapest
+    under eq. 2's reference), ``cot`` (the map's), ``level_cot`` with its interval and faithful replicates,
+    and per speed ``holds`` (the cheaper gait under eq. 2 is not the dearer under the level reference, both
+    robust there)."""
+    design = study_cfg.gait_map
+    ok = robust(optima)
+    picks = []
+    for v, t in ok.groupby("speed"):
+        t = t.sort_values("cot")
+        if t["gait"].nunique() >= 2:
+            picks += [(v, 1, t.iloc[0]), (v, 2, t[t["gait"] != t.iloc[0]["gait"]].iloc[0])]
+    rows = []
+    for k, (v, rank, r) in enumerate(picks, 1):
+        say(f"gait map hip reference {k}/{len(picks)}: {r['gait']} at {v:g} m/s, level hips")
+        point = point_of(r.to_dict(), r["gait"], design)
+        c = confirm(level_hip(study_cfg.gait_map_study(float(v))), float(v), r["gait"], [point], out, workers).iloc[0]
+        rows.append(
+            {
+                "speed": float(v),
+                "gait": r["gait"],
+                "rank": rank,
+                "cot": float(r["cot"]),
+                "level_cot": float(c["mean"]),
+                "level_low": float(c["low"]),
+                "level_high": float(c["high"]),
+                "level_robust": int(c["faithful_replicates"]) == int(c["replicates"]),
+            }
+        )
+    table = pd.DataFrame(rows)
+    if len(table):
+        holds = {}
+        for v, t in table.groupby("speed"):
+            first, second = t.sort_values("rank").iloc[0], t.sort_values("rank").iloc[1]
+            holds[v] = bool(
+                first["level_robust"] and (not second["level_robust"] or first["level_cot"] <= second["level_cot"])
+            )
+        table["holds"] = table["speed"].map(holds)
+    return table
+
+
 @dataclasses.dataclass
 class GaitMap:
     optima: pd.DataFrame
@@ -478,6 +589,8 @@ class GaitMap:
     wall_s: float
     edges: pd.DataFrame = dataclasses.field(default_factory=pd.DataFrame)
     local: pd.DataFrame = dataclasses.field(default_factory=pd.DataFrame)
+    noise: pd.DataFrame = dataclasses.field(default_factory=pd.DataFrame)
+    hips: pd.DataFrame = dataclasses.field(default_factory=pd.DataFrame)
 
 
 def known_points(sweep: pd.DataFrame | None, control_dt: float) -> dict[float, dict]:
@@ -504,6 +617,7 @@ def gait_map(study_cfg, out: Path, sweep: pd.DataFrame | None = None, say: Calla
     jobs = [(g, v) for g in design.gaits for v in design.speeds]
     budgets = [design.trials_per_parameter * len(search_space(design, g)) for g, _ in jobs]
     ran, previous = 0, {}  # the trials this invocation ran; per gait, its optimum at the previous speed
+    starts_of = {}  # (gait, speed) -> the starts of its search after the gait's default
     read_back = 0  # the searches this invocation read back from the journal
     for k, (gait, speed) in enumerate(jobs, 1):
         budget = budgets[k - 1]
@@ -514,6 +628,7 @@ def gait_map(study_cfg, out: Path, sweep: pd.DataFrame | None = None, say: Calla
         # without this start: phase shift 0.7, COT 0.85; with it 0.62, at phase shift 0.37 like its neighbours)
         sweep_best = next((p for v, p in known.items() if np.isclose(v, speed)), None) if gait == "bound" else None
         starts = [p for p in (sweep_best, previous.get(gait)) if p is not None]
+        starts_of[(gait, speed)] = starts
         t_job = time.perf_counter()
         row, rows, new = optimum_row(study_cfg, gait, speed, out, budget, design.workers, known=starts)
         ran += new
@@ -546,7 +661,13 @@ def gait_map(study_cfg, out: Path, sweep: pd.DataFrame | None = None, say: Calla
     say("gait map: every optimum against its neighbours")
     trials = pd.DataFrame(trials)
     local = local_check(study_cfg, optima, trials, out, design.workers, say)
-    return GaitMap(optima, trials, cut, time.perf_counter() - t0, past, local)
+    say("gait map: the search's own noise")
+    noise = search_noise(study_cfg, optima, starts_of, out, design.workers, say)
+    hips = pd.DataFrame()
+    if design.hip_check:
+        say("gait map: the two cheapest gaits under a level hip reference")
+        hips = hip_check(study_cfg, optima, out, design.workers, say)
+    return GaitMap(optima, trials, cut, time.perf_counter() - t0, past, local, noise, hips)
 
 
 def robust(optima: pd.DataFrame) -> pd.DataFrame:

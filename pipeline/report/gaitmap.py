@@ -22,7 +22,7 @@ import pandas as pd  # noqa: E402
 
 from controller.gait import LEAD_LIMITS  # noqa: E402
 from pipeline.analysis.energetics import MEASURES, SHORT  # noqa: E402
-from pipeline.optimise.gaitmap import (  # noqa: E402  # noqa: E402
+from pipeline.optimise.gaitmap import (  # noqa: E402
     PLANES,
     at_edges,
     cheapest,
@@ -30,6 +30,7 @@ from pipeline.optimise.gaitmap import (  # noqa: E402  # noqa: E402
     edge_counts,
     feasible_ranges,
     model_verdicts,
+    noise_spread,
     one_at_a_time,
     robust,
     runners_up,
@@ -292,6 +293,49 @@ def local_section(local: pd.DataFrame, design) -> list[str]:
     return lines
 
 
+def noise_section(noise: pd.DataFrame | None) -> list[str]:
+    """The report's section on the search's own noise (``gaitmap.search_noise``, ``noise_spread``)."""
+    lines = ["", "## The search's own noise", ""]
+    if noise is None or noise.empty:
+        return lines + ["Not measured in this map (no `gait_map.noise_seeds` at its speeds)."]
+    spread = noise_spread(noise)
+    lines += [
+        "The searches below run again from other seeds with the same starts and budget, each optimum chosen by "
+        "its replicates. Spread: the highest replicate mean over the lowest, less 1.",
+        "",
+        "| gait | speed (m/s) | seeds | robust optima | replicate means | spread |",
+        "|---|---|---|---|---|---|",
+    ]
+    for _, r in spread.iterrows():
+        means = f"{_fmt(r['lowest'])}-{_fmt(r['highest'])}" if r["robust"] else "—"
+        pct = f"{100 * r['spread']:.1f} %" if np.isfinite(r["spread"]) else "—"
+        lines.append(f"| {r['gait']} | {r['speed']:g} | {r['seeds']:.0f} | {r['robust']:.0f} | {means} | {pct} |")
+    return lines
+
+
+def hips_section(hips: pd.DataFrame | None) -> list[str]:
+    """The report's section on the hip reference (``gaitmap.hip_check``)."""
+    lines = ["", "## The hip reference", ""]
+    if hips is None or hips.empty:
+        return lines + ["Not checked in this map."]
+    per = hips.groupby("speed")["holds"].first()
+    lines += [
+        "Every gait's MPC tracks eq. 2's hip height, the bound's SLIP-shaped dip. At each speed the two cheapest "
+        "gaits' optima were run again, with their replicates, under a level hip reference (eq. 2 without the "
+        f"dip): the order holds at {int(per.sum())} of {len(per)} speeds.",
+        "",
+        "| speed (m/s) | gait | eq. 2 | level (95 %) | order |",
+        "|---|---|---|---|---|",
+    ]
+    for _, r in hips.sort_values(["speed", "rank"]).iterrows():
+        level = f"{r['level_cot']:.3f} ({_fmt(r['level_low'])}-{_fmt(r['level_high'])})" + (
+            "" if r["level_robust"] else ", not robust"
+        )
+        order = ("holds" if r["holds"] else "flips") if r["rank"] == 1 else ""
+        lines.append(f"| {r['speed']:g} | {r['gait']} | {r['cot']:.3f} | {level} | {order} |")
+    return lines
+
+
 def report(
     optima: pd.DataFrame,
     cut: pd.DataFrame,
@@ -301,11 +345,13 @@ def report(
     swing=None,
     past: pd.DataFrame | None = None,
     local: pd.DataFrame | None = None,
+    noise: pd.DataFrame | None = None,
+    hips: pd.DataFrame | None = None,
 ) -> str:
     """The markdown report (``design_dt``: the control period, s, of the stride ticks; ``swing``: the swing
     legs' parameters, ``controller.swing.SwingParameters``, for each optimum's step height; ``past``: the
     runs past the search box's edges, ``gaitmap.beyond_edges``; ``local``: every optimum against its
-    neighbours, ``gaitmap.local_check``)."""
+    neighbours, ``gaitmap.local_check``; ``noise``: ``gaitmap.search_noise``; ``hips``: ``gaitmap.hip_check``)."""
     plant, measure = design.plant, design.measure
     name = SHORT[measure]
     lines = [f"# The gait map ({name} COT, {plant} plant): the energy-optimal gait and timing per speed", ""]
@@ -495,6 +541,8 @@ def report(
         lines += past_edges(past, optima, design_dt, design)
     if local is not None:
         lines += local_section(local, design)
+    lines += noise_section(noise)
+    lines += hips_section(hips)
     lines += [
         "",
         "The gallop is a transverse one: the bound with each pair's left foot landing `lead` T after its "
@@ -641,7 +689,12 @@ def _axis(name: str, value, control_dt: float) -> str:
 
 
 def metrics(
-    optima: pd.DataFrame, sweep: pd.DataFrame, past: pd.DataFrame | None = None, local: pd.DataFrame | None = None
+    optima: pd.DataFrame,
+    sweep: pd.DataFrame,
+    past: pd.DataFrame | None = None,
+    local: pd.DataFrame | None = None,
+    noise: pd.DataFrame | None = None,
+    hips: pd.DataFrame | None = None,
 ) -> dict:
     """The map's headline numbers (reports/gait_map.json; ``past``: the count of each verdict past the
     search box's edges; ``local``: of the local check)."""
@@ -673,6 +726,12 @@ def metrics(
             "hold": int((per["verdict"].first() == "holds").sum()),
             "reproduce": int(per["reproduces"].first().sum()),
         }
+    if noise is not None and not noise.empty:
+        spread = noise_spread(noise)["spread"]
+        out["search_noise_max_pct"] = round(100 * float(spread.max()), 2) if spread.notna().any() else None
+    if hips is not None and not hips.empty:
+        per = hips.groupby("speed")["holds"].first()
+        out["hip_reference_order_holds"] = f"{int(per.sum())}/{len(per)}"
     verdicts = model_verdicts(optima)
     if not verdicts.empty:
         out["verdicts"] = {f"{v:g}": verdict_line(verdicts, v, SHORT) for v in sorted(verdicts["speed"].unique())}

@@ -2,8 +2,9 @@
 optimised at every speed of ``gait_map.speeds`` (pipeline/optimise/gaitmap.py) for ``--measure`` (default
 ``gait_map.measure``) on ``gait_map.plant`` into OUT (run folders and the Optuna journal, so an interrupted
 map resumes), the tables OUT/optima.csv, OUT/trials.csv, OUT/slices.csv, OUT/edges.csv (the runs past the
-search box's edges), OUT/local.csv (every optimum against its neighbours) and the report's .csv sibling,
-the report, three figures named after it and the metrics."""
+search box's edges), OUT/local.csv (every optimum against its neighbours), OUT/noise.csv (the searches
+from other seeds), OUT/hips.csv (the two cheapest gaits under a level hip reference) and the report's .csv
+sibling, the report, three figures named after it and the metrics."""
 
 from __future__ import annotations
 
@@ -50,6 +51,8 @@ def _body(args) -> None:
     result.slices.to_csv(out / "slices.csv", index=False)
     result.edges.to_csv(out / "edges.csv", index=False)
     result.local.to_csv(out / "local.csv", index=False)
+    result.noise.to_csv(out / "noise.csv", index=False)
+    result.hips.to_csv(out / "hips.csv", index=False)
     Path(args.report).parent.mkdir(parents=True, exist_ok=True)
     result.optima.round(5).to_csv(Path(args.report).with_suffix(".csv"), index=False)
     Path(args.report).write_text(
@@ -62,6 +65,8 @@ def _body(args) -> None:
             study.gait_map_study(study.gait_map.speeds[0]).controller.swing,
             result.edges,
             result.local,
+            result.noise,
+            result.hips,
         )
     )
     figures.mkdir(parents=True, exist_ok=True)
@@ -69,7 +74,7 @@ def _body(args) -> None:
     report.figure_cot(result.optima, sweep, figures / f"fig_{stem}.png", study.gait_map)
     report.figure_timing(result.optima, figures / f"fig_{stem}_timing.png")
     report.figure_slices(result.slices, result.optima, figures / f"fig_{stem}_slices.png", study.sim.control_dt)
-    metrics = report.metrics(result.optima, sweep, result.edges, result.local)
+    metrics = report.metrics(result.optima, sweep, result.edges, result.local, result.noise, result.hips)
     Path(args.metrics).write_text(json.dumps(metrics, indent=2) + "\n")
     print(
         f"gait map ({result.wall_s / 60:.1f} min) written to {args.report}, {figures}/fig_gait_map*.png, {args.metrics}"

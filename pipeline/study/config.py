@@ -174,6 +174,15 @@ class GaitMapDesign:
     # optimum's run by more than the optimum's replicate half-width.
     neighbour_step: number(gt=0.0, le=0.2) = 0.03
     neighbour_stride: number(gt=0.0, le=0.5) = 0.04
+    # The search's own noise: the searches of ``noise_gaits`` at ``noise_speeds`` (those the map has) run
+    # again from each of ``noise_seeds`` with the same starts and budget, each optimum chosen by its
+    # replicates as the map's; the spread of their replicate means is the search's noise.
+    noise_seeds: tuple[integer(ge=0, le=2**31 - 1), ...] = (1, 2)
+    noise_speeds: tuple[Speed, ...] = (0.5, 1.5, 2.5)
+    noise_gaits: tuple[Pattern, ...] = ("bound", "trot")
+    # The hip reference: at every speed the two cheapest gaits' optima run again with a level hip
+    # reference (eq. 2 without its dip: controller.slip a1 = a2 = 0), whether their order holds.
+    hip_check: bool = True
     slice_speeds: tuple[Speed, ...] = (0.5, 1.5, 2.5)
     slice_points: integer(ge=3, le=21) = 5
     workers: integer(ge=1, le=512) = 2
