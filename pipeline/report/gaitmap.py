@@ -553,54 +553,57 @@ def report(
     return "\n".join(lines)
 
 
-def figure_cot(optima: pd.DataFrame, sweep: pd.DataFrame, out: Path, design) -> None:
-    """The map's COT (``design``: the gait map's measure and plant) against speed per gait (the confirmed
-    optima with their intervals); where the map is of eq. 3 on the A1's actuator, the sweep's best bound; where
-    its optima were run on ideal torque sources, the bound's eq. 3 there beside the trajectory-optimisation
-    anchor (eq. 3 on ideal actuators)."""
-    fig, ax = plt.subplots(figsize=(10.5, 4.6))
-    ok = robust(optima)
+def _optima_lines(ax, optima: pd.DataFrame, column: str, plant: str | None) -> None:
+    """Each gait's optima against speed on ``ax``: ``column`` with its ``_low``, ``_high`` interval, robust ones
+    as lines with error bars, those with an unfaithful replicate (on ``plant``; None: the searched one) as
+    open circles."""
+    flag = "robust" if plant is None else f"robust_{plant}"
+    low, high = (f"{column}_low", f"{column}_high")
     for g in dict.fromkeys(optima["gait"]):
-        t = ok[ok["gait"] == g].sort_values("speed")
-        fragile = optima[(optima["gait"] == g) & np.isfinite(optima.get("cot", np.nan)) & ~optima.index.isin(ok.index)]
+        mine = optima[(optima["gait"] == g) & np.isfinite(optima.get(column, pd.Series(np.nan, optima.index)))]
+        t = mine[mine[flag] == True].sort_values("speed")  # noqa: E712 (NaN rows)
+        fragile = mine[mine[flag] != True]  # noqa: E712
         if len(fragile):
-            ax.plot(fragile["speed"], fragile["cot"], "o", mfc="none", color=COLORS.get(g), ms=6)
+            ax.plot(fragile["speed"], fragile[column], "o", mfc="none", color=COLORS.get(g), ms=6)
         if t.empty:
             continue
-        err = np.vstack([t["cot"] - t["cot_low"], t["cot_high"] - t["cot"]]).clip(0)
-        ax.errorbar(
-            t["speed"],
-            t["cot"],
-            yerr=np.nan_to_num(err),
-            marker="o",
-            ms=5,
-            capsize=3,
-            color=COLORS.get(g),
-            label=f"{g}: optimum",
-        )
+        err = np.vstack([t[column] - t[low], t[high] - t[column]]).clip(0)
+        ax.errorbar(t["speed"], t[column], yerr=np.nan_to_num(err), marker="o", ms=5, capsize=3, color=COLORS.get(g),
+                    label=f"{g}: optimum")  # fmt: skip
+
+
+def figure_cot(optima: pd.DataFrame, sweep: pd.DataFrame, out: Path, design) -> None:
+    """Left: the map's COT (``design``: the gait map's measure and plant) against speed per gait (the confirmed
+    optima with their 95 % intervals), and where the map is of eq. 3 on the A1's actuator the sweep's best
+    bound.  Right, where the optima were also run on ideal torque sources: their eq. 3 there beside the
+    trajectory-optimisation anchor of the two-flight bound (eq. 3 on ideal actuators)."""
+    other = "cot_ideal" in optima
+    fig, axes = plt.subplots(1, 2 if other else 1, figsize=(13.5 if other else 10.5, 4.6), squeeze=False)
+    ax = axes[0, 0]
+    optima = optima.assign(cot_low=optima.get("cot_low", np.nan), cot_high=optima.get("cot_high", np.nan))
+    _optima_lines(ax, optima, "cot", None)
     if design.measure == "cot" and design.plant == "realistic":  # the sweep's model: eq. 3, the A1's actuator
         best = one_at_a_time(sweep)
-        ax.plot(
-            best["speed"],
-            best["median_cot"],
-            "s",
-            color="black",
-            ms=7,
-            label="bound: best of the one-at-a-time sweep",
-        )
-    bound = ok[ok["gait"] == "bound"].sort_values("speed")
-    if "cot_ideal" in bound and len(bound):  # the anchor's model: eq. 3 on ideal actuators
-        ax.plot(bound["speed"], bound["cot_ideal"], ls=":", marker=".", color=COLORS["bound"],
-                label="bound's optimum: eq. 3 on ideal torque sources")  # fmt: skip
-        v, c = zip(*TRAJECTORY_OPTIMISATION.items(), strict=True)
-        ax.plot(v, c, "D", color="grey", ms=7, label="two-flight bound: trajectory optimisation (eq. 3, ideal)")
-    ax.set_xlabel("forward speed (m/s)")
-    ax.set_ylabel(f"{SHORT[design.measure]} COT, {design.plant} plant")
-    ax.set_ylim(bottom=0)
-    ax.plot([], [], "o", mfc="none", color="0.3", label="optimum with an unfaithful replicate (not robust)")
+        ax.plot(best["speed"], best["median_cot"], "s", color="black", ms=7,
+                label="bound: best of the one-at-a-time sweep")  # fmt: skip
+    ax.set_ylabel(f"{SHORT[design.measure]} COT, {design.plant} plant (searched)")
     ax.set_title("Energy-optimal timing of each gait per speed (reference controller, faithful runs)", fontsize=10)
-    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))  # beside the axes, never on the data
-    ax.grid(alpha=0.3)
+    ax.plot([], [], "o", mfc="none", color="0.3", label="optimum with an unfaithful replicate (not robust)")
+    handles, labels = ax.get_legend_handles_labels()
+    if other:
+        right = axes[0, 1]
+        _optima_lines(right, optima, "cot_ideal", "ideal")
+        v, c = zip(*TRAJECTORY_OPTIMISATION.items(), strict=True)
+        (anchor,) = right.plot(v, c, "D", color="grey", ms=7)
+        handles, labels = handles + [anchor], labels + ["two-flight bound: trajectory optimisation (right)"]
+        right.set_ylabel("eq. 3 COT, ideal torque sources")
+        right.set_title("The same optima: eq. 3 on ideal torque sources, and the anchor", fontsize=10)
+    for a in axes[0]:
+        a.set_xlabel("forward speed (m/s)")
+        a.set_ylim(bottom=0)
+        a.grid(alpha=0.3)
+    # one legend for both panels, beside the axes, never on the data
+    axes[0, -1].legend(handles, labels, fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     fig.tight_layout()
     fig.savefig(out, dpi=120)
     plt.close(fig)
