@@ -249,7 +249,9 @@ def test_one_ctrl_c_stops_a_two_worker_sweep_and_its_workers(tmp_path):
     from pipeline.study.runs import incomplete
 
     params = tmp_path / "params.yaml"
-    OmegaConf.save(OmegaConf.create(composed(["sweep=tiny", "protocol.record_strides=20"])), params)
+    # runs long enough to be under way when the signal comes, even when warm starts from earlier tests skip
+    # their ramps (with 20 strides the whole sweep had finished within the 3 s)
+    OmegaConf.save(OmegaConf.create(composed(["sweep=tiny", "protocol.record_strides=200"])), params)
     out = tmp_path / "sweep"
     cmd = [sys.executable, "-m", "pipeline.stages.sweep", "--params", str(params), "--out", str(out)]
     proc = subprocess.Popen(cmd, cwd=ROOT, stderr=subprocess.PIPE, text=True, start_new_session=True)
