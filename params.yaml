@@ -1,5 +1,5 @@
 # Composed from conf/ by python -m pipeline.study.params; do not edit by hand.
-schema: schema-13671d85a275
+schema: schema-2ceae40b6622
 speed: 0.5
 robot:
   name: a1_xacro_gazebo
@@ -578,6 +578,7 @@ gait_map:
   confirm: 3
   neighbour_step: 0.03
   neighbour_stride: 0.04
+  polish_steps: 8
   noise_seeds:
   - 1
   - 2

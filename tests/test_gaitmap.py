@@ -649,7 +649,7 @@ def test_the_report_has_the_models_and_the_local_check(tmp_path):
     assert "| 1 | **trot** 1.000 (0.980-1.020); bound 1.200 (1.180-1.220); apart |" in text
     assert "the trot under every model (6), apart from the runner-up under 3 |" in text
     assert "Of 4 optima, 1 are not the search's best single trial" in text
-    assert "2 of 2 re-runs reproduce their trial's value exactly; 1 of 2 optima hold" in text
+    assert "2 of 2 fresh runs reproduce the recorded run's value exactly; 1 of 2 optima hold" in text
     assert "- trot at 1 m/s: γ - is 5.0 % cheaper (half-width 2.0 %)" in text
     m = report.metrics(optima, sweep, local=local)
     assert m["local"] == {"optima": 2, "hold": 1, "reproduce": 2} and m["trials_per_search"] == {
@@ -723,3 +723,31 @@ def test_the_hip_check_says_whether_the_two_cheapest_keep_their_order(monkeypatc
 
     text = "\n".join(report.hips_section(table))
     assert "the order holds at 1 of 2 speeds" in text and "| 2 | trot | 1.100 | 1.400 (1.390-1.410) | flips |" in text
+
+
+def test_the_descent_walks_the_grid_to_the_faithful_minimum_and_stops():
+    """``descend`` on a constructed bowl over (gamma, T ticks) with its minimum at (0.40, 120): from (0.31,
+    105) on steps of 0.03 and 4 % it reaches a point no neighbour improves; an unfaithful region it never
+    enters; a cap on the moves holds."""
+    from pipeline.optimise.gaitmap import descend, neighbours
+
+    design = GaitMapDesign()
+
+    def bowl(p):
+        return (p["duty_factor"] - 0.40) ** 2 + ((p["stride_ticks"] - 120) / 100) ** 2
+
+    def evaluate(points):
+        return [("unfaithful" if p["duty_factor"] > 0.395 else "faithful", bowl(p)) for p in points]
+
+    def steps_of(p):
+        return [q for *_, q in neighbours(p, "pronk", design, 0.002)]
+
+    start = {"duty_factor": 0.31, "stride_ticks": 105}
+    end, value, moves, runs = descend(start, bowl(start), evaluate, steps_of, 50)
+    assert end["duty_factor"] == pytest.approx(0.37) and abs(end["stride_ticks"] - 120) <= 5  # 0.40 unfaithful
+    assert value == pytest.approx(bowl(end)) and moves >= 3 and runs == 4 * (moves + 1)
+    assert all(v >= value for s, v in evaluate(steps_of(end)) if s == "faithful")  # a local minimum
+    capped, _, m, _ = descend(start, bowl(start), evaluate, steps_of, 1)
+    assert m == 1 and capped != start
+    # a start no neighbour improves stays put
+    assert descend(end, value, evaluate, steps_of, 50)[2] == 0

@@ -77,6 +77,63 @@ def confirmed(study_cfg, speed: float, pattern: str, top: list[dict], out: Path,
     return table.sort_values(["all_faithful", "mean"], ascending=[False, True], kind="stable")
 
 
+def descend(
+    start: dict,
+    value: float,
+    evaluate: Callable[[list[dict]], list[tuple[str, float]]],
+    steps_of: Callable[[dict], list[dict]],
+    max_steps: int,
+) -> tuple[dict, float, int, int]:
+    """Greedy descent from ``start`` (its value ``value``): at each step ``evaluate`` (points -> (status, value)
+    each) the points ``steps_of`` the current one gives, and move to the cheapest faithful one while it is
+    cheaper; at most ``max_steps`` moves.  Returns (the end point, its value, the moves, the points evaluated)."""
+    point, best, moves, evaluated = start, value, 0, 0
+    while moves < max_steps:
+        candidates = steps_of(point)
+        if not candidates:
+            break
+        results = evaluate(candidates)
+        evaluated += len(candidates)
+        ok = [(v, i) for i, (status, v) in enumerate(results) if status == "faithful" and np.isfinite(v)]
+        if not ok:
+            break
+        v, i = min(ok)
+        if not v < best:
+            break
+        point, best, moves = candidates[i], v, moves + 1
+    return point, best, moves, evaluated
+
+
+def polished(
+    at, gait: str, speed: float, win: pd.Series, value: float, out: Path, workers: int
+) -> tuple[pd.Series, dict]:
+    """``win`` (a row of ``confirmed``, robust, its single run's value ``value``) polished: ``descend`` over its
+    neighbours (``neighbours``) on single runs at the trials' start phase, ``gait_map.polish_steps`` moves at
+    most; the end point re-run with the replicates and kept when they are all faithful and their mean is lower.
+    Returns (the row kept, its polish record: moves, runs, whether the end point was kept)."""
+    design = at.gait_map
+    start = {d.name: (int(win[d.name]) if d.integer else float(win[d.name])) for d in search_space(design, gait)}
+
+    def evaluate(points: list[dict]) -> list[tuple[str, float]]:
+        runs, strides = run_points(at, speed, gait, points, out, workers)
+        return list(zip(runs["status"], run_medians(runs, strides, design.measure), strict=True))
+
+    def steps_of(point: dict) -> list[dict]:
+        return [p for *_, p in neighbours(point, gait, design, at.sim.control_dt)]
+
+    end, _, moves, runs = descend(start, value, evaluate, steps_of, design.polish_steps)
+    record = {"polish_moves": moves, "polish_runs": runs, "polished": False}
+    if moves == 0:
+        return win, record
+    table = confirmed(at, speed, gait, [end], out, workers)
+    new = table.iloc[0]
+    record["polish_runs"] += int(new["replicates"])
+    if bool(new["all_faithful"]) and float(new["mean"]) < float(win["mean"]):
+        record["polished"] = True
+        return new, record
+    return win, record
+
+
 def model_columns(row, plant: str) -> dict:
     """The columns of one confirmed point (a row of ``gaits.confirm``) on ``plant`` in an optimum's row: per
     measure of ``MEASURE_COLUMNS`` its replicates' mean ``<measure>_<plant>`` with ``_low``, ``_high`` (95 %
@@ -135,6 +192,12 @@ def optimum_row(
         table = confirmed(at, speed, gait, top, out, workers)
         win = table.iloc[0]
         point = {k: win[k] for k in top[0]}
+        trial_rank = 1 + next(i for i, p in enumerate(top) if p == point)
+        winner_trial = float(dict((tuple(p.items()), v) for p, v in ranked)[tuple(point.items())])
+        polish = {"polish_moves": 0, "polish_runs": 0, "polished": False}
+        if design.polish_steps and bool(win["all_faithful"]):
+            win, polish = polished(at, gait, speed, win, winner_trial, out, workers)
+            point = {k: (int(win[k]) if k == "stride_ticks" else float(win[k])) for k in top[0]}
         dt = study_cfg.sim.control_dt
         row |= {
             "duty_factor": float(win["duty_factor"]),
@@ -151,9 +214,10 @@ def optimum_row(
             "replicates": int(win["replicates"]),
             "best_trial_cot": float(ranked[0][1]),
             # the winner's place among the candidates by their single runs (1: the best trial was kept)
-            "trial_rank": 1 + next(i for i, p in enumerate(top) if p == point),
-            "winner_trial_cot": float(dict((tuple(p.items()), v) for p, v in ranked)[tuple(point.items())]),
+            "trial_rank": trial_rank,
+            "winner_trial_cot": winner_trial,
             "runs_to_1pct": within(float(np.nanmin(values)), values),
+            **polish,
         }
         row |= model_columns(win, design.plant)
         if design.other_plant:
@@ -426,33 +490,35 @@ def local_verdict(reference: float, half_width: float, table: pd.DataFrame) -> s
 
 
 def local_check(
-    study_cfg, optima: pd.DataFrame, trials: pd.DataFrame, out: Path, workers: int, say: Callable[[str], None] = print
+    study_cfg, optima: pd.DataFrame, out: Path, workers: int, say: Callable[[str], None] = print
 ) -> pd.DataFrame:
-    """Every robust optimum re-run at its trial's start phase and its neighbours (``neighbours``) run there
-    too.  One row per neighbour: gait, speed, parameter, side, value, status, cot (the map's measure), the
-    optimum's run ``reference`` and its search trial's ``trial_value`` (``reproduces``: the two equal, as a
-    deterministic run must be), its replicates' ``half_width``, the neighbour's ``change_pct`` against the
-    reference, and the optimum's ``verdict`` (``local_verdict``)."""
+    """Every robust optimum simulated afresh at the trials' start phase (in a scratch folder, so that nothing
+    is read back) against its recorded run, and its neighbours (``neighbours``) run there too.  One row per
+    neighbour: gait, speed, parameter, side, value, status, cot (the map's measure), the optimum's recorded
+    run ``reference`` and its fresh ``rerun`` (``reproduces``: the two equal, as a deterministic run must
+    be), its replicates' ``half_width``, the neighbour's ``change_pct`` against the reference, and the
+    optimum's ``verdict`` (``local_verdict``)."""
+    import tempfile
+
     design = study_cfg.gait_map
     rows = []
     jobs = list(robust(optima).iterrows())
     for k, (_, r) in enumerate(jobs, 1):
         gait, speed = r["gait"], float(r["speed"])
+        at = study_cfg.gait_map_study(speed)
         point = point_of(r.to_dict(), gait, design)
         near = neighbours(point, gait, design, study_cfg.sim.control_dt)
-        say(f"gait map local check {k}/{len(jobs)}: {gait} at {speed:g} m/s, {len(near)} neighbours")
-        runs, strides = run_points(
-            study_cfg.gait_map_study(speed), speed, gait, [point] + [p for *_, p in near], out, workers
-        )
+        say(f"gait map local check {k}/{len(jobs)}: {gait} at {speed:g} m/s, {len(near)} neighbours and a fresh run")
+        runs, strides = run_points(at, speed, gait, [point] + [p for *_, p in near], out, workers)
         values = run_medians(runs, strides, design.measure)
-        mine = trials[(trials["gait"] == gait) & np.isclose(trials["speed"], speed)]
-        for name, v in point.items():
-            mine = mine[np.isclose(mine[name].astype(float), float(v))]
-        trial_value = float(mine["value"].iloc[0]) if len(mine) else np.nan
+        with tempfile.TemporaryDirectory(dir=out, prefix=".rerun-") as scratch:
+            again, again_strides = run_points(at, speed, gait, [point], Path(scratch), workers)
+            rerun = float(run_medians(again, again_strides, design.measure)[0])
         reference = float(values[0])
         half = (float(r["cot_high"]) - float(r["cot_low"])) / 2.0
         table = pd.DataFrame({"status": runs["status"].to_numpy()[1:], "cot": values[1:]})
         verdict = local_verdict(reference, half, table)
+        reproduces = bool(np.isfinite(rerun) and rerun == reference)
         for (name, side, p), (_, t) in zip(near, table.iterrows(), strict=True):
             rows.append(
                 {
@@ -464,10 +530,8 @@ def local_check(
                     "status": t["status"],
                     "cot": t["cot"],
                     "reference": reference,
-                    "trial_value": trial_value,
-                    "reproduces": bool(
-                        np.isfinite(trial_value) and abs(reference - trial_value) <= 1e-9 * abs(trial_value)
-                    ),
+                    "rerun": rerun,
+                    "reproduces": reproduces,
                     "half_width": half,
                     "change_pct": 100.0 * (t["cot"] / reference - 1.0),
                     "verdict": verdict,
@@ -660,7 +724,7 @@ def gait_map(study_cfg, out: Path, sweep: pd.DataFrame | None = None, say: Calla
     past = beyond_edges(study_cfg, optima, out, design.workers, say)
     say("gait map: every optimum against its neighbours")
     trials = pd.DataFrame(trials)
-    local = local_check(study_cfg, optima, trials, out, design.workers, say)
+    local = local_check(study_cfg, optima, out, design.workers, say)
     say("gait map: the search's own noise")
     noise = search_noise(study_cfg, optima, starts_of, out, design.workers, say)
     hips = pd.DataFrame()

@@ -276,9 +276,9 @@ def local_section(local: pd.DataFrame, design) -> list[str]:
     verdict = per["verdict"].first()
     reproduces = per["reproduces"].first()
     lines.append(
-        f"Every robust optimum re-run at its trial's start phase, and its neighbours (γ, φ, lead ±"
+        f"Every robust optimum simulated afresh at the trials' start phase, and its neighbours (γ, φ, lead ±"
         f"{design.neighbour_step:g}, T ±{100 * design.neighbour_stride:g} %, at least a tick) run there: "
-        f"{int(reproduces.sum())} of {len(reproduces)} re-runs reproduce their trial's value exactly; "
+        f"{int(reproduces.sum())} of {len(reproduces)} fresh runs reproduce the recorded run's value exactly; "
         f"{int((verdict == 'holds').sum())} of {len(verdict)} optima hold (no faithful neighbour cheaper by more "
         "than the optimum's replicate half-width)."
     )

@@ -174,6 +174,10 @@ class GaitMapDesign:
     # optimum's run by more than the optimum's replicate half-width.
     neighbour_step: number(gt=0.0, le=0.2) = 0.03
     neighbour_stride: number(gt=0.0, le=0.5) = 0.04
+    # The polish of every optimum: from the kept point, at most ``polish_steps`` steps of greedy descent over
+    # its neighbours (single runs at the trials' start phase, the cheapest faithful one taken while cheaper),
+    # the end point then re-run with the replicates and kept if its replicate mean is lower (0: no polish).
+    polish_steps: integer(ge=0, le=50) = 8
     # The search's own noise: the searches of ``noise_gaits`` at ``noise_speeds`` (those the map has) run
     # again from each of ``noise_seeds`` with the same starts and budget, each optimum chosen by its
     # replicates as the map's; the spread of their replicate means is the search's noise.
