@@ -1,5 +1,5 @@
 # Composed from conf/ by python -m pipeline.study.params; do not edit by hand.
-schema: schema-2ceae40b6622
+schema: schema-474a5c73917d
 speed: 0.5
 robot:
   name: a1_xacro_gazebo
@@ -681,6 +681,121 @@ gait_map:
     stride_ticks:
     - 40
     - 400
+trajopt:
+  speeds:
+  - 0.25
+  - 0.5
+  - 0.75
+  - 1.0
+  - 1.25
+  - 1.5
+  - 1.75
+  - 2.0
+  - 2.25
+  - 2.5
+  - 2.75
+  - 3.0
+  gaits:
+  - bound
+  - bound_no_flight
+  - pronk
+  - trot
+  - pace
+  - gallop
+  - walk
+  sequences:
+    bound:
+      gait:
+        duty_factor: 0.22
+        phase_shift: 0.5
+        stride_duration: 0.3
+        pattern: bound
+        lead: 0.0
+      stride_guess: 0.25
+    bound_no_flight:
+      gait:
+        duty_factor: 0.6
+        phase_shift: 0.5
+        stride_duration: 0.3
+        pattern: bound
+        lead: 0.0
+      stride_guess: 0.3
+    pronk:
+      gait:
+        duty_factor: 0.4
+        phase_shift: 0.5
+        stride_duration: 0.3
+        pattern: pronk
+        lead: 0.0
+      stride_guess: 0.25
+    trot:
+      gait:
+        duty_factor: 0.4
+        phase_shift: 0.5
+        stride_duration: 0.3
+        pattern: trot
+        lead: 0.0
+      stride_guess: 0.3
+    pace:
+      gait:
+        duty_factor: 0.4
+        phase_shift: 0.5
+        stride_duration: 0.3
+        pattern: pace
+        lead: 0.0
+      stride_guess: 0.3
+    gallop:
+      gait:
+        duty_factor: 0.3
+        phase_shift: 0.5
+        stride_duration: 0.3
+        pattern: gallop
+        lead: 0.1
+      stride_guess: 0.3
+    walk:
+      gait:
+        duty_factor: 0.6
+        phase_shift: 0.5
+        stride_duration: 0.4
+        pattern: walk
+        lead: 0.25
+      stride_guess: 0.5
+  measures:
+  - cot
+  - cot_electrical
+  friction: 0.6
+  nodes: 8
+  smoothing: 0.1
+  friction_smoothing: 0.1
+  clearance: 0.03
+  phase_min: 0.01
+  phase_max: 0.6
+  max_step: 0.02
+  pitch_limit: 0.6
+  cold_guesses:
+  - 1.0
+  - 1.6
+  max_iter: 1500
+  tol: 1.0e-06
+  check_position: 0.002
+  check_angle: 0.05
+  check_foot: 0.002
+  check_force: 0.1
+  smoothing_gaits:
+  - bound
+  - trot
+  smoothing_speeds:
+  - 1.5
+  smoothing_factor: 10.0
+  anchor_gaits:
+  - bound
+  - pronk
+  anchor_speeds:
+  - 0.5
+  - 1.5
+  - 2.5
+  anchor_pitch: 0.0873
+  workers: 2
 run:
   out_dir: data/sim/runs
   save_log: true

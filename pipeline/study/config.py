@@ -27,6 +27,7 @@ from pipeline.analysis.sweeps import GAIT_PARAMETERS
 from pipeline.sim.simulate import RunSpec, SimSettings
 from pipeline.study.design import Grid, Speed, SweepSpec
 from pipeline.study.replicates import ReplicateDesign
+from pipeline.study.trajectory import TrajectoryDesign
 from robot.actuator import ActuatorSettings
 from robot.constants import MODEL_NAME
 from robot.model import SceneSettings
@@ -283,6 +284,7 @@ class StudyConfig:
     gait_check: GaitCheck = field(default_factory=GaitCheck)
     replicates: ReplicateDesign = field(default_factory=ReplicateDesign)
     gait_map: GaitMapDesign = field(default_factory=GaitMapDesign)
+    trajopt: TrajectoryDesign = field(default_factory=TrajectoryDesign)
     run: RunOptions = field(default_factory=RunOptions)
 
     def plant_study(self, plant: str) -> StudyConfig:

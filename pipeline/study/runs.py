@@ -72,11 +72,8 @@ def write_run(
         if log == "record":
             frame = frame[frame["phase"] >= PHASES.index("settle")]
         frame.reset_index(drop=True).to_parquet(tmp / "log.parquet", compression="zstd", index=False)
-    # the completeness marker: every file's size and SHA-256, checked on resume; then the clocks, which it
-    # leaves out
-    files = {p.name: p.stat().st_size for p in sorted(tmp.iterdir())}
-    digests = {p.name: _sha256(p) for p in sorted(tmp.iterdir())}
-    (tmp / MARKER).write_text(json.dumps({"files": files, "sha256": digests}, sort_keys=True) + "\n")
+    # the completeness marker, checked on resume; then the clocks, which it leaves out
+    seal(tmp)
     (tmp / TIMING).write_text(json.dumps(clocks, indent=2, sort_keys=True) + "\n")
     if final.exists():
         shutil.rmtree(final)
@@ -91,6 +88,13 @@ MARKER = "complete.json"
 #: the same configuration gives the same run folder, byte for byte, everywhere
 TIMING = "timing.json"
 CLOCKS = ("wall_time_s", "timing_s")
+
+
+def seal(folder: Path) -> None:
+    """Write the completeness marker of a folder written in full: every file's size and SHA-256."""
+    files = {p.name: p.stat().st_size for p in sorted(folder.iterdir())}
+    digests = {p.name: _sha256(p) for p in sorted(folder.iterdir())}
+    (folder / MARKER).write_text(json.dumps({"files": files, "sha256": digests}, sort_keys=True) + "\n")
 
 
 def _sha256(path: Path) -> str:

@@ -1,0 +1,211 @@
+"""The trajectory library's report (reports/trajectory_optimum.md) and figure: per speed and gait the
+energy-optimal stride's COT (what the robot could do), beside the gait map's controller optimum (what the
+controller does), and the comparison with the same group's trajectory optimisation."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import pandas as pd  # noqa: E402
+
+from pipeline.report.anchor import ANCHOR_MASS, TRAJECTORY_OPTIMISATION  # noqa: E402
+from pipeline.study.trajectory import TrajectoryDesign  # noqa: E402
+
+MEASURE_NAMES = {"cot": "eq. 3", "cot_electrical": "electrical", "cot_positive": "positive work"}
+#: the study's gaits (``controller.gait``) that the library's gaits are closest to in the gait map
+MAP_GAIT = {"bound": "bound", "pronk": "pronk", "trot": "trot", "pace": "pace", "gallop": "gallop", "walk": "walk"}
+
+
+def _fmt(x: float, digits: int = 3) -> str:
+    return "—" if x is None or (isinstance(x, float) and math.isnan(x)) else f"{x:.{digits}f}"
+
+
+def map_column(gait_map: pd.DataFrame, measure: str) -> tuple[str | None, str]:
+    """The gait map's column of ``measure`` on the A1's actuator where it has one, and its words."""
+    realistic = f"{measure}_realistic"
+    if realistic in gait_map.columns:
+        return realistic, f"{MEASURE_NAMES[measure]}, the A1's actuator"
+    if measure == "cot" and "cot" in gait_map.columns:
+        return "cot", "eq. 3 on the map's own plant (its `cot` column)"
+    return None, ""
+
+
+def _map_value(gait_map: pd.DataFrame | None, gait: str, speed: float, column: str | None) -> float:
+    if gait_map is None or column is None or gait not in MAP_GAIT:
+        return math.nan
+    row = gait_map[(gait_map["gait"] == MAP_GAIT[gait]) & ((gait_map["speed"] - speed).abs() < 1e-9)]
+    return float(row.iloc[0][column]) if len(row) and pd.notna(row.iloc[0][column]) else math.nan
+
+
+def report(
+    library: pd.DataFrame, smoothing: pd.DataFrame, design: TrajectoryDesign, gait_map: pd.DataFrame | None
+) -> str:
+    own = library[library["plant"] == "realistic"]
+    lines = [
+        "# The energy-optimal stride of each gait: what the A1 could do",
+        "",
+        "Each number is one periodic stride of the whole A1 (robot/a1.urdf, 12.777 kg) solved by direct "
+        "collocation (pipeline/trajopt/, docs/trajectory_optimum.md) on the A1's actuator: reflected rotor "
+        "inertia, joint friction, |τ| ≤ 33.5 N m, |q̇| ≤ 21 rad/s and the motor's voltage limit; ground "
+        f"friction {design.friction:g}; plastic landings; every swing {design.clearance * 100:g} cm clear at "
+        "its middle node. COT: energy per stride over m g d, exact (no smoothing) at the solved nodes. "
+        "*Eq. 3*: Σ|τ q̇|; *electrical*: the battery's, the joints on one bus. Each row's stride is the "
+        "cheapest accepted one of the library's two passes (up and down the speeds); *accepted*: IPOPT "
+        "converged and Pinocchio's independent integration of every phase stays within "
+        f"{design.check_position * 1e3:g} mm and {design.check_angle:g} rad of the solved nodes.",
+        "",
+        "These are local optima of a non-convex programme: a cheaper stride of the same contact sequence may "
+        "exist, so each COT is an upper bound on the robot's optimum for that sequence.",
+        "",
+    ]
+    for measure in design.measures:
+        rows = own[own["measure"] == measure]
+        if rows.empty:
+            continue
+        col, words = map_column(gait_map, measure) if gait_map is not None else (None, "")
+        lines += [f"## Optimised for {MEASURE_NAMES[measure]}", ""]
+        if col:
+            lines += [f"*map*: the gait map's controller optimum ({words}); *map / optimum*: the controller's "
+                      "cost over the robot's, so 1 less that is the controller's share.", ""]  # fmt: skip
+        header = (
+            "| speed m/s | gait | COT | eq. 3 | electrical | T s | duty FR/FL/RR/RL | map | map / optimum | status |"
+        )
+        lines += [header, "|---" * 10 + "|"]
+        for speed, group in rows.groupby("speed", sort=True):
+            group = group.sort_values(measure)
+            for _, r in group.iterrows():
+                duties = "/".join(f"{r[f'duty_{leg}']:.2f}" for leg in ("FR", "FL", "RR", "RL"))
+                mapped = _map_value(gait_map, r["gait"], speed, col)
+                ratio = mapped / r[measure] if r["accepted"] and not math.isnan(mapped) else math.nan
+                status = "accepted" if r["accepted"] else f"rejected: {r['reason']}"
+                cot = _fmt(r[measure]) if r["accepted"] else f"({_fmt(r[measure])})"
+                lines.append(
+                    f"| {speed:g} | {r['gait']} | {cot} | {_fmt(r['cot'])} | {_fmt(r['cot_electrical'])} | "
+                    f"{r['stride_duration']:.3f} | {duties} | {_fmt(mapped)} | {_fmt(ratio, 2)} | {status} |"
+                )
+        lines += ["", "**Cheapest per speed** (accepted strides): " + _winners(rows, measure), ""]
+    lines += _anchor(library)
+    lines += _smoothing(smoothing, design)
+    lines += _checks(library)
+    return "\n".join(lines) + "\n"
+
+
+def _winners(rows: pd.DataFrame, measure: str) -> str:
+    parts = []
+    for speed, group in rows[rows["accepted"]].groupby("speed", sort=True):
+        best = group.sort_values(measure).iloc[0]
+        parts.append(f"{speed:g} m/s {best['gait']} {best[measure]:.3f}")
+    return "; ".join(parts) if parts else "none"
+
+
+def _anchor(library: pd.DataFrame) -> list[str]:
+    rows = library[library["plant"] == "anchor"]
+    if rows.empty:
+        return []
+    lines = [
+        "## Against the same group's trajectory optimisation",
+        "",
+        "The anchor (Alqaham, Cheng, Gan, RA-L 2024; DLARlab/EnergyOptimalGaitSelection, `+AllCosts/COT.m`) "
+        f"minimises Σ|u q̇| dt / (M g Δx), M = {ANCHOR_MASS} kg, on ideal actuators, its trunk's pitch within "
+        "±5° and its sideways motion, yaw, roll and hip abduction held at zero. For the comparison this "
+        "library's bound and pronk are solved again on its model where the two differ and it can be matched: "
+        "ideal torque sources (no rotor inertia, friction or voltage limit), no swing clearance, the trunk's "
+        "yaw, pitch and roll within ±5°. What still differs: this model's 12.777 kg and its mass distribution "
+        "(robot/a1.urdf), its rolling 2 cm foot spheres, and free hip abduction.",
+        "",
+        "| speed m/s | gait | this library, anchor's model | anchor | ratio | status |",
+        "|---|---|---|---|---|---|",
+    ]
+    for _, r in rows.sort_values(["speed", "gait"]).iterrows():
+        anchor = TRAJECTORY_OPTIMISATION.get(r["speed"]) if r["gait"] == "bound" else None
+        ratio = r["cot"] / anchor if anchor and r["accepted"] else math.nan
+        status = "accepted" if r["accepted"] else f"rejected: {r['reason']}"
+        lines.append(
+            f"| {r['speed']:g} | {r['gait']} | {_fmt(r['cot'])} | {_fmt(anchor)} | {_fmt(ratio, 2)} | {status} |"
+        )
+    lines += ["", "The anchor's pronk is cheaper than its two-flight bound up to about 1.5 m/s; its numbers per "
+              "speed are not transcribed here.", ""]  # fmt: skip
+    return lines
+
+
+def _smoothing(smoothing: pd.DataFrame, design: TrajectoryDesign) -> list[str]:
+    if smoothing.empty:
+        return []
+    lines = [
+        "## The smoothing's effect",
+        "",
+        f"The library optimises |x| as sqrt(x² + ε²) − ε with ε = {design.smoothing:g} W. The same strides "
+        f"solved again from themselves with ε × {design.smoothing_factor:g} and ε / {design.smoothing_factor:g}: "
+        "the objective (smoothed) and the exact eq. 3 COT.",
+        "",
+        "| gait | speed m/s | ε W | objective | eq. 3 exact | T s | accepted |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for _, r in smoothing.sort_values(["gait", "speed", "smoothing"]).iterrows():
+        lines.append(
+            f"| {r['gait']} | {r['speed']:g} | {r['smoothing']:g} | {_fmt(r['objective'], 4)} | "
+            f"{_fmt(r['cot'], 4)} | {r['stride_duration']:.3f} | {'yes' if r['accepted'] else 'no'} |"
+        )
+    return lines + [""]
+
+
+def _checks(library: pd.DataFrame) -> list[str]:
+    ok = library[library["accepted"]]
+    if ok.empty:
+        return []
+    return [
+        "## The independent checks of the kept strides",
+        "",
+        f"- Pinocchio's integration of every phase (RK4, driven by the solved torques, the feet down held by "
+        f"the ground's contact dynamics): trunk within "
+        f"{ok['check_position_m'].max() * 1e3:.2f} mm, angles within {ok['check_angle_rad'].max():.3f} rad, "
+        f"velocities within {ok['check_velocity'].max():.3f} (m/s or rad/s), every foot down within "
+        f"{ok['check_foot_m'].max() * 1e3:.2f} mm of the ground; the ground forces that the torques alone give "
+        f"there differ from the solved ones by at most {ok['check_force_N'].max():.1f} N.",
+        f"- The friction cone and the push: violated by at most {ok['check_cone_N'].max():.3g} N.",
+        f"- Every landing's momentum balance (Pinocchio's mass matrix): within {ok['check_impact_Ns'].max():.2g} N s.",
+        f"- {len(ok)} of {len(library)} strides accepted.",
+        "",
+    ]
+
+
+def figure(library: pd.DataFrame, gait_map: pd.DataFrame | None, path: Path) -> None:
+    own = library[(library["plant"] == "realistic") & library["accepted"]]
+    measures = list(dict.fromkeys(own["measure"])) or ["cot"]
+    fig, axes = plt.subplots(1, len(measures), figsize=(6.5 * len(measures), 4.5), squeeze=False)
+    colours = dict(zip(sorted(library["gait"].unique()), plt.get_cmap("tab10").colors, strict=False))
+    for ax, measure in zip(axes[0], measures, strict=True):
+        rows = own[own["measure"] == measure]
+        col = map_column(gait_map, measure)[0] if gait_map is not None else None
+        for gait, group in rows.groupby("gait"):
+            group = group.sort_values("speed")
+            ax.plot(group["speed"], group[measure], "-o", ms=4, color=colours[gait], label=f"{gait} (optimum)")
+            if col and gait in MAP_GAIT:
+                m = gait_map[gait_map["gait"] == MAP_GAIT[gait]].sort_values("speed")
+                ax.plot(m["speed"], m[col], "x--", ms=5, lw=0.8, color=colours[gait], alpha=0.7)
+        if measure == "cot":
+            ax.plot(list(TRAJECTORY_OPTIMISATION), list(TRAJECTORY_OPTIMISATION.values()), "k*", ms=10,
+                    label="anchor's two-flight bound")  # fmt: skip
+        ax.set_xlabel("speed (m/s)")
+        ax.set_ylabel(f"COT ({MEASURE_NAMES[measure]})")
+        ax.set_title(f"optimised for {MEASURE_NAMES[measure]}; x: the gait map's controller optimum")
+        ax.grid(alpha=0.3)
+        ax.set_ylim(bottom=0)
+    axes[0][0].legend(fontsize=7, ncol=2)
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=120, metadata={"Software": None})
+    plt.close(fig)
+
+
+def summary(library: pd.DataFrame) -> str:
+    own = library[library["plant"] == "realistic"]
+    lines = [f"trajectory library: {int(library['accepted'].sum())} of {len(library)} strides accepted"]
+    for measure, rows in own.groupby("measure"):
+        lines.append(f"  cheapest ({MEASURE_NAMES[measure]}): " + _winners(rows, measure))
+    return "\n".join(lines)

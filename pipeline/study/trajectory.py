@@ -1,0 +1,100 @@
+"""The trajectory library's settings (``trajopt`` in conf/ and params.yaml; trajopt/dvc.yaml, pipeline/trajopt/)."""
+
+from __future__ import annotations
+
+from dataclasses import field
+from typing import Literal
+
+from controller.gait import Gait
+from robot.schema import integer, number, section
+
+Measure = Literal["cot", "cot_positive", "cot_electrical"]
+
+
+@section
+class TrajectoryGait:
+    """A gait of the library: the contact sequence of this gait of the study (``controller.gait.Gait``;
+    its timing fixes only the order of the phases, whose durations the programme frees), and the first
+    guess's stride duration (s), split as this timing splits it."""
+
+    gait: Gait
+    stride_guess: number(ge=0.05, le=2.0, unit="s") = 0.3
+
+
+def _gaits() -> dict[str, TrajectoryGait]:
+    return {
+        # the paper's bound: front pair, flight, rear pair, flight
+        "bound": TrajectoryGait(Gait(0.22, 0.50, 0.30, "bound"), 0.25),
+        # the bound without flight: all four down between the pairs' stances
+        "bound_no_flight": TrajectoryGait(Gait(0.60, 0.50, 0.30, "bound"), 0.3),
+        "pronk": TrajectoryGait(Gait(0.40, 0.50, 0.30, "pronk"), 0.25),
+        # the trot and the pace with a flight between their pairs' stances
+        "trot": TrajectoryGait(Gait(0.40, 0.50, 0.30, "trot"), 0.3),
+        "pace": TrajectoryGait(Gait(0.40, 0.50, 0.30, "pace"), 0.3),
+        # a transverse gallop: FR, both front, FL, flight, RR, both rear, RL, flight
+        "gallop": TrajectoryGait(Gait(0.30, 0.50, 0.30, "gallop", 0.1), 0.3),
+        # a lateral-sequence walk: three feet and two feet down in turn
+        "walk": TrajectoryGait(Gait(0.60, 0.50, 0.40, "walk", 0.25), 0.5),
+    }
+
+
+@section
+class TrajectoryDesign:
+    """The energy-optimal stride of every gait of ``gaits`` at every speed of ``speeds``, for every
+    measure of ``measures``, on the study's actuator (``actuator`` in params.yaml; pipeline/trajopt/
+    problem.py says what is modelled).  Each gait's strides are solved in a chain: from the slowest speed
+    up, each warm-started from the one below (the slowest from ``cold_guesses``), then down again, each
+    from the cheaper stride above; a speed's stride is the cheaper converged one of the two passes."""
+
+    speeds: tuple[number(gt=0.0, le=5.0, unit="m/s"), ...] = (
+        0.25, 0.5, 0.75, 1.0, 1.25, 1.5, 1.75, 2.0, 2.25, 2.5, 2.75, 3.0,
+    )  # fmt: skip
+    gaits: tuple[str, ...] = ("bound", "bound_no_flight", "pronk", "trot", "pace", "gallop", "walk")
+    # what each gait of ``gaits`` is: its contact sequence and first guess
+    sequences: dict[str, TrajectoryGait] = field(default_factory=_gaits)
+    measures: tuple[Measure, ...] = ("cot", "cot_electrical")
+    friction: number(gt=0.0, le=2.0) = 0.6  # the ground's (the simulation's foot friction, robot.model)
+    nodes: integer(ge=3, le=40) = 8  # per phase
+    # W: |x| is optimised as sqrt(x^2 + e^2) - e and max(x, 0) as (x + sqrt(x^2 + e^2)) / 2
+    smoothing: number(gt=0.0, le=100.0, unit="W") = 0.1
+    friction_smoothing: number(gt=0.0, le=10.0, unit="rad/s") = 0.1  # the Coulomb friction's sign
+    # each swing's lowest point at its middle node, above the ground (the gait map's equal clearance)
+    clearance: number(ge=0.0, le=0.2, unit="m") = 0.03
+    phase_min: number(gt=0.0, le=1.0, unit="s") = 0.01
+    phase_max: number(gt=0.0, le=2.0, unit="s") = 0.6
+    # the longest interval between two nodes (a phase lasts at most this x (nodes - 1)): collocation holds
+    # the dynamics at the nodes only, and wider intervals let a stride cheat between them
+    max_step: number(gt=0.0, le=0.2, unit="s") = 0.02
+    pitch_limit: number(gt=0.0, le=1.5, unit="rad") = 0.6  # |trunk pitch| and |roll|, and |yaw|
+    # the stride guesses of the chain's first, cold solve, as fractions of the gait's ``stride_guess``
+    cold_guesses: tuple[number(gt=0.0, le=10.0), ...] = (1.0, 1.6)
+    max_iter: integer(ge=10, le=100000) = 1500
+    tol: number(gt=0.0, le=1.0) = 1e-6
+    # A stride is accepted when IPOPT converged and Pinocchio's independent integration of each phase
+    # stays within these of the solved nodes (pipeline/trajopt/check.py)
+    check_position: number(gt=0.0, le=1.0, unit="m") = 0.002
+    check_angle: number(gt=0.0, le=1.0, unit="rad") = 0.05
+    check_foot: number(gt=0.0, le=1.0, unit="m") = 0.002
+    check_force: number(gt=0.0, le=100.0, unit="N") = 0.1  # the friction cone's and the push's violation
+    # The smoothing's effect: these gaits at these speeds solved again with the smoothing x and / this
+    smoothing_gaits: tuple[str, ...] = ("bound", "trot")
+    smoothing_speeds: tuple[number(gt=0.0, le=5.0, unit="m/s"), ...] = (1.5,)
+    smoothing_factor: number(gt=1.0, le=1000.0) = 10.0
+    # The anchor's model (pipeline/report/anchor.py) for the comparison with it: these gaits at these speeds
+    # on ideal torque sources, with no swing clearance and the trunk's pitch within ``anchor_pitch``
+    anchor_gaits: tuple[str, ...] = ("bound", "pronk")
+    anchor_speeds: tuple[number(gt=0.0, le=5.0, unit="m/s"), ...] = (0.5, 1.5, 2.5)
+    anchor_pitch: number(gt=0.0, le=1.5, unit="rad") = 0.0873  # 5 degrees
+    workers: integer(ge=1, le=512) = 2
+
+    def __post_init__(self) -> None:
+        if not self.phase_min < self.phase_max:
+            raise ValueError(f"phase_min {self.phase_min} s must be below phase_max {self.phase_max} s")
+        for name in self.gaits:
+            if name not in self.sequences:
+                raise ValueError(f"gait {name!r} has no entry in trajopt.sequences ({', '.join(self.sequences)})")
+        for name in (*self.smoothing_gaits, *self.anchor_gaits):
+            if name not in self.sequences:
+                raise ValueError(f"{name!r} is not a gait of trajopt.sequences ({', '.join(self.sequences)})")
+        if list(self.speeds) != sorted(set(self.speeds)):
+            raise ValueError(f"speeds must increase, without repeats: {list(self.speeds)}")

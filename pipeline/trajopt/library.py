@@ -1,0 +1,392 @@
+"""The trajectory library: every gait's energy-optimal stride at every speed, for every measure, each solve
+a folder on disk so that an interrupted library resumes where it stopped.
+
+    <out>/<measure>/<plant>/<gait>/<pass>_v<speed>_<key>/
+        nodes.csv       per node: phase, t (s), q, v, a (Pinocchio's coordinates), u (N m, FR FL RR RL),
+                        f (N, world frame, per foot)
+        phases.csv      per phase: support, duration (s), the landing impulses (N s, per foot)
+        meta.json       the problem, the first guess it came from, IPOPT's verdict
+        timing.json     the solve's wall-clock time (kept out of the completeness marker and DVC's hashes)
+        complete.json   the files' sizes and SHA-256 (``pipeline.study.runs.seal``)
+
+``key`` hashes the problem, the pass, the first guess (the folder it was warm-started from, or the cold
+guess) and the trajectory code's bytes, so a folder is only ever reused for the very same solve.  A folder
+read back is believed only when ``pipeline.study.runs.incomplete`` finds it whole, and its meta names the
+same key.  The independent checks and the exact COT (``evaluate``) are recomputed from the nodes whenever a
+solve is written or read, so a change of the checks never needs a solve again.
+"""
+
+from __future__ import annotations
+
+import functools
+import hashlib
+import json
+import os
+import shutil
+import sys
+import time
+from dataclasses import asdict, dataclass, replace
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from pipeline.study import MachineError
+from pipeline.study.runs import incomplete, seal
+from pipeline.study.trajectory import TrajectoryDesign
+from pipeline.trajopt import check
+from pipeline.trajopt.energy import MEASURES
+from pipeline.trajopt.model import BASE, NQ
+from pipeline.trajopt.problem import Stride, StrideProblem, Transcription
+from robot.actuator import ActuatorSettings
+from robot.constants import JOINTS, LEGS
+from robot.schema import plain
+
+CODE = Path(__file__).parent
+TIMING = "timing.json"
+ACCEPTED = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
+
+
+#: the modules whose bytes decide a solve's result (the rest of the package schedules and writes solves)
+RESULT_MODULES = ("model.py", "schedule.py", "energy.py", "problem.py")
+
+
+@functools.cache
+def code_digest() -> str:
+    """The bytes of the code that decides a solve's result: ``RESULT_MODULES``, the gait law and the URDF (read
+    once per process, so that a library keeps one identity while it runs)."""
+    h = hashlib.sha256()
+    for name in RESULT_MODULES:
+        h.update(name.encode() + (CODE / name).read_bytes())
+    h.update((CODE.parent.parent / "controller" / "gait.py").read_bytes())
+    h.update((CODE.parent.parent / "robot" / "a1.urdf").read_bytes())
+    return h.hexdigest()
+
+
+def problem_key(problem: StrideProblem, pass_: str, origin: str) -> str:
+    text = json.dumps({"problem": plain(asdict(problem)), "pass": pass_, "origin": origin}, sort_keys=True)
+    return hashlib.sha256((text + code_digest()).encode()).hexdigest()[:10]
+
+
+# -- one solve on disk ------------------------------------------------------------------------------------
+_Q = [f"q_{n}" for n in BASE] + [f"q_{j}" for j in range(6, NQ)]
+
+
+def _node_frame(stride: Stride) -> pd.DataFrame:
+    cols: dict[str, np.ndarray] = {"phase": stride.phase_of_node, "t": stride.t}
+    for name, arr in (("q", stride.q), ("v", stride.v), ("a", stride.a)):
+        for i in range(NQ):
+            cols[f"{name}{i}"] = arr[:, i]
+    for j, joint in enumerate(JOINTS):
+        cols[f"u_{joint}"] = stride.u[:, j]
+    for k, leg in enumerate(LEGS):
+        for c, axis in enumerate("xyz"):
+            cols[f"f_{leg}_{axis}"] = stride.f[:, k, c]
+    return pd.DataFrame(cols)
+
+
+def _phase_frame(stride: Stride) -> pd.DataFrame:
+    rows = []
+    for k, phase in enumerate(stride.problem.phases):
+        row = {"phase": k, "support": phase.name, "duration": stride.durations[k]}
+        for i, leg in enumerate(LEGS):
+            for c, axis in enumerate("xyz"):
+                row[f"impulse_{leg}_{axis}"] = stride.impulses[k, i, c]
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def evaluate(stride: Stride, design: TrajectoryDesign) -> dict:
+    """The independent checks and the exact COT of every measure; ``accepted`` and, if not, why."""
+    integ = check.integrate(stride)
+    closure, speed_error = check.closure(stride)
+    cone = check.contacts(stride)
+    impact = check.impacts(stride)
+    reasons = []
+    if stride.status not in ACCEPTED:
+        reasons.append(f"IPOPT: {stride.status}")
+    if integ.position > design.check_position:
+        reasons.append(f"integration: trunk {integ.position * 1e3:.2f} mm off")
+    if integ.angle > design.check_angle:
+        reasons.append(f"integration: an angle {integ.angle:.3f} rad off")
+    if integ.foot_height > design.check_foot:
+        reasons.append(f"integration: a foot down {integ.foot_height * 1e3:.2f} mm off the ground")
+    if cone > design.check_force:
+        reasons.append(f"a ground force {cone:.3g} N outside the friction cone")
+    if closure > 1e-6 or speed_error > 1e-6:
+        reasons.append(f"the stride does not close ({closure:.2g}, speed off by {speed_error:.2g} m/s)")
+    if impact > 1e-3:
+        reasons.append(f"a landing's momentum is off by {impact:.2g} N s")
+    out = {
+        "accepted": not reasons,
+        "reason": "; ".join(reasons),
+        "check_force_N": integ.force,
+        "check_position_m": integ.position,
+        "check_angle_rad": integ.angle,
+        "check_velocity": integ.velocity,
+        "check_foot_m": integ.foot_height,
+        "check_cone_N": cone,
+        "check_impact_Ns": impact,
+        "closure": closure,
+    }
+    for m in MEASURES:
+        out[f"exact_{m}"] = check.exact_cot(stride, m)
+    return out
+
+
+def write_solve(stride: Stride, folder: Path, key: str, origin: str, design: TrajectoryDesign) -> dict:
+    """Write one solve atomically (a temporary folder renamed into place); its meta with ``evaluate``'s."""
+    folder.parent.mkdir(parents=True, exist_ok=True)
+    tmp = folder.parent / f".tmp-{folder.name}-{os.getpid()}"
+    if tmp.exists():
+        shutil.rmtree(tmp)
+    tmp.mkdir()
+    meta = {
+        "key": key,
+        "origin": origin,
+        "problem": plain(asdict(stride.problem)),
+        "status": stride.status,
+        "iterations": stride.iterations,
+        "objective": stride.objective,
+        "stride_duration": stride.stride_duration,
+    }
+    _node_frame(stride).to_csv(tmp / "nodes.csv", index=False)
+    _phase_frame(stride).to_csv(tmp / "phases.csv", index=False)
+    (tmp / "meta.json").write_text(json.dumps(meta, indent=2, sort_keys=True) + "\n")
+    seal(tmp)
+    (tmp / TIMING).write_text(json.dumps({"solve_time_s": stride.solve_time}) + "\n")
+    if folder.exists():
+        shutil.rmtree(folder)
+    os.replace(tmp, folder)
+    return meta | evaluate(stride, design)
+
+
+def read_solve(folder: Path, problem: StrideProblem, key: str, design: TrajectoryDesign) -> tuple[Stride, dict] | None:
+    """A solve read back with ``evaluate``'s verdict, or None where the folder is not this solve's, whole and
+    intact."""
+    if incomplete(folder):
+        return None
+    meta = json.loads((folder / "meta.json").read_text())
+    if meta.get("key") != key:
+        return None
+    nodes = pd.read_csv(folder / "nodes.csv")
+    phases = pd.read_csv(folder / "phases.csv")
+    n, count = problem.nodes, len(problem.phases)
+    if len(nodes) != n * count or len(phases) != count:
+        raise MachineError(f"{folder}: {len(nodes)} nodes and {len(phases)} phases, expected {n * count} and {count}")
+    timing = folder / TIMING
+    solve_time = json.loads(timing.read_text())["solve_time_s"] if timing.is_file() else float("nan")
+    stride = Stride(
+        problem=problem,
+        durations=phases["duration"].to_numpy(),
+        phase_of_node=nodes["phase"].to_numpy(),
+        t=nodes["t"].to_numpy(),
+        q=nodes[[f"q{i}" for i in range(NQ)]].to_numpy(),
+        v=nodes[[f"v{i}" for i in range(NQ)]].to_numpy(),
+        a=nodes[[f"a{i}" for i in range(NQ)]].to_numpy(),
+        u=nodes[[f"u_{j}" for j in JOINTS]].to_numpy(),
+        f=nodes[[f"f_{leg}_{x}" for leg in LEGS for x in "xyz"]].to_numpy().reshape(-1, 4, 3),
+        impulses=phases[[f"impulse_{leg}_{x}" for leg in LEGS for x in "xyz"]].to_numpy().reshape(-1, 4, 3),
+        status=meta["status"],
+        success=meta["status"] in ACCEPTED,
+        iterations=meta["iterations"],
+        solve_time=solve_time,
+        objective=meta["objective"],
+    )
+    return stride, meta | evaluate(stride, design)
+
+
+# -- a chain of solves -------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class Chain:
+    """One gait's strides over the speeds for one measure on one plant."""
+
+    gait: str
+    measure: str
+    plant: str  # "realistic" (the study's actuator), "ideal", or "anchor" (the anchor's model)
+    speeds: tuple[float, ...]
+    base: StrideProblem  # at the first speed
+
+
+def chains(design: TrajectoryDesign, actuator: ActuatorSettings, ideal: ActuatorSettings) -> list[Chain]:
+    """Every chain of the library, the anchor's model and the smoothing check, longest first."""
+
+    def problem(name: str, measure: str, act: ActuatorSettings, speed: float, **changes) -> StrideProblem:
+        return replace(problem_defaults(design.sequences[name], measure, act, speed, design), **changes)
+
+    out = []
+    for measure in design.measures:
+        for name in design.gaits:
+            out.append(
+                Chain(name, measure, "realistic", design.speeds, problem(name, measure, actuator, design.speeds[0]))
+            )
+    for name in design.anchor_gaits:
+        base = problem(name, "cot", ideal, design.anchor_speeds[0], clearance=0.0, pitch_limit=design.anchor_pitch)
+        out.append(Chain(name, "cot", "anchor", design.anchor_speeds, base))
+    out.sort(key=lambda c: -len(c.base.phases) * len(c.speeds))
+    return out
+
+
+def problem_defaults(g, measure: str, act: ActuatorSettings, speed: float, design: TrajectoryDesign) -> StrideProblem:
+    return StrideProblem(
+        gait=g.gait,
+        speed=speed,
+        measure=measure,
+        actuator=act,
+        friction=design.friction,
+        nodes=design.nodes,
+        smoothing=design.smoothing,
+        friction_smoothing=design.friction_smoothing,
+        clearance=design.clearance,
+        phase_min=design.phase_min,
+        phase_max=design.phase_max,
+        max_step=design.max_step,
+        stride_guess=g.stride_guess,
+        pitch_limit=design.pitch_limit,
+    )
+
+
+def _best(metas: list[tuple[Stride, dict]], measure: str) -> tuple[Stride, dict] | None:
+    ok = [sm for sm in metas if sm is not None and sm[1]["accepted"]]
+    return min(ok, key=lambda sm: sm[1][f"exact_{measure}"]) if ok else None
+
+
+def solve_chain(chain: Chain, design: TrajectoryDesign, out: Path, log=print) -> list[dict]:
+    """Solve (or read back) one chain: the up pass, the down pass; per speed the meta of both passes."""
+    where = out / chain.measure / chain.plant / chain.gait
+    tr: Transcription | None = None
+    results: dict[tuple[str, float], tuple[Stride, dict] | None] = {}
+
+    def one(pass_: str, speed: float, origin_name: str, start: Stride | None, guess: float | None):
+        nonlocal tr
+        problem = (
+            replace(chain.base, speed=speed)
+            if guess is None
+            else replace(chain.base, speed=speed, stride_guess=chain.base.stride_guess * guess)
+        )
+        key = problem_key(problem, pass_, origin_name)
+        folder = where / f"{pass_}_v{speed:.2f}_{key}"
+        found = read_solve(folder, problem, key, design)
+        if found is not None:
+            return found, folder
+        if tr is None:
+            tr = Transcription(problem)
+        tr.at_speed(speed)
+        tr.problem = problem
+        if start is None:
+            tr.guess()
+        else:
+            tr.warm(start)
+        stride = tr.solve(max_iter=design.max_iter, tol=design.tol)
+        stride.problem = problem
+        meta = write_solve(stride, folder, key, origin_name, design)
+        verdict = "accepted" if meta["accepted"] else f"rejected ({meta['reason']})"
+        log(
+            f"  {chain.gait} {chain.measure} {chain.plant} {pass_} {speed:.2f} m/s: {verdict}, "
+            f"{chain.measure} {meta[f'exact_{chain.measure}']:.3f}, {stride.iterations} it, {stride.solve_time:.0f} s"
+        )
+        return (stride, meta), folder
+
+    # up: the slowest speed from each cold guess, each further speed from the one below
+    folders: dict[tuple[str, float], Path] = {}
+    below: tuple[Stride, dict] | None = None
+    below_name = ""
+    for i, speed in enumerate(chain.speeds):
+        if i == 0 or below is None:
+            tries = []
+            for guess in design.cold_guesses:
+                sm, folder = one("cold", speed, f"cold x{guess:g}", None, guess)
+                tries.append((sm, folder))
+            pick = _best([t[0] for t in tries], chain.measure)
+            sm, folder = (pick, next(f for s, f in tries if s is pick)) if pick else tries[0]
+            for j, (other, where_) in enumerate(tries):  # the other cold tries, in the table too
+                if other is not sm:
+                    results[(f"cold{j}", speed)] = other
+                    folders[(f"cold{j}", speed)] = where_
+        else:
+            sm, folder = one("up", speed, below_name, below[0], None)
+        results[("up", speed)] = sm
+        folders[("up", speed)] = folder
+        if sm is not None and sm[1]["accepted"]:
+            below, below_name = sm, folder.name
+    # down: each speed from the cheaper accepted stride above
+    for i in range(len(chain.speeds) - 2, -1, -1):
+        speed, above = chain.speeds[i], chain.speeds[i + 1]
+        start = _best([results.get(("up", above)), results.get(("down", above))], chain.measure)
+        if start is None:
+            continue
+        origin = folders[("down", above)] if results.get(("down", above)) is start else folders[("up", above)]
+        sm, folder = one("down", speed, origin.name, start[0], None)
+        results[("down", speed)] = sm
+        folders[("down", speed)] = folder
+    rows = []
+    for (pass_, speed), sm in sorted(results.items(), key=lambda kv: (kv[0][1], kv[0][0])):
+        if sm is None:
+            continue
+        stride, meta = sm
+        rows.append(_row(chain, pass_, speed, stride, meta, folders[(pass_, speed)], out))
+    return rows
+
+
+def _row(chain: Chain, pass_: str, speed: float, stride: Stride, meta: dict, folder: Path, out: Path) -> dict:
+    durations = stride.durations
+    row = {
+        "gait": chain.gait,
+        "measure": chain.measure,
+        "plant": chain.plant,
+        "speed": speed,
+        "pass": "cold" if pass_.startswith("cold") else pass_,
+        "folder": str(folder.relative_to(out)),
+        "status": meta["status"],
+        "accepted": meta["accepted"],
+        "reason": meta["reason"],
+        "iterations": meta["iterations"],
+        "stride_duration": stride.stride_duration,
+        "phases": " ".join(p.name for p in stride.problem.phases),
+        "durations": " ".join(f"{d:.4f}" for d in durations),
+    }
+    for leg, name in enumerate(LEGS):
+        down = sum(d for d, p in zip(durations, stride.problem.phases, strict=True) if p.support[leg])
+        row[f"duty_{name}"] = down / stride.stride_duration
+    for k in (
+        "check_position_m",
+        "check_angle_rad",
+        "check_velocity",
+        "check_foot_m",
+        "check_force_N",
+        "check_cone_N",
+        "check_impact_Ns",
+    ):
+        row[k] = meta[k]
+    for m in MEASURES:
+        row[m] = meta[f"exact_{m}"]
+    row["objective"] = meta["objective"]
+    return row
+
+
+def pick(rows: pd.DataFrame) -> pd.DataFrame:
+    """Per (gait, measure, plant, speed) the cheaper accepted pass by its own measure; a speed with
+    none accepted keeps its up pass, with its reason."""
+    out = []
+    for _, group in rows.groupby(["gait", "measure", "plant", "speed"], sort=True):
+        ok = group[group["accepted"]]
+        if len(ok):
+            best = ok.loc[ok.apply(lambda r: r[r["measure"]], axis=1).idxmin()]
+        else:
+            best = group.iloc[0]
+        out.append(best)
+    return pd.DataFrame(out).reset_index(drop=True)
+
+
+def progress_line(done: int, failed: int, total: int, started: float) -> str:
+    elapsed = time.perf_counter() - started
+    left = total - done
+    eta = elapsed / done * left if done else float("nan")
+    return (
+        f"[trajopt] chains {done}/{total} done ({failed} with a rejected stride), {left} left, "
+        f"~{eta / 60:.0f} min to go"
+    )
+
+
+def _log(line: str) -> None:
+    print(line, flush=True, file=sys.stdout)

@@ -1,0 +1,293 @@
+"""The trajectory optimum (pipeline/trajopt/): the symbolic model against Pinocchio, the contact sequences,
+the energy measures, the independent checks on constructed strides, and a solve's files on disk."""
+
+from __future__ import annotations
+
+import json
+from dataclasses import replace
+from types import SimpleNamespace
+
+import numpy as np
+import pandas as pd
+import pinocchio as pin
+import pytest
+
+from controller.gait import Gait
+from pipeline.study.trajectory import TrajectoryDesign
+from pipeline.trajopt import check, energy
+from pipeline.trajopt.library import pick, problem_key, read_solve, write_solve
+from pipeline.trajopt.model import NQ, SymbolicA1, pinocchio_model
+from pipeline.trajopt.problem import Stride, StrideProblem
+from pipeline.trajopt.schedule import Phase, contact_sequence, touchdowns
+from robot.actuator import ActuatorSettings, electrical_samples
+from robot.constants import FOOT_NAMES, FOOT_RADIUS, GRAVITY, STAND_POSE, TOTAL_MASS
+from robot.model import stand_trunk_height
+
+
+@pytest.fixture(scope="module")
+def a1():
+    return SymbolicA1(armature=ActuatorSettings().armature)
+
+
+def _states(rng, count=4):
+    for _ in range(count):
+        q = rng.uniform(-1.0, 1.0, NQ)
+        q[2] += 0.3
+        yield q, rng.normal(size=NQ), rng.normal(size=NQ)
+
+
+# -- the model ----------------------------------------------------------------------------------------------
+def test_inverse_dynamics_is_pinocchios_rnea(a1):
+    """The CasADi equations of motion are Pinocchio's RNEA (with the armature) at random states."""
+    model = a1.model
+    data = model.createData()
+    for q, v, a in _states(np.random.default_rng(0)):
+        ours = np.asarray(a1.inverse_dynamics(q, v, a)).ravel()
+        np.testing.assert_allclose(ours, pin.rnea(model, data, q, v, a), atol=1e-9)
+    assert a1.mass == pytest.approx(TOTAL_MASS)
+
+
+def test_feet_and_contact_jacobians_are_pinocchios(a1):
+    """Sphere centres are Pinocchio's foot frames; J_c v is the velocity of the calf's point r below the
+    centre (Pinocchio's frame velocity plus ω × (−r e_z))."""
+    model = a1.model
+    data = model.createData()
+    for q, v, _ in _states(np.random.default_rng(1)):
+        pin.forwardKinematics(model, data, q, v)
+        pin.updateFramePlacements(model, data)
+        centres = np.asarray(a1.foot_centres(q))
+        jac = np.asarray(a1.contact_jacobians(q))
+        for k, name in enumerate(FOOT_NAMES):
+            fid = model.getFrameId(name)
+            np.testing.assert_allclose(centres[:, k], data.oMf[fid].translation, atol=1e-12)
+            vel = pin.getFrameVelocity(model, data, fid, pin.LOCAL_WORLD_ALIGNED)
+            point = vel.linear + np.cross(vel.angular, [0.0, 0.0, -FOOT_RADIUS])
+            np.testing.assert_allclose(jac[3 * k : 3 * k + 3] @ v, point, atol=1e-12)
+
+
+def test_the_euler_root_integrates_as_q_plus_v():
+    model = pinocchio_model()
+    q, v = np.random.default_rng(2).uniform(-1, 1, (2, NQ))
+    np.testing.assert_allclose(pin.integrate(model, q, v), q + v, atol=1e-14)
+
+
+# -- contact sequences -------------------------------------------------------------------------------------
+@pytest.mark.parametrize(
+    ("gait", "names"),
+    [
+        (Gait(0.22, 0.5, 0.3, "bound"), ["FR+FL", "flight", "RR+RL", "flight"]),
+        (Gait(0.6, 0.5, 0.3, "bound"), ["FR+FL+RR+RL", "FR+FL", "FR+FL+RR+RL", "RR+RL"]),
+        (Gait(0.4, 0.5, 0.3, "pronk"), ["FR+FL+RR+RL", "flight"]),
+        (Gait(0.4, 0.5, 0.3, "trot"), ["FR+RL", "flight", "FL+RR", "flight"]),
+        (Gait(0.4, 0.5, 0.3, "pace"), ["FR+RR", "flight", "FL+RL", "flight"]),
+        (Gait(0.3, 0.5, 0.3, "gallop", 0.1), ["FR", "FR+FL", "FL", "flight", "RR", "RR+RL", "RL", "flight"]),
+    ],
+)
+def test_contact_sequences(gait, names):
+    phases = contact_sequence(gait)
+    assert [p.name for p in phases] == names
+    assert sum(p.fraction for p in phases) == pytest.approx(1.0)
+
+
+def test_the_walk_keeps_three_and_two_feet_down_in_turn():
+    phases = contact_sequence(Gait(0.6, 0.5, 0.4, "walk", 0.25))
+    assert [sum(p.support) for p in phases] == [3, 2] * 4
+    # each leg lands once per stride, in the lateral sequence FR, RL, FL, RR
+    landings = [touchdowns(phases, k) for k in range(len(phases))]
+    assert [leg for group in landings for leg in group] == [0, 3, 1, 2]
+    # each leg is down for its duty factor
+    for leg in range(4):
+        assert sum(p.fraction for p in phases if p.support[leg]) == pytest.approx(0.6)
+
+
+# -- energy ------------------------------------------------------------------------------------------------
+def test_the_smoothing_bounds_and_converges():
+    x = np.linspace(-50.0, 50.0, 2001)
+    for eps in (1.0, 0.1, 0.01):
+        sabs = np.asarray(energy.smooth_abs(x, eps), dtype=float).ravel()
+        smax = np.asarray(energy.smooth_max0(x, eps), dtype=float).ravel()
+        assert np.all(np.abs(x) - sabs >= -1e-12) and np.all(np.abs(x) - sabs <= eps + 1e-12)
+        assert np.all(smax - np.maximum(x, 0) >= -1e-12) and np.all(smax - np.maximum(x, 0) <= eps / 2 + 1e-12)
+
+
+def test_the_electrical_measure_is_the_studys_bus():
+    """The battery's power of a node is ``robot.actuator``'s shared-bus law."""
+    rng = np.random.default_rng(3)
+    act = ActuatorSettings()
+    u, qd = rng.normal(0, 10, (50, 12)), rng.normal(0, 5, (50, 12))
+    bus = electrical_samples(u, qd, act.copper_coefficient)[:, 1]
+    np.testing.assert_allclose(energy.exact_power("cot_electrical", u, qd, act), bus, rtol=1e-12)
+    np.testing.assert_allclose(energy.exact_power("cot", u, qd, act), np.abs(u * qd).sum(axis=1))
+    smoothed = [float(energy.smooth_power("cot_electrical", u[i], qd[i], act, 1e-6)) for i in range(50)]
+    np.testing.assert_allclose(smoothed, bus, atol=1e-5)
+
+
+# -- the checks on constructed strides ---------------------------------------------------------------------
+def _stand_stride(extra_torque: float = 0.0, nodes: int = 5, duration: float = 0.1) -> Stride:
+    """The A1 standing still on all four feet in static equilibrium, as a one-phase stride: ground forces
+    from the trunk's equilibrium (least norm), joint torques from the joints' rows."""
+    a1 = SymbolicA1()
+    plant = check.PinocchioPlant(0.0, a1.joints)
+    q = np.zeros(NQ)
+    q[a1.joints] = STAND_POSE
+    q[2] = stand_trunk_height()
+    gravity = pin.rnea(plant.model, plant.data, q, np.zeros(NQ), np.zeros(NQ))
+    jacs = np.vstack(plant.contact_jacobians(q))  # (12, 18)
+    forces = np.linalg.lstsq(jacs.T[:6], gravity[:6], rcond=None)[0]
+    tau = gravity - jacs.T @ forces
+    problem = SimpleNamespace(
+        phases=(Phase((True,) * 4, 1.0),),
+        nodes=nodes,
+        actuator=ActuatorSettings(coulomb_friction=0.0, viscous_damping=0.0, rotor_inertia=0.0),
+        friction_smoothing=0.1,
+        friction=0.6,
+        speed=0.0,
+    )
+    u = np.tile(tau[a1.joints], (nodes, 1))
+    u[:, 2] += extra_torque
+    return Stride(
+        problem=problem,
+        durations=np.array([duration]),
+        phase_of_node=np.zeros(nodes, int),
+        t=np.linspace(0, duration, nodes),
+        q=np.tile(q, (nodes, 1)),
+        v=np.zeros((nodes, NQ)),
+        a=np.zeros((nodes, NQ)),
+        u=u,
+        f=np.tile(forces.reshape(4, 3), (nodes, 1, 1)),
+        impulses=np.zeros((1, 4, 3)),
+        status="Solve_Succeeded",
+        success=True,
+        iterations=0,
+        solve_time=0.0,
+        objective=0.0,
+    )
+
+
+def test_the_integration_check_holds_a_stand_and_sees_a_wrong_torque():
+    still = check.integrate(_stand_stride())
+    assert max(still.position, still.angle, still.velocity, still.foot_height) < 1e-9
+    wrong = check.integrate(_stand_stride(extra_torque=2.0))
+    assert wrong.angle > 1e-3 and wrong.velocity > 1e-2
+
+
+def test_the_contact_check_measures_the_cone():
+    stride = _stand_stride()
+    assert check.contacts(stride) == 0.0
+    mu = stride.problem.friction
+    stride.f[2, 1] = [mu * 100.0 + 3.0, 0.0, 100.0]  # 3 N outside the cone
+    assert check.contacts(stride) == pytest.approx(3.0)
+    stride.f[2, 1] = [0.0, 0.0, -5.0]  # a pull
+    assert check.contacts(stride) == pytest.approx(5.0)
+
+
+def test_the_impact_check_against_a_plastic_landing():
+    """A landing computed from Pinocchio's KKT (v⁺ stops every foot) balances; a wrong impulse does not."""
+    stride = _stand_stride()
+    plant = check.PinocchioPlant(0.0, SymbolicA1().joints)
+    q = stride.q[0]
+    v_minus = np.random.default_rng(4).normal(0, 0.3, NQ)
+    mass = pin.crba(plant.model, plant.data, q)
+    mass = np.triu(mass) + np.triu(mass, 1).T
+    jac = np.vstack(plant.contact_jacobians(q))
+    kkt = np.block([[mass, -jac.T], [jac, np.zeros((12, 12))]])
+    sol = np.linalg.solve(kkt, np.concatenate([mass @ v_minus, np.zeros(12)]))
+    two = replace(stride, durations=np.array([0.1, 0.1]), impulses=np.zeros((2, 4, 3)))
+    two.problem = SimpleNamespace(**{**vars(stride.problem), "phases": stride.problem.phases * 2})
+    n = stride.problem.nodes
+    two.q, two.v = np.tile(q, (2 * n, 1)), np.zeros((2 * n, NQ))
+    two.v[n - 1], two.v[n] = v_minus, sol[:NQ]  # phase 0's last node lands into phase 1's first
+    two.impulses[1] = sol[NQ:].reshape(4, 3)
+    assert check.impacts(two) < 1e-9
+    two.impulses[1, 0, 2] += 1.0
+    assert check.impacts(two) > 0.1
+
+
+def test_closure_and_exact_cot_of_a_constructed_stride():
+    stride = _stand_stride()
+    stride.q[:, 0] = np.linspace(0.0, 0.05, stride.problem.nodes)  # 5 cm in 0.1 s: 0.5 m/s
+    stride.problem.speed = 0.5
+    assert check.closure(stride) == (0.0, pytest.approx(0.0, abs=1e-12))
+    stride.v[:, 7] = 2.0  # one joint turning at 2 rad/s against its torque: eq. 3 counts |u q̇|
+    power = abs(stride.u[0, SymbolicA1().joints.tolist().index(7)] * 2.0)
+    expected = power * 0.1 / (TOTAL_MASS * GRAVITY * 0.05)
+    assert check.exact_cot(stride, "cot") == pytest.approx(expected, rel=1e-9)
+
+
+# -- the library on disk -----------------------------------------------------------------------------------
+def _problem() -> StrideProblem:
+    return StrideProblem(Gait(0.9999, 0.5, 0.3, "pronk"), 0.5, nodes=5)
+
+
+def test_a_solve_round_trips_and_a_changed_file_is_not_believed(tmp_path):
+    problem = _problem()
+    stride = _stand_stride()
+    stride.problem = problem
+    stride.durations = np.array([0.1, 0.0])[: len(problem.phases)] if len(problem.phases) == 2 else stride.durations
+    n = problem.nodes
+    count = len(problem.phases)
+    stride.q, stride.v, stride.a = (np.tile(x[:1], (n * count, 1)) for x in (stride.q, stride.v, stride.a))
+    stride.q[:, 0] = np.linspace(0.0, 0.05, n * count)
+    stride.u, stride.f = np.tile(stride.u[:1], (n * count, 1)), np.tile(stride.f[:1], (n * count, 1, 1))
+    stride.t, stride.phase_of_node = np.linspace(0, 0.1, n * count), np.repeat(np.arange(count), n)
+    stride.durations = np.full(count, 0.1 / count)
+    stride.impulses = np.zeros((count, 4, 3))
+    key = problem_key(problem, "up", "test")
+    folder = tmp_path / f"up_v0.50_{key}"
+    write_solve(stride, folder, key, "test", TrajectoryDesign())
+    back, meta = read_solve(folder, problem, key, TrajectoryDesign())
+    np.testing.assert_array_equal(back.q, stride.q)
+    np.testing.assert_array_equal(back.f, stride.f)
+    assert meta["key"] == key and not meta["accepted"]  # a sliding stand is no stride: rejected, with why
+    assert "integration" in meta["reason"] or "ground" in meta["reason"]
+    assert read_solve(folder, problem, "another", TrajectoryDesign()) is None  # another solve's key
+    nodes = folder / "nodes.csv"
+    nodes.write_text(nodes.read_text().replace("0.", "1.", 1))
+    assert read_solve(folder, problem, key, TrajectoryDesign()) is None  # edited since written: not believed
+    json.loads((folder / "meta.json").read_text())
+
+
+def test_pick_keeps_the_cheaper_accepted_pass():
+    keys = ("gait", "speed", "pass", "accepted", "cot")
+    table = [
+        ("bound", 1.0, "up", True, 0.5),
+        ("bound", 1.0, "down", True, 0.4),
+        ("bound", 2.0, "up", True, 0.6),
+        ("bound", 2.0, "down", False, 0.1),
+        ("trot", 1.0, "up", False, 0.3),
+    ]
+    rows = pd.DataFrame([dict(zip(keys, r, strict=True)) | {"measure": "cot", "plant": "realistic"} for r in table])
+    kept = pick(rows).set_index(["gait", "speed"])
+    assert kept.loc[("bound", 1.0), "pass"] == "down"
+    assert kept.loc[("bound", 2.0), "pass"] == "up"  # the cheaper one was not accepted
+    assert not kept.loc[("trot", 1.0), "accepted"]  # none accepted: kept with its reason
+
+
+def test_the_design_refuses_a_gait_it_does_not_define():
+    with pytest.raises(ValueError, match="no entry in trajopt.sequences"):
+        TrajectoryDesign(gaits=("bound", "canter"))
+
+
+# -- one solve (the integration tier) ----------------------------------------------------------------------
+@pytest.mark.integration
+def test_a_solved_pronk_passes_every_independent_check():
+    """A pronk at 1 m/s, 5 nodes a phase: IPOPT converges; Pinocchio's integration stays near the nodes;
+    forces in the cone; the stride closes at its speed; and the smoothed objective lies within the
+    smoothing's bound of the exact eq. 3 COT (12 joints × ε × T over m g d)."""
+    from pipeline.trajopt.problem import Transcription
+
+    problem = StrideProblem(Gait(0.4, 0.5, 0.3, "pronk"), 1.0, nodes=5, smoothing=0.1, stride_guess=0.25)
+    tr = Transcription(problem)
+    tr.guess()
+    stride = tr.solve(max_iter=1500)
+    assert stride.status in ("Solve_Succeeded", "Solved_To_Acceptable_Level")
+    integ = check.integrate(stride)
+    assert integ.position < 0.002 and integ.angle < 0.05 and integ.foot_height < 0.002
+    assert check.contacts(stride) < 0.1
+    closure, speed_error = check.closure(stride)
+    assert closure < 1e-6 and speed_error < 1e-6
+    assert check.impacts(stride) < 1e-3
+    exact = check.exact_cot(stride, "cot")
+    d = stride.q[-1, 0] - stride.q[0, 0]
+    bound = 12 * problem.smoothing * stride.stride_duration / (TOTAL_MASS * GRAVITY * d)
+    assert -1e-6 <= exact - stride.objective <= bound + 1e-4
