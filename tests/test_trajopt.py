@@ -271,12 +271,12 @@ def test_the_design_refuses_a_gait_it_does_not_define():
 # -- one solve (the integration tier) ----------------------------------------------------------------------
 @pytest.mark.integration
 def test_a_solved_pronk_passes_every_independent_check():
-    """A pronk at 1 m/s, 5 nodes a phase: IPOPT converges; Pinocchio's integration stays near the nodes;
+    """A pronk at 0.5 m/s, the library's 8 nodes a phase: IPOPT converges; Pinocchio's integration stays near the nodes;
     forces in the cone; the stride closes at its speed; and the smoothed objective lies within the
     smoothing's bound of the exact eq. 3 COT (12 joints × ε × T over m g d)."""
     from pipeline.trajopt.problem import Transcription
 
-    problem = StrideProblem(Gait(0.4, 0.5, 0.3, "pronk"), 1.0, nodes=5, smoothing=0.1, stride_guess=0.25)
+    problem = StrideProblem(Gait(0.4, 0.5, 0.3, "pronk"), 0.5, nodes=8, smoothing=0.1, stride_guess=0.25)
     tr = Transcription(problem)
     tr.guess()
     stride = tr.solve(max_iter=1500)

@@ -17,6 +17,10 @@ FLAGS = [
     ("--map", dict(default=None, help="the gait map's table (reports/gait_map.csv), for the controller's optima")),
     ("--report", dict(required=True)),
     ("--figure", dict(required=True)),
+    (
+        "--collect",
+        dict(action="store_true", help="solve nothing: tabulate and report the solves OUT already holds"),
+    ),
 ]
 
 
@@ -29,7 +33,7 @@ def _body(args) -> None:
 
     study = load_params(args.params)
     out = Path(args.out)
-    result = build_library(study, out)
+    result = build_library(study, out, collect=args.collect)
     result.solves.to_csv(out / "solves.csv", index=False)
     result.library.to_csv(out / "library.csv", index=False)
     result.smoothing.to_csv(out / "smoothing.csv", index=False)

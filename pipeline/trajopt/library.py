@@ -251,8 +251,10 @@ def _best(metas: list[tuple[Stride, dict]], measure: str) -> tuple[Stride, dict]
     return min(ok, key=lambda sm: sm[1][f"exact_{measure}"]) if ok else None
 
 
-def solve_chain(chain: Chain, design: TrajectoryDesign, out: Path, log=print) -> list[dict]:
-    """Solve (or read back) one chain: the up pass, the down pass; per speed the meta of both passes."""
+def solve_chain(chain: Chain, design: TrajectoryDesign, out: Path, log=print, collect: bool = False) -> list[dict]:
+    """Solve (or read back) one chain: the up pass, the down pass; per speed the meta of both passes.
+    ``collect``: solve nothing, only read back what has been solved (a solve missing, and those that
+    would start from it, are left out)."""
     where = out / chain.measure / chain.plant / chain.gait
     tr: Transcription | None = None
     results: dict[tuple[str, float], tuple[Stride, dict] | None] = {}
@@ -269,6 +271,8 @@ def solve_chain(chain: Chain, design: TrajectoryDesign, out: Path, log=print) ->
         found = read_solve(folder, problem, key, design)
         if found is not None:
             return found, folder
+        if collect:
+            return None, folder
         if tr is None:
             tr = Transcription(problem)
         tr.at_speed(speed)
@@ -305,6 +309,8 @@ def solve_chain(chain: Chain, design: TrajectoryDesign, out: Path, log=print) ->
                     folders[(f"cold{j}", speed)] = where_
         else:
             sm, folder = one("up", speed, below_name, below[0], None)
+            if sm is None:  # collecting, and this speed is not solved yet: neither are those above it
+                break
         results[("up", speed)] = sm
         folders[("up", speed)] = folder
         if sm is not None and sm[1]["accepted"]:

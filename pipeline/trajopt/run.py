@@ -25,6 +25,7 @@ from pipeline.trajopt.library import (
     write_solve,
 )
 from pipeline.trajopt.problem import Transcription
+from robot.schema import ConfigError
 
 
 @dataclass
@@ -35,8 +36,8 @@ class Library:
     timing: pd.DataFrame
 
 
-def _work(chain: Chain, design, out: str) -> list[dict]:
-    return solve_chain(chain, design, Path(out), log=_log)
+def _work(chain: Chain, design, out: str, collect: bool = False) -> list[dict]:
+    return solve_chain(chain, design, Path(out), log=_log, collect=collect)
 
 
 def _die_with_parent() -> None:
@@ -50,7 +51,8 @@ def _die_with_parent() -> None:
         pass
 
 
-def build_library(study, out: Path) -> Library:
+def build_library(study, out: Path, collect: bool = False) -> Library:
+    """The whole library into ``out``; ``collect``: solve nothing, tabulate what has been solved."""
     design = study.trajopt
     todo = chains(design, study.actuator, study.ideal_plant.actuator)
     out.mkdir(parents=True, exist_ok=True)
@@ -60,7 +62,7 @@ def build_library(study, out: Path) -> Library:
     _log(f"[trajopt] {len(todo)} chains ({sum(len(c.speeds) for c in todo)} speeds) on {design.workers} workers")
     if design.workers == 1:
         for chain in todo:
-            got = _work(chain, design, str(out))
+            got = _work(chain, design, str(out), collect)
             rows += got
             done += 1
             failed += any(not r["accepted"] for r in got)
@@ -68,16 +70,18 @@ def build_library(study, out: Path) -> Library:
     else:
         context = multiprocessing.get_context("spawn")
         with ProcessPoolExecutor(design.workers, mp_context=context, initializer=_die_with_parent) as pool:
-            futures = {pool.submit(_work, c, design, str(out)): c for c in todo}
+            futures = {pool.submit(_work, c, design, str(out), collect): c for c in todo}
             for future in as_completed(futures):
                 got = future.result()
                 rows += got
                 done += 1
                 failed += any(not r["accepted"] for r in got)
                 _log(progress_line(done, failed, len(todo), started))
+    if not rows:
+        raise ConfigError(f"{out} holds no solve of this library yet (run the stage without --collect)")
     solves = pd.DataFrame(rows).sort_values(["measure", "plant", "gait", "speed", "pass"]).reset_index(drop=True)
     library = pick(solves)
-    smoothing = smoothing_check(study, solves, library, out)
+    smoothing = smoothing_check(study, solves, library, out, collect)
     timing = _timing(solves, out)
     accepted = int(library["accepted"].sum())
     _log(
@@ -87,7 +91,9 @@ def build_library(study, out: Path) -> Library:
     return Library(solves, library, smoothing, timing)
 
 
-def smoothing_check(study, solves: pd.DataFrame, library: pd.DataFrame, out: Path) -> pd.DataFrame:
+def smoothing_check(
+    study, solves: pd.DataFrame, library: pd.DataFrame, out: Path, collect: bool = False
+) -> pd.DataFrame:
     """The kept eq. 3 strides of ``smoothing_gaits`` at ``smoothing_speeds`` solved again from themselves
     with the smoothing multiplied and divided by ``smoothing_factor``: the exact COT of each."""
     design = study.trajopt
@@ -120,6 +126,8 @@ def smoothing_check(study, solves: pd.DataFrame, library: pd.DataFrame, out: Pat
                 key = problem_key(problem, "smoothing", row["folder"])
                 folder = out / "smoothing" / gait / f"v{speed:.2f}_e{eps:g}_{key}"
                 found = read_solve(folder, problem, key, design)
+                if found is None and collect:
+                    continue
                 if found is None:
                     if tr is None:
                         tr = Transcription(problem)
