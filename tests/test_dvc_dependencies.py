@@ -108,3 +108,36 @@ def test_closure_finds_nested_imports(tmp_path):
     f = ROOT / "pipeline" / "stages" / "sweep.py"
     assert "pipeline.study.sweep" in imports_of(f)
     assert ROOT / "pipeline" / "sim" / "plant.py" in closure("pipeline.stages.sweep")
+
+
+def test_the_committed_lock_records_the_code_in_the_tree():
+    """Every git-tracked dependency of the default pipeline hashes as ``dvc.lock`` records it: a change of
+    code without ``./run repro`` (which rewrites the lock) would make a fresh clone's repro rerun that stage
+    and change the committed lock.  Outputs are not compared (a checkout holds none of them)."""
+    import json
+    import subprocess
+
+    dvc = ROOT / ".venv" / "bin" / "dvc"
+    if not dvc.exists():
+        pytest.skip("no .venv/bin/dvc (./run builds the environment)")
+    proc = subprocess.run(
+        [str(dvc), "status", "--json", "dvc.yaml"], cwd=ROOT, capture_output=True, text=True, timeout=300
+    )
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    status = json.loads(proc.stdout or "{}")
+    tracked = set(
+        subprocess.run(["git", "ls-files"], cwd=ROOT, capture_output=True, text=True, check=True).stdout.split()
+    )
+
+    def in_git(path: str) -> bool:
+        return path in tracked or any(f.startswith(path.rstrip("/") + "/") for f in tracked)
+
+    stale = sorted(
+        f"{stage}: {path}"
+        for stage, changes in status.items()
+        for change in changes
+        if isinstance(change, dict)
+        for path, how in change.get("changed deps", {}).items()
+        if how == "modified" and in_git(path)
+    )
+    assert not stale, f"dvc.lock records other bytes of these dependencies (./run repro rewrites it): {stale}"
