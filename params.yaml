@@ -1,5 +1,5 @@
 # Composed from conf/ by python -m pipeline.study.params; do not edit by hand.
-schema: schema-474a5c73917d
+schema: schema-a8705ec493f6
 speed: 0.5
 robot:
   name: a1_xacro_gazebo
@@ -796,6 +796,38 @@ trajopt:
   - 2.5
   anchor_pitch: 0.0873
   workers: 2
+  tracking:
+    gaits:
+    - bound
+    - trot
+    speeds:
+    - 0.5
+    - 1.5
+    - 2.5
+    measure: cot_electrical
+    kp_joint: 60.0
+    kd_joint: 2.0
+    kp_position:
+    - 0.0
+    - 400.0
+    - 1500.0
+    kd_position:
+    - 150.0
+    - 100.0
+    - 100.0
+    kp_attitude:
+    - 300.0
+    - 1200.0
+    - 100.0
+    kd_attitude:
+    - 15.0
+    - 40.0
+    - 8.0
+    regularisation: 0.001
+    foot_placement: 0.3
+    lateral_placement: 0.5
+    settle_strides: 10
+    record_strides: 30
 run:
   out_dir: data/sim/runs
   save_log: true

@@ -46,6 +46,8 @@ stages:
           cache: false
       - data/trajopt/timing.csv:
           cache: false
+      - data/trajopt/tracking.csv:
+          cache: false
       - reports/trajectory_optimum.md:
           cache: false
     plots:

@@ -43,7 +43,11 @@ def _map_value(gait_map: pd.DataFrame | None, gait: str, speed: float, column: s
 
 
 def report(
-    library: pd.DataFrame, smoothing: pd.DataFrame, design: TrajectoryDesign, gait_map: pd.DataFrame | None
+    library: pd.DataFrame,
+    smoothing: pd.DataFrame,
+    design: TrajectoryDesign,
+    gait_map: pd.DataFrame | None,
+    tracking: pd.DataFrame | None = None,
 ) -> str:
     own = library[library["plant"] == "realistic"]
     lines = [
@@ -89,10 +93,52 @@ def report(
                     f"{r['stride_duration']:.3f} | {duties} | {_fmt(mapped)} | {_fmt(ratio, 2)} | {status} |"
                 )
         lines += ["", "**Cheapest per speed** (accepted strides): " + _winners(rows, measure), ""]
+    lines += _tracking(tracking, gait_map, design)
     lines += _anchor(library)
     lines += _smoothing(smoothing, design)
     lines += _checks(library)
     return "\n".join(lines) + "\n"
+
+
+def _tracking(tracking: pd.DataFrame | None, gait_map: pd.DataFrame | None, design: TrajectoryDesign) -> list[str]:
+    if tracking is None or tracking.empty:
+        return []
+    t = design.tracking
+    measure = t.measure
+    col, words = map_column(gait_map, measure) if gait_map is not None else (None, "")
+    name = MEASURE_NAMES[measure]
+    lines = [
+        "## The optimum tracked in MuJoCo",
+        "",
+        f"Each kept {name} stride run closed loop on the study's plant (pipeline/trajopt/track.py): MuJoCo, "
+        "the A1's actuator with its envelope, the joint PD at the physics rate and one tick of latency; the "
+        "stride's joint angles, rates and torques as the reference, with whole-body feedback through the feet "
+        "down and foot placement in swing. It starts on the trajectory and runs "
+        f"{t.settle_strides} strides before {t.record_strides} recorded ones, judged by the study's faithful "
+        "test against the stride's own contact schedule (the test's contact debounce is 10 ms, so a "
+        "flight or a stance of 10 ms or less may not be seen) and costed by the study's energetics "
+        "(median over the recorded strides; on the A1's actuator, from the physics steps' exact power).",
+        "",
+        f"*trajectory*: the stride's own {name} COT; *tracked*: the closed loop's; *tracked / trajectory*: "
+        "what tracking it costs on top of the optimum"
+        + (f"; *map*: the gait map's controller optimum ({words})." if col else "."),
+        "",
+        "| speed m/s | gait | trajectory | tracked | tracked / trajectory | tracked eq. 3 | map | map / tracked "
+        "| verdict |",
+        "|---" * 9 + "|",
+    ]
+    for _, r in tracking.sort_values(["speed", "gait"]).iterrows():
+        mapped = _map_value(gait_map, r["gait"], r["speed"], col)
+        tracked = r[f"tracked_{measure}"]
+        verdict = r["status"] + (f": {r['reason']}" if isinstance(r["reason"], str) and r["reason"] else "")
+        lines.append(
+            f"| {r['speed']:g} | {r['gait']} | {_fmt(r[f'trajectory_{measure}'])} | {_fmt(tracked)} | "
+            f"{_fmt(r['ratio'], 2)} | {_fmt(r['tracked_cot'])} | {_fmt(mapped)} | {_fmt(mapped / tracked, 2)} | "
+            f"{verdict} |"
+        )
+    faithful = tracking[tracking["status"] == "faithful"]
+    lines += ["", f"{len(faithful)} of {len(tracking)} tracked strides faithful.", ""]
+    return lines
 
 
 def _winners(rows: pd.DataFrame, measure: str) -> str:
@@ -174,7 +220,9 @@ def _checks(library: pd.DataFrame) -> list[str]:
     ]
 
 
-def figure(library: pd.DataFrame, gait_map: pd.DataFrame | None, path: Path) -> None:
+def figure(
+    library: pd.DataFrame, gait_map: pd.DataFrame | None, path: Path, tracking: pd.DataFrame | None = None
+) -> None:
     own = library[(library["plant"] == "realistic") & library["accepted"]]
     measures = list(dict.fromkeys(own["measure"])) or ["cot"]
     fig, axes = plt.subplots(1, len(measures), figsize=(6.5 * len(measures), 4.5), squeeze=False)
@@ -188,6 +236,20 @@ def figure(library: pd.DataFrame, gait_map: pd.DataFrame | None, path: Path) -> 
             if col and gait in MAP_GAIT:
                 m = gait_map[gait_map["gait"] == MAP_GAIT[gait]].sort_values("speed")
                 ax.plot(m["speed"], m[col], "x--", ms=5, lw=0.8, color=colours[gait], alpha=0.7)
+        if tracking is not None and len(tracking):
+            done = tracking[(tracking["measure"] == measure) & (tracking["status"] != "no trajectory")]
+            for gait, group in done.groupby("gait"):
+                faithful = group["status"] == "faithful"
+                ax.plot(
+                    group.loc[faithful, "speed"],
+                    group.loc[faithful, f"tracked_{measure}"],
+                    "D",
+                    ms=6,
+                    color=colours.get(gait, "k"),
+                    label=f"{gait} tracked in MuJoCo (faithful)",
+                )
+                ax.plot(group.loc[~faithful, "speed"], group.loc[~faithful, f"tracked_{measure}"], "D", ms=6,
+                        mfc="none", color=colours.get(gait, "k"), label=f"{gait} tracked (not faithful)")  # fmt: skip
         if measure == "cot":
             ax.plot(list(TRAJECTORY_OPTIMISATION), list(TRAJECTORY_OPTIMISATION.values()), "k*", ms=10,
                     label="anchor's two-flight bound")  # fmt: skip

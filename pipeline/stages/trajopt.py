@@ -2,8 +2,10 @@
 ``trajopt.gaits`` solved at every speed of ``trajopt.speeds`` for every measure of ``trajopt.measures``
 (pipeline/trajopt/library.py) into OUT (a folder per solve, so an interrupted library resumes), the tables
 OUT/solves.csv (every solve of both passes), OUT/library.csv (per gait, measure and speed the stride
-kept), OUT/smoothing.csv (the smoothing's effect) and OUT/timing.csv (wall-clock solve times: these differ
-from machine to machine and are kept out of the report), the report and its figure."""
+kept), OUT/smoothing.csv (the smoothing's effect), OUT/tracking.csv (the kept strides of
+``trajopt.tracking`` run closed loop in MuJoCo, pipeline/trajopt/track.py) and OUT/timing.csv
+(wall-clock solve times: these differ from machine to machine and are kept out of the report), the report
+and its figure."""
 
 from __future__ import annotations
 
@@ -30,6 +32,7 @@ def _body(args) -> None:
     from pipeline.report import trajopt as report
     from pipeline.study.config import load_params
     from pipeline.trajopt.run import build_library
+    from pipeline.trajopt.track import track_library
 
     study = load_params(args.params)
     out = Path(args.out)
@@ -38,10 +41,12 @@ def _body(args) -> None:
     result.library.to_csv(out / "library.csv", index=False)
     result.smoothing.to_csv(out / "smoothing.csv", index=False)
     result.timing.to_csv(out / "timing.csv", index=False)
+    tracking = track_library(study, result.library, out)
+    tracking.to_csv(out / "tracking.csv", index=False)
     gait_map = pd.read_csv(args.map) if args.map and Path(args.map).is_file() else None
     Path(args.report).parent.mkdir(parents=True, exist_ok=True)
-    Path(args.report).write_text(report.report(result.library, result.smoothing, study.trajopt, gait_map))
-    report.figure(result.library, gait_map, Path(args.figure))
+    Path(args.report).write_text(report.report(result.library, result.smoothing, study.trajopt, gait_map, tracking))
+    report.figure(result.library, gait_map, Path(args.figure), tracking)
     print(report.summary(result.library), flush=True)
 
 

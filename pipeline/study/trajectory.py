@@ -38,6 +38,36 @@ def _gaits() -> dict[str, TrajectoryGait]:
     }
 
 
+Gains = tuple[number(ge=0.0), number(ge=0.0), number(ge=0.0)]
+
+
+@section
+class TrackingSettings:
+    """The closed loop that tracks a stride of the library in MuJoCo (pipeline/trajopt/track.py): which
+    strides, the controller's gains and the run's length.  Gains per world axis (x, y, z)."""
+
+    gaits: tuple[str, ...] = ("bound", "trot")
+    speeds: tuple[number(gt=0.0, le=5.0, unit="m/s"), ...] = (0.5, 1.5, 2.5)
+    measure: Measure = "cot_electrical"  # the library's strides of this measure are tracked
+    kp_joint: number(ge=0.0, le=1000.0, unit="N m/rad") = 60.0
+    kd_joint: number(ge=0.0, le=100.0, unit="N m s/rad") = 2.0
+    # the trunk's position and velocity errors as a force through the feet down (N/m, N s/m); the forward
+    # position is free (x: 0), only its speed is held
+    kp_position: Gains = (0.0, 400.0, 1500.0)
+    kd_position: Gains = (150.0, 100.0, 100.0)
+    # the trunk's attitude and rate errors as a moment (N m/rad, N m s/rad)
+    kp_attitude: Gains = (300.0, 1200.0, 100.0)
+    kd_attitude: Gains = (15.0, 40.0, 8.0)
+    # damping of the least-squares share of the wrench among the feet down (relative to the grasp map's scale)
+    regularisation: number(gt=0.0, le=1.0) = 1e-3
+    # s: a swinging foot lands this much further along per m/s of the trunk's horizontal velocity error
+    foot_placement: number(ge=0.0, le=1.0, unit="s") = 0.3
+    # ... and this much further per metre the trunk is off the reference sideways
+    lateral_placement: number(ge=0.0, le=10.0) = 0.5
+    settle_strides: integer(ge=0, le=1000) = 10
+    record_strides: integer(ge=1, le=1000) = 30
+
+
 @section
 class TrajectoryDesign:
     """The energy-optimal stride of every gait of ``gaits`` at every speed of ``speeds``, for every
@@ -86,6 +116,7 @@ class TrajectoryDesign:
     anchor_speeds: tuple[number(gt=0.0, le=5.0, unit="m/s"), ...] = (0.5, 1.5, 2.5)
     anchor_pitch: number(gt=0.0, le=1.5, unit="rad") = 0.0873  # 5 degrees
     workers: integer(ge=1, le=512) = 2
+    tracking: TrackingSettings = field(default_factory=TrackingSettings)
 
     def __post_init__(self) -> None:
         if not self.phase_min < self.phase_max:
@@ -96,5 +127,13 @@ class TrajectoryDesign:
         for name in (*self.smoothing_gaits, *self.anchor_gaits):
             if name not in self.sequences:
                 raise ValueError(f"{name!r} is not a gait of trajopt.sequences ({', '.join(self.sequences)})")
+        for name in self.tracking.gaits:
+            if name not in self.gaits:
+                raise ValueError(f"trajopt.tracking.gaits: {name!r} is not a gait of trajopt.gaits")
+        for v in self.tracking.speeds:
+            if v not in self.speeds:
+                raise ValueError(f"trajopt.tracking.speeds: {v} m/s is not a speed of trajopt.speeds")
+        if self.tracking.measure not in self.measures:
+            raise ValueError(f"trajopt.tracking.measure {self.tracking.measure!r} is not one of trajopt.measures")
         if list(self.speeds) != sorted(set(self.speeds)):
             raise ValueError(f"speeds must increase, without repeats: {list(self.speeds)}")

@@ -196,6 +196,21 @@ def read_solve(folder: Path, problem: StrideProblem, key: str, design: Trajector
     return stride, meta | evaluate(stride, design)
 
 
+def load(folder: Path, chain: Chain, design: TrajectoryDesign) -> tuple[Stride, dict]:
+    """A solve of ``chain`` that the library's table names, read back and checked: whole and intact, and
+    keyed as its problem (the chain's at the solve's speed and first guess), pass and origin key it."""
+    why = incomplete(folder)
+    if why:
+        raise MachineError(f"{folder}: {why}")
+    meta = json.loads((folder / "meta.json").read_text())
+    problem = replace(chain.base, speed=float(meta["problem"]["speed"]), stride_guess=meta["problem"]["stride_guess"])
+    key = problem_key(problem, folder.name.split("_v")[0], meta["origin"])
+    found = read_solve(folder, problem, key, design)
+    if found is None:
+        raise MachineError(f"{folder}: not a solve of the {chain.gait}'s {chain.measure} chain with this code")
+    return found
+
+
 # -- a chain of solves -------------------------------------------------------------------------------------
 @dataclass(frozen=True)
 class Chain:
