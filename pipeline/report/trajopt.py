@@ -240,22 +240,21 @@ def figure(
             done = tracking[(tracking["measure"] == measure) & (tracking["status"] != "no trajectory")]
             for gait, group in done.groupby("gait"):
                 faithful = group["status"] == "faithful"
-                ax.plot(
-                    group.loc[faithful, "speed"],
-                    group.loc[faithful, f"tracked_{measure}"],
-                    "D",
-                    ms=6,
-                    color=colours.get(gait, "k"),
-                    label=f"{gait} tracked in MuJoCo (faithful)",
-                )
-                ax.plot(group.loc[~faithful, "speed"], group.loc[~faithful, f"tracked_{measure}"], "D", ms=6,
-                        mfc="none", color=colours.get(gait, "k"), label=f"{gait} tracked (not faithful)")  # fmt: skip
+                for sel, fill, words in (
+                    (faithful, None, "tracked in MuJoCo, faithful"),
+                    (~faithful, "none", "tracked, not faithful"),
+                ):
+                    if group.loc[sel, f"tracked_{measure}"].notna().any():
+                        ax.plot(group.loc[sel, "speed"], group.loc[sel, f"tracked_{measure}"], "D", ms=6, mfc=fill,
+                                color=colours.get(gait, "k"), label=f"{gait} {words}")  # fmt: skip
         if measure == "cot":
             ax.plot(list(TRAJECTORY_OPTIMISATION), list(TRAJECTORY_OPTIMISATION.values()), "k*", ms=10,
                     label="anchor's two-flight bound")  # fmt: skip
         ax.set_xlabel("speed (m/s)")
         ax.set_ylabel(f"COT ({MEASURE_NAMES[measure]})")
-        ax.set_title(f"optimised for {MEASURE_NAMES[measure]}; x: the gait map's controller optimum")
+        ax.set_title(
+            f"optimised for {MEASURE_NAMES[measure]}" + ("; x: the gait map's controller optimum" if col else "")
+        )
         ax.grid(alpha=0.3)
         ax.set_ylim(bottom=0)
     axes[0][0].legend(fontsize=7, ncol=2)

@@ -444,12 +444,19 @@ def track_library(study, library: pd.DataFrame, out: Path, log=print) -> pd.Data
                 **{k: v.get(k, math.nan) for k in ("measured_duty_factor", "measured_phase_error",
                                                      "measured_flight_share", "measured_stride_duration")},
             )  # fmt: skip
+            if v["status"] == "failed":  # the strides before a fall are no COT of the gait
+                row.update({f"tracked_{k}": math.nan for k in ("cot", "cot_positive", "cot_electrical")})
             row["ratio"] = row[f"tracked_{settings.measure}"] / row[f"trajectory_{settings.measure}"]
             rows.append(row)
+            cost = (
+                ""
+                if v["status"] == "failed"
+                else f", {settings.measure} {row[f'tracked_{settings.measure}']:.3f} tracked for "
+                f"{row[f'trajectory_{settings.measure}']:.3f} (x{row['ratio']:.2f})"
+            )
             log(
                 f"  tracking {gait} {speed:.2f} m/s: {v['status']}"
                 + (f" ({row['reason']})" if row["reason"] else "")
-                + f", {settings.measure} {row[f'tracked_{settings.measure}']:.3f} tracked for "
-                f"{row[f'trajectory_{settings.measure}']:.3f} (x{row['ratio']:.2f}), {m['wall_time_s']:.0f} s"
+                + f"{cost}, {m['wall_time_s']:.0f} s"
             )
     return pd.DataFrame(rows, columns=TRACKING_COLUMNS)
