@@ -40,20 +40,17 @@ import pandas as pd
 
 from controller.bounding import joint_command
 from controller.gait import PeriodicGait
-from controller.protocol import PHASES, FailureCriteria, FailureMonitor
+from controller.protocol import FailureCriteria, FailureMonitor
 from pipeline.analysis.energetics import EnergySettings, stride_energetics
 from pipeline.analysis.faithful import FaithfulCriteria, judge
 from pipeline.sim.log import log_frame, log_tick, new_log
 from pipeline.sim.plant import Plant
-from pipeline.sim.simulate import SimSettings, recorded_strides, sense
+from pipeline.sim.simulate import PHASE_INDEX, TAIL_STRIDES, SimSettings, recorded_strides, sense
 from pipeline.study.trajectory import TrackingSettings
 from pipeline.trajopt.model import SymbolicA1
 from pipeline.trajopt.problem import Stride
 from robot.actuator import ActuatorSettings
 from robot.model import SceneSettings, build_mujoco_model
-
-PHASE_INDEX = {p: i for i, p in enumerate(PHASES)}
-TAIL_STRIDES = 0.5
 
 
 def euler_rotation(yaw: float, pitch: float, roll: float) -> np.ndarray:
@@ -388,13 +385,27 @@ def track(
 
 #: the tracked runs' table (``track_library``): one row per tracked stride
 TRACKING_COLUMNS = [
-    "gait", "speed", "measure", "folder", "status", "reason",
-    "trajectory_cot", "trajectory_cot_positive", "trajectory_cot_electrical",
-    "tracked_cot", "tracked_cot_positive", "tracked_cot_electrical",
-    "ratio", "recorded_strides", "mean_speed",
-    "measured_duty_factor", "measured_phase_error", "measured_flight_share", "measured_stride_duration",
-    "stride_duration", "wall_time_s",
-]  # fmt: skip
+    "gait",
+    "speed",
+    "measure",
+    "folder",
+    "status",
+    "reason",
+    "trajectory_cot",
+    "trajectory_cot_positive",
+    "trajectory_cot_electrical",
+    "tracked_cot",
+    "tracked_cot_positive",
+    "tracked_cot_electrical",
+    "ratio",
+    "recorded_strides",
+    "mean_speed",
+    "measured_duty_factor",
+    "measured_phase_error",
+    "measured_flight_share",
+    "measured_stride_duration",
+    "stride_duration",
+]  # fmt: skip  (no wall times: the table is the same bytes for the same configuration)
 
 
 def track_library(study, library: pd.DataFrame, out: Path, log=print) -> pd.DataFrame:
@@ -440,7 +451,6 @@ def track_library(study, library: pd.DataFrame, out: Path, log=print) -> pd.Data
                 recorded_strides=m["recorded_strides"],
                 mean_speed=m["mean_speed"],
                 stride_duration=stride.stride_duration,
-                wall_time_s=m["wall_time_s"],
                 **{k: v.get(k, math.nan) for k in ("measured_duty_factor", "measured_phase_error",
                                                      "measured_flight_share", "measured_stride_duration")},
             )  # fmt: skip
