@@ -30,9 +30,10 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
+from optuna.trial import TrialState
 
 from pipeline.optimise.gaits import MEASURE_COLUMNS, confirm, optimise, run_medians, run_points, search_space
-from pipeline.optimise.search import best_feasible, violation
+from pipeline.optimise.search import FINISHED, best_feasible, violation
 
 #: the planes (x, y) of the bound's slices around its optimum
 PLANES = (("duty_factor", "phase_shift"), ("duty_factor", "stride_ticks"), ("phase_shift", "stride_ticks"))
@@ -169,11 +170,21 @@ def optimum_row(
     design = study_cfg.gait_map
     at = study_cfg.gait_map_study(speed)
     study, best, ran = optimise(at, speed, gait, out, trials, design.seed, workers=workers, known=known)
-    done = [t for t in study.trials if t.state.name == "COMPLETE"][:trials]
-    values = np.array([t.value if violation(t) <= 0 else np.nan for t in done])
+    done = [t for t in study.trials if t.state in FINISHED][:trials]
+    complete = [t.state == TrialState.COMPLETE for t in done]
+    # a pruned trial has no value: it was stopped as unable to be faithful or to come among the best
+    values = np.array([t.value if ok and violation(t) <= 0 else np.nan for t, ok in zip(done, complete, strict=True)])
     trial_rows = [
-        {"gait": gait, "speed": speed, "trial": t.number, **t.params, "value": t.value, "violation": violation(t)}
-        for t in done
+        {
+            "gait": gait,
+            "speed": speed,
+            "trial": t.number,
+            **t.params,
+            "value": t.value if ok else np.nan,
+            "violation": violation(t) if ok else np.nan,
+            "pruned": "" if ok else t.user_attrs.get("pruned", "pruned"),
+        }
+        for t, ok in zip(done, complete, strict=True)
     ]
     # the search's own time, from the journal's timestamps: the same when a resumed map reads its trials back
     search_s = busy_seconds([(t.datetime_start, t.datetime_complete) for t in done])
@@ -183,6 +194,7 @@ def optimum_row(
         "measure": design.measure,
         "plant": design.plant,
         "trials": len(done),
+        "pruned_trials": int(len(done) - sum(complete)),
         "feasible_trials": int(np.isfinite(values).sum()),
         "search_s": search_s,
     }

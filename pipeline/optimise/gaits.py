@@ -1,6 +1,8 @@
 """The gait objective: a point of a gait's timing space is a run of the study's configuration at one speed,
 its cost the median COT of its recorded strides, feasible when the run is faithful
-(``pipeline.analysis.faithful``); a failed run violates by 2, an unfaithful one by 1.  Runs go through the
+(``pipeline.analysis.faithful``); a failed run violates by 2, an unfaithful one by 1.  A search's runs
+are pruned while they run (``gait_map.prune``, ``pipeline.optimise.prune``) once their strides prove
+that they cannot be faithful or cannot come among its ``gait_map.confirm`` best.  Runs go through the
 sweep's worker pool and run folders (``pipeline.study.sweep.run_many``), so a point evaluated before is
 read back, not simulated again.
 
@@ -23,11 +25,10 @@ from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
-import optuna
 import pandas as pd
 
 from controller.gait import PATTERNS
-from pipeline.optimise.search import Dimension, best_feasible, minimise, open_study
+from pipeline.optimise.search import FINISHED, Dimension, best_feasible, minimise, open_study
 
 
 def search_space(design, pattern: str) -> tuple[Dimension, ...]:
@@ -68,11 +69,13 @@ def run_points(
     workers: int,
     replicates: bool = False,
     quiet: bool = True,
+    watch=None,
 ):
     """The runs of ``points`` of ``pattern``'s space at ``speed`` (with ``replicates``, each point's
     replicates of ``study_cfg.replicates``, point by point: ``pipeline.study.replicates.replicate_runs``)
     through the sweep's pool and run folders: (runs, strides) as ``aggregate``; ``quiet=False`` shows the
-    sweep's progress bar (for many points at once)."""
+    sweep's progress bar (for many points at once); ``watch``: a ``pipeline.optimise.prune.PruneRule``
+    that may stop runs while they record (their rows' status "stopped")."""
     from pipeline.study.replicates import replicate_runs
     from pipeline.study.runs import run_name
     from pipeline.study.sweep import aggregate, run_many
@@ -84,7 +87,7 @@ def run_points(
         specs += replicate_runs(spec, study_cfg.replicates) if replicates else [spec]
     # where the runs go: the sweeps' launcher (``sweep.launcher``: this machine's processes, or a SLURM job
     # array of each batch of trials, ``workers`` of them at a time)
-    names = run_many(
+    folders = run_many(
         specs,
         out / "runs",
         workers=workers,
@@ -92,10 +95,13 @@ def run_points(
         quiet=quiet,
         energy_settings=study_cfg.energetics,
         launcher=study_cfg.sweep.launcher,
+        watch=watch,
     )
-    runs, strides = aggregate(out / "runs", names, study_cfg.faithful)
-    # one row per spec, in order: run_many runs a point asked twice (a batch may) once
-    rows = runs.set_index("run").loc[[run_name(spec) for spec in specs]].reset_index()
+    runs, strides = aggregate(out / "runs", folders, study_cfg.faithful)
+    # one row per spec, in order: run_many runs a point asked twice (a batch may) once, and names the
+    # folder of each run (a run stopped by the watch has its own)
+    folder_of = dict(zip(dict.fromkeys(run_name(spec) for spec in specs), folders, strict=True))
+    rows = runs.set_index("run").loc[[folder_of[run_name(spec)] for spec in specs]].reset_index()
     if "median_cot" not in rows:  # every run failed: no strides, so no COT column from ``aggregate``
         rows["median_cot"] = np.nan
     return rows, strides
@@ -118,19 +124,51 @@ def run_medians(runs: pd.DataFrame, strides: pd.DataFrame, measure: str) -> np.n
     return runs["run"].map(medians).to_numpy(dtype=float)
 
 
-def evaluator(study_cfg, speed: float, pattern: str, out: Path, workers: int):
+def prune_rule(study_cfg, study=None):
+    """The pruning of a search's runs (``pipeline.optimise.prune``, ``gait_map.prune``) as it stands in
+    ``study``: the bar is the ``gait_map.confirm``-th best feasible value of its complete trials (None,
+    only the infeasibility checks, while it has fewer); None when pruning is off."""
+    from pipeline.optimise.prune import PruneRule
+
+    design = study_cfg.gait_map
+    if not design.prune:
+        return None
+    best = best_feasible(study, k=design.confirm) if study is not None else []
+    return PruneRule(
+        measure=design.measure,
+        bar=float(best[-1][1]) if len(best) == design.confirm else None,
+        record_strides=study_cfg.protocol.record_strides,
+        every=design.prune_every,
+        criteria=study_cfg.faithful,
+        energy=study_cfg.energetics,
+    )
+
+
+def evaluator(study_cfg, speed: float, pattern: str, out: Path, workers: int, study=None):
     """The batch objective of ``pattern`` at ``speed`` for ``optimise.search.minimise``: a run's median
-    COT under ``gait_map.measure``."""
+    COT under ``gait_map.measure``.  With ``study`` (the search's) and ``gait_map.prune``, each batch's
+    runs are watched by ``prune_rule`` as the study stands when it is asked; a stopped run is a pruned
+    trial (``Outcome``) whose intermediate values are its running medians."""
+    from pipeline.optimise.prune import UNFAITHFUL, running_medians
+    from pipeline.optimise.search import Outcome
+
     measure = study_cfg.gait_map.measure
 
-    def evaluate(points: list[dict]) -> list[tuple[float, float]]:
-        runs, strides = run_points(study_cfg, speed, pattern, points, out, workers)
+    def evaluate(points: list[dict]) -> list[Outcome]:
+        rule = prune_rule(study_cfg, study) if study is not None else None
+        runs, strides = run_points(study_cfg, speed, pattern, points, out, workers, watch=rule)
         values = run_medians(runs, strides, measure)
         results = []
         for (_, r), cot in zip(runs.iterrows(), values, strict=True):
+            if r["status"] == "stopped":
+                mine = strides[strides["run"] == r["run"]] if len(strides) else pd.DataFrame()
+                steps = tuple(running_medians(mine, measure, rule.every).items())
+                infeasible = r.get("stop_kind") == UNFAITHFUL
+                results.append(Outcome(INFEASIBLE_COST, 1.0 if infeasible else 0.0, True, steps, r["reason"]))
+                continue
             value = float(cot) if np.isfinite(cot) else INFEASIBLE_COST
             violation = 0.0 if r["status"] == "faithful" else (2.0 if r["status"] == "failed" else 1.0)
-            results.append((value, violation))
+            results.append(Outcome(value, violation))
         return results
 
     return evaluate
@@ -156,6 +194,8 @@ def study_name(kind: str, study_cfg, speed: float, seed: int, space=(), starts=(
         text += json.dumps([dataclasses.asdict(d) for d in space], sort_keys=True)
     if starts:
         text += json.dumps([plain(p) for p in starts], sort_keys=True)
+    if study_cfg.gait_map.prune:  # pruned trials are told otherwise, and steer the sampler otherwise
+        text += json.dumps({"prune_every": study_cfg.gait_map.prune_every, "confirm": study_cfg.gait_map.confirm})
     return f"{kind}_v{speed:g}_seed{seed}_{hashlib.sha256(text.encode()).hexdigest()[:8]}"
 
 
@@ -191,7 +231,7 @@ def optimise(
             starts.append(p)
     name = study_name(pattern, study_cfg, speed, seed, space, starts)
     study = open_study(out / "studies.journal", name, seed)
-    held = len(study.get_trials(deepcopy=False, states=(optuna.trial.TrialState.COMPLETE,)))
+    held = len(study.get_trials(deepcopy=False, states=FINISHED))
     t0 = time.perf_counter()
 
     def progress(done: int, total: int, best: float | None) -> None:
@@ -201,14 +241,14 @@ def optimise(
     minimise(
         study,
         space,
-        evaluator(study_cfg, speed, pattern, out, workers),
+        evaluator(study_cfg, speed, pattern, out, workers, study=study),
         trials,
         batch=workers,
         starts=starts,
         progress=progress,
     )
     best = best_feasible(study)
-    ran = max(0, min(trials, len(study.get_trials(deepcopy=False, states=(optuna.trial.TrialState.COMPLETE,)))) - held)
+    ran = max(0, min(trials, len(study.get_trials(deepcopy=False, states=FINISHED))) - held)
     return study, (best[0] if best else None), ran
 
 

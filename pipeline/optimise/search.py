@@ -18,7 +18,9 @@ its number of trials together.  A journal is checked before it is read (``check_
 off by a killed write is dropped, a line that is not a record is an error naming the file and the line.
 
 The objective is a batch function ``evaluate([params, ...]) -> [(value, violation), ...]``: ``value`` the
-cost (any finite number for an infeasible point), ``violation`` <= 0 when the point is feasible.
+cost (any finite number for an infeasible point), ``violation`` <= 0 when the point is feasible; or, per
+point, an ``Outcome``, which may also say that the trial was pruned while it ran (with its intermediate
+values).  A pruned trial counts towards the number of trials: pruning saves time per trial, not trials.
 """
 
 from __future__ import annotations
@@ -45,7 +47,22 @@ from optuna.trial import FrozenTrial, TrialState
 
 from pipeline.study import MachineError
 
-Evaluate = Callable[[list[dict]], list[tuple[float, float]]]
+
+@dataclass(frozen=True)
+class Outcome:
+    """What a point's evaluation gave: its ``value`` and ``violation`` (as the 2-tuple), or, ``pruned``,
+    a trial stopped before its end, told to Optuna as pruned with ``steps`` ((step, value) pairs) as its
+    intermediate values and ``note`` (why) as its user attribute "pruned"; its ``violation``, where > 0,
+    says that it was stopped as infeasible (TPE ranks it with the infeasible trials)."""
+
+    value: float
+    violation: float
+    pruned: bool = False
+    steps: tuple[tuple[int, float], ...] = ()
+    note: str = ""
+
+
+Evaluate = Callable[[list[dict]], list["tuple[float, float] | Outcome"]]
 
 #: seconds between the heartbeats of a trial under way
 HEARTBEAT_S = 10.0
@@ -312,10 +329,10 @@ def minimise(
     starts: Sequence[dict] = (),
     progress: Progress | None = None,
 ) -> optuna.Study:
-    """Run ``study`` until it holds ``trials`` finished trials: ``batch`` points asked at a time, evaluated
-    together, told back; ``starts`` (the paper's default, the best point of a sweep) are the first points of
-    a new study.  Trials under way in other live processes count as pending: this process waits for them
-    rather than asking past the number wanted."""
+    """Run ``study`` until it holds ``trials`` finished trials (complete or pruned): ``batch`` points asked
+    at a time, evaluated together, told back; ``starts`` (the paper's default, the best point of a sweep)
+    are the first points of a new study.  Trials under way in other live processes count as pending: this
+    process waits for them rather than asking past the number wanted."""
     storage: SharedJournalStorage = study._storage
     opened = getattr(study, "_opened", _Opened(True, 0, 10))
     if not study.trials and not opened.created:
@@ -326,7 +343,7 @@ def minimise(
     while True:
         with _quiet():
             fail_stale_trials(study)  # trials of a killed process: failed, their points asked again
-        complete = len(study.get_trials(deepcopy=False, states=(TrialState.COMPLETE,)))
+        complete = len(study.get_trials(deepcopy=False, states=FINISHED))
         if complete >= trials:
             return study
         running = study.get_trials(deepcopy=False, states=(TrialState.RUNNING,))
@@ -345,13 +362,22 @@ def minimise(
         with _heartbeat(storage, asked):
             results = evaluate(points)
         told = 0
-        for t, (value, violation) in zip(asked, results, strict=True):
+        for t, result in zip(asked, results, strict=True):
+            out = result if isinstance(result, Outcome) else Outcome(*result)
             try:
-                t.set_constraint("violation", float(violation))
-                frozen = study.tell(t, float(value), skip_if_finished=True)
+                if out.pruned:
+                    for step, value in out.steps:
+                        t.report(float(value), int(step))
+                    t.set_user_attr("pruned", out.note)
+                    if out.violation > 0:
+                        t.set_constraint("violation", float(out.violation))
+                    frozen = study.tell(t, state=TrialState.PRUNED, skip_if_finished=True)
+                else:
+                    t.set_constraint("violation", float(out.violation))
+                    frozen = study.tell(t, float(out.value), skip_if_finished=True)
             except (UpdateFinishedTrialError, ValueError):
                 frozen = None
-            if frozen is not None and frozen.state == TrialState.COMPLETE:
+            if frozen is not None and frozen.state in FINISHED:
                 told += 1
             else:
                 # another process took this trial for stale (this one paused past the grace period) and
@@ -360,6 +386,10 @@ def minimise(
         if progress is not None:
             best = best_feasible(study)
             progress(complete + told, trials, best[0][1] if best else None)
+
+
+#: the states of a trial that ran to its end or was pruned: each counts towards a study's trials
+FINISHED = (TrialState.COMPLETE, TrialState.PRUNED)
 
 
 def best_feasible(study: optuna.Study, k: int = 1) -> list[tuple[dict, float]]:

@@ -57,6 +57,12 @@ LABEL = {
 }
 
 
+def _pruned(row) -> str:
+    """ "n, " of an optimum's pruned trials, for a table's "trials (pruned, feasible)" cell."""
+    n = row.get("pruned_trials", 0)
+    return f"{n:.0f}, " if np.isfinite(n) else "0, "
+
+
 def comparison(optima: pd.DataFrame, sweep: pd.DataFrame) -> pd.DataFrame:
     """At the paper's speeds: the bound's optimum, the sweep's best point, the anchor."""
     best = one_at_a_time(sweep)
@@ -367,7 +373,15 @@ def report(
         f"{design.trials_per_parameter} trials per timing parameter, seed {design.seed}; failed and unfaithful "
         "runs are constraint violations; each search starts at the gait's default (the bound's: the study's "
         "default gait), the bound's also at the paper's one-at-a-time sweep's best point where the sweep ran "
-        f"that speed, and every gait's at its optimum at the previous speed). The search's best {design.confirm} "
+        f"that speed, and every gait's at its optimum at the previous speed). "
+        + (
+            f"Trials are pruned while they run (every {design.prune_every} recorded strides, "
+            "`pipeline/optimise/prune.py`) once their strides prove that they cannot be faithful or that their "
+            f"median COT cannot come among the search's {design.confirm} best; a pruned trial counts as a trial. "
+            if design.prune
+            else ""
+        )
+        + f"The search's best {design.confirm} "
         "points by their single runs are re-run with the replicates (each perturbing the start phase, the MPC's "
         "replanning phase, the mass and a sideways push; `pipeline/study/replicates.py`), and the optimum is the "
         "lowest replicate mean among those whose replicates are all faithful: an optimum with an unfaithful "
@@ -491,7 +505,7 @@ def report(
         "",
         "## Every optimum",
         "",
-        "| gait | speed | γ | φ | lead | T (s) | COT (95 %) | replicates faithful | trials (feasible) | "
+        "| gait | speed | γ | φ | lead | T (s) | COT (95 %) | replicates faithful | trials (pruned, feasible) | "
         "runs to 1 % of best | search time (s) | at the search space's edge |",
         "|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
@@ -504,12 +518,13 @@ def report(
                 f"{r['stride_duration']:.3f} | "
                 f"{r['cot']:.3f} ({_fmt(r['cot_low'])}-{_fmt(r['cot_high'])}) | "
                 f"{r['faithful_replicates']:.0f}/{r['replicates']:.0f}"
-                f"{'' if r['robust'] else ' (not robust)'} | {r['trials']:.0f} ({r['feasible_trials']:.0f}) | "
+                f"{'' if r['robust'] else ' (not robust)'} | {r['trials']:.0f} ({_pruned(r)}"
+                f"{r['feasible_trials']:.0f}) | "
                 f"{r['runs_to_1pct']:.0f} | {r['search_s']:.0f} |{edges(r, design)}"
             )
         else:
             lines.append(
-                f"| {r['gait']} | {r['speed']:g} | no faithful run | | | | | | {r['trials']:.0f} (0) | | "
+                f"| {r['gait']} | {r['speed']:g} | no faithful run | | | | | | {r['trials']:.0f} ({_pruned(r)}0) | | "
                 f"{r['search_s']:.0f} | |"
             )
     if len(cut):
@@ -708,6 +723,7 @@ def metrics(
         "search_min": round(float(optima["search_s"].sum()) / 60, 2),
         # the trials each gait's searches ran (the budget that ran, per gait: the most of any of its speeds)
         "trials_per_search": {g: int(t) for g, t in optima.groupby("gait", sort=False)["trials"].max().items()},
+        "pruned_trials": int(optima["pruned_trials"].sum()) if "pruned_trials" in optima else 0,
         "cheapest": {
             f"{r['speed']:g}": {
                 "gait": r["gait"],

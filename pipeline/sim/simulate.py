@@ -8,6 +8,11 @@ The loop per control tick: the state after the last tick -> protocol phase and c
 controller -> (one-tick command latency, as the authors' loop) -> physics sub-steps with the joint PD at
 the physics rate -> measured contact forces -> failure checks -> log row.  A failing run is a result
 (status "failed" with a reason), never an exception; so is an error MuJoCo raises.
+
+A run may be watched while it records (``Watch``): every ``watch.period(spec)`` simulated seconds of the
+recording the watch sees the run so far (``RunResult`` of the ticks simulated, its recorded strides
+measured) and may end it; such a run is "stopped", with the watch's reason.  Watching reads the run and
+never changes it: a watched run that is not stopped is the unwatched run, bitwise.
 """
 
 from __future__ import annotations
@@ -17,6 +22,7 @@ import pickle
 import time as wallclock
 from dataclasses import asdict, dataclass, field, replace
 from functools import cache
+from typing import Protocol as Interface
 
 import mujoco
 import numpy as np
@@ -130,6 +136,18 @@ class RunResult:
     strides: pd.DataFrame  # measured gait per recorded stride
 
 
+class Watch(Interface):
+    """What may end a run while it records (an optimiser's pruning rule, say): called every
+    ``period(spec)`` simulated seconds of the recording with the run's spec and the run so far (its log
+    from the settle phase on, its recorded strides, and in ``meta`` the robot's mass in kg and its
+    actuator's summary); returns None to go on, or a JSON-able dict with a ``reason`` (text) to stop the
+    run there.  The dict is kept as the run's ``meta["stopped"]``."""
+
+    def period(self, spec: RunSpec) -> float: ...
+
+    def __call__(self, spec: RunSpec, so_far: RunResult) -> dict | None: ...
+
+
 def stand_command() -> np.ndarray:
     """The FixedStand joint command (a ``TICK`` record)."""
     return joint_command(np.zeros(12), STAND_POSE, np.zeros(12), np.tile(STAND_KP_LEG, 4), np.tile(STAND_KD_LEG, 4))
@@ -204,12 +222,29 @@ class _Run:
         self.finished = self.status != "ok"
         self.state = plant.read_state()
         self.warm_start_s = 0.0  # simulated time this run was continued from (0: a cold start)
+        self.watch: Watch | None = None  # set per simulation, never part of a warm start
+        self.stopped: dict | None = None  # what the watch said when it stopped the run
         self.timing = dict.fromkeys(("physics", "qp", "mpc", "controller"), 0.0)  # s, wall time per part
 
     def __getstate__(self) -> dict:
         state = self.__dict__.copy()
         state["log"] = self.log[: self.n].copy()
+        state["watch"] = None
         return state
+
+    def so_far(self, n: int) -> RunResult:
+        """The run up to tick ``n`` (excluded) for a ``Watch``: the log from the settle phase on and the
+        strides of the recording measured on it (``recorded_strides``)."""
+        spec = self.spec
+        log = self.log[:n]
+        settle = np.flatnonzero(log["phase"] >= PHASE_INDEX["settle"])
+        frame = log_frame(log[settle[0] :] if len(settle) else log[:0])
+        strides = recorded_strides(frame, spec.sim, spec.gait.stride_duration, spec.gait.pattern)
+        meta = {
+            "total_mass_kg": float(self.plant.model.body_subtreemass[self.plant.index.trunk_body]),
+            "actuator": plain(spec.actuator.summary()),
+        }
+        return RunResult(frame, meta, strides)
 
     def forget_clocks(self) -> None:
         """Zero the wall-clock timers (of the loop, the plant, the QP and the MPC)."""
@@ -248,6 +283,8 @@ class _Run:
         pushes = spec.protocol.push != (0.0, 0.0)
         perf = wallclock.perf_counter
         t_physics = t_qp = t_mpc = t_controller = 0.0
+        watch, look_at = self.watch, math.inf  # the next look of the watch (s), set when the recording starts
+        every = watch.period(spec) if watch is not None else math.inf
         stopped = False
         n = self.n
         for n in range(self.n, n_max):
@@ -322,6 +359,17 @@ class _Run:
                 status, reason = "failed", f"{why} at t = {t:.3f} s ({phase})"
                 n += 1
                 break
+            if watch is not None and phase == "record":
+                if look_at == math.inf:
+                    look_at = t + every
+                elif t >= look_at - 1e-9:
+                    look_at += every
+                    said = watch(spec, self.so_far(n + 1))
+                    if said is not None:
+                        self.stopped = said
+                        status, reason = "stopped", f"{said['reason']} at t = {t:.3f} s ({phase})"
+                        n += 1
+                        break
             if progress is not None and n % 500 == 0:
                 progress(t, phase)
             state = plant.state
@@ -376,6 +424,7 @@ class _Run:
             },
             "recorded_strides": len(strides),
             **stats,
+            **({"stopped": self.stopped} if self.stopped is not None else {}),
             "spec": plain(asdict(spec)),
         }
         return RunResult(log, meta, strides)
@@ -390,11 +439,18 @@ def snapshot(spec: RunSpec) -> bytes:
     return pickle.dumps(run, protocol=pickle.HIGHEST_PROTOCOL)
 
 
-def simulate(spec: RunSpec, progress=None, time_steps: bool = False, start: bytes | None = None) -> RunResult:
+def simulate(
+    spec: RunSpec,
+    progress=None,
+    time_steps: bool = False,
+    start: bytes | None = None,
+    watch: Watch | None = None,
+) -> RunResult:
     """Run ``spec`` to the end of its recording or to its first failure, from the stand or, with
     ``start`` (a ``snapshot`` of a run with the same ``prefix_spec``), from the end of its hold; the
     result is the same bitwise.  ``time_steps`` (benchmarks): also time MuJoCo's steps alone
-    (``meta["timing_s"]["MuJoCo steps"]``, part of "physics")."""
+    (``meta["timing_s"]["MuJoCo steps"]``, part of "physics").  ``watch``: what may stop the run while it
+    records (``Watch``)."""
     wall0 = wallclock.perf_counter()
     if start is None:
         run = _Run(spec, time_steps)
@@ -402,6 +458,9 @@ def simulate(spec: RunSpec, progress=None, time_steps: bool = False, start: byte
         run = pickle.loads(start)
         run.adopt(spec)
         run.plant.time_steps = time_steps
+    if watch is not None and not watch.period(spec) > 0:
+        raise ValueError(f"a watch's period must be positive, got {watch.period(spec)} s")
+    run.watch = watch
     run.advance(progress)
     return run.result(wall0)
 

@@ -153,6 +153,11 @@ class GaitMapDesign:
     )
     trials_per_parameter: integer(ge=2, le=1000) = 15
     seed: integer(ge=0, le=2**31 - 1) = 0
+    # Pruning (pipeline/optimise/prune.py): a search's run is stopped once its recorded strides prove that
+    # it cannot be faithful, or that its median COT cannot come among the ``confirm`` best of the search's
+    # finished trials; it looks every ``prune_every`` recorded strides.  A pruned trial counts as a trial.
+    prune: bool = True
+    prune_every: integer(ge=1, le=30) = 3
     # What the searches minimise, on which plant (``PLANTS``): the median per-stride COT of a run under
     # ``measure`` (``pipeline.analysis.energetics.MEASURES``: "cot_electrical", what the battery pays;
     # "cot", the paper's eq. 3; "cot_positive").  Every optimum is also evaluated under the other measures

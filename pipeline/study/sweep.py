@@ -54,30 +54,42 @@ def _failed_result(spec: RunSpec, reason: str, **extra) -> RunResult:
     return RunResult(log=pd.DataFrame(), meta=meta, strides=pd.DataFrame())
 
 
+def stopped_name(name: str, watch) -> str:
+    """The folder of run ``name`` stopped by ``watch`` (``run_many``): apart from the run's own folder,
+    which holds only a run simulated to its end, and one per watch (its ``key``), since another watch might
+    not have stopped it."""
+    return f"{name}-stopped-{watch.key}"
+
+
 def _run_one(
-    name: str, spec: RunSpec, out_dir: str, log: str, energy_settings, warm: str | None = None
+    name: str, spec: RunSpec, out_dir: str, log: str, energy_settings, warm: str | None = None, watch=None
 ) -> tuple[str, str, str]:
     """Simulate and write one run (in a worker process), from the warm start in folder ``warm``
-    (``pipeline.study.warmstart``) or, without one, from the stand.  While it runs,
-    ``out_dir/.running-<name>`` holds the worker's pid: a run whose worker dies leaves it behind."""
+    (``pipeline.study.warmstart``) or, without one, from the stand; ``watch`` may stop it while it records
+    (``pipeline.sim.simulate.Watch``; its run then goes to ``stopped_name``).  While it runs,
+    ``out_dir/.running-<name>`` holds the worker's pid: a run whose worker dies leaves it behind.  Returns
+    (the folder written, the run's status, its reason)."""
     marker = Path(out_dir) / f".running-{name}"
+    folder = name
     try:
         marker.write_text(str(os.getpid()))
         try:
-            result = simulate(spec, start=warm_start(spec, warm) if warm else None)
+            result = simulate(spec, start=warm_start(spec, warm) if warm else None, watch=watch)
+            if result.meta["status"] == "stopped":
+                folder = stopped_name(name, watch)
             energy = energy_of(result, energy_settings)
         except (MachineError, *MACHINE_FAULTS):
             raise
         except Exception as err:  # a crash of the simulation code is a failed run, not a failed sweep
             result, energy = _failed_result(spec, f"exception: {err!r}", traceback=traceback.format_exc()), None
-        write_run(result, out_dir, name, log="none" if result.log.empty else log, energy=energy)
+        write_run(result, out_dir, folder, log="none" if result.log.empty else log, energy=energy)
     except MachineError as err:
         raise MachineError(f"run {name}: {err}") from None
     except MACHINE_FAULTS as err:
         # the machine's fault (a full disk, no memory, an unreadable file): no result, nothing complete kept
         raise MachineError(f"run {name}: {type(err).__name__}: {err}") from None
     marker.unlink(missing_ok=True)
-    return name, result.meta["status"], result.meta.get("reason", "")
+    return folder, result.meta["status"], result.meta.get("reason", "")
 
 
 class Interrupted(KeyboardInterrupt):
@@ -125,9 +137,11 @@ def _alone(args: tuple) -> tuple[str, str, str] | int:
     proc.start()
     proc.join()
     name, _, out_dir = args[0], args[1], Path(args[2])
-    if proc.exitcode == 0 and is_complete(out_dir / name):
-        meta = read_meta(out_dir / name)
-        return name, meta["status"], meta.get("reason", "")
+    watch = args[6] if len(args) > 6 else None
+    for folder in (name, stopped_name(name, watch)) if watch is not None else (name,):
+        if proc.exitcode == 0 and is_complete(out_dir / folder):
+            meta = read_meta(out_dir / folder)
+            return folder, meta["status"], meta.get("reason", "")
     return proc.exitcode if proc.exitcode is not None else -1
 
 
@@ -149,8 +163,10 @@ def run_many(
     energy_settings: EnergySettings | None = None,
     warm: str | Path | bool = True,
     launcher: str = "local",
+    watch=None,
 ) -> list[str]:
-    """Run every spec not already complete under ``out_dir``; returns the run names in input order.
+    """Run every spec not already complete under ``out_dir``; returns the run folders' names in input
+    order.
     ``log``: what of the per-tick log to keep (``pipeline.study.runs.LOG_CHOICES``), or a function of the
     spec.  ``warm``: the folder of the warm starts (``pipeline.study.warmstart``: runs that share a speed
     and everything else up to the hold continue from one saved state, with the same results; True: its
@@ -160,6 +176,11 @@ def run_many(
     same code path on this machine (submitit's local executor, for tests).  A cluster job that dies or
     runs out of time is a fault of the cluster: its run is not kept, and the sweep stops with a
     ``MachineError`` once the array's other jobs are done.
+
+    ``watch`` (``pipeline.sim.simulate.Watch`` with a ``key``, text naming it and all that decides it):
+    what may stop each run while it records, an optimiser's pruning.  A stopped run is written to
+    ``stopped_name``, and its name returned; a run simulated to its end is the unwatched run, in its own
+    folder, and serves watched and unwatched sweeps alike.
 
     A worker process that dies (killed by a signal, or a crash of native code) breaks the process pool:
     the runs that were running then are each run again alone, and one whose process dies again is
@@ -177,9 +198,16 @@ def run_many(
         named.setdefault(run_name(spec), spec)
     names = list(named)
     _remove_stale_temporaries(out_dir)
+
+    def folder_of(n: str) -> str:
+        """Where run ``n`` is: its own folder, or the folder of its run stopped by this watch."""
+        if watch is not None and not is_complete(out_dir / n) and is_complete(out_dir / stopped_name(n, watch)):
+            return stopped_name(n, watch)
+        return n
+
     todo, broken_folders = [], []
     for n in names:
-        why = incomplete(out_dir / n)
+        why = incomplete(out_dir / folder_of(n))
         if why:
             todo.append(n)
             if why != "not run":
@@ -189,7 +217,7 @@ def run_many(
         print(f"sweep: {total} runs, {skipped} already done, {len(todo)} to run on {workers} workers", flush=True)
         for b in broken_folders:
             print(f"  recomputing {b}", flush=True)
-    counts = {"done": 0, "failed": 0}
+    counts = {"done": 0, "failed": 0, "stopped": 0}
     bar = tqdm(
         total=len(todo),
         unit="run",
@@ -200,15 +228,18 @@ def run_many(
     )
 
     def args_of(n: str) -> tuple:
-        return n, named[n], str(out_dir), log(named[n]) if callable(log) else log, energy_settings, warm_folder
+        return (n, named[n], str(out_dir), log(named[n]) if callable(log) else log, energy_settings, warm_folder,
+                watch)  # fmt: skip
 
     def finished(name: str, status: str, reason: str) -> None:
         counts["done"] += 1
-        counts["failed"] += status != "ok"
+        counts["failed"] += status == "failed"
+        counts["stopped"] += status == "stopped"  # by the watch: not the robot's failure
         if not quiet:
-            if status != "ok":
+            if status == "failed":
                 bar.write(f"  failed: {name}: {reason}")
-            bar.set_postfix_str(f"{counts['failed']} failed, {len(todo) - counts['done']} left", refresh=False)
+            stopped = f"{counts['stopped']} stopped by the watch, " if counts["stopped"] else ""
+            bar.set_postfix_str(f"{counts['failed']} failed, {stopped}{len(todo) - counts['done']} left", refresh=False)
             bar.update(1)
 
     pending = list(todo)
@@ -232,18 +263,20 @@ def run_many(
             except KeyboardInterrupt:
                 _stop(pool)
                 bar.close()
+                done = _complete(out_dir, [folder_of(n) for n in names])
                 raise Interrupted(
-                    f"interrupted: {_complete(out_dir, names)} of {total} runs complete in {out_dir}, the runs "
-                    "under way stopped and nothing of them kept; the same command resumes"
+                    f"interrupted: {done} of {total} runs complete in {out_dir}, the runs under way stopped "
+                    "and nothing of them kept; the same command resumes"
                 ) from None
             except MachineError as err:
                 pool.shutdown(wait=True, cancel_futures=True)
                 bar.close()
+                done = _complete(out_dir, [folder_of(n) for n in names])
                 raise MachineError(
-                    f"{err}; the sweep stopped with {_complete(out_dir, names)} of {total} runs complete (the "
-                    "same command resumes once the fault is gone)"
+                    f"{err}; the sweep stopped with {done} of {total} runs complete (the same command resumes "
+                    "once the fault is gone)"
                 ) from None
-        pending = [n for n in pending if not is_complete(out_dir / n)]
+        pending = [n for n in pending if not is_complete(out_dir / folder_of(n))]
         if not broken:
             break
         # the runs that were running when a worker died left their marker: each alone, to find the culprit
@@ -260,7 +293,7 @@ def run_many(
             finished(*outcome)
             pending.remove(n)
     bar.close()
-    return names
+    return [folder_of(n) for n in names]
 
 
 #: the multirun's SLURM launcher settings (hydra-submitit), which a sweep on SLURM takes as well
@@ -384,7 +417,8 @@ def aggregate(
 ) -> tuple[pd.DataFrame, pd.DataFrame]:
     """(one row per run, one row per recorded stride) for the runs ``names`` under ``out_dir``.  A run's
     ``status`` is its verdict (``pipeline.analysis.faithful``: faithful, unfaithful or failed) by
-    ``criteria``, ``reason`` the failure or the missed checks; ``sim_status`` what the run itself said."""
+    ``criteria``, or "stopped" for a run a watch stopped (``run_many``), ``reason`` the failure, the
+    watch's reason or the missed checks; ``sim_status`` what the run itself said."""
     criteria = criteria or FaithfulCriteria()
     out_dir = Path(out_dir)
     runs, strides = [], []
@@ -406,9 +440,11 @@ def aggregate(
             "lead": gait.get("lead", 0.0),
             "controller": spec.get("controller", {}).get("stance_law"),
             "status": verdict["status"],
-            "reason": meta.get("reason", "") if verdict["status"] == "failed" else verdict["checks"],
+            "reason": meta.get("reason", "") if verdict["status"] in ("failed", "stopped") else verdict["checks"],
             "sim_status": meta.get("status"),
         }
+        if "stopped" in meta:  # what stopped it (``pipeline.optimise.prune``: "unfaithful" or "costly")
+            row["stop_kind"] = meta["stopped"].get("kind")
         for key in (
             "recorded_strides",
             "mean_speed",
@@ -445,6 +481,8 @@ def _verdict(meta: dict, strides: pd.DataFrame, criteria: FaithfulCriteria) -> d
     """``pipeline.analysis.faithful.judge`` of a run folder's metadata and strides."""
     spec = meta.get("spec", {})
     g = spec.get("gait")
+    if meta.get("status") == "stopped":  # ended by a watch (``run_many``): no verdict, the watch's reason
+        return {"status": "stopped", "checks": ""}
     if not g or "reason" in meta and meta.get("status") != "ok" and not len(strides):
         return {"status": "failed", "checks": ""}
     try:
