@@ -3,6 +3,8 @@ ratios measured within one run.
 
     ./run bench            (python tools/bench.py [--runs N] [--calls N] [--sweep-runs N] [--warm-runs N]
                             [--paper-sweep])
+    ./run bench --prune    (the gait map's searches with and without pruning: [GAIT@SPEED ...]
+                            [--prune-trials N] [--prune-out DIR])
 
 Prints per-call costs (median of repeated batches: MuJoCo's step of the standing A1, the Pinocchio
 kinematics the compiled per-tick kinematics replaced, the leg FK/IK), then a few closed-loop runs (a
@@ -57,7 +59,20 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument(
         "--paper-sweep", action="store_true", help="also time the paper's 186-run grid, 2 workers, cold and warm"
     )
+    parser.add_argument(
+        "--prune",
+        nargs="*",
+        metavar="GAIT@SPEED",
+        help="only the gait map's searches with and without pruning, e.g. bound@0.5 trot@1.5 (none given: the "
+        "bound and the trot at 0.5, 1.5 and 2.5 m/s)",
+    )
+    parser.add_argument("--prune-trials", type=int, default=None, help="trials per timing parameter (the map's)")
+    parser.add_argument("--prune-out", default=None, help="keep the searches' folders there (default: temporary)")
     args = parser.parse_args(argv)
+    if args.prune is not None:
+        searches = args.prune or [f"{g}@{v}" for g in ("bound", "trot") for v in (0.5, 1.5, 2.5)]
+        pruned_and_not(searches, args.prune_trials, args.prune_out)
+        return
 
     model = build_mujoco_model()
     data = mujoco.MjData(model)
@@ -265,6 +280,71 @@ def cold_and_warm(specs: list[RunSpec], what: str, target_min: float | None = No
     print(f"  runs with the same strides and energy bytes, cold and warm: {same} of {n}")
     for d in differ:
         print(f"    differs: {d}")
+
+
+def pruned_and_not(searches: list[str], per_parameter: int | None, keep: str | None) -> None:
+    """The gait map's searches (``pipeline.optimise.gaits.optimise`` at the map's configuration and seed)
+    run twice, without pruning and with it (``gait_map.prune``), in one benchmark: per search the wall time,
+    the simulated time, the trials pruned, and the best feasible single trial found; then the ratios."""
+    import dataclasses
+    import tempfile
+    from pathlib import Path
+
+    from pipeline.optimise.gaits import optimise, search_space
+    from pipeline.optimise.search import best_feasible
+    from pipeline.study.config import study_from_config
+    from pipeline.study.params import composed
+    from pipeline.study.runs import is_complete, read_meta
+    from pipeline.study.warmstart import warm_start
+
+    base = study_from_config(composed())
+    design = base.gait_map
+    if per_parameter:
+        design = dataclasses.replace(design, trials_per_parameter=per_parameter)
+    jobs = []
+    for text in searches:
+        gait, _, speed = text.partition("@")
+        jobs.append((gait, float(speed)))
+
+    def simulated(folder: Path) -> float:
+        runs = [d for d in (folder / "runs").iterdir() if d.is_dir() and is_complete(d)] if folder.exists() else []
+        return sum(read_meta(d).get("sim_time_s", 0.0) - read_meta(d).get("warm_start_s", 0.0) for d in runs)
+
+    with tempfile.TemporaryDirectory() as tmp:
+        root = Path(keep or tmp)
+        rows = []
+        for gait, speed in jobs:
+            budget = design.trials_per_parameter * len(search_space(design, gait))
+            row = {"search": f"{gait} at {speed:g} m/s", "trials": budget}
+            # the warm start both arms continue from, made before either is timed
+            warm_start(base.gait_map_study(speed).run_spec(speed=speed))
+            for prune in (False, True):
+                cfg = dataclasses.replace(base, gait_map=dataclasses.replace(design, prune=prune))
+                at = cfg.gait_map_study(speed)
+                out = root / ("pruned" if prune else "unpruned") / f"{gait}_v{speed:g}"
+                t0 = time.perf_counter()
+                study, _, _ = optimise(at, speed, gait, out, budget, design.seed, workers=design.workers)
+                arm = "pruned" if prune else "whole"
+                row[f"{arm}_wall_s"] = time.perf_counter() - t0
+                row[f"{arm}_sim_s"] = simulated(out)
+                best = best_feasible(study)
+                row[f"{arm}_best"] = best[0][1] if best else float("nan")
+                row[f"{arm}_pruned"] = sum(t.state.name == "PRUNED" for t in study.trials)
+            rows.append(row)
+            print(
+                f"  {row['search']:18s} {budget:3d} trials   whole {row['whole_wall_s']:6.0f} s, best "
+                f"{row['whole_best']:.3f}   pruned {row['pruned_wall_s']:6.0f} s ({row['pruned_pruned']} pruned), "
+                f"best {row['pruned_best']:.3f}   wall pruned / whole = "
+                f"{row['pruned_wall_s'] / row['whole_wall_s']:.2f}",
+                flush=True,
+            )
+    wall = sum(r["pruned_wall_s"] for r in rows) / sum(r["whole_wall_s"] for r in rows)
+    sim = sum(r["pruned_sim_s"] for r in rows) / sum(r["whole_sim_s"] for r in rows)
+    better = sum(r["pruned_best"] <= r["whole_best"] * 1.01 for r in rows)
+    print(f"the gait map's searches, {len(rows)} of them, seed {design.seed}, {design.workers} workers:")
+    print(f"  wall time, pruned / whole                       = {wall:.2f}")
+    print(f"  simulated time, pruned / whole                  = {sim:.2f}")
+    print(f"  searches whose pruned best is within 1 % of the whole search's or better: {better} of {len(rows)}")
 
 
 if __name__ == "__main__":

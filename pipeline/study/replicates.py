@@ -92,7 +92,7 @@ def start_phases(base: float, design: ReplicateDesign) -> list[float]:
 def prediction(values: np.ndarray) -> tuple[float, float]:
     """(low, high): the 95 % prediction interval of one more value like ``values`` (mean +- t s
     sqrt(1 + 1/n); NaN if fewer than two)."""
-    x = np.asarray(values, dtype=float)
+    x = np.sort(np.asarray(values, dtype=float))  # summed in one order, whatever the runs' order
     x = x[np.isfinite(x)]
     if len(x) < 2:
         return np.nan, np.nan
@@ -102,7 +102,7 @@ def prediction(values: np.ndarray) -> tuple[float, float]:
 
 def interval(values: np.ndarray) -> tuple[float, float, float]:
     """(mean, low, high): the 95 % t-interval of the mean of ``values`` (NaN if fewer than two)."""
-    x = np.asarray(values, dtype=float)
+    x = np.sort(np.asarray(values, dtype=float))  # summed in one order, whatever the runs' order
     x = x[np.isfinite(x)]
     if len(x) < 2:
         return (float(x.mean()) if len(x) else np.nan, np.nan, np.nan)
