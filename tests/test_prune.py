@@ -21,9 +21,9 @@ from pipeline.analysis.faithful import FaithfulCriteria
 from pipeline.optimise.prune import COSTLY, UNFAITHFUL, PruneRule, median_floor, running_medians
 from pipeline.optimise.search import Dimension, Outcome, best_feasible, minimise, open_study
 from pipeline.sim.simulate import RunResult, simulate
-from pipeline.study.runs import energy_of, read_meta, run_name
 from pipeline.study.config import study_from_config
 from pipeline.study.params import composed
+from pipeline.study.runs import energy_of, read_meta, run_name
 from pipeline.study.sweep import aggregate, run_many, stopped_name
 
 # -- the median's floor --------------------------------------------------------------------------------
