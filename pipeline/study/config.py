@@ -139,8 +139,9 @@ class GaitMapDesign:
     every speed of ``speeds`` (``trials_per_parameter`` Optuna trials per timing parameter: 45 for the
     bound's gamma, phi, T; 60 for the gallop's gamma, phi, lead, T; 30 for the others' gamma, T), the
     ``confirm`` best points re-run with the replicates, and the bound's slices (``slice_points`` squared
-    runs per plane) at ``slice_speeds``: 0.25 to 3 m/s in steps of 0.25 (about 2 hours from nothing on 2
-    cores, 105 min of it the searches; ``gait_map.speeds=[0.5,1.0,...]`` about half of it)."""
+    runs per plane) at ``slice_speeds``: 0.25 to 3 m/s in steps of 0.25.  From nothing on 2 cores the
+    searches alone take about 2.5 s per trial, some 2 hours for the twelve speeds' 2,880 trials
+    (``./run bench --prune`` times a few of them)."""
 
     speeds: tuple[Speed, ...] = (0.25, 0.5, 0.75, 1.0, 1.25, 1.5, 1.75, 2.0, 2.25, 2.5, 2.75, 3.0)
     gaits: tuple[Pattern, ...] = (
