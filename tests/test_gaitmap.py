@@ -110,6 +110,18 @@ def test_slices_are_centred_clipped_and_on_the_grid():
     assert ticks == [90, 100, 110, 120, 130]
     assert all(p["phase_shift"] == 0.5 for p in points)
     assert len(points) == len(gammas) * len(ticks)
+    # clipped at the probe limits instead, the grid reaches past the box's low edge and brackets the centre
+    wide = slice_points(
+        center, ("duty_factor", "stride_ticks"), 5, space, design.slice_half_width, design.probe_limits
+    )
+    gammas = sorted({p["duty_factor"] for p in wide})
+    assert gammas[0] == pytest.approx(0.09) and gammas[0] < 0.15 < gammas[-1] and len(gammas) == 5
+    low, high = design.probe_limits["duty_factor"]
+    edge = slice_points(
+        center | {"duty_factor": 0.06}, ("duty_factor", "stride_ticks"), 5, space, design.slice_half_width,
+        design.probe_limits,
+    )
+    assert min(p["duty_factor"] for p in edge) == pytest.approx(low)  # never past what the probes allow
 
 
 def test_the_report_and_figures_of_a_small_map(tmp_path):

@@ -247,14 +247,19 @@ def point_of(row: dict, gait: str, design) -> dict | None:
     return {d.name: int(row[d.name]) if d.integer else round(float(row[d.name]), 6) for d in search_space(design, gait)}
 
 
-def slice_points(center: dict, plane: tuple[str, str], n: int, space, half_width: dict) -> list[dict]:
-    """An n x n grid in ``plane`` centred on ``center`` (``half_width`` per parameter), clipped to the
-    gait's space and rounded to its grid; the third parameter stays at the centre's value."""
+def slice_points(
+    center: dict, plane: tuple[str, str], n: int, space, half_width: dict, limits: dict | None = None
+) -> list[dict]:
+    """An n x n grid in ``plane`` centred on ``center`` (``half_width`` per parameter), clipped to
+    ``limits`` (name -> (low, high); the gait's search box where None) and rounded to the space's grid; the
+    third parameter stays at the centre's value.  The map clips to its ``probe_limits``, past the box, so that
+    an optimum on the box's edge is still bracketed on both sides."""
     bounds = {d.name: d for d in space}
     axes = []
     for name in plane:
         d, h = bounds[name], half_width[name]
-        values = np.clip(center[name] + np.linspace(-h, h, n), d.low, d.high)
+        low, high = (d.low, d.high) if limits is None else limits[name]
+        values = np.clip(center[name] + np.linspace(-h, h, n), low, high)
         values = np.round(values) if d.integer else np.round(values / d.step) * d.step
         axes.append([int(v) if d.integer else round(float(v), 6) for v in values])
     return [center | {plane[0]: a, plane[1]: b} for a in dict.fromkeys(axes[0]) for b in dict.fromkeys(axes[1])]
@@ -283,7 +288,12 @@ def slices(
     for k, (speed, plane) in enumerate(planes, 1):
         center = centers[speed]
         points = slice_points(
-            center, plane, design.slice_points, search_space(design, "bound"), design.slice_half_width
+            center,
+            plane,
+            design.slice_points,
+            search_space(design, "bound"),
+            design.slice_half_width,
+            design.probe_limits,
         )
         say(f"gait map slices {k}/{len(planes)}: {plane[0]} x {plane[1]} at {speed:g} m/s, {len(points)} runs")
         runs, strides = run_points(study_cfg.gait_map_study(speed), speed, "bound", points, out, workers, quiet=False)
