@@ -17,6 +17,7 @@ from pipeline.optimise.gaitmap import (
     feasible_ranges,
     runners_up,
     slice_points,
+    timing_bands,
     within,
 )
 from pipeline.optimise.gaits import search_space
@@ -124,6 +125,36 @@ def test_slices_are_centred_clipped_and_on_the_grid():
     assert min(p["duty_factor"] for p in edge) == pytest.approx(low)  # never past what the probes allow
 
 
+def test_timing_bands_hold_the_trials_as_cheap_as_the_optimum_within_its_half_width():
+    # one robust bound optimum at 1 m/s: its own trial 1.00, replicates 0.95 +- 0.02 (half-width 0.02), so
+    # the band holds the complete, feasible trials that cost at most 1.02
+    optimum = pd.DataFrame(
+        [{"gait": "bound", "speed": 1.0, "robust": True, "cot": 0.95, "cot_low": 0.93, "cot_high": 0.97,
+          "winner_trial_cot": 1.0, "duty_factor": 0.30, "phase_shift": 0.5, "stride_ticks": 150}]  # fmt: skip
+    )
+    trial = dict(gait="bound", speed=1.0, phase_shift=0.5, violation=0.0, pruned=False)
+    trials = pd.DataFrame(
+        [
+            trial | dict(duty_factor=0.30, stride_ticks=150, value=1.00),  # the optimum's own trial
+            trial | dict(duty_factor=0.26, stride_ticks=140, value=1.02),  # on the bar: in
+            trial | dict(duty_factor=0.36, stride_ticks=175, value=1.021),  # above it: out
+            trial | dict(duty_factor=0.10, stride_ticks=100, value=0.90, violation=1.0),  # unfaithful: out
+            trial | dict(duty_factor=0.50, stride_ticks=200, value=0.90, pruned=True),  # stopped early: out
+            trial | dict(duty_factor=0.33, stride_ticks=160, value=1.01, speed=1.5),  # another speed: out
+        ]
+    )
+    bands = timing_bands(optimum, trials, control_dt=0.002).set_index("parameter")
+    assert set(bands.index) == {"duty_factor", "phase_shift", "stride_duration", "stride_frequency"}  # no lead
+    assert (bands["trials"] == 2).all()
+    assert bands.loc["duty_factor", ["value", "low", "high"]].tolist() == pytest.approx([0.30, 0.26, 0.30])
+    assert bands.loc["stride_duration", ["low", "high"]].tolist() == pytest.approx([0.28, 0.30])
+    # the frequency's band is the stride's, inverted
+    assert bands.loc["stride_frequency", ["low", "high"]].tolist() == pytest.approx([1 / 0.30, 1 / 0.28])
+    assert (bands["low"] <= bands["value"]).all() and (bands["value"] <= bands["high"]).all()
+    # a fragile optimum has no band
+    assert timing_bands(optimum.assign(robust=False), trials, 0.002).empty
+
+
 def test_the_report_and_figures_of_a_small_map(tmp_path):
     from pipeline.report import gaitmap as report
 
@@ -177,9 +208,14 @@ def test_the_report_and_figures_of_a_small_map(tmp_path):
     assert f"| 0.150 | 6.67 | {low} |" in text
     assert f"The cheapest optima at 2 m/s are short swings stepping {low}-{low} cm" in text  # only the gallop's
     assert "(not robust)" in text  # the fragile pronk at 2.0 m/s
+    # the timing figure with bars from the trials: each optimum's timing and one trial within its half-width
+    trials = optima.assign(violation=0.0, pruned=False, value=optima["cot"], duty_factor=optima["duty_factor"] + 0.02)
+    bands = timing_bands(optima, trials, control_dt=0.002)
+    assert len(bands) and (bands.loc[bands["parameter"] == "duty_factor", "high"] > 0.3).all()
     for name, draw in (
         ("cot", lambda p: report.figure_cot(optima, sweep, p, GaitMapDesign())),
         ("timing", lambda p: report.figure_timing(optima, p)),
+        ("timing_bands", lambda p: report.figure_timing(optima, p, bands)),
     ):
         draw(tmp_path / f"{name}.png")
         assert (tmp_path / f"{name}.png").stat().st_size > 10_000

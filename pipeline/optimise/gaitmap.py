@@ -756,6 +756,52 @@ def gait_map(study_cfg, out: Path, sweep: pd.DataFrame | None = None, say: Calla
     return GaitMap(optima, trials, cut, time.perf_counter() - t0, past, local, noise, hips)
 
 
+#: the timing parameters of ``timing_bands``: the searched ones and the two derived from the stride's ticks
+TIMING = ("duty_factor", "phase_shift", "lead", "stride_duration", "stride_frequency")
+
+
+def timing_bands(optima: pd.DataFrame, trials: pd.DataFrame, control_dt: float) -> pd.DataFrame:
+    """How sharply each robust optimum's timing is determined: per (gait, speed) and timing parameter
+    (``TIMING``; T in s, frequency in Hz from the trials' ``stride_ticks`` and ``control_dt`` in s), the
+    range over the optimum and its search's complete, feasible trials that cost at most the optimum's own
+    trial (``winner_trial_cot``; ``cot`` where it has none) plus its replicates' 95 % half-width: timings the
+    map cannot tell from its optimum.  Trials and the optimum's trial are single runs at the same start
+    phase, so the two compare like with like.  Columns gait, speed, parameter, value (the optimum's), low,
+    high, trials (the trials in the band)."""
+    rows = []
+    for _, o in robust(optima).iterrows():
+        half = 0.5 * (o.get("cot_high", np.nan) - o.get("cot_low", np.nan))
+        reference = o.get("winner_trial_cot", np.nan)
+        reference = reference if np.isfinite(reference) else o["cot"]
+        if not np.isfinite(half) or not np.isfinite(reference):
+            continue
+        mine = trials[(trials["gait"] == o["gait"]) & np.isclose(trials["speed"], o["speed"])]
+        complete = ~mine["pruned"].fillna(False).astype(bool) if "pruned" in mine else True
+        near = mine[complete & (mine["violation"] <= 0) & (mine["value"] <= reference + half)]
+        for name in TIMING:
+            if name == "stride_duration":
+                values, value = near["stride_ticks"] * control_dt, o["stride_ticks"] * control_dt
+            elif name == "stride_frequency":
+                values, value = 1.0 / (near["stride_ticks"] * control_dt), 1.0 / (o["stride_ticks"] * control_dt)
+            elif name in near and np.isfinite(o.get(name, np.nan)):
+                values, value = near[name].dropna(), o[name]
+            else:
+                continue  # a parameter the gait does not search (the trot's phase shift, the bound's lead)
+            every = np.append(values.to_numpy(dtype=float), float(value))
+            rows.append(
+                {
+                    "gait": o["gait"],
+                    "speed": o["speed"],
+                    "parameter": name,
+                    "value": float(value),
+                    "low": float(every.min()),
+                    "high": float(every.max()),
+                    "trials": len(values),
+                }
+            )
+    return pd.DataFrame(rows, columns=["gait", "speed", "parameter", "value", "low", "high", "trials"])
+
+
 def robust(optima: pd.DataFrame) -> pd.DataFrame:
     """The optima whose replicates were all faithful (a point that fails when the robot starts bounding a
     little earlier or later is not an optimum of the gait)."""

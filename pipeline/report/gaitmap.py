@@ -624,34 +624,46 @@ def figure_cot(optima: pd.DataFrame, sweep: pd.DataFrame, out: Path, design) -> 
     plt.close(fig)
 
 
-def figure_timing(optima: pd.DataFrame, out: Path) -> None:
-    """The optimal gamma, phi (the bound's and the gallop's), the gallop's lead, T and stride frequency
-    against speed per gait."""
-    fig, axes = plt.subplots(1, 5, figsize=(16, 3.4))
+def figure_timing(optima: pd.DataFrame, out: Path, bands: pd.DataFrame | None = None) -> None:
+    """The optimal gamma, phi (the bound's and the gallop's), the gallop's and the walk's lead, T and
+    stride frequency against speed per gait; ``bands`` (``timing_bands``) as bars: the timings whose trials
+    cost no more than the optimum's own trial plus its 95 % half-width.  Gaits are set slightly apart in speed so that
+    their bars do not hide each other."""
+    fig, axes = plt.subplots(1, 5, figsize=(16, 3.6))
+    gaits = list(dict.fromkeys(optima["gait"]))
+    ok = robust(optima)
     for (col, label), ax in zip(
         (
             ("duty_factor", "duty factor $\\gamma$"),
             ("phase_shift", "phase shift $\\phi$ (bound, gallop)"),
-            ("lead", "lead of the left feet (gallop), / T"),
+            ("lead", "lead of the left feet (gallop, walk), / T"),
             ("stride_duration", "stride duration $T$ (s)"),
             ("stride_frequency", "stride frequency (Hz)"),
         ),
         axes,
         strict=True,
     ):
-        ok = robust(optima)
-        for g in dict.fromkeys(optima["gait"]):
-            t = ok[ok["gait"] == g].sort_values("speed")
+        for i, g in enumerate(gaits):
             if col == "phase_shift" and g not in ("bound", "gallop") or col == "lead" and g not in LEAD_LIMITS:
                 continue
-            if col not in t:
+            t = ok[ok["gait"] == g].sort_values("speed")
+            if col not in t or t[col].isna().all():
                 continue
-            ax.plot(t["speed"], t[col], marker="o", color=COLORS.get(g), label=g)
+            dx = 0.025 * (i - (len(gaits) - 1) / 2)
+            band = None if bands is None else bands[(bands["gait"] == g) & (bands["parameter"] == col)]
+            if band is not None and len(band):
+                band = band.set_index("speed").reindex(t["speed"].to_numpy())
+                err = np.vstack([t[col].to_numpy() - band["low"], band["high"] - t[col].to_numpy()]).clip(0)
+                ax.errorbar(t["speed"] + dx, t[col], yerr=np.nan_to_num(err), marker="o", ms=4, lw=1, capsize=2,
+                            color=COLORS.get(g), label=g)  # fmt: skip
+            else:
+                ax.plot(t["speed"] + dx, t[col], marker="o", ms=4, color=COLORS.get(g), label=g)
         ax.set_xlabel("speed (m/s)")
         ax.set_title(label, fontsize=9)
         ax.grid(alpha=0.3)
     axes[0].legend(fontsize=7)
-    fig.suptitle("The optimal timing against speed", fontsize=10)
+    bars = "; bars: trials within the optimum's 95 % half-width of its own trial" if bands is not None else ""
+    fig.suptitle(f"The optimal timing against speed{bars}", fontsize=10)
     fig.tight_layout()
     fig.savefig(out, dpi=120)
     plt.close(fig)

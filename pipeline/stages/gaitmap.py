@@ -36,7 +36,7 @@ def _body(args) -> None:
 
     import pandas as pd
 
-    from pipeline.optimise.gaitmap import gait_map
+    from pipeline.optimise.gaitmap import gait_map, timing_bands
     from pipeline.report import gaitmap as report
     from pipeline.study.config import load_params
 
@@ -72,7 +72,8 @@ def _body(args) -> None:
     figures.mkdir(parents=True, exist_ok=True)
     stem = Path(args.report).stem  # the figures named after the report (gait_map_eq3.md: fig_gait_map_eq3*.png)
     report.figure_cot(result.optima, sweep, figures / f"fig_{stem}.png", study.gait_map)
-    report.figure_timing(result.optima, figures / f"fig_{stem}_timing.png")
+    bands = timing_bands(result.optima, result.trials, study.sim.control_dt)
+    report.figure_timing(result.optima, figures / f"fig_{stem}_timing.png", bands)
     report.figure_slices(result.slices, result.optima, figures / f"fig_{stem}_slices.png", study.sim.control_dt)
     metrics = report.metrics(result.optima, sweep, result.edges, result.local, result.noise, result.hips)
     Path(args.metrics).write_text(json.dumps(metrics, indent=2) + "\n")
