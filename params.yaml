@@ -1,5 +1,5 @@
 # Composed from conf/ by python -m pipeline.study.params; do not edit by hand.
-schema: schema-0d8458a19d25
+schema: schema-585adc04fbb2
 speed: 0.5
 robot:
   name: a1_xacro_gazebo
@@ -571,6 +571,7 @@ gait_map:
   - walk
   trials_per_parameter: 15
   seed: 0
+  screen_strides: 10
   prune: true
   prune_every: 3
   measure: cot_electrical

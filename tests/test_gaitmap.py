@@ -4,6 +4,7 @@ the runs-to-1 % count, the slices' grids, and the report and figures from a smal
 
 from __future__ import annotations
 
+import dataclasses
 import datetime
 
 import numpy as np
@@ -112,14 +113,16 @@ def test_slices_are_centred_clipped_and_on_the_grid():
     assert all(p["phase_shift"] == 0.5 for p in points)
     assert len(points) == len(gammas) * len(ticks)
     # clipped at the probe limits instead, the grid reaches past the box's low edge and brackets the centre
-    wide = slice_points(
-        center, ("duty_factor", "stride_ticks"), 5, space, design.slice_half_width, design.probe_limits
-    )
+    wide = slice_points(center, ("duty_factor", "stride_ticks"), 5, space, design.slice_half_width, design.probe_limits)
     gammas = sorted({p["duty_factor"] for p in wide})
     assert gammas[0] == pytest.approx(0.09) and gammas[0] < 0.15 < gammas[-1] and len(gammas) == 5
     low, high = design.probe_limits["duty_factor"]
     edge = slice_points(
-        center | {"duty_factor": 0.06}, ("duty_factor", "stride_ticks"), 5, space, design.slice_half_width,
+        center | {"duty_factor": 0.06},
+        ("duty_factor", "stride_ticks"),
+        5,
+        space,
+        design.slice_half_width,
         design.probe_limits,
     )
     assert min(p["duty_factor"] for p in edge) == pytest.approx(low)  # never past what the probes allow
@@ -129,8 +132,20 @@ def test_timing_bands_hold_the_trials_as_cheap_as_the_optimum_within_its_half_wi
     # one robust bound optimum at 1 m/s: its own trial 1.00, replicates 0.95 +- 0.02 (half-width 0.02), so
     # the band holds the complete, feasible trials that cost at most 1.02
     optimum = pd.DataFrame(
-        [{"gait": "bound", "speed": 1.0, "robust": True, "cot": 0.95, "cot_low": 0.93, "cot_high": 0.97,
-          "winner_trial_cot": 1.0, "duty_factor": 0.30, "phase_shift": 0.5, "stride_ticks": 150}]  # fmt: skip
+        [
+            {
+                "gait": "bound",
+                "speed": 1.0,
+                "robust": True,
+                "cot": 0.95,
+                "cot_low": 0.93,
+                "cot_high": 0.97,
+                "winner_trial_cot": 1.0,
+                "duty_factor": 0.30,
+                "phase_shift": 0.5,
+                "stride_ticks": 150,
+            }
+        ]  # fmt: skip
     )
     trial = dict(gait="bound", speed=1.0, phase_shift=0.5, violation=0.0, pruned=False)
     trials = pd.DataFrame(
@@ -799,3 +814,54 @@ def test_the_descent_walks_the_grid_to_the_faithful_minimum_and_stops():
     assert m == 1 and capped != start
     # a start no neighbour improves stays put
     assert descend(end, value, evaluate, steps_of, 50)[2] == 0
+
+
+def test_single_runs_of_the_map_are_screens_and_its_replicates_record_the_full_protocol():
+    from pipeline.optimise.gaits import point_specs, prune_rule, study_name
+    from pipeline.study.config import study_from_config
+    from pipeline.study.params import composed
+
+    study = study_from_config(composed()).gait_map_study(1.5)
+    full, screen = study.protocol.record_strides, study.gait_map.screen_strides
+    assert screen is not None and screen < full
+    points = [{"duty_factor": 0.3, "phase_shift": 0.5, "stride_ticks": 150}]
+    (single,) = point_specs(study, 1.5, "bound", points)
+    replicates = point_specs(study, 1.5, "bound", points, replicates=True)
+    assert single.protocol.record_strides == screen
+    assert len(replicates) == study.replicates.count and {r.protocol.record_strides for r in replicates} == {full}
+    # the screen changes nothing else of the run: the same spec as the full run but for its recorded strides
+    assert dataclasses.replace(single, protocol=replicates[0].protocol) == replicates[0]
+    # the pruning counts the screen's strides, and a search of another screen is another study
+    assert prune_rule(study).record_strides == screen
+    unscreened = dataclasses.replace(study, gait_map=dataclasses.replace(study.gait_map, screen_strides=None))
+    (whole,) = point_specs(unscreened, 1.5, "bound", points)
+    assert whole.protocol.record_strides == full and prune_rule(unscreened).record_strides == full
+    assert study_name("bound", study, 1.5, 0) != study_name("bound", unscreened, 1.5, 0)
+
+
+def test_the_screen_check_compares_a_run_s_first_strides_with_all_of_them():
+    from pipeline.optimise.gaitmap import screen_summary
+    from pipeline.optimise.gaits import screen_check
+    from pipeline.study.config import study_from_config
+    from pipeline.study.params import composed
+
+    study = study_from_config(composed()).gait_map_study(1.5)
+    n, full = study.gait_map.screen_strides, study.protocol.record_strides
+    # a run whose strides cost 1.0 for the screen's first n (one of them invalid, at 9.0) and 2.0 after
+    values = [1.0] * n + [2.0] * (full - n)
+    values[1] = 9.0
+    strides = pd.DataFrame(
+        {"run": "a", "stride": np.arange(full), "valid": [i != 1 for i in range(full)], "cot_electrical": values}
+    )
+    run = pd.Series({"run": "a", "status": "faithful"})
+    got = screen_check(study, run, strides.sample(frac=1.0, random_state=0))  # the rows' order does not matter
+    assert got["screen_value"] == 1.0
+    assert got["full_value"] == float(np.median([v for i, v in enumerate(values) if i != 1]))
+    assert np.isnan(screen_check(study, run.replace("faithful", "unfaithful"), strides)["screen_value"])
+    # over candidates: the largest deviation, and whether the screen orders them as the full runs do
+    table = pd.DataFrame({"screen_value": [1.0, 1.1, 1.2], "full_value": [1.0, 1.0, 1.25]})
+    summary = screen_summary(table)
+    assert summary["screen_max_dev_pct"] == pytest.approx(10.0)
+    assert summary["screen_order_holds"] is True  # 1.0 < 1.1 < 1.2 and 1.0 <= 1.0 < 1.25 (ties by position)
+    assert screen_summary(table.assign(full_value=[1.3, 1.0, 1.25]))["screen_order_holds"] is False
+    assert screen_summary(table.iloc[:1])["screen_order_holds"] is None

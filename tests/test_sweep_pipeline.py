@@ -329,3 +329,35 @@ def test_slurm_without_a_cluster_is_a_one_line_error(tmp_path, monkeypatch):
         "configuration error: hydra/launcher=cluster needs a SLURM cluster, and this machine has no sbatch/srun "
         "on PATH (hydra/launcher=local_submitit runs the same jobs here)"
     ]
+
+
+def test_the_sweep_s_workers_end_with_a_sweep_killed_outright(tmp_path):
+    # a parent that starts a pool with the sweep's worker initializer, prints its worker's pid and is then
+    # killed with SIGKILL (no handler of its own runs): the kernel must end the idle worker too
+    script = (
+        "import os, sys, time\n"
+        "from concurrent.futures import ProcessPoolExecutor\n"
+        "from pipeline.study.sweep import _leave_interrupts_to_the_sweep\n"
+        "pool = ProcessPoolExecutor(1, initializer=_leave_interrupts_to_the_sweep)\n"
+        "print(pool.submit(os.getpid).result(), flush=True)\n"
+        "time.sleep(60)\n"
+    )
+    parent = subprocess.Popen([sys.executable, "-c", script], cwd=ROOT, stdout=subprocess.PIPE, text=True)
+    worker = int(parent.stdout.readline())
+    os.kill(worker, 0)  # alive while its sweep is
+    parent.kill()
+    parent.wait(timeout=10)
+    deadline = time.monotonic() + 10
+    while time.monotonic() < deadline:
+        try:
+            os.kill(worker, 0)
+        except ProcessLookupError:
+            return
+        try:  # reaped by init, or still a zombie child of nobody we can wait on
+            if open(f"/proc/{worker}/stat").read().split()[2] == "Z":
+                return
+        except FileNotFoundError:
+            return
+        time.sleep(0.1)
+    os.kill(worker, signal.SIGKILL)
+    pytest.fail("the worker outlived its sweep by 10 s")

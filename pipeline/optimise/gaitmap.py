@@ -78,6 +78,19 @@ def confirmed(study_cfg, speed: float, pattern: str, top: list[dict], out: Path,
     return table.sort_values(["all_faithful", "mean"], ascending=[False, True], kind="stable")
 
 
+def screen_summary(table: pd.DataFrame) -> dict:
+    """The screen against the full runs over a search's confirmed candidates (``confirmed``'s table, with
+    ``gaits.screen_check``'s columns): ``screen_max_dev_pct``, the largest |screen - full| / full (%), and
+    ``screen_order_holds``, whether the screen orders the candidates as their full runs do (NaN, None with
+    fewer than one, two faithful candidates)."""
+    ok = table[np.isfinite(table["screen_value"]) & np.isfinite(table["full_value"])]
+    dev = 100 * (ok["screen_value"] - ok["full_value"]).abs() / ok["full_value"]
+    order = None
+    if len(ok) >= 2:
+        order = bool(list(ok["screen_value"].rank(method="first")) == list(ok["full_value"].rank(method="first")))
+    return {"screen_max_dev_pct": float(dev.max()) if len(ok) else np.nan, "screen_order_holds": order}
+
+
 def descend(
     start: dict,
     value: float,
@@ -203,6 +216,7 @@ def optimum_row(
         top = [p for p, _ in ranked]
         table = confirmed(at, speed, gait, top, out, workers)
         win = table.iloc[0]
+        screen = screen_summary(table)
         point = {k: win[k] for k in top[0]}
         trial_rank = 1 + next(i for i, p in enumerate(top) if p == point)
         winner_trial = float(dict((tuple(p.items()), v) for p, v in ranked)[tuple(point.items())])
@@ -230,6 +244,7 @@ def optimum_row(
             "winner_trial_cot": winner_trial,
             "runs_to_1pct": within(float(np.nanmin(values)), values),
             **polish,
+            **screen,
         }
         row |= model_columns(win, design.plant)
         if design.other_plant:

@@ -60,6 +60,37 @@ def gait_of(base, pattern: str, point: dict, control_dt: float):
     return Gait(round(point["duty_factor"], 6), round(phase, 6), T, pattern, round(point.get("lead", 0.0), 6))
 
 
+def screened(study_cfg, spec):
+    """``spec`` (a ``RunSpec``) as a single run of the map: its protocol recording ``gait_map.screen_strides``
+    strides where that is set (the study's ``protocol.record_strides`` where it is None).  The searches,
+    polish, slices, edge probes and local checks run single runs, which only rank points; the replicates
+    that choose and report an optimum record the study's full protocol."""
+    screen = study_cfg.gait_map.screen_strides
+    if screen is None or screen == spec.protocol.record_strides:
+        return spec
+    return dataclasses.replace(spec, protocol=dataclasses.replace(spec.protocol, record_strides=screen))
+
+
+def recorded_strides(study_cfg) -> int:
+    """The strides a single run of the map records (``screened``)."""
+    screen = study_cfg.gait_map.screen_strides
+    return study_cfg.protocol.record_strides if screen is None else screen
+
+
+def point_specs(study_cfg, speed: float, pattern: str, points: list[dict], replicates: bool = False) -> list:
+    """The ``RunSpec``s of ``points`` of ``pattern``'s space at ``speed``: one ``screened`` single run per
+    point, or with ``replicates`` each point's replicates of ``study_cfg.replicates`` on the full protocol,
+    point by point (``pipeline.study.replicates.replicate_runs``)."""
+    from pipeline.study.replicates import replicate_runs
+
+    base = study_cfg.run_spec()
+    specs = []
+    for p in points:
+        spec = dataclasses.replace(base, speed=speed, gait=gait_of(base.gait, pattern, p, base.sim.control_dt))
+        specs += replicate_runs(spec, study_cfg.replicates) if replicates else [screened(study_cfg, spec)]
+    return specs
+
+
 def run_points(
     study_cfg,
     speed: float,
@@ -71,20 +102,15 @@ def run_points(
     quiet: bool = True,
     watch=None,
 ):
-    """The runs of ``points`` of ``pattern``'s space at ``speed`` (with ``replicates``, each point's
-    replicates of ``study_cfg.replicates``, point by point: ``pipeline.study.replicates.replicate_runs``)
-    through the sweep's pool and run folders: (runs, strides) as ``aggregate``; ``quiet=False`` shows the
-    sweep's progress bar (for many points at once); ``watch``: a ``pipeline.optimise.prune.PruneRule``
-    that may stop runs while they record (their rows' status "stopped")."""
-    from pipeline.study.replicates import replicate_runs
+    """The runs of ``point_specs`` (``points`` of ``pattern``'s space at ``speed``: screened single runs, or
+    with ``replicates`` each point's replicates) through the sweep's pool and run folders: (runs, strides)
+    as ``aggregate``; ``quiet=False`` shows the sweep's progress bar (for many points at once); ``watch``: a
+    ``pipeline.optimise.prune.PruneRule`` that may stop runs while they record (their rows' status
+    "stopped")."""
     from pipeline.study.runs import run_name
     from pipeline.study.sweep import aggregate, run_many
 
-    base = study_cfg.run_spec()
-    specs = []
-    for p in points:
-        spec = dataclasses.replace(base, speed=speed, gait=gait_of(base.gait, pattern, p, base.sim.control_dt))
-        specs += replicate_runs(spec, study_cfg.replicates) if replicates else [spec]
+    specs = point_specs(study_cfg, speed, pattern, points, replicates)
     # where the runs go: the sweeps' launcher (``sweep.launcher``: this machine's processes, or a SLURM job
     # array of each batch of trials, ``workers`` of them at a time)
     folders = run_many(
@@ -137,7 +163,7 @@ def prune_rule(study_cfg, study=None):
     return PruneRule(
         measure=design.measure,
         bar=float(best[-1][1]) if len(best) == design.confirm else None,
-        record_strides=study_cfg.protocol.record_strides,
+        record_strides=recorded_strides(study_cfg),
         every=design.prune_every,
         criteria=study_cfg.faithful,
         energy=study_cfg.energetics,
@@ -194,6 +220,8 @@ def study_name(kind: str, study_cfg, speed: float, seed: int, space=(), starts=(
         text += json.dumps([dataclasses.asdict(d) for d in space], sort_keys=True)
     if starts:
         text += json.dumps([plain(p) for p in starts], sort_keys=True)
+    if study_cfg.gait_map.screen_strides is not None:  # the trials' runs record this many strides
+        text += json.dumps({"screen_strides": study_cfg.gait_map.screen_strides})
     if study_cfg.gait_map.prune:  # pruned trials are told otherwise, and steer the sampler otherwise
         text += json.dumps({"prune_every": study_cfg.gait_map.prune_every, "confirm": study_cfg.gait_map.confirm})
     return f"{kind}_v{speed:g}_seed{seed}_{hashlib.sha256(text.encode()).hexdigest()[:8]}"
@@ -278,8 +306,28 @@ def confirm(study_cfg, speed: float, pattern: str, points: list[dict], out: Path
             }
         m = study_cfg.gait_map.measure
         row |= {"mean": row[f"{m}_mean"], "low": row[f"{m}_low"], "high": row[f"{m}_high"]}
+        row |= screen_check(study_cfg, runs.iloc[0], strides)
         rows.append(row)
     return pd.DataFrame(rows)
+
+
+def screen_check(study_cfg, run: pd.Series, strides: pd.DataFrame) -> dict:
+    """The screen against the full run, on a point's first replicate (``run``: its row; the point's
+    unperturbed run on the full protocol, at the trials' start phase): ``screen_value``, the median of
+    ``gait_map.measure`` over its valid strides among the first ``recorded_strides`` (what the point's
+    single run measured: a run is causal, so its first strides are the shorter run's), and ``full_value``,
+    over all of them (NaN where the run is not faithful)."""
+    nan = {"screen_value": np.nan, "full_value": np.nan}
+    if run["status"] != "faithful" or strides is None or strides.empty:
+        return nan
+    mine = strides[strides["run"] == run["run"]].sort_values("stride")
+    valid = mine[mine["valid"].astype(bool)]
+    first = mine.head(recorded_strides(study_cfg))
+    first = first[first["valid"].astype(bool)]
+    m = study_cfg.gait_map.measure
+    if valid.empty or first.empty:
+        return nan
+    return {"screen_value": float(first[m].median()), "full_value": float(valid[m].median())}
 
 
 def _count(low: int):

@@ -270,6 +270,17 @@ def selection_section(optima: pd.DataFrame) -> list[str]:
         f"{above.min():+.1f} to {above.max():+.1f} % from its own single run (median {above.median():+.1f} %): "
         "a single run's COT is one draw of the perturbations the replicates sample."
     )
+    if "screen_max_dev_pct" in ok and ok["screen_max_dev_pct"].notna().any():
+        dev = ok["screen_max_dev_pct"].dropna()
+        held = ok["screen_order_holds"].dropna().astype(bool)
+        lines += [
+            "",
+            "Single runs are screens of fewer strides than the replicates record (`gait_map.screen_strides`). "
+            "On each confirmed candidate's first replicate, the same run at the trials' start phase on the full "
+            f"protocol, the screen's median lay within {dev.max():.2f} % of the full median (median "
+            f"{dev.median():.2f} % over {len(dev)} searches' worst candidates), and the screen ordered the "
+            f"candidates as their full runs did in {int(held.sum())} of {len(held)} searches.",
+        ]
     return lines
 
 
@@ -736,6 +747,11 @@ def metrics(
         # the trials each gait's searches ran (the budget that ran, per gait: the most of any of its speeds)
         "trials_per_search": {g: int(t) for g, t in optima.groupby("gait", sort=False)["trials"].max().items()},
         "pruned_trials": int(optima["pruned_trials"].sum()) if "pruned_trials" in optima else 0,
+        "screen_max_dev_pct": (
+            round(float(optima["screen_max_dev_pct"].max()), 3)
+            if "screen_max_dev_pct" in optima and optima["screen_max_dev_pct"].notna().any()
+            else None
+        ),
         "cheapest": {
             f"{r['speed']:g}": {
                 "gait": r["gait"],

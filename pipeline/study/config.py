@@ -139,9 +139,9 @@ class GaitMapDesign:
     every speed of ``speeds`` (``trials_per_parameter`` Optuna trials per timing parameter: 45 for the
     bound's gamma, phi, T; 60 for the gallop's gamma, phi, lead, T; 30 for the others' gamma, T), the
     ``confirm`` best points re-run with the replicates, and the bound's slices (``slice_points`` squared
-    runs per plane) at ``slice_speeds``: 0.25 to 3 m/s in steps of 0.25.  From nothing on 2 cores the
-    searches alone take about 2.5 s per trial, some 2 hours for the twelve speeds' 2,880 trials
-    (``./run bench --prune`` times a few of them)."""
+    runs per plane) at ``slice_speeds``: 0.25 to 3 m/s in steps of 0.25.  On 2 cores a trial of the
+    full protocol (30 recorded strides) took about 2.5 s; the screens of ``screen_strides`` record a third
+    of those strides (``./run bench --prune`` times a few searches)."""
 
     speeds: tuple[Speed, ...] = (0.25, 0.5, 0.75, 1.0, 1.25, 1.5, 1.75, 2.0, 2.25, 2.5, 2.75, 3.0)
     gaits: tuple[Pattern, ...] = (
@@ -154,6 +154,12 @@ class GaitMapDesign:
     )
     trials_per_parameter: integer(ge=2, le=1000) = 15
     seed: integer(ge=0, le=2**31 - 1) = 0
+    # The strides a single run of the map records (the searches' trials, the polish, slices, edge probes
+    # and local checks: runs that only rank points); None: the protocol's ``record_strides``.  The
+    # replicates that choose and report each optimum record the full protocol.  After the settle phase the
+    # per-stride COT of these gaits repeats almost exactly (docs/gait_map.md, "Screening"), so 10 strides
+    # rank points as 30 do.  An even count, so that a stride-to-stride alternation does not pick one side.
+    screen_strides: integer(ge=2, le=1000) | None = 10
     # Pruning (pipeline/optimise/prune.py): a search's run is stopped once its recorded strides prove that
     # it cannot be faithful, or that its median COT cannot come among the ``confirm`` best of the search's
     # finished trials; it looks every ``prune_every`` recorded strides.  A pruned trial counts as a trial.

@@ -96,11 +96,24 @@ class Interrupted(KeyboardInterrupt):
     """A sweep stopped by the user (Ctrl-C): its message says what finished and how to resume."""
 
 
+def die_with_parent() -> None:
+    """A worker's initializer: on Linux, the kernel ends the worker (SIGTERM) when the process that started
+    it ends.  A sweep killed outright (SIGTERM, SIGKILL: no Ctrl-C handler runs) would otherwise leave its
+    workers behind, idle forever or running and writing on their own."""
+    try:
+        import ctypes
+
+        ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, signal.SIGTERM)  # PR_SET_PDEATHSIG
+    except (OSError, AttributeError):
+        pass  # not Linux: no such guard
+
+
 def _leave_interrupts_to_the_sweep() -> None:
     """In a worker: Ctrl-C (SIGINT to the terminal's process group) is the sweep's to handle: it stops the
     workers itself (``_stop``) and says once what finished; a run under way is lost whole, since each run
-    folder is written atomically at its end."""
+    folder is written atomically at its end.  The worker also ends with the sweep (``die_with_parent``)."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    die_with_parent()
 
 
 def _complete(out_dir: Path, names: list[str]) -> int:

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import json
 import multiprocessing
-import signal
 import time
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass, replace
@@ -12,6 +11,7 @@ from pathlib import Path
 
 import pandas as pd
 
+from pipeline.study.sweep import die_with_parent
 from pipeline.trajopt.library import (
     TIMING,
     Chain,
@@ -40,17 +40,6 @@ def _work(chain: Chain, design, out: str, collect: bool = False) -> list[dict]:
     return solve_chain(chain, design, Path(out), log=_log, collect=collect)
 
 
-def _die_with_parent() -> None:
-    """A worker's initializer: on Linux, the kernel ends the worker when the stage's process ends (a killed
-    stage would otherwise leave its workers solving, and writing, on their own)."""
-    try:
-        import ctypes
-
-        ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, signal.SIGTERM)  # PR_SET_PDEATHSIG
-    except (OSError, AttributeError):
-        pass
-
-
 def build_library(study, out: Path, collect: bool = False) -> Library:
     """The whole library into ``out``; ``collect``: solve nothing, tabulate what has been solved."""
     design = study.trajopt
@@ -69,7 +58,7 @@ def build_library(study, out: Path, collect: bool = False) -> Library:
             _log(progress_line(done, failed, len(todo), started))
     else:
         context = multiprocessing.get_context("spawn")
-        with ProcessPoolExecutor(design.workers, mp_context=context, initializer=_die_with_parent) as pool:
+        with ProcessPoolExecutor(design.workers, mp_context=context, initializer=die_with_parent) as pool:
             futures = {pool.submit(_work, c, design, str(out), collect): c for c in todo}
             for future in as_completed(futures):
                 got = future.result()
