@@ -1,5 +1,5 @@
 # Composed from conf/ by python -m pipeline.study.params; do not edit by hand.
-schema: schema-585adc04fbb2
+schema: schema-e65a0b094e3b
 speed: 0.5
 robot:
   name: a1_xacro_gazebo
@@ -599,9 +599,16 @@ gait_map:
   - 2.5
   slice_points: 5
   workers: 2
-  check_speed: 2.5
-  check_seeds: 5
+  check_gaits:
+  - bound
+  - trot
+  check_speeds:
+  - 0.5
+  - 2.5
+  check_points: 1000
+  check_seeds: 3
   check_budget: 120
+  check_every: 10
   top_ramp_from: 3.0
   top_ramp_gait:
     duty_factor: 0.2

@@ -153,12 +153,13 @@ stages:
       - data/sim/optimiser_check/runs:
           persist: true
           cache: false
-      - data/sim/optimiser_check/check.journal:
+      - data/sim/optimiser_check/studies.journal:
           persist: true
           cache: false
       - data/sim/optimiser_check/grid.csv
+      - data/sim/optimiser_check/best.csv
+      - data/sim/optimiser_check/checkpoints.csv
       - data/sim/optimiser_check/seeds.csv
-      - data/sim/optimiser_check/trials.csv
       - reports/optimiser_check.md:
           cache: false
     plots:

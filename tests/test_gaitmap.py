@@ -22,6 +22,7 @@ from pipeline.optimise.gaitmap import (
     within,
 )
 from pipeline.optimise.gaits import search_space
+from pipeline.optimise.search import Dimension
 from pipeline.study.config import GaitMapDesign
 
 
@@ -255,40 +256,95 @@ def test_the_sweeps_best_faithful_point_is_a_start():
     assert known_points(None, 0.002) == {}
 
 
-def test_the_optimiser_check_grid_and_report(tmp_path):
-    from omegaconf import OmegaConf
+def test_the_optimiser_check_grids_selection_and_report(tmp_path):
+    import optuna
 
     from pipeline.optimise import gridcheck
-    from pipeline.study.config import study_from_config
 
-    study = study_from_config(OmegaConf.create({"gait_map": {"check_speed": 1.5, "check_seeds": 2}}))
-    points = gridcheck.grid_points(gridcheck.box(study))
-    # the paper's 1.5 m/s ranges: gamma 0.18-0.60 (22 values), phi 0.36-0.68 (17), T 0.14-0.34 s (11 values
-    # of 10 ticks); every point once
-    assert len(points) == 22 * 17 * 11 == len({tuple(p.values()) for p in points})
-    assert points[0] == {"duty_factor": 0.18, "phase_shift": 0.36, "stride_ticks": 70}
-    assert points[1] == {"duty_factor": 0.18, "phase_shift": 0.36, "stride_ticks": 80}
-    assert points[-1] == {"duty_factor": 0.6, "phase_shift": 0.68, "stride_ticks": 170}
-    # the default check's box at 2.5 m/s: gamma 0.14-0.50, phi 0.44-0.52
-    default = study_from_config(OmegaConf.create({}))
-    assert len(gridcheck.grid_points(gridcheck.box(default))) == 19 * 5 * 11
-    cot = lambda t: 1 + (t["duty_factor"] - 0.3) ** 2 + (t["phase_shift"] - 0.5) ** 2  # noqa: E731
-    grid = pd.DataFrame(points).assign(status="faithful", median_cot=cot)
-    grid.loc[0, "status"] = "failed"
-    grid.loc[(grid["phase_shift"] == 0.4), "status"] = "unfaithful"
-    trials = pd.DataFrame({"seed": [0, 0, 0, 1, 1], "trial": [1, 2, 3, 1, 2], "value": [1.2, np.nan, 1.005, 1.3, 1.2]})
+    design = GaitMapDesign()
+    bound, trot = search_space(design, "bound"), search_space(design, "trot")
+    points = gridcheck.grid_points(bound, 1000)
+    # 10 values per axis over the bound's box, on the search's grid, every point once, the box's corners in
+    assert len(points) == 1000 == len({tuple(p.values()) for p in points})
+    assert points[0] == {"duty_factor": 0.14, "phase_shift": 0.2, "stride_ticks": 70}
+    assert points[-1] == {"duty_factor": 0.7, "phase_shift": 0.8, "stride_ticks": 220}
+    assert len(gridcheck.grid_points(trot, 1000)) == 32 * 32
+    assert all(round(p["duty_factor"] / 0.01) * 0.01 == pytest.approx(p["duty_factor"]) for p in points)
+    # a box too narrow for the points on its grid is one clear error
+    narrow = (Dimension("duty_factor", 0.30, 0.33, 0.01), Dimension("stride_ticks", 100, 102, 1, integer=True))
+    with pytest.raises(ValueError, match="gait_map.check_points: 1000 points do not fit"):
+        gridcheck.grid_points(narrow, 1000)
+    # the selection after k trials: the best complete feasible ones, pruned and unfaithful trials left out
+    dist = {"duty_factor": optuna.distributions.FloatDistribution(0.1, 0.9)}
+
+    def trial(number, value, feasible=True, state=optuna.trial.TrialState.COMPLETE):
+        t = optuna.trial.create_trial(
+            params={"duty_factor": round(0.1 + 0.01 * number, 2)},
+            distributions=dist,
+            value=value if state == optuna.trial.TrialState.COMPLETE else None,
+            state=state,
+            system_attrs={"constraints:violation": 0.0 if feasible else 1.0},
+        )
+        return t
+
+    trials = [
+        trial(0, 1.5),
+        trial(1, 1.2, feasible=False),
+        trial(2, 1.3),
+        trial(3, None, state=optuna.trial.TrialState.PRUNED),
+        trial(4, 1.1),
+    ]
+    assert gridcheck.selection(trials, 3, 2) == [{"duty_factor": 0.12}, {"duty_factor": 0.1}]
+    assert gridcheck.selection(trials, 5, 2) == [{"duty_factor": 0.14}, {"duty_factor": 0.12}]
+    # runs to 1 %: the first checkpoint within 1 % of the grid's best, from below too
+    assert gridcheck.runs_to(pd.Series({10: 1.1, 20: 1.02, 30: 1.009}), 1.0) == 30
+    assert gridcheck.runs_to(pd.Series({20: 0.98, 10: np.nan}), 1.0) == 20
+    assert gridcheck.runs_to(pd.Series({10: 1.1}), 1.0) is None
+    # the report and figure of a constructed check: one case reached by one of two seeds within the budget
+    best = pd.DataFrame(
+        [
+            {
+                "gait": "trot",
+                "speed": 0.5,
+                "points": 1024,
+                "faithful": 700,
+                "duty_factor": 0.6,
+                "stride_ticks": 300,
+                "mean": 0.9,
+                "low": 0.89,
+                "high": 0.91,
+                "best_single": 0.91,
+            }
+        ]  # fmt: skip
+    )
+    checkpoints = pd.DataFrame(
+        {
+            "gait": "trot",
+            "speed": 0.5,
+            "seed": [0, 0, 1, 1],
+            "trials": [10, 20, 10, 20],
+            "mean": [0.95, 0.905, 1.0, 0.96],
+        }
+    )
     seeds = pd.DataFrame(
-        {"seed": [0, 1], "runs_to_1pct": [3, None], "best": [1.005, 1.2], "grid_best": 1.0, "distinct_points": [3, 2]}
+        {
+            "gait": "trot",
+            "speed": 0.5,
+            "seed": [0, 1],
+            "runs_to_1pct": [20, None],
+            "final_mean": [0.905, 0.96],
+            "grid_mean": 0.9,
+            "map_budget": 30,
+            "within_map_budget": [True, False],
+        }  # fmt: skip
     )
-    check = gridcheck.GridCheck(grid, seeds, trials)
+    check = gridcheck.GridCheck(pd.DataFrame(), best, checkpoints, seeds)
+    from pipeline.study.config import study_from_config
+    from pipeline.study.params import composed
+
+    study = study_from_config(composed())
     text = gridcheck.report(check, study)
-    assert (
-        "per seed: 3, never" in text and "reached by 1 of 2 seeds" in text and "4114 grid points, 3871 faithful" in text
-    )
-    # the grid's best (gamma 0.30, phi 0.50) and the per-phi table: none faithful at phi 0.40
-    assert "at gamma 0.30, phi 0.50, T 0.14 s, on the box's edge in T (its lowest value):" in text
-    assert "| 0.40 | 0/242 | - | - | - |" in text
-    assert "| 0.50 | 242/242 | 1.0000 | 0.30 |" in text
+    assert "| trot | 0.5 | 1024 (700) | γ 0.60, T 0.600 s | 0.9000 (0.8900-0.9100) | 30 | 20, never | 1 of 2 |" in text
     gridcheck.figure(check, study, tmp_path / "check.png")
     assert (tmp_path / "check.png").stat().st_size > 10_000
 

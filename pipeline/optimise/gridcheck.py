@@ -1,207 +1,253 @@
-"""The optimiser checked against a dense grid, once, at one speed: every point of the bound's 3-D
-(gamma, phi, T) box over the paper's feasible ranges at ``gait_map.check_speed`` in steps of 0.02 (T in
-whole control ticks, 0.02 s = 10 ticks), then the optimiser (``pipeline.optimise.search``, the gait map's
-settings) in the same box and steps from ``check_seeds`` seeds.  Each seed's number of runs until its best
-faithful COT lies within 1 % of the grid's lowest faithful COT is the measure; the optimiser's points are
-grid points, so its runs are read back from the grid's run folders.
+"""The map's optimiser checked against dense grids: for each gait of ``gait_map.check_gaits`` at each
+speed of ``gait_map.check_speeds``, every point of a grid over the gait's search box (``gait_map.boxes``)
+with at least ``gait_map.check_points`` points, run on the map's model (its plant, measure, swing
+clearance and screened single runs: ``gaits.point_specs``); then the map's optimiser (its space, its
+sampler, its pruning) from the gait's default start alone, from ``check_seeds`` seeds, ``check_budget``
+trials each.
 
-The box's size sets the stage's time: 19 x 5 x 11 = 1,045 points at 2.5 m/s (the default), 22 x 17 x 11 =
-4,114 at 1.5 m/s, 27 x 19 x 11 = 5,643 at 0.5 m/s (about 1.3 s per run on 2 cores).
+The measure is the map's own selection, not a best single trial. The grid's best is chosen as the map
+chooses an optimum (``gaitmap.confirmed``: its ``gait_map.confirm`` best faithful single runs re-run with the
+replicates, the lowest mean of those whose replicates are all faithful). After every ``check_every``
+trials, a seed's selection is made the same way from the trials it has so far. The seed's runs to 1 % are
+the trials after which its selection's replicate mean first lies within 1 % of the grid's best (above it,
+or below: the grid's steps are coarser than the optimiser's).  The map's budget for the gait
+(``trials_per_parameter`` per timing parameter) is marked against it.
+
+Each grid axis has ``ceil(check_points ** (1 / d))`` values over its box (d: the gait's timing parameters),
+on the search's grid: 10 x 10 x 10 for the bound, 32 x 32 for the trot.  Every run is a run folder under
+``out/runs`` and every search a study of ``out/studies.journal``, so an interrupted check resumes.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import itertools
+import math
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
+from optuna.trial import TrialState
 
-from pipeline.optimise.gaitmap import within
-from pipeline.optimise.gaits import evaluator, run_points, study_name
-from pipeline.optimise.search import Dimension, minimise, open_study, violation
-from pipeline.study.design import PAPER_RANGES
+from pipeline.optimise.gaitmap import confirmed
+from pipeline.optimise.gaits import optimise, run_medians, run_points, search_space
+from pipeline.optimise.search import Dimension, violation
 
-STEP = 0.02  # the grid's step of gamma (1), phi (1) and T (s)
-
-
-def box(study_cfg) -> tuple[Dimension, Dimension, Dimension]:
-    """The checked box as the optimiser's space: gamma, phi and T (in control ticks) over the paper's
-    feasible ranges at the check's speed."""
-    speed, dt = study_cfg.gait_map.check_speed, study_cfg.sim.control_dt
-    ranges = PAPER_RANGES[speed]
-    (g0, g1), (p0, p1), (t0, t1) = ranges["duty_factor"], ranges["phase_shift"], ranges["stride_duration"]
-    ticks = round(STEP / dt)
-    return (
-        Dimension("duty_factor", g0, g1, STEP),
-        Dimension("phase_shift", p0, p1, STEP),
-        Dimension("stride_ticks", round(t0 / dt), round(t1 / dt), ticks, integer=True),
-    )
+#: how close to the grid's best a selection must come (a fraction of it)
+TOLERANCE = 0.01
 
 
-def grid_points(space: tuple[Dimension, ...]) -> list[dict]:
-    """Every point of ``space``'s grid (each dimension from low to high in its steps), the last fastest."""
+def grid_axes(space: tuple[Dimension, ...], target: int) -> list[list]:
+    """Per dimension of ``space``, ``ceil(target ** (1 / d))`` values evenly over [low, high], rounded to
+    the dimension's step (whole ticks for the stride), so that the grid has at least ``target`` points when
+    no two values round together (``grid_points`` checks)."""
+    n = math.ceil(target ** (1.0 / len(space)) - 1e-9)
     axes = []
     for d in space:
+        raw = np.linspace(d.low, d.high, n)
         if d.integer:
-            axes.append([int(v) for v in range(int(d.low), int(d.high) + 1, int(d.step))])
+            axes.append([int(v) for v in dict.fromkeys(np.round(raw).astype(int))])
         else:
-            axes.append([float(v) for v in np.round(np.arange(d.low, d.high + d.step / 2, d.step), 6)])
-    return [dict(zip([d.name for d in space], values, strict=True)) for values in itertools.product(*axes)]
+            step = d.step or 1e-6
+            axes.append([round(float(v), 6) for v in dict.fromkeys(np.round(np.round(raw / step) * step, 6))])
+    return axes
+
+
+def grid_points(space: tuple[Dimension, ...], target: int) -> list[dict]:
+    """Every point of ``grid_axes`` (the last dimension fastest); at least ``target`` of them, or a
+    ValueError naming the box too small for that many on the search's grid."""
+    axes = grid_axes(space, target)
+    points = [dict(zip([d.name for d in space], values, strict=True)) for values in itertools.product(*axes)]
+    if len(points) < target:
+        raise ValueError(
+            f"gait_map.check_points: {target} points do not fit the box {[(d.name, d.low, d.high) for d in space]} "
+            f"on its grid ({len(points)} distinct)"
+        )
+    return points
+
+
+def selection(trials: list, k: int, confirm: int) -> list[dict]:
+    """The points the map would confirm after the first ``k`` of ``trials`` (finished Optuna trials in
+    order): the ``confirm`` best complete, feasible ones by value, best first."""
+    ok = [t for t in trials[:k] if t.state == TrialState.COMPLETE and violation(t) <= 0.0]
+    ok.sort(key=lambda t: t.value)
+    return [dict(t.params) for t in ok[:confirm]]
+
+
+def runs_to(values: pd.Series, best: float, tolerance: float = TOLERANCE) -> int | None:
+    """The first index (trials, ascending) whose value lies within ``tolerance`` of ``best`` (above it or
+    below), None if none does."""
+    for k, v in values.sort_index().items():
+        if np.isfinite(v) and v <= best * (1.0 + tolerance):
+            return int(k)
+    return None
 
 
 @dataclasses.dataclass
 class GridCheck:
-    grid: pd.DataFrame  # one row per grid point: duty_factor, phase_shift, stride_ticks, status, median_cot
-    seeds: pd.DataFrame  # one row per seed: runs to 1 %, its best, the grid's best
-    trials: pd.DataFrame  # every seed's trials in order: seed, trial, value (NaN: not faithful)
+    grid: pd.DataFrame  # per case and grid point: its timing, status, value (the map's measure, one run)
+    best: pd.DataFrame  # per case: the grid's best by the map's selection (its point, replicate mean, interval)
+    checkpoints: pd.DataFrame  # per case, seed and checkpoint (trials so far): the selection's point and mean
+    seeds: pd.DataFrame  # per case and seed: runs to 1 %, its final selection's mean, the map's budget
 
 
-def grid_check(study_cfg, out: Path) -> GridCheck:
+def _kept(table: pd.DataFrame) -> pd.Series | None:
+    """The kept row of ``confirmed``'s table (its replicates all faithful), None if none is."""
+    ok = table[table["all_faithful"]]
+    return None if ok.empty else ok.iloc[0]
+
+
+def check_case(study_cfg, gait: str, speed: float, out: Path, say=print) -> tuple[pd.DataFrame, dict, list, list]:
+    """One (gait, speed) of the check: (its grid rows, its best's row, its checkpoint rows, its seed rows)."""
     design = study_cfg.gait_map
-    speed, workers = design.check_speed, design.workers
-    space = box(study_cfg)
-    points = grid_points(space)
-    print(f"optimiser check: the {len(points)}-point grid at {speed:g} m/s")
-    runs, _ = run_points(study_cfg, speed, "bound", points, out, workers, quiet=False)
-    grid = pd.DataFrame(points).assign(status=runs["status"].to_numpy(), median_cot=runs["median_cot"].to_numpy())
-    ok = grid[grid["status"] == "faithful"]
-    best = float(ok["median_cot"].min())
-    start = {
-        "duty_factor": study_cfg.gait.duty_factor,
-        "phase_shift": study_cfg.gait.phase_shift,
-        "stride_ticks": round(study_cfg.gait.stride_duration / study_cfg.sim.control_dt),
+    at = study_cfg.gait_map_study(speed)
+    space = search_space(design, gait)
+    points = grid_points(space, design.check_points)
+    say(f"optimiser check: {gait} at {speed:g} m/s, the {len(points)}-point grid")
+    runs, strides = run_points(at, speed, gait, points, out, design.workers, quiet=False)
+    values = run_medians(runs, strides, design.measure)
+    grid = pd.DataFrame(points).assign(gait=gait, speed=speed, status=runs["status"].to_numpy(), value=values)
+    faithful = grid[(grid["status"] == "faithful") & np.isfinite(grid["value"])].sort_values("value", kind="stable")
+    top = [{d.name: r[d.name] for d in space} for _, r in faithful.head(design.confirm).iterrows()]
+    case = {"gait": gait, "speed": speed, "points": len(points), "faithful": len(faithful)}
+    if not top:
+        return grid, case | {"mean": np.nan}, [], []
+    best = _kept(confirmed(at, speed, gait, top, out, design.workers))
+    if best is None:
+        return grid, case | {"mean": np.nan}, [], []
+    case |= {d.name: best[d.name] for d in space} | {
+        "mean": float(best["mean"]),
+        "low": float(best["low"]),
+        "high": float(best["high"]),
+        "best_single": float(faithful["value"].iloc[0]),
     }
-    seeds, trials = [], []
+    budget = design.trials_per_parameter * len(space)
+    checkpoints, seeds = [], []
     for seed in range(design.check_seeds):
-        study = open_study(out / "check.journal", study_name("check_box", study_cfg, speed, seed, space), seed)
-        minimise(
-            study,
-            space,
-            evaluator(study_cfg, speed, "bound", out, workers),
-            design.check_budget,
-            batch=workers,
-            starts=[start],
-        )
-        done = [t for t in study.trials if t.state.name == "COMPLETE"][: design.check_budget]
-        values = np.array([t.value if violation(t) <= 0 else np.nan for t in done])
-        trials += [{"seed": seed, "trial": k + 1, "value": v} for k, v in enumerate(values)]
+        say(f"optimiser check: {gait} at {speed:g} m/s, seed {seed}, {design.check_budget} trials")
+        study, _, _ = optimise(at, speed, gait, out, design.check_budget, seed, workers=design.workers)
+        done = [t for t in study.trials if t.state in (TrialState.COMPLETE, TrialState.PRUNED)]
+        done = done[: design.check_budget]
+        marks = list(range(design.check_every, len(done) + 1, design.check_every))
+        if marks and marks[-1] != len(done) or not marks:
+            marks.append(len(done))
+        means = {}
+        for k in marks:
+            chosen = selection(done, k, design.confirm)
+            kept = _kept(confirmed(at, speed, gait, chosen, out, design.workers)) if chosen else None
+            mean = float(kept["mean"]) if kept is not None else np.nan
+            means[k] = mean
+            point = {d.name: kept[d.name] for d in space} if kept is not None else {}
+            checkpoints.append({"gait": gait, "speed": speed, "seed": seed, "trials": k, **point, "mean": mean})
+        reached = runs_to(pd.Series(means), case["mean"])
         seeds.append(
             {
+                "gait": gait,
+                "speed": speed,
                 "seed": seed,
-                "runs_to_1pct": within(best, values),
-                "best": float(np.nanmin(values)),
-                "grid_best": best,
-                "distinct_points": len({tuple(t.params.values()) for t in done}),
+                "runs_to_1pct": reached,
+                "final_mean": means[marks[-1]],
+                "grid_mean": case["mean"],
+                "map_budget": budget,
+                "within_map_budget": reached is not None and reached <= budget,
             }
         )
-        print(f"  seed {seed}: within 1 % of the grid's best after {seeds[-1]['runs_to_1pct']} runs")
-    return GridCheck(grid, pd.DataFrame(seeds), pd.DataFrame(trials))
+        say(f"  seed {seed}: within 1 % of the grid's best after {reached if reached else 'more than all'} trials")
+    return grid, case, checkpoints, seeds
 
 
-def _at_edges(point, space) -> str:
-    """The clause ", on the box's edge in ...": the parameters of ``point`` at a bound of ``space`` ("" if none)."""
-    names = {"duty_factor": "gamma", "phase_shift": "phi", "stride_ticks": "T"}
-    edges = [
-        f"{names[d.name]} (its {'lowest' if abs(point[d.name] - d.low) < 1e-9 else 'highest'} value)"
-        for d in space
-        if min(abs(point[d.name] - d.low), abs(point[d.name] - d.high)) < 1e-9
-    ]
-    if not edges:
-        return ""
-    return f", on the box's edge in {' and '.join(edges)}: the optimum may lie outside the paper's range"
+def grid_check(study_cfg, out: Path, say=print) -> GridCheck:
+    design = study_cfg.gait_map
+    grids, bests, checkpoints, seeds = [], [], [], []
+    for gait in design.check_gaits:
+        for speed in design.check_speeds:
+            g, b, c, s = check_case(study_cfg, gait, speed, out, say)
+            grids.append(g)
+            bests.append(b)
+            checkpoints += c
+            seeds += s
+    return GridCheck(
+        pd.concat(grids, ignore_index=True), pd.DataFrame(bests), pd.DataFrame(checkpoints), pd.DataFrame(seeds)
+    )
+
+
+def _point_text(row, control_dt: float) -> str:
+    parts = [f"γ {row['duty_factor']:.2f}"]
+    if "phase_shift" in row and pd.notna(row.get("phase_shift")):
+        parts.append(f"φ {row['phase_shift']:.2f}")
+    if "lead" in row and pd.notna(row.get("lead")):
+        parts.append(f"lead {row['lead']:.2f}")
+    parts.append(f"T {row['stride_ticks'] * control_dt:.3f} s")
+    return ", ".join(parts)
 
 
 def report(check: GridCheck, study_cfg) -> str:
     design, dt = study_cfg.gait_map, study_cfg.sim.control_dt
-    g, s = check.grid, check.seeds
-    ok = g[g["status"] == "faithful"]
-    low = ok.loc[ok["median_cot"].idxmin()]
-    reached = s["runs_to_1pct"].dropna()
-    median = float(np.median(s["runs_to_1pct"].fillna(np.inf)))
-    per_seed = ", ".join("never" if pd.isna(v) else f"{v:.0f}" for v in s["runs_to_1pct"])
     lines = [
-        "# The optimiser against a dense grid",
+        "# The optimiser against dense grids",
         "",
-        f"The bound at {design.check_speed:g} m/s: gamma, phi and T over the paper's feasible ranges there in "
-        f"steps of {STEP} ({len(g)} grid points, {len(ok)} faithful). The grid's lowest faithful median COT: "
-        f"{low['median_cot']:.4f} at gamma {low['duty_factor']:.2f}, phi {low['phase_shift']:.2f}, "
-        f"T {low['stride_ticks'] * dt:.2f} s{_at_edges(low, box(study_cfg))}.",
+        f"Each case: a grid of at least {design.check_points} points over the gait's search box, single runs of "
+        f"the map's model ({design.measure} on the {design.plant} plant, screened runs of "
+        f"{design.screen_strides or study_cfg.protocol.record_strides} strides), the grid's best chosen as the "
+        f"map chooses an optimum (its {design.confirm} best single runs re-run with the replicates, the lowest "
+        "mean of those all faithful). Then the map's optimiser from the gait's default start alone, "
+        f"{design.check_budget} trials per seed, its selection made the same way every {design.check_every} "
+        "trials: the trials until that selection's replicate mean lies within 1 % of the grid's best.",
         "",
-        f"The optimiser (Optuna TPE, the gait map's settings, starting at the default gait) in the same box, "
-        f"{design.check_budget} runs per seed at most, {len(s)} seeds: runs until its best faithful COT lies within "
-        f"1 % of the grid's best, per seed: {per_seed}; "
-        f"median {'never' if not np.isfinite(median) else f'{median:.0f}'} (target: ≤ 120; reached by "
-        f"{len(reached)} of {len(s)} seeds).",
-        "",
-        "| seed | runs to 1 % | its best COT | distinct points tried |",
-        "|---|---|---|---|",
+        "| gait | speed m/s | grid points (faithful) | grid's best | its replicate mean (95 %) | map's budget "
+        "| runs to 1 %, per seed | within the map's budget |",
+        "|---|---|---|---|---|---|---|---|",
     ]
-    for _, r in s.iterrows():
-        runs = "never" if pd.isna(r["runs_to_1pct"]) else f"{r['runs_to_1pct']:.0f}"
-        lines.append(f"| {r['seed']:.0f} | {runs} | {r['best']:.4f} | {r['distinct_points']:.0f} |")
+    for _, b in check.best.iterrows():
+        mine = check.seeds[(check.seeds["gait"] == b["gait"]) & np.isclose(check.seeds["speed"], b["speed"])]
+        if not np.isfinite(b.get("mean", np.nan)):
+            lines.append(
+                f"| {b['gait']} | {b['speed']:g} | {b['points']} ({b['faithful']}) | none robust | — | — | — | — |"
+            )
+            continue
+        per = ", ".join("never" if pd.isna(v) else f"{v:.0f}" for v in mine["runs_to_1pct"])
+        budget = int(mine["map_budget"].iloc[0]) if len(mine) else 0
+        lines.append(
+            f"| {b['gait']} | {b['speed']:g} | {b['points']} ({b['faithful']}) | {_point_text(b, dt)} | "
+            f"{b['mean']:.4f} ({b['low']:.4f}-{b['high']:.4f}) | {budget} | {per} | "
+            f"{int(mine['within_map_budget'].sum())} of {len(mine)} |"
+        )
     lines += [
         "",
-        "The grid's faithful runs per phase shift (of the gamma x T points at that phi) and the lowest "
-        "median COT among them:",
+        "A seed's runs to 1 % count its trials, pruned ones included (they count towards the map's budget). "
+        "Below the grid's best is within too: the optimiser's grid is finer than the check's.",
         "",
-        "| phi | faithful | lowest COT | at gamma | at T (s) |",
-        "|---|---|---|---|---|",
     ]
-    for phi, part in g.groupby("phase_shift"):
-        good = part[part["status"] == "faithful"]
-        if len(good):
-            b = good.loc[good["median_cot"].idxmin()]
-            lines.append(
-                f"| {phi:.2f} | {len(good)}/{len(part)} | {b['median_cot']:.4f} | {b['duty_factor']:.2f} | "
-                f"{b['stride_ticks'] * dt:.2f} |"
-            )
-        else:
-            lines.append(f"| {phi:.2f} | 0/{len(part)} | - | - | - |")
-    lines.append("")
     return "\n".join(lines)
 
 
 def figure(check: GridCheck, study_cfg, path: Path) -> None:
-    """The grid's COT (faithful points) over (gamma, T) at the grid optimum's phi beside each seed's running
-    best against runs, with the 1 % band."""
+    """Per case: each seed's selection (replicate mean) against trials, the grid's best with its 1 % band,
+    and the map's budget."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    dt = study_cfg.sim.control_dt
-    low = check.grid[check.grid["status"] == "faithful"].sort_values("median_cot").iloc[0]
-    g = check.grid[np.isclose(check.grid["phase_shift"], low["phase_shift"])]
-    gammas, ticks = sorted(g["duty_factor"].unique()), sorted(g["stride_ticks"].unique())
-    image = np.full((len(ticks), len(gammas)), np.nan)
-    for _, r in g[g["status"] == "faithful"].iterrows():
-        image[ticks.index(r["stride_ticks"]), gammas.index(r["duty_factor"])] = r["median_cot"]
-    fig, (a, b) = plt.subplots(1, 2, figsize=(12, 4.2))
-    half = STEP / 2
-    extent = (gammas[0] - half, gammas[-1] + half, ticks[0] * dt - half, ticks[-1] * dt + half)
-    im = a.imshow(image, origin="lower", aspect="auto", cmap="viridis", extent=extent)
-    fig.colorbar(im, ax=a, label="median COT (faithful runs; blank: unfaithful or failed)")
-    a.plot(low["duty_factor"], low["stride_ticks"] * dt, "*", color="white", mec="black", ms=13, label="grid's best")
-    a.set_xlabel("duty factor $\\gamma$")
-    a.set_ylabel("stride duration $T$ (s)")
-    a.set_title(
-        f"the grid at {study_cfg.gait_map.check_speed:g} m/s: the slice phi = {low['phase_shift']:.2f} of "
-        f"the grid's best ({len(g)} of {len(check.grid)} runs)",
-        fontsize=9,
-    )
-    a.legend(fontsize=7, loc="upper right")
-    best = float(check.seeds["grid_best"].iloc[0])
-    for seed, t in check.trials.groupby("seed"):
-        running = np.fmin.accumulate(np.where(np.isfinite(t["value"]), t["value"], np.inf))
-        b.step(t["trial"], np.where(np.isfinite(running), running, np.nan), where="post", label=f"seed {seed}")
-    b.axhspan(best, best * 1.01, color="grey", alpha=0.3, label="within 1 % of the grid's best")
-    b.set_xlabel("runs")
-    b.set_ylabel("best faithful COT so far")
-    b.set_title("the optimiser's running best", fontsize=9)
-    b.legend(fontsize=7)
-    b.grid(alpha=0.3)
+    cases = list(check.best.itertuples(index=False))
+    fig, axes = plt.subplots(1, max(1, len(cases)), figsize=(4.2 * max(1, len(cases)), 3.6), squeeze=False)
+    for ax, case in zip(axes[0], cases, strict=False):
+        mine = check.checkpoints[
+            (check.checkpoints["gait"] == case.gait) & np.isclose(check.checkpoints["speed"], case.speed)
+        ]
+        for seed, t in mine.groupby("seed"):
+            ax.plot(t["trials"], t["mean"], marker="o", ms=3, label=f"seed {seed}")
+        if np.isfinite(case.mean):
+            ax.axhspan(case.mean, case.mean * (1 + TOLERANCE), color="grey", alpha=0.3, label="grid's best, +1 %")
+        seeds = check.seeds[(check.seeds["gait"] == case.gait) & np.isclose(check.seeds["speed"], case.speed)]
+        if len(seeds):
+            ax.axvline(int(seeds["map_budget"].iloc[0]), color="black", ls="--", lw=1, label="the map's budget")
+        ax.set_title(f"{case.gait} at {case.speed:g} m/s", fontsize=9)
+        ax.set_xlabel("trials")
+        ax.grid(alpha=0.3)
+    axes[0, 0].set_ylabel(f"selection's replicate mean ({study_cfg.gait_map.measure})")
+    axes[0, 0].legend(fontsize=7)
+    fig.suptitle("The map's optimiser against dense grids", fontsize=10)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)

@@ -1,6 +1,7 @@
-"""Stage optimiser_check (gaitmap/dvc.yaml, outside the default pipeline): the dense (gamma, T) grid at
-``gait_map.check_speed`` and the optimiser on it from several seeds (pipeline/optimise/gridcheck.py) into
-OUT (run folders, the study journal, grid.csv, seeds.csv, trials.csv), the report and the figure."""
+"""Stage optimiser_check (gaitmap/dvc.yaml, outside the default pipeline): the map's optimiser against dense
+grids (pipeline/optimise/gridcheck.py): each gait of ``gait_map.check_gaits`` at each speed of
+``gait_map.check_speeds``, into OUT (run folders, the study journal, grid.csv, best.csv, checkpoints.csv,
+seeds.csv), the report and the figure."""
 
 from __future__ import annotations
 
@@ -20,8 +21,9 @@ def _body(args) -> None:
     out = Path(args.out)
     check = gridcheck.grid_check(study, out)
     check.grid.to_csv(out / "grid.csv", index=False)
+    check.best.to_csv(out / "best.csv", index=False)
+    check.checkpoints.to_csv(out / "checkpoints.csv", index=False)
     check.seeds.to_csv(out / "seeds.csv", index=False)
-    check.trials.to_csv(out / "trials.csv", index=False)
     Path(args.report).parent.mkdir(parents=True, exist_ok=True)
     Path(args.report).write_text(gridcheck.report(check, study))
     Path(args.figure).parent.mkdir(parents=True, exist_ok=True)

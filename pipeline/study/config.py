@@ -203,11 +203,16 @@ class GaitMapDesign:
     slice_speeds: tuple[Speed, ...] = (0.5, 1.5, 2.5)
     slice_points: integer(ge=3, le=21) = 5
     workers: integer(ge=1, le=512) = 2
-    # the optimiser against the dense (gamma, phi, T) grid at one of the paper's speeds (pipeline/optimise/gridcheck.py;
-    # 1,045 runs at 2.5 m/s, 4,114 at 1.5, 5,643 at 0.5)
-    check_speed: Literal[0.5, 1.5, 2.5] = 2.5
-    check_seeds: integer(ge=1, le=100) = 5
+    # The optimiser against dense grids (pipeline/optimise/gridcheck.py, stage optimiser_check): each gait of
+    # ``check_gaits`` at each of ``check_speeds``, a grid of at least ``check_points`` single runs over its
+    # search box, then the map's optimiser from ``check_seeds`` seeds, ``check_budget`` trials each, its
+    # selection by replicates made every ``check_every`` trials.
+    check_gaits: tuple[Pattern, ...] = ("bound", "trot")
+    check_speeds: tuple[Speed, ...] = (0.5, 2.5)
+    check_points: integer(ge=4, le=100000) = 1000
+    check_seeds: integer(ge=1, le=100) = 3
     check_budget: integer(ge=2, le=10000) = 120
+    check_every: integer(ge=1, le=10000) = 10
     # from ``top_ramp_from`` m/s up the map ramps to speed on ``top_ramp_gait`` instead of the study's ramp
     # gait (``StudyConfig.gait_map_study``): the study's (gamma 0.22, T 0.22 s) reaches the A1's 21 rad/s
     # joint speed limit near 2.6 m/s and at 3 m/s gets through 4 of the replicates' 5 start phases; this
