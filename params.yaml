@@ -1,5 +1,5 @@
 # Composed from conf/ by python -m pipeline.study.params; do not edit by hand.
-schema: schema-e65a0b094e3b
+schema: schema-489a2fb6d09b
 speed: 0.5
 robot:
   name: a1_xacro_gazebo
@@ -710,7 +710,9 @@ trajopt:
   - bound_no_flight
   - pronk
   - trot
+  - trot_no_flight
   - pace
+  - pace_no_flight
   - gallop
   - walk
   sequences:
@@ -754,6 +756,22 @@ trajopt:
         pattern: pace
         lead: 0.0
       stride_guess: 0.3
+    trot_no_flight:
+      gait:
+        duty_factor: 0.6
+        phase_shift: 0.5
+        stride_duration: 0.3
+        pattern: trot
+        lead: 0.0
+      stride_guess: 0.3
+    pace_no_flight:
+      gait:
+        duty_factor: 0.6
+        phase_shift: 0.5
+        stride_duration: 0.3
+        pattern: pace
+        lead: 0.0
+      stride_guess: 0.3
     gallop:
       gait:
         duty_factor: 0.3
@@ -780,6 +798,7 @@ trajopt:
   clearance: 0.03
   phase_min: 0.01
   phase_max: 0.6
+  flight_min: 0.02
   max_step: 0.02
   pitch_limit: 0.6
   cold_guesses:
@@ -810,6 +829,7 @@ trajopt:
     gaits:
     - bound
     - trot
+    - trot_no_flight
     speeds:
     - 0.5
     - 1.5

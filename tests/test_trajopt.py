@@ -80,6 +80,8 @@ def test_the_euler_root_integrates_as_q_plus_v():
         (Gait(0.4, 0.5, 0.3, "pronk"), ["FR+FL+RR+RL", "flight"]),
         (Gait(0.4, 0.5, 0.3, "trot"), ["FR+RL", "flight", "FL+RR", "flight"]),
         (Gait(0.4, 0.5, 0.3, "pace"), ["FR+RR", "flight", "FL+RL", "flight"]),
+        (Gait(0.6, 0.5, 0.3, "trot"), ["FR+FL+RR+RL", "FR+RL", "FR+FL+RR+RL", "FL+RR"]),
+        (Gait(0.6, 0.5, 0.3, "pace"), ["FR+FL+RR+RL", "FR+RR", "FR+FL+RR+RL", "FL+RL"]),
         (Gait(0.3, 0.5, 0.3, "gallop", 0.1), ["FR", "FR+FL", "FL", "flight", "RR", "RR+RL", "RL", "flight"]),
     ],
 )
@@ -87,6 +89,29 @@ def test_contact_sequences(gait, names):
     phases = contact_sequence(gait)
     assert [p.name for p in phases] == names
     assert sum(p.fraction for p in phases) == pytest.approx(1.0)
+
+
+def test_a_flight_lasts_at_least_flight_min_and_a_stance_phase_min():
+    from pipeline.trajopt.problem import StrideProblem
+
+    trot = StrideProblem(Gait(0.4, 0.5, 0.3, "trot"), 1.0, phase_min=0.01, flight_min=0.02, max_step=0.02, nodes=8)
+    lower, upper = trot.duration_bounds()
+    assert lower.tolist() == [0.01, 0.02, 0.01, 0.02]  # FR+RL, flight, FL+RR, flight
+    assert upper == pytest.approx(0.14)  # 7 intervals of at most 20 ms
+    # a flight_min below phase_min changes nothing; a gait without flights has none to lengthen
+    assert StrideProblem(trot.gait, 1.0, phase_min=0.03, flight_min=0.02).duration_bounds()[0].tolist() == [0.03] * 4
+    walking = StrideProblem(Gait(0.6, 0.5, 0.3, "trot"), 0.5, phase_min=0.01, flight_min=0.02)
+    assert walking.duration_bounds()[0].tolist() == [0.01] * 4
+
+
+def test_the_library_s_gaits_include_the_trot_and_pace_without_flight():
+    from pipeline.study.trajectory import TrajectoryDesign
+
+    design = TrajectoryDesign()
+    for name in ("trot_no_flight", "pace_no_flight"):
+        assert name in design.gaits
+        assert not any(not any(p.support) for p in contact_sequence(design.sequences[name].gait))
+    assert design.flight_min == 0.02 and "trot_no_flight" in design.tracking.gaits
 
 
 def test_the_walk_keeps_three_and_two_feet_down_in_turn():

@@ -18,7 +18,16 @@ from pipeline.study.trajectory import TrajectoryDesign  # noqa: E402
 
 MEASURE_NAMES = {"cot": "eq. 3", "cot_electrical": "electrical", "cot_positive": "positive work"}
 #: the study's gaits (``controller.gait``) that the library's gaits are closest to in the gait map
-MAP_GAIT = {"bound": "bound", "pronk": "pronk", "trot": "trot", "pace": "pace", "gallop": "gallop", "walk": "walk"}
+MAP_GAIT = {
+    "bound": "bound",
+    "pronk": "pronk",
+    "trot": "trot",
+    "trot_no_flight": "trot",  # the map's trot is either: its duty factor spans 0.14-0.8
+    "pace": "pace",
+    "pace_no_flight": "pace",
+    "gallop": "gallop",
+    "walk": "walk",
+}
 
 
 def _fmt(x: float, digits: int = 3) -> str:

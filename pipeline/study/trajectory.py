@@ -31,6 +31,10 @@ def _gaits() -> dict[str, TrajectoryGait]:
         # the trot and the pace with a flight between their pairs' stances
         "trot": TrajectoryGait(Gait(0.40, 0.50, 0.30, "trot"), 0.3),
         "pace": TrajectoryGait(Gait(0.40, 0.50, 0.30, "pace"), 0.3),
+        # ... and without: all four down between the pairs' stances (the map's trot and pace at low speed,
+        # duty factors above 0.5)
+        "trot_no_flight": TrajectoryGait(Gait(0.60, 0.50, 0.30, "trot"), 0.3),
+        "pace_no_flight": TrajectoryGait(Gait(0.60, 0.50, 0.30, "pace"), 0.3),
         # a transverse gallop: FR, both front, FL, flight, RR, both rear, RL, flight
         "gallop": TrajectoryGait(Gait(0.30, 0.50, 0.30, "gallop", 0.1), 0.3),
         # a lateral-sequence walk: three feet and two feet down in turn
@@ -46,7 +50,7 @@ class TrackingSettings:
     """The closed loop that tracks a stride of the library in MuJoCo (pipeline/trajopt/track.py): which
     strides, the controller's gains and the run's length.  Gains per world axis (x, y, z)."""
 
-    gaits: tuple[str, ...] = ("bound", "trot")
+    gaits: tuple[str, ...] = ("bound", "trot", "trot_no_flight")
     speeds: tuple[number(gt=0.0, le=5.0, unit="m/s"), ...] = (0.5, 1.5, 2.5)
     measure: Measure = "cot_electrical"  # the library's strides of this measure are tracked
     kp_joint: number(ge=0.0, le=1000.0, unit="N m/rad") = 60.0
@@ -79,7 +83,9 @@ class TrajectoryDesign:
     speeds: tuple[number(gt=0.0, le=5.0, unit="m/s"), ...] = (
         0.25, 0.5, 0.75, 1.0, 1.25, 1.5, 1.75, 2.0, 2.25, 2.5, 2.75, 3.0,
     )  # fmt: skip
-    gaits: tuple[str, ...] = ("bound", "bound_no_flight", "pronk", "trot", "pace", "gallop", "walk")
+    gaits: tuple[str, ...] = (
+        "bound", "bound_no_flight", "pronk", "trot", "trot_no_flight", "pace", "pace_no_flight", "gallop", "walk",
+    )  # fmt: skip
     # what each gait of ``gaits`` is: its contact sequence and first guess
     sequences: dict[str, TrajectoryGait] = field(default_factory=_gaits)
     measures: tuple[Measure, ...] = ("cot", "cot_electrical")
@@ -92,6 +98,10 @@ class TrajectoryDesign:
     clearance: number(ge=0.0, le=0.2, unit="m") = 0.03
     phase_min: number(gt=0.0, le=1.0, unit="s") = 0.01
     phase_max: number(gt=0.0, le=2.0, unit="s") = 0.6
+    # a flight's shortest duration: twice the 10 ms over which the faithful test merges a foot's brief
+    # lift-offs into its stance (pipeline/analysis/gait.py, ``chatter_gap``), so that every flight a stride
+    # has is one the test can see when the stride is tracked
+    flight_min: number(ge=0.0, le=1.0, unit="s") = 0.02
     # the longest interval between two nodes (a phase lasts at most this x (nodes - 1)): collocation holds
     # the dynamics at the nodes only, and wider intervals let a stride cheat between them
     max_step: number(gt=0.0, le=0.2, unit="s") = 0.02

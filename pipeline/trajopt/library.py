@@ -255,6 +255,7 @@ def problem_defaults(g, measure: str, act: ActuatorSettings, speed: float, desig
         clearance=design.clearance,
         phase_min=design.phase_min,
         phase_max=design.phase_max,
+        flight_min=design.flight_min,
         max_step=design.max_step,
         stride_guess=g.stride_guess,
         pitch_limit=design.pitch_limit,

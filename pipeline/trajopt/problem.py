@@ -62,6 +62,7 @@ class StrideProblem:
     clearance: float = 0.03  # m: the lowest point of each swing's middle node above the ground
     phase_min: float = 0.02  # s: every phase's shortest duration
     phase_max: float = 0.6  # s
+    flight_min: float = 0.0  # s: a flight's (a phase with no foot down) shortest duration, if longer
     # s: the longest interval between nodes.  Collocation imposes the dynamics at the nodes only; with
     # wide intervals a stride can cheat between them (Pinocchio's integration, ``check``, then departs)
     max_step: float = 0.02
@@ -71,6 +72,13 @@ class StrideProblem:
     @property
     def phases(self) -> tuple[Phase, ...]:
         return contact_sequence(self.gait)
+
+    def duration_bounds(self) -> tuple[np.ndarray, float]:
+        """Each phase's shortest duration (s: ``phase_min``, for a flight at least ``flight_min``) and every
+        phase's longest (``phase_max``, and at most ``max_step`` per node interval)."""
+        lower = np.array([max(self.phase_min, self.flight_min) if not any(ph.support) else self.phase_min
+                          for ph in self.phases])  # fmt: skip
+        return lower, min(self.phase_max, self.max_step * (self.nodes - 1))
 
 
 @dataclass
@@ -127,7 +135,8 @@ class Transcription:
         self.smoothing = opti.parameter()  # W, the objective's (``set_smoothing``)
         opti.set_value(self.smoothing, p.smoothing)
         self.T = opti.variable(len(self.phases))
-        opti.subject_to(opti.bounded(p.phase_min, self.T, min(p.phase_max, p.max_step * (p.nodes - 1))))
+        lower, upper = p.duration_bounds()
+        opti.subject_to(opti.bounded(ca.DM(lower), self.T, upper))
         self.Q, self.V, self.A, self.U, self.F, self.L = [], [], [], [], [], []
         lower = np.full(NQ, -np.inf)
         upper = np.full(NQ, np.inf)
@@ -264,7 +273,8 @@ class Transcription:
         p, m, opti = self.problem, self.model, self.opti
         n = p.nodes
         durations = np.array([ph.fraction for ph in self.phases]) * p.stride_guess
-        durations = np.clip(durations, p.phase_min, min(p.phase_max, p.max_step * (n - 1)))
+        lower, upper = p.duration_bounds()
+        durations = np.clip(durations, lower, upper)
         opti.set_initial(self.T, durations)
         t0 = 0.0
         pose = np.zeros(NQ)
