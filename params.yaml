@@ -798,7 +798,7 @@ trajopt:
   clearance: 0.03
   phase_min: 0.01
   phase_max: 0.6
-  flight_min: 0.02
+  flight_min: 0.0
   max_step: 0.02
   pitch_limit: 0.6
   cold_guesses:

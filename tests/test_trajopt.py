@@ -111,7 +111,7 @@ def test_the_library_s_gaits_include_the_trot_and_pace_without_flight():
     for name in ("trot_no_flight", "pace_no_flight"):
         assert name in design.gaits
         assert not any(not any(p.support) for p in contact_sequence(design.sequences[name].gait))
-    assert design.flight_min == 0.02 and "trot_no_flight" in design.tracking.gaits
+    assert "trot_no_flight" in design.tracking.gaits
 
 
 def test_the_walk_keeps_three_and_two_feet_down_in_turn():

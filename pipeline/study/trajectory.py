@@ -98,10 +98,11 @@ class TrajectoryDesign:
     clearance: number(ge=0.0, le=0.2, unit="m") = 0.03
     phase_min: number(gt=0.0, le=1.0, unit="s") = 0.01
     phase_max: number(gt=0.0, le=2.0, unit="s") = 0.6
-    # a flight's shortest duration: twice the 10 ms over which the faithful test merges a foot's brief
-    # lift-offs into its stance (pipeline/analysis/gait.py, ``chatter_gap``), so that every flight a stride
-    # has is one the test can see when the stride is tracked
-    flight_min: number(ge=0.0, le=1.0, unit="s") = 0.02
+    # a flight's shortest duration where longer than ``phase_min``.  The faithful test merges a foot's
+    # lift-offs shorter than 10 ms into its stance (pipeline/analysis/gait.py, ``chatter_gap``), so a
+    # tracked stride's flights at 10 ms are ones it may not see; 20 ms, though, left the bound at 0.5 m/s
+    # unconverged after 1,500 iterations with both flights on that floor (docs/trajectory_optimum.md)
+    flight_min: number(ge=0.0, le=1.0, unit="s") = 0.0
     # the longest interval between two nodes (a phase lasts at most this x (nodes - 1)): collocation holds
     # the dynamics at the nodes only, and wider intervals let a stride cheat between them
     max_step: number(gt=0.0, le=0.2, unit="s") = 0.02
