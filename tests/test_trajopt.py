@@ -316,3 +316,35 @@ def test_a_solved_pronk_passes_every_independent_check():
     d = stride.q[-1, 0] - stride.q[0, 0]
     bound = 12 * problem.smoothing * stride.stride_duration / (TOTAL_MASS * GRAVITY * d)
     assert -1e-6 <= exact - stride.objective <= bound + 1e-4
+
+
+def test_the_map_s_lines_take_each_map_gait_s_cheapest_accepted_stride(tmp_path):
+    from pipeline.report.trajopt import map_figure, map_lines
+    from pipeline.study.config import GaitMapDesign
+
+    row = dict(plant="realistic", measure="cot_electrical", accepted=True)
+    library = pd.DataFrame(
+        [
+            row | dict(gait="trot", speed=0.5, cot_electrical=0.40),
+            row | dict(gait="trot_no_flight", speed=0.5, cot_electrical=0.30),  # the cheaper trot at 0.5
+            row | dict(gait="trot", speed=1.5, cot_electrical=0.50),
+            row | dict(gait="trot_no_flight", speed=1.5, cot_electrical=0.45, accepted=False),  # not accepted
+            row | dict(gait="bound", speed=0.5, cot_electrical=0.90, plant="anchor"),  # another model
+            row | dict(gait="bound", speed=0.5, cot_electrical=0.20, measure="cot"),  # optimised for eq. 3
+            row | dict(gait="bound_no_flight", speed=0.5, cot_electrical=0.10),  # no gait of the map
+        ]
+    )
+    lines = map_lines(library, "cot_electrical")
+    assert lines.to_dict("records") == [
+        {"gait": "trot", "speed": 0.5, "cot": 0.30},
+        {"gait": "trot", "speed": 1.5, "cot": 0.50},
+    ]
+    optima = pd.DataFrame(
+        [
+            {"gait": "trot", "speed": v, "cot": c, "cot_low": c - 0.01, "cot_high": c + 0.01, "robust": True}
+            for v, c in ((0.5, 0.9), (1.5, 0.7))
+        ]  # fmt: skip
+    )
+    design = GaitMapDesign()
+    map_figure(library, optima, design, tmp_path / "map.png")
+    assert (tmp_path / "map.png").stat().st_size > 10_000

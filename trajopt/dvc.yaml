@@ -1,7 +1,8 @@
 # The trajectory library: outside the default pipeline (hours on 2 cores).  Every gait's energy-optimal
 # stride at every speed, for eq. 3 and for the battery's energy, on the A1's actuator, solved by direct
 # collocation (pipeline/trajopt/, docs/trajectory_optimum.md); each solve is a folder under data/trajopt, so
-# an interrupted library resumes.  It reads the gait map's table for the controller's optima.
+# an interrupted library resumes.  It reads the gait map's table for the controller's optima, and draws the
+# map's figure again with each gait's trajectory optimum as a line.
 #   .venv/bin/dvc repro -s trajopt/dvc.yaml     (params: trajopt in conf/config.yaml / params.yaml)
 stages:
   trajectory_library:
@@ -9,6 +10,7 @@ stages:
     cmd: >-
       .venv/bin/python -m pipeline.stages.trajopt --params params.yaml --out data/trajopt --map reports/gait_map.csv
       --report reports/trajectory_optimum.md --figure reports/figures/fig_trajectory_optimum.png
+      --map-figure reports/figures/fig_gait_map_trajectory.png
     deps:
       - robot
       - controller
@@ -20,6 +22,8 @@ stages:
       - pipeline/report/__init__.py
       - pipeline/report/anchor.py
       - pipeline/report/trajopt.py
+      - pipeline/report/gaitmap.py
+      - pipeline/optimise
       - pipeline/stages/__init__.py
       - pipeline/stages/trajopt.py
       - reports/gait_map.csv
@@ -28,6 +32,7 @@ stages:
           - actuator
           - ideal_plant
           - trajopt
+          - gait_map
     outs:
       - data/trajopt/cot:
           persist: true
@@ -52,4 +57,6 @@ stages:
           cache: false
     plots:
       - reports/figures/fig_trajectory_optimum.png:
+          cache: false
+      - reports/figures/fig_gait_map_trajectory.png:
           cache: false

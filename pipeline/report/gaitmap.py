@@ -598,17 +598,26 @@ def _optima_lines(ax, optima: pd.DataFrame, column: str, plant: str | None) -> N
                     label=f"{g}: optimum")  # fmt: skip
 
 
-def figure_cot(optima: pd.DataFrame, sweep: pd.DataFrame, out: Path, design) -> None:
+def figure_cot(
+    optima: pd.DataFrame, sweep: pd.DataFrame | None, out: Path, design, trajectory: pd.DataFrame | None = None
+) -> None:
     """Left: the map's COT (``design``: the gait map's measure and plant) against speed per gait (the confirmed
     optima with their 95 % intervals), and where the map is of eq. 3 on the A1's actuator the sweep's best
-    bound.  Right, where the optima were also run on ideal torque sources: their eq. 3 there beside the
-    trajectory-optimisation anchor of the two-flight bound (eq. 3 on ideal actuators)."""
+    bound (``sweep``: its runs.csv; None: left out).  ``trajectory`` (gait, speed, cot: per map gait the
+    trajectory library's optimum under the map's measure and plant, ``pipeline.report.trajopt.map_lines``)
+    adds each gait's trajectory optimum as a dashed line.  Right, where the optima were also run on ideal
+    torque sources: their eq. 3 there beside the trajectory-optimisation anchor of the two-flight bound
+    (eq. 3 on ideal actuators)."""
     other = "cot_ideal" in optima
     fig, axes = plt.subplots(1, 2 if other else 1, figsize=(13.5 if other else 10.5, 4.6), squeeze=False)
     ax = axes[0, 0]
     optima = optima.assign(cot_low=optima.get("cot_low", np.nan), cot_high=optima.get("cot_high", np.nan))
     _optima_lines(ax, optima, "cot", None)
-    if design.measure == "cot" and design.plant == "realistic":  # the sweep's model: eq. 3, the A1's actuator
+    if trajectory is not None and len(trajectory):
+        for g, t in trajectory.groupby("gait", sort=False):
+            t = t.sort_values("speed")
+            ax.plot(t["speed"], t["cot"], "--", lw=1.3, color=COLORS.get(g), label=f"{g}: trajectory optimum")
+    if sweep is not None and design.measure == "cot" and design.plant == "realistic":  # eq. 3, the A1's actuator
         best = one_at_a_time(sweep)
         ax.plot(best["speed"], best["median_cot"], "s", color="black", ms=7,
                 label="bound: best of the one-at-a-time sweep")  # fmt: skip

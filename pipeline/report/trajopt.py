@@ -229,6 +229,30 @@ def _checks(library: pd.DataFrame) -> list[str]:
     ]
 
 
+def map_lines(library: pd.DataFrame, measure: str) -> pd.DataFrame:
+    """The trajectory optimum per gait of the gait map and speed (gait, speed, cot): the cheapest accepted
+    stride under ``measure`` on the A1's actuator among the library's gaits that are that map gait
+    (``MAP_GAIT``: the map's trot is the cheaper of the trot with and without flight), optimised for
+    ``measure``."""
+    own = library[
+        (library["plant"] == "realistic") & library["accepted"].astype(bool) & (library["measure"] == measure)
+    ]
+    own = own[own["gait"].isin(list(MAP_GAIT))].assign(gait=lambda t: t["gait"].map(MAP_GAIT))
+    if own.empty:
+        return pd.DataFrame(columns=["gait", "speed", "cot"])
+    best = own.groupby(["gait", "speed"], sort=False)[measure].min().reset_index()
+    return best.rename(columns={measure: "cot"}).sort_values(["gait", "speed"], kind="stable", ignore_index=True)
+
+
+def map_figure(library: pd.DataFrame, gait_map: pd.DataFrame, design, path: Path) -> None:
+    """The gait map's COT figure (``pipeline.report.gaitmap.figure_cot``; ``design``: the gait map's) with
+    each gait's trajectory optimum under the map's measure as a dashed line."""
+    from pipeline.report.gaitmap import figure_cot
+
+    path.parent.mkdir(parents=True, exist_ok=True)
+    figure_cot(gait_map, None, path, design, map_lines(library, design.measure))
+
+
 def figure(
     library: pd.DataFrame, gait_map: pd.DataFrame | None, path: Path, tracking: pd.DataFrame | None = None
 ) -> None:

@@ -5,7 +5,7 @@ OUT/solves.csv (every solve of both passes), OUT/library.csv (per gait, measure 
 kept), OUT/smoothing.csv (the smoothing's effect), OUT/tracking.csv (the kept strides of
 ``trajopt.tracking`` run closed loop in MuJoCo, pipeline/trajopt/track.py) and OUT/timing.csv
 (wall-clock solve times: these differ from machine to machine and are kept out of the report), the report
-and its figure."""
+and its figure, and with --map-figure the gait map's COT figure with each gait's trajectory optimum."""
 
 from __future__ import annotations
 
@@ -19,6 +19,10 @@ FLAGS = [
     ("--map", dict(default=None, help="the gait map's table (reports/gait_map.csv), for the controller's optima")),
     ("--report", dict(required=True)),
     ("--figure", dict(required=True)),
+    (
+        "--map-figure",
+        dict(default=None, help="the gait map's COT figure with each gait's trajectory optimum, where --map is given"),
+    ),
     (
         "--collect",
         dict(action="store_true", help="solve nothing: tabulate and report the solves OUT already holds"),
@@ -47,6 +51,8 @@ def _body(args) -> None:
     Path(args.report).parent.mkdir(parents=True, exist_ok=True)
     Path(args.report).write_text(report.report(result.library, result.smoothing, study.trajopt, gait_map, tracking))
     report.figure(result.library, gait_map, Path(args.figure), tracking)
+    if gait_map is not None and args.map_figure:
+        report.map_figure(result.library, gait_map, study.gait_map, Path(args.map_figure))
     print(report.summary(result.library), flush=True)
 
 
