@@ -225,7 +225,7 @@ gait_map:
   gaits: [bound, pronk, trot, pace, gallop, walk]
   trials_per_parameter: 15
   seed: 0
-  screen_strides: 10
+  screen_strides: null
   prune: true
   prune_every: 3
   measure: cot_electrical

@@ -877,9 +877,9 @@ def test_single_runs_of_the_map_are_screens_and_its_replicates_record_the_full_p
     from pipeline.study.config import study_from_config
     from pipeline.study.params import composed
 
-    study = study_from_config(composed()).gait_map_study(1.5)
+    study = study_from_config(composed(["gait_map.screen_strides=10"])).gait_map_study(1.5)
     full, screen = study.protocol.record_strides, study.gait_map.screen_strides
-    assert screen is not None and screen < full
+    assert screen == 10 < full
     points = [{"duty_factor": 0.3, "phase_shift": 0.5, "stride_ticks": 150}]
     (single,) = point_specs(study, 1.5, "bound", points)
     replicates = point_specs(study, 1.5, "bound", points, replicates=True)
@@ -901,7 +901,7 @@ def test_the_screen_check_compares_a_run_s_first_strides_with_all_of_them():
     from pipeline.study.config import study_from_config
     from pipeline.study.params import composed
 
-    study = study_from_config(composed()).gait_map_study(1.5)
+    study = study_from_config(composed(["gait_map.screen_strides=10"])).gait_map_study(1.5)
     n, full = study.gait_map.screen_strides, study.protocol.record_strides
     # a run whose strides cost 1.0 for the screen's first n (one of them invalid, at 9.0) and 2.0 after
     values = [1.0] * n + [2.0] * (full - n)
@@ -914,6 +914,8 @@ def test_the_screen_check_compares_a_run_s_first_strides_with_all_of_them():
     assert got["screen_value"] == 1.0
     assert got["full_value"] == float(np.median([v for i, v in enumerate(values) if i != 1]))
     assert np.isnan(screen_check(study, run.replace("faithful", "unfaithful"), strides)["screen_value"])
+    unscreened = dataclasses.replace(study, gait_map=dataclasses.replace(study.gait_map, screen_strides=None))
+    assert np.isnan(screen_check(unscreened, run, strides)["screen_value"])  # nothing screened, nothing to check
     # over candidates: the largest deviation, and whether the screen orders them as the full runs do
     table = pd.DataFrame({"screen_value": [1.0, 1.1, 1.2], "full_value": [1.0, 1.0, 1.25]})
     summary = screen_summary(table)

@@ -316,8 +316,10 @@ def screen_check(study_cfg, run: pd.Series, strides: pd.DataFrame) -> dict:
     unperturbed run on the full protocol, at the trials' start phase): ``screen_value``, the median of
     ``gait_map.measure`` over its valid strides among the first ``recorded_strides`` (what the point's
     single run measured: a run is causal, so its first strides are the shorter run's), and ``full_value``,
-    over all of them (NaN where the run is not faithful)."""
+    over all of them (NaN where the run is not faithful, and where single runs are not screened)."""
     nan = {"screen_value": np.nan, "full_value": np.nan}
+    if study_cfg.gait_map.screen_strides is None:
+        return nan
     if run["status"] != "faithful" or strides is None or strides.empty:
         return nan
     mine = strides[strides["run"] == run["run"]].sort_values("stride")

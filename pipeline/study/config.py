@@ -156,10 +156,11 @@ class GaitMapDesign:
     seed: integer(ge=0, le=2**31 - 1) = 0
     # The strides a single run of the map records (the searches' trials, the polish, slices, edge probes
     # and local checks: runs that only rank points); None: the protocol's ``record_strides``.  The
-    # replicates that choose and report each optimum record the full protocol.  After the settle phase the
-    # per-stride COT of these gaits repeats almost exactly (docs/gait_map.md, "Screening"), so 10 strides
-    # rank points as 30 do.  An even count, so that a stride-to-stride alternation does not pick one side.
-    screen_strides: integer(ge=2, le=1000) | None = 10
+    # replicates that choose and report each optimum record the full protocol either way.  10 strides rank a
+    # search's points as 30 do and cut its time to about 0.76, but the bound's screened searches kept
+    # optima 1.2 % dearer at the median speed (docs/gait_map.md, "Screening"): off by default, for quick
+    # maps.  Use an even count, so that a stride-to-stride alternation does not pick one side.
+    screen_strides: integer(ge=2, le=1000) | None = None
     # Pruning (pipeline/optimise/prune.py): a search's run is stopped once its recorded strides prove that
     # it cannot be faithful, or that its median COT cannot come among the ``confirm`` best of the search's
     # finished trials; it looks every ``prune_every`` recorded strides.  A pruned trial counts as a trial.
