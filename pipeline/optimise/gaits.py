@@ -105,7 +105,7 @@ def run_points(
     """The runs of ``point_specs`` (``points`` of ``pattern``'s space at ``speed``: screened single runs, or
     with ``replicates`` each point's replicates) through the sweep's pool and run folders: (runs, strides)
     as ``aggregate``; ``quiet=False`` shows the sweep's progress bar (for many points at once); ``watch``: a
-    ``pipeline.optimise.prune.PruneRule`` that may stop runs while they record (their rows' status
+    ``pipeline.optimise.prune.PruneRule`` that may end runs early while they record (their rows' status
     "stopped")."""
     from pipeline.study.runs import run_name
     from pipeline.study.sweep import aggregate, run_many

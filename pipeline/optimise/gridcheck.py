@@ -40,7 +40,7 @@ TOLERANCE = 0.01
 def grid_axes(space: tuple[Dimension, ...], target: int) -> list[list]:
     """Per dimension of ``space``, ``ceil(target ** (1 / d))`` values evenly over [low, high], rounded to
     the dimension's step (whole ticks for the stride), so that the grid has at least ``target`` points when
-    no two values round together (``grid_points`` checks)."""
+    no two values land on the same grid value (``grid_points`` checks)."""
     n = math.ceil(target ** (1.0 / len(space)) - 1e-9)
     axes = []
     for d in space:
