@@ -1,5 +1,5 @@
 # Composed from conf/ by python -m pipeline.study.params; do not edit by hand.
-schema: schema-489a2fb6d09b
+schema: schema-c2accbce73ca
 speed: 0.5
 robot:
   name: a1_xacro_gazebo
@@ -816,14 +816,27 @@ trajopt:
   smoothing_speeds:
   - 1.5
   smoothing_factor: 10.0
-  anchor_gaits:
-  - bound
-  - pronk
-  anchor_speeds:
-  - 0.5
-  - 1.5
-  - 2.5
-  anchor_pitch: 0.0873
+  anchor:
+    gaits:
+    - bound
+    - pronk
+    - bound_no_flight
+    speeds:
+    - 0.5
+    - 1.5
+    - 2.5
+    pitch: 0.0873
+    phase_min: 0.05
+    clearance: 0.03
+    clearance_share: 0.5
+    stance_calf:
+    - -1.9199
+    - -1.2217
+    landing_horizontal: 0.1
+    landing_vertical:
+    - -2.0
+    - -0.01
+  check_terms: 0.001
   workers: 2
   tracking:
     gaits:

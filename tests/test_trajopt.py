@@ -239,6 +239,96 @@ def test_closure_and_exact_cot_of_a_constructed_stride():
     assert check.exact_cot(stride, "cot") == pytest.approx(expected, rel=1e-9)
 
 
+# -- the optional terms (the anchor's model) ---------------------------------------------------------------
+def test_the_clearing_nodes_are_the_middle_share_of_a_swing():
+    from pipeline.trajopt.problem import clearing_nodes
+
+    swing = list(range(24))
+    assert clearing_nodes(swing, 0.0) == [12]  # the middle node alone
+    assert clearing_nodes(swing, 0.5) == list(range(6, 18))  # 12 nodes about the middle
+    assert clearing_nodes(swing, 1.0) == swing
+    assert clearing_nodes([0, 1, 2], 0.5) == [0, 1]  # two of three: the middle and the one before it
+    assert clearing_nodes([0, 1, 2], 0.1) == [1]  # at least one node
+
+
+def _landing_stride(problem: StrideProblem) -> Stride:
+    """A pronk's two phases (all four down, flight) at the stand pose, still but for the node before the
+    landing (the flight's last), where the trunk moves at (0.3, 0, -0.5) m/s without turning."""
+    a1 = SymbolicA1()
+    n, count = problem.nodes, len(problem.phases)
+    q = np.zeros(NQ)
+    q[a1.joints] = STAND_POSE
+    q[2] = stand_trunk_height()
+    v = np.zeros((n * count, NQ))
+    v[-1, 0], v[-1, 2] = 0.3, -0.5
+    return Stride(
+        problem=problem,
+        durations=np.full(count, 0.1),
+        phase_of_node=np.repeat(np.arange(count), n),
+        t=np.linspace(0.0, 0.2, n * count),
+        q=np.tile(q, (n * count, 1)),
+        v=v,
+        a=np.zeros((n * count, NQ)),
+        u=np.zeros((n * count, 12)),
+        f=np.zeros((n * count, 4, 3)),
+        impulses=np.zeros((count, 4, 3)),
+        status="Solve_Succeeded",
+        success=True,
+        iterations=0,
+        solve_time=0.0,
+        objective=0.0,
+    )
+
+
+def test_the_terms_check_measures_each_term_independently():
+    calf = STAND_POSE[2]
+    base = StrideProblem(Gait(0.4, 0.5, 0.3, "pronk"), 0.5, nodes=3)
+    stride = _landing_stride(base)
+    assert check.terms(stride) == 0.0  # no term set: nothing to violate
+    # a translating trunk: every landing foot's centre moves with it
+    np.testing.assert_allclose(check.landing_velocities(stride), np.tile([0.3, 0.0, -0.5], (4, 1)), atol=1e-12)
+    stride.problem = replace(base, landing_velocity=(0.1, -2.0, -0.01))
+    assert check.terms(stride) == pytest.approx(0.2)  # 0.3 m/s forward against 0.1
+    stride.problem = replace(base, landing_velocity=(0.5, -2.0, -0.6))
+    assert check.terms(stride) == pytest.approx(0.1)  # -0.5 m/s down against at most -0.6
+    # the calf of each foot down (the first phase's 3 nodes, 4 feet), against a range 0.05 rad above it
+    assert check.stance_calves(stride).shape == (12,)
+    stride.problem = replace(base, stance_calf=(calf + 0.05, calf + 0.5))
+    assert check.terms(stride) == pytest.approx(0.05)
+    stride.problem = replace(base, stance_calf=(calf - 0.1, calf + 0.1))
+    assert check.terms(stride) == 0.0
+    # planar: the trunk 1 cm sideways, then a hip abducted by 0.02 rad
+    stride.problem = replace(base, planar=True)
+    assert check.terms(stride) == 0.0
+    stride.q[:, 1] = 0.01
+    assert check.terms(stride) == pytest.approx(0.01)
+    stride.q[:, 1] = 0.0
+    stride.q[4, SymbolicA1().joints[3]] = 0.02  # FL's hip abduction at one node
+    assert check.terms(stride) == pytest.approx(0.02)
+
+
+def test_the_programme_imposes_the_terms_the_check_measures():
+    """The programme's calf and landing rows, evaluated at a constructed stride, are Pinocchio's values."""
+    from pipeline.trajopt.problem import Transcription
+
+    problem = StrideProblem(
+        Gait(0.4, 0.5, 0.3, "pronk"), 0.5, nodes=3, stance_calf=(-1.9, -1.2), landing_velocity=(0.1, -2.0, -0.01)
+    )
+    stride = _landing_stride(problem)
+    # the trunk pitching and a knee bending as the feet land: a centre's velocity is not its contact point's
+    stride.v[-1, 4], stride.v[-1, SymbolicA1().joints[5]] = 1.0, -2.0
+    tr = Transcription(problem)
+    tr.warm(stride)
+    initial = tr.opti.initial()
+
+    def values(name):
+        return np.array([float(tr.opti.debug.value(expr, initial)) for expr, _, _ in tr.extra[name]])
+
+    np.testing.assert_allclose(values("landing_velocity"), check.landing_velocities(stride).ravel(), atol=1e-9)
+    np.testing.assert_allclose(values("stance_calf"), check.stance_calves(stride), atol=1e-12)
+    assert {(lo, hi) for _, lo, hi in tr.extra["stance_calf"]} == {(-1.9, -1.2)}
+
+
 # -- the library on disk -----------------------------------------------------------------------------------
 def _problem() -> StrideProblem:
     return StrideProblem(Gait(0.9999, 0.5, 0.3, "pronk"), 0.5, nodes=5)
@@ -348,3 +438,24 @@ def test_the_map_s_lines_take_each_map_gait_s_cheapest_accepted_stride(tmp_path)
     design = GaitMapDesign()
     map_figure(library, optima, design, tmp_path / "map.png")
     assert (tmp_path / "map.png").stat().st_size > 10_000
+
+
+def test_the_anchor_s_table_sets_each_gait_beside_its_own_number():
+    from pipeline.report.anchor import ANCHOR_COT
+    from pipeline.report.trajopt import _anchor
+
+    row = dict(plant="anchor", measure="cot", accepted=True, reason="")
+    library = pd.DataFrame(
+        [
+            row | dict(gait="pronk", speed=0.5, cot=0.924),
+            row | dict(gait="bound", speed=0.5, cot=0.365),
+            row | dict(gait="bound_no_flight", speed=2.5, cot=0.9),  # beyond the anchor's B0 library
+            row | dict(gait="bound", speed=1.5, cot=0.5, accepted=False, reason="IPOPT: Maximum_Iterations_Exceeded"),
+        ]
+    )
+    text = "\n".join(_anchor(library, TrajectoryDesign()))
+    assert f"| 0.5 | pronk | 0.924 | {ANCHOR_COT['pronk'][0.5]:.3f} | {0.924 / ANCHOR_COT['pronk'][0.5]:.2f} |" in text
+    assert f"| 0.5 | bound | 0.365 | 0.730 | {0.365 / 0.73:.2f} | accepted |" in text
+    assert "| 2.5 | bound_no_flight | 0.900 | — | — | accepted |" in text
+    assert "rejected: IPOPT: Maximum_Iterations_Exceeded" in text
+    assert "at least 50 ms" in text and "-110° to -70°" in text

@@ -13,7 +13,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import pandas as pd  # noqa: E402
 
-from pipeline.report.anchor import ANCHOR_MASS, TRAJECTORY_OPTIMISATION  # noqa: E402
+from pipeline.report.anchor import ANCHOR_COT, ANCHOR_MASS  # noqa: E402
 from pipeline.study.trajectory import TrajectoryDesign  # noqa: E402
 
 MEASURE_NAMES = {"cot": "eq. 3", "cot_electrical": "electrical", "cot_positive": "positive work"}
@@ -103,7 +103,7 @@ def report(
                 )
         lines += ["", "**Cheapest per speed** (accepted strides): " + _winners(rows, measure), ""]
     lines += _tracking(tracking, gait_map, design)
-    lines += _anchor(library)
+    lines += _anchor(library, design)
     lines += _smoothing(smoothing, design)
     lines += _checks(library)
     return "\n".join(lines) + "\n"
@@ -158,33 +158,39 @@ def _winners(rows: pd.DataFrame, measure: str) -> str:
     return "; ".join(parts) if parts else "none"
 
 
-def _anchor(library: pd.DataFrame) -> list[str]:
+def _anchor(library: pd.DataFrame, design: TrajectoryDesign) -> list[str]:
     rows = library[library["plant"] == "anchor"]
     if rows.empty:
         return []
+    a = design.anchor
     lines = [
         "## Against the same group's trajectory optimisation",
         "",
         "The anchor (Alqaham, Cheng, Gan, RA-L 2024; DLARlab/EnergyOptimalGaitSelection, `+AllCosts/COT.m`) "
-        f"minimises Σ|u q̇| dt / (M g Δx), M = {ANCHOR_MASS} kg, on ideal actuators, its trunk's pitch within "
-        "±5° and its sideways motion, yaw, roll and hip abduction held at zero. For the comparison this "
-        "library's bound and pronk are solved again on its model where the two differ and it can be matched: "
-        "ideal torque sources (no rotor inertia, friction or voltage limit), no swing clearance, the trunk's "
-        "yaw, pitch and roll within ±5°. What still differs: this model's 12.777 kg and its mass distribution "
-        "(robot/a1.urdf), its rolling 2 cm foot spheres, and free hip abduction.",
+        f"minimises Σ|u q̇| dt / (M g Δx), M = {ANCHOR_MASS} kg, on ideal actuators. For the comparison this "
+        "library's strides are solved again on its model where the two differ and it can be matched "
+        "(`trajopt.anchor`): ideal torque sources (no rotor inertia, friction or voltage limit); a planar "
+        "stride (lateral position, yaw, roll and hip abduction at zero); "
+        f"|pitch| ≤ {math.degrees(a.pitch):.0f}°; every phase at least {a.phase_min * 1e3:.0f} ms; each swing's "
+        f"middle {a.clearance_share:.0%} of nodes {a.clearance * 100:.0f} cm above the ground; a foot down's "
+        f"calf joint within {math.degrees(a.stance_calf[0]):.0f}° to {math.degrees(a.stance_calf[1]):.0f}°; a "
+        f"landing foot's centre moving at most {a.landing_horizontal:g} m/s horizontally and "
+        f"{-a.landing_vertical[1]:g} to {-a.landing_vertical[0]:g} m/s down just before touchdown. What still "
+        "differs: this model's 12.777 kg and its mass distribution (robot/a1.urdf), its rolling 2 cm foot "
+        "spheres against the anchor's point feet, the anchor's 4 cm clearance in flights, its joint paths as "
+        "Bézier polynomials per phase, and this library's 0.14 s cap on a phase (8 nodes, 20 ms apart).",
         "",
         "| speed m/s | gait | this library, anchor's model | anchor | ratio | status |",
         "|---|---|---|---|---|---|",
     ]
     for _, r in rows.sort_values(["speed", "gait"]).iterrows():
-        anchor = TRAJECTORY_OPTIMISATION.get(r["speed"]) if r["gait"] == "bound" else None
+        anchor = ANCHOR_COT.get(r["gait"], {}).get(r["speed"])
         ratio = r["cot"] / anchor if anchor and r["accepted"] else math.nan
         status = "accepted" if r["accepted"] else f"rejected: {r['reason']}"
         lines.append(
             f"| {r['speed']:g} | {r['gait']} | {_fmt(r['cot'])} | {_fmt(anchor)} | {_fmt(ratio, 2)} | {status} |"
         )
-    lines += ["", "The anchor's pronk is cheaper than its two-flight bound up to about 1.5 m/s; its numbers per "
-              "speed are not transcribed here.", ""]  # fmt: skip
+    lines += ["", "The anchor's numbers and where they come from: pipeline/report/anchor.py.", ""]
     return lines
 
 
@@ -281,8 +287,9 @@ def figure(
                         ax.plot(group.loc[sel, "speed"], group.loc[sel, f"tracked_{measure}"], "D", ms=6, mfc=fill,
                                 color=colours.get(gait, "k"), label=f"{gait} {words}")  # fmt: skip
         if measure == "cot":
-            ax.plot(list(TRAJECTORY_OPTIMISATION), list(TRAJECTORY_OPTIMISATION.values()), "k*", ms=10,
-                    label="anchor's two-flight bound")  # fmt: skip
+            for gait, marker in (("bound", "k*"), ("pronk", "kP")):
+                ax.plot(list(ANCHOR_COT[gait]), list(ANCHOR_COT[gait].values()), marker, ms=9,
+                        label=f"anchor's {gait} (its model)")  # fmt: skip
         ax.set_xlabel("speed (m/s)")
         ax.set_ylabel(f"COT ({MEASURE_NAMES[measure]})")
         ax.set_title(

@@ -72,6 +72,35 @@ class TrackingSettings:
     record_strides: integer(ge=1, le=1000) = 30
 
 
+Range = tuple[number(ge=-10.0, le=10.0), number(ge=-10.0, le=10.0)]
+
+
+@section
+class AnchorModel:
+    """The anchor's choices (DLARlab/EnergyOptimalGaitSelection's ``getBounds.m`` and phase constraints,
+    docs/trajectory_optimum.md), imposed on this library's bound and pronk for the comparison with its
+    numbers (pipeline/report/anchor.py): ideal torque sources, a planar stride (lateral position, yaw, roll
+    and hip abduction at zero) and the terms below."""
+
+    gaits: tuple[str, ...] = ("bound", "pronk", "bound_no_flight")
+    speeds: tuple[number(gt=0.0, le=5.0, unit="m/s"), ...] = (0.5, 1.5, 2.5)
+    pitch: number(gt=0.0, le=1.5, unit="rad") = 0.0873  # |trunk pitch| at most: 5 degrees
+    phase_min: number(gt=0.0, le=1.0, unit="s") = 0.05  # every phase's shortest
+    # each swing's middle ``clearance_share`` of nodes at least this high (its lowest point above the ground)
+    clearance: number(ge=0.0, le=0.2, unit="m") = 0.03
+    clearance_share: number(ge=0.0, le=1.0) = 0.5
+    # a foot down's calf joint: -110 to -70 degrees
+    stance_calf: Range = (-1.9199, -1.2217)
+    # a landing foot's centre at the node before touchdown: |horizontal velocity| at most, vertical within
+    landing_horizontal: number(ge=0.0, le=10.0, unit="m/s") = 0.1
+    landing_vertical: Range = (-2.0, -0.01)
+
+    def __post_init__(self) -> None:
+        for name, (lower, upper) in (("stance_calf", self.stance_calf), ("landing_vertical", self.landing_vertical)):
+            if not lower < upper:
+                raise ValueError(f"trajopt.anchor.{name}: lower {lower} must be below upper {upper}")
+
+
 @section
 class TrajectoryDesign:
     """The energy-optimal stride of every gait of ``gaits`` at every speed of ``speeds``, for every
@@ -121,11 +150,10 @@ class TrajectoryDesign:
     smoothing_gaits: tuple[str, ...] = ("bound", "trot")
     smoothing_speeds: tuple[number(gt=0.0, le=5.0, unit="m/s"), ...] = (1.5,)
     smoothing_factor: number(gt=1.0, le=1000.0) = 10.0
-    # The anchor's model (pipeline/report/anchor.py) for the comparison with it: these gaits at these speeds
-    # on ideal torque sources, with no swing clearance and the trunk's pitch within ``anchor_pitch``
-    anchor_gaits: tuple[str, ...] = ("bound", "pronk")
-    anchor_speeds: tuple[number(gt=0.0, le=5.0, unit="m/s"), ...] = (0.5, 1.5, 2.5)
-    anchor_pitch: number(gt=0.0, le=1.5, unit="rad") = 0.0873  # 5 degrees
+    # the anchor's model, for the comparison with its numbers
+    anchor: AnchorModel = field(default_factory=AnchorModel)
+    # rad or m/s: the worst violation of a solved stride's optional terms (the anchor's) that is accepted
+    check_terms: number(gt=0.0, le=1.0) = 1e-3
     workers: integer(ge=1, le=512) = 2
     tracking: TrackingSettings = field(default_factory=TrackingSettings)
 
@@ -135,7 +163,7 @@ class TrajectoryDesign:
         for name in self.gaits:
             if name not in self.sequences:
                 raise ValueError(f"gait {name!r} has no entry in trajopt.sequences ({', '.join(self.sequences)})")
-        for name in (*self.smoothing_gaits, *self.anchor_gaits):
+        for name in (*self.smoothing_gaits, *self.anchor.gaits):
             if name not in self.sequences:
                 raise ValueError(f"{name!r} is not a gait of trajopt.sequences ({', '.join(self.sequences)})")
         for name in self.tracking.gaits:

@@ -10,6 +10,8 @@
 * ``impacts``: each landing's momentum balance with Pinocchio's mass matrix;
 * ``contacts``: every ground force and impulse inside the friction cone and pushing;
 * ``closure``: the stride's end is its start shifted by the distance travelled;
+* ``terms``: the problem's optional terms (a stance foot's calf range, a landing foot's velocity, a planar
+  stride) measured on the nodes with Pinocchio's kinematics;
 * ``exact_cot``: the stride's exact COT (no smoothing) under every measure.
 Frames: world, z up; SI units.
 """
@@ -24,6 +26,7 @@ import pinocchio as pin
 from pipeline.trajopt import energy
 from pipeline.trajopt.model import NQ, pinocchio_model
 from pipeline.trajopt.problem import Stride
+from pipeline.trajopt.schedule import touchdowns
 from robot.constants import FOOT_NAMES, FOOT_RADIUS, GRAVITY
 
 
@@ -183,6 +186,52 @@ def impacts(stride: Stride) -> float:
         lhs = mass @ (v_plus - v_minus)
         rhs = sum(jac.T @ lam for jac, lam in zip(plant.contact_jacobians(q), stride.impulses[k], strict=True))
         worst = max(worst, float(np.abs(lhs - rhs).max()))
+    return worst
+
+
+def landing_velocities(stride: Stride) -> np.ndarray:
+    """Per landing foot (in phase order, then leg order): its sphere centre's velocity at the node before
+    its touchdown, m/s, world frame (Pinocchio's frame velocity of the foot)."""
+    p = stride.problem
+    plant = PinocchioPlant(p.actuator.armature, _joints(stride))
+    m, d = plant.model, plant.data
+    n, phases = p.nodes, p.phases
+    out = []
+    for k in range(len(phases)):
+        before = (k - 1) % len(phases)
+        q, v = stride.q[before * n + n - 1], stride.v[before * n + n - 1]
+        pin.forwardKinematics(m, d, q, v)
+        pin.updateFramePlacements(m, d)
+        for leg in touchdowns(phases, k):
+            out.append(pin.getFrameVelocity(m, d, plant.frames[leg], pin.LOCAL_WORLD_ALIGNED).linear)
+    return np.array(out).reshape(-1, 3)
+
+
+def stance_calves(stride: Stride) -> np.ndarray:
+    """The calf joint's angle (rad) of every foot down at every node, in node order, then leg order."""
+    p = stride.problem
+    calves = _joints(stride)[2::3]
+    down = [np.flatnonzero(p.phases[k].support) for k in stride.phase_of_node]
+    return np.concatenate([stride.q[i, calves[legs]] for i, legs in enumerate(down)])
+
+
+def terms(stride: Stride) -> float:
+    """The worst violation of the problem's optional terms (rad or m/s; 0 where they hold or none is set):
+    ``stance_calf``, ``landing_velocity`` and ``planar`` (lateral position, yaw, roll, hip abduction)."""
+    p = stride.problem
+    worst = 0.0
+    if p.stance_calf is not None:
+        lower, upper = p.stance_calf
+        calf = stance_calves(stride)
+        worst = max(worst, float(np.max(lower - calf, initial=0.0)), float(np.max(calf - upper, initial=0.0)))
+    if p.landing_velocity is not None:
+        horizontal, low, high = p.landing_velocity
+        vel = landing_velocities(stride)
+        worst = max(worst, float(np.max(np.abs(vel[:, :2]) - horizontal, initial=0.0)))
+        worst = max(worst, float(np.max(low - vel[:, 2], initial=0.0)), float(np.max(vel[:, 2] - high, initial=0.0)))
+    if p.planar:
+        held = [1, 3, 5, *_joints(stride)[0::3]]
+        worst = max(worst, float(np.abs(stride.q[:, held]).max()))
     return worst
 
 

@@ -102,6 +102,7 @@ def evaluate(stride: Stride, design: TrajectoryDesign) -> dict:
     closure, speed_error = check.closure(stride)
     cone = check.contacts(stride)
     impact = check.impacts(stride)
+    extra = check.terms(stride)
     reasons = []
     if stride.status not in ACCEPTED:
         reasons.append(f"IPOPT: {stride.status}")
@@ -117,6 +118,8 @@ def evaluate(stride: Stride, design: TrajectoryDesign) -> dict:
         reasons.append(f"the stride does not close ({closure:.2g}, speed off by {speed_error:.2g} m/s)")
     if impact > 1e-3:
         reasons.append(f"a landing's momentum is off by {impact:.2g} N s")
+    if extra > design.check_terms:
+        reasons.append(f"the model's terms (stance calf, landing velocity, planar) violated by {extra:.2g}")
     out = {
         "accepted": not reasons,
         "reason": "; ".join(reasons),
@@ -127,6 +130,7 @@ def evaluate(stride: Stride, design: TrajectoryDesign) -> dict:
         "check_foot_m": integ.foot_height,
         "check_cone_N": cone,
         "check_impact_Ns": impact,
+        "check_terms": extra,
         "closure": closure,
     }
     for m in MEASURES:
@@ -235,9 +239,15 @@ def chains(design: TrajectoryDesign, actuator: ActuatorSettings, ideal: Actuator
             out.append(
                 Chain(name, measure, "realistic", design.speeds, problem(name, measure, actuator, design.speeds[0]))
             )
-    for name in design.anchor_gaits:
-        base = problem(name, "cot", ideal, design.anchor_speeds[0], clearance=0.0, pitch_limit=design.anchor_pitch)
-        out.append(Chain(name, "cot", "anchor", design.anchor_speeds, base))
+    a = design.anchor
+    for name in a.gaits:
+        base = problem(
+            name, "cot", ideal, a.speeds[0],
+            clearance=a.clearance, clearance_share=a.clearance_share, pitch_limit=a.pitch, phase_min=a.phase_min,
+            stance_calf=tuple(a.stance_calf), planar=True,
+            landing_velocity=(a.landing_horizontal, *a.landing_vertical),
+        )  # fmt: skip
+        out.append(Chain(name, "cot", "anchor", a.speeds, base))
     out.sort(key=lambda c: -len(c.base.phases) * len(c.speeds))
     return out
 

@@ -165,6 +165,15 @@ class SymbolicA1:
         return ca.Function("foot_centres", [t["q"]], [ca.horzcat(*t["feet"])], ["q"], ["p"])
 
     @cached_property
+    def centre_jacobians(self) -> ca.Function:
+        """The velocity of each foot sphere's centre in the world frame, d p / d q (on the Euler root
+        q̇ = v): J (3, 18) per foot, stacked (12, 18) in the leg order."""
+        t = self._tree
+        q = t["q"]
+        rows = [ca.jacobian(centre, q) for centre in t["feet"]]
+        return ca.Function("centre_jacobians", [q], [ca.vertcat(*rows)], ["q"], ["J"])
+
+    @cached_property
     def contact_jacobians(self) -> ca.Function:
         """The velocity of the calf's material point at each foot's lowest point (the sphere's contact with
         flat ground, r below its centre): J (3, 18) per foot, stacked (12, 18) in the leg order.  A foot in

@@ -12,10 +12,15 @@ the equations of motion
 the joint friction being the plant's (viscous b v and Coulomb τ_c, smoothed by v / sqrt(v² + δ²)).
 A foot down touches flat ground (its sphere's centre r above it) and rolls without slipping (its contact
 point's horizontal velocity J_c v is zero); its force lies in the friction cone |f_xy| <= μ f_z.  A foot in
-the air stays above the ground and clears ``clearance`` at the middle node of its swing.  Every landing
-is a perfectly plastic impact: M(q) (v⁺ - v⁻) = Σ J_c^T Λ over the feet down after it, all of whose
-contact points stop (J_c v⁺ = 0), Λ in the friction cone.  The stride closes on itself shifted by the
+the air stays above the ground and clears ``clearance`` at the middle node of its swing (or over the
+middle ``clearance_share`` of its nodes).  Every landing is a perfectly plastic impact:
+M(q) (v⁺ - v⁻) = Σ J_c^T Λ over the feet down after it, all of whose contact points stop (J_c v⁺ = 0),
+Λ in the friction cone.  The stride closes on itself shifted by the
 distance travelled, v̄ Σ T_p, with the trunk's lateral position and yaw returning.
+
+Optional terms of another model's choices (the anchor's, ``library.chains``): a stance foot's calf joint
+within a range, a landing foot's velocity before touchdown within bounds, and a planar stride (trunk's
+lateral position, yaw, roll and hip abduction held at zero).
 
 Limits: the joints' range (robot/a1.urdf), |u| <= 33.5 N m, |q̇| <= 21 rad/s, and on the A1's actuator
 the motor's voltage limit where the torque drives the joint (linear in (u, q̇), ``robot.actuator``).
@@ -68,6 +73,15 @@ class StrideProblem:
     max_step: float = 0.02
     stride_guess: float = 0.3  # s: the first guess's stride, split as the nominal gait splits it
     pitch_limit: float = 0.6  # rad: |yaw|, |pitch|, |roll| of the trunk at most
+    # the share of each swing's nodes, centred on its middle one, that clear ``clearance`` (0: the middle alone)
+    clearance_share: float = 0.0
+    # rad: the calf joint of every foot down held within (lower, upper); None: the joint's range alone
+    stance_calf: tuple[float, float] | None = None
+    # m/s: a landing foot's sphere centre at the node before its touchdown moves at most [0] horizontally
+    # and between [1] and [2] vertically (world frame); None: no bound beyond the plastic impact
+    landing_velocity: tuple[float, float, float] | None = None
+    # the trunk's lateral position, yaw and roll and the four hip abduction joints held at zero
+    planar: bool = False
 
     @property
     def phases(self) -> tuple[Phase, ...]:
@@ -79,6 +93,14 @@ class StrideProblem:
         lower = np.array([max(self.phase_min, self.flight_min) if not any(ph.support) else self.phase_min
                           for ph in self.phases])  # fmt: skip
         return lower, min(self.phase_max, self.max_step * (self.nodes - 1))
+
+
+def clearing_nodes(nodes: list, share: float) -> list:
+    """Of a swing's nodes in time order, those that must clear the ground: ``share`` of them (at least
+    one), centred on the middle one."""
+    count = max(1, round(share * len(nodes)))
+    start = max(0, len(nodes) // 2 - count // 2)
+    return nodes[start : start + count]
 
 
 @dataclass
@@ -143,6 +165,10 @@ class Transcription:
         lower[joints], upper[joints] = JOINT_LOWER, JOINT_UPPER
         lower[2], upper[2] = 0.08, 0.6  # trunk height, m
         lower[3:6], upper[3:6] = -p.pitch_limit, p.pitch_limit  # yaw, pitch, roll, rad
+        if p.planar:
+            held = [1, 3, 5, *(joints[3 * leg] for leg in range(4))]  # y, yaw, roll, hip abduction
+            lower[held], upper[held] = 0.0, 0.0
+        self.extra: dict[str, list] = {"stance_calf": [], "landing_velocity": []}  # (expression, lower, upper)
         energy_terms = []
         for k, phase in enumerate(self.phases):
             Q, V, A = opti.variable(NQ, n), opti.variable(NQ, n), opti.variable(NQ, n)
@@ -177,6 +203,8 @@ class Transcription:
                         opti.subject_to(centres[2, leg] == FOOT_RADIUS)
                     if i > 0:
                         opti.subject_to(jc[3 * leg : 3 * leg + 2, :] @ v == 0)
+                    if p.stance_calf is not None:
+                        self._extra("stance_calf", q[joints[3 * leg + 2]], *p.stance_calf)
                 for leg in range(4):
                     if not phase.support[leg]:
                         opti.subject_to(centres[2, leg] >= FOOT_RADIUS)
@@ -221,8 +249,13 @@ class Transcription:
             while not self.phases[k % count].support[leg]:
                 nodes += [(k % count, i) for i in range(n)]
                 k += 1
-            k, i = nodes[len(nodes) // 2]
-            self.opti.subject_to(self.model.foot_centres(self.Q[k][:, i])[2, leg] >= FOOT_RADIUS + p.clearance)
+            for k, i in clearing_nodes(nodes, p.clearance_share):
+                self.opti.subject_to(self.model.foot_centres(self.Q[k][:, i])[2, leg] >= FOOT_RADIUS + p.clearance)
+
+    def _extra(self, name: str, expr, lower: float, upper: float) -> None:
+        """A bounded constraint kept by name, so that a test can evaluate what was imposed."""
+        self.opti.subject_to(self.opti.bounded(lower, expr, upper))
+        self.extra[name].append((expr, lower, upper))
 
     def _boundaries(self, ID, JC, weight) -> None:
         """Continuity between phases, plastic impacts at landings, and the stride's closure."""
@@ -247,6 +280,14 @@ class Transcription:
             lam = opti.variable(3 * len(down))  # impulses, in units of the weight times 1 s
             self.L.append(lam)
             jc = JC(q)
+            if self.problem.landing_velocity is not None:
+                horizontal, low, high = self.problem.landing_velocity
+                centres = self.model.centre_jacobians(q)
+                for leg in landing:
+                    velocity = centres[3 * leg : 3 * leg + 3, :] @ v_minus
+                    self._extra("landing_velocity", velocity[0], -horizontal, horizontal)
+                    self._extra("landing_velocity", velocity[1], -horizontal, horizontal)
+                    self._extra("landing_velocity", velocity[2], low, high)
             dv = v_plus - v_minus
             momentum = ID(q, ca.DM.zeros(NQ), dv) - ID(q, ca.DM.zeros(NQ), ca.DM.zeros(NQ))
             rhs = 0
