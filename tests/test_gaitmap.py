@@ -923,3 +923,22 @@ def test_the_screen_check_compares_a_run_s_first_strides_with_all_of_them():
     assert summary["screen_order_holds"] is True  # 1.0 < 1.1 < 1.2 and 1.0 <= 1.0 < 1.25 (ties by position)
     assert screen_summary(table.assign(full_value=[1.3, 1.0, 1.25]))["screen_order_holds"] is False
     assert screen_summary(table.iloc[:1])["screen_order_holds"] is None
+
+
+def test_the_anchor_s_pronk_is_set_beside_the_map_s_pronk_on_ideal_torque_sources():
+    from pipeline.report.anchor import ANCHOR_COT
+    from pipeline.report.gaitmap import anchor_gaits_lines
+
+    optima = pd.DataFrame(
+        [
+            dict(gait="pronk", speed=0.5, cot_ideal=0.92),
+            dict(gait="pronk", speed=0.75, cot_ideal=0.80),  # a speed the anchor's grid does not have
+            dict(gait="bound", speed=0.5, cot_ideal=0.60),  # the two-flight bound has its own table
+        ]
+    )
+    lines = anchor_gaits_lines(optima)
+    a = ANCHOR_COT["pronk"]
+    assert f"| pronk | 0.5 | 0.920 | {a[0.5]:.3f} | {0.92 / a[0.5]:.2f} |" in lines
+    assert f"| pronk | 1 | — | {a[1.0]:.3f} | — |" in lines  # searched gait, speed without an optimum
+    assert not any(line.startswith("| bound") or line.startswith("| bound_no_flight") for line in lines)
+    assert anchor_gaits_lines(optima.drop(columns="cot_ideal")) == []  # not run on ideal torque sources

@@ -37,7 +37,7 @@ from pipeline.optimise.gaitmap import (  # noqa: E402
     verdict_line,
 )
 from pipeline.optimise.gaits import search_space  # noqa: E402
-from pipeline.report.anchor import ANCHOR_MASS, TRAJECTORY_OPTIMISATION  # noqa: E402
+from pipeline.report.anchor import ANCHOR_COT, ANCHOR_MASS, TRAJECTORY_OPTIMISATION  # noqa: E402
 from pipeline.study.config import PLANTS  # noqa: E402
 
 SYMBOL = {"duty_factor": "γ", "phase_shift": "φ", "lead": "lead", "stride_ticks": "T"}
@@ -61,6 +61,31 @@ def _pruned(row) -> str:
     """ "n, " of an optimum's pruned trials, for a table's "trials (pruned, feasible)" cell."""
     n = row.get("pruned_trials", 0)
     return f"{n:.0f}, " if np.isfinite(n) else "0, "
+
+
+def anchor_gaits_lines(optima: pd.DataFrame) -> list[str]:
+    """Every gait of the map that the anchor also solved, but the two-flight bound (``comparison``): the
+    optimum's eq. 3 on ideal torque sources beside the anchor's number at each speed it has."""
+    if "cot_ideal" not in optima:
+        return []
+    rows = []
+    for gait, numbers in ANCHOR_COT.items():
+        if gait == "bound" or gait not in set(optima["gait"]):
+            continue
+        for v, anchor in numbers.items():
+            o = optima[(optima["gait"] == gait) & np.isclose(optima["speed"], v)]
+            ideal = float(o["cot_ideal"].iloc[0]) if len(o) else np.nan
+            rows.append(f"| {gait} | {v:g} | {_fmt(ideal)} | {anchor:.3f} | {_fmt(ideal / anchor, 2)} |")
+    if not rows:
+        return []
+    return [
+        "The anchor's other gaits that this map searched: each optimum's eq. 3 on ideal torque sources against "
+        "the same group's optimised trajectory of that gait (pipeline/report/anchor.py).",
+        "",
+        "| gait | speed | optimum, eq. 3, ideal | anchor (eq. 3) | optimum / anchor |",
+        "|---|---|---|---|---|",
+        *rows,
+    ]
 
 
 def comparison(optima: pd.DataFrame, sweep: pd.DataFrame) -> pd.DataFrame:
@@ -512,6 +537,7 @@ def report(
             f"{_fmt(r.get('sweep_best_cot'))} | {_fmt(r.get('optimum_vs_sweep_pct'), 1)} % | "
             f"{r['trajectory_optimisation_cot']:.2f} | {_fmt(r.get('optimum_vs_anchor'))} |"
         )
+    lines += ["", *anchor_gaits_lines(optima)]
     lines += [
         "",
         "## Every optimum",
@@ -606,7 +632,7 @@ def figure_cot(
     bound (``sweep``: its runs.csv; None: left out).  ``trajectory`` (gait, speed, cot: per map gait the
     trajectory library's optimum under the map's measure and plant, ``pipeline.report.trajopt.map_lines``)
     adds each gait's trajectory optimum as a dashed line.  Right, where the optima were also run on ideal
-    torque sources: their eq. 3 there beside the trajectory-optimisation anchor of the two-flight bound
+    torque sources: their eq. 3 there beside the trajectory-optimisation anchor's two-flight bound and pronk
     (eq. 3 on ideal actuators)."""
     other = "cot_ideal" in optima
     fig, axes = plt.subplots(1, 2 if other else 1, figsize=(13.5 if other else 10.5, 4.6), squeeze=False)
@@ -628,9 +654,10 @@ def figure_cot(
     if other:
         right = axes[0, 1]
         _optima_lines(right, optima, "cot_ideal", "ideal")
-        v, c = zip(*TRAJECTORY_OPTIMISATION.items(), strict=True)
-        (anchor,) = right.plot(v, c, "D", color="grey", ms=7)
-        handles, labels = handles + [anchor], labels + ["two-flight bound: trajectory optimisation (right)"]
+        for gait, marker in (("bound", "D"), ("pronk", "P")):
+            v, c = zip(*ANCHOR_COT[gait].items(), strict=True)
+            (anchor,) = right.plot(v, c, marker, color="grey", ms=7)
+            handles, labels = handles + [anchor], labels + [f"{gait}: trajectory optimisation (right)"]
         right.set_ylabel("eq. 3 COT, ideal torque sources")
         right.set_title("The same optima: eq. 3 on ideal torque sources, and the anchor", fontsize=10)
     for a in axes[0]:
