@@ -459,3 +459,32 @@ def test_the_anchor_s_table_sets_each_gait_beside_its_own_number():
     assert "| 2.5 | bound_no_flight | 0.900 | — | — | accepted |" in text
     assert "rejected: IPOPT: Maximum_Iterations_Exceeded" in text
     assert "at least 50 ms" in text and "-110° to -70°" in text
+
+
+def test_a_planar_stride_s_held_coordinates_cannot_zigzag():
+    """Holding y, yaw, roll and abduction at zero by their positions alone would leave their rates free to
+    alternate in sign from node to node (trapezoidal collocation: q constant for v_k = -v_(k-1)); the
+    programme holds their accelerations at every node and their rates after each landing."""
+    from pipeline.trajopt.problem import Transcription
+
+    problem = StrideProblem(Gait(0.4, 0.5, 0.3, "pronk"), 0.5, nodes=3, planar=True)
+    stride = _landing_stride(problem)
+    tr = Transcription(problem)
+
+    def worst(s):
+        tr.warm(s)
+        initial = tr.opti.initial()
+        return max(float(np.abs(tr.opti.debug.value(expr, initial)).max()) for expr, _, _ in tr.extra["planar"])
+
+    assert worst(stride) == 0.0
+    hip = SymbolicA1().joints[3]  # FL's abduction
+    zigzag = replace(stride, v=stride.v.copy())
+    zigzag.v[:, hip] = 0.1 * (-1.0) ** np.arange(len(zigzag.v))  # positions unchanged by the collocation
+    assert np.allclose(zigzag.v[1:, hip] + zigzag.v[:-1, hip], 0.0)
+    assert worst(zigzag) == pytest.approx(0.1)  # the rate after the landing (the first node)
+    turning = replace(stride, a=stride.a.copy())
+    turning.a[4, 3] = 0.5  # a yaw acceleration
+    assert worst(turning) == pytest.approx(0.5)
+    tilted = replace(stride, q=stride.q.copy())
+    tilted.q[0, 5] = 0.02  # the first node rolled
+    assert worst(tilted) == pytest.approx(0.02)

@@ -165,10 +165,10 @@ class Transcription:
         lower[joints], upper[joints] = JOINT_LOWER, JOINT_UPPER
         lower[2], upper[2] = 0.08, 0.6  # trunk height, m
         lower[3:6], upper[3:6] = -p.pitch_limit, p.pitch_limit  # yaw, pitch, roll, rad
-        if p.planar:
-            held = [1, 3, 5, *(joints[3 * leg] for leg in range(4))]  # y, yaw, roll, hip abduction
-            lower[held], upper[held] = 0.0, 0.0
-        self.extra: dict[str, list] = {"stance_calf": [], "landing_velocity": []}  # (expression, lower, upper)
+        # a planar stride: y, yaw, roll and hip abduction do not move (their accelerations zero throughout, their
+        # rates zero after each landing, their values zero at the start; collocation carries the rest)
+        held = [1, 3, 5, *(joints[3 * leg] for leg in range(4))] if p.planar else []
+        self.extra: dict[str, list] = {"stance_calf": [], "landing_velocity": [], "planar": []}  # (expr, lo, hi)
         energy_terms = []
         for k, phase in enumerate(self.phases):
             Q, V, A = opti.variable(NQ, n), opti.variable(NQ, n), opti.variable(NQ, n)
@@ -209,6 +209,10 @@ class Transcription:
                     if not phase.support[leg]:
                         opti.subject_to(centres[2, leg] >= FOOT_RADIUS)
                 opti.subject_to(ID(q, v, a) == rhs)
+                if held:
+                    self._extra("planar", a[held], 0.0, 0.0)
+                    if i == 0 and landing:
+                        self._extra("planar", v[held], 0.0, 0.0)
                 opti.subject_to(opti.bounded(lower, q, upper))
                 opti.subject_to(opti.bounded(-VELOCITY_LIMIT, qd, VELOCITY_LIMIT))
                 opti.subject_to(opti.bounded(-TORQUE_LIMIT, u, TORQUE_LIMIT))
@@ -222,6 +226,8 @@ class Transcription:
         # the stride closes: the first node at x = 0, y = 0; the last one v̄ Σ T further
         q0 = self.Q[0][:, 0]
         opti.subject_to(q0[0:2] == 0)
+        if held:
+            self._extra("planar", q0[held[1:]], 0.0, 0.0)  # y is held by the line above
         self.distance = self.speed * ca.sum1(self.T)
         # the objective: energy over m g d, trapezoidal in time
         total = 0
