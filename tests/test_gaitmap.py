@@ -933,12 +933,14 @@ def test_the_anchor_s_pronk_is_set_beside_the_map_s_pronk_on_ideal_torque_source
         [
             dict(gait="pronk", speed=0.5, cot_ideal=0.92),
             dict(gait="pronk", speed=0.75, cot_ideal=0.80),  # a speed the anchor's grid does not have
+            dict(gait="pronk", speed=1.5, cot_ideal=np.nan),  # searched, no faithful optimum
             dict(gait="bound", speed=0.5, cot_ideal=0.60),  # the two-flight bound has its own table
         ]
     )
     lines = anchor_gaits_lines(optima)
     a = ANCHOR_COT["pronk"]
     assert f"| pronk | 0.5 | 0.920 | {a[0.5]:.3f} | {0.92 / a[0.5]:.2f} |" in lines
-    assert f"| pronk | 1 | — | {a[1.0]:.3f} | — |" in lines  # searched gait, speed without an optimum
+    assert f"| pronk | 1.5 | — | {a[1.5]:.3f} | — |" in lines  # searched, without an optimum
+    assert not any(line.startswith("| pronk | 1 |") for line in lines)  # a speed the map did not search
     assert not any(line.startswith("| bound") or line.startswith("| bound_no_flight") for line in lines)
     assert anchor_gaits_lines(optima.drop(columns="cot_ideal")) == []  # not run on ideal torque sources

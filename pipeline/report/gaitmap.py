@@ -74,7 +74,9 @@ def anchor_gaits_lines(optima: pd.DataFrame) -> list[str]:
             continue
         for v, anchor in numbers.items():
             o = optima[(optima["gait"] == gait) & np.isclose(optima["speed"], v)]
-            ideal = float(o["cot_ideal"].iloc[0]) if len(o) else np.nan
+            if o.empty:  # a speed this map did not search
+                continue
+            ideal = float(o["cot_ideal"].iloc[0])
             rows.append(f"| {gait} | {v:g} | {_fmt(ideal)} | {anchor:.3f} | {_fmt(ideal / anchor, 2)} |")
     if not rows:
         return []
