@@ -148,6 +148,10 @@ def test_the_electrical_measure_is_the_studys_bus():
 
 
 # -- the checks on constructed strides ---------------------------------------------------------------------
+#: a constructed stride's solver verdict: converged, no time spent
+SOLVED = dict(status="Solve_Succeeded", success=True, iterations=0, solve_time=0.0, objective=0.0)
+
+
 def _stand_stride(extra_torque: float = 0.0, nodes: int = 5, duration: float = 0.1) -> Stride:
     """The A1 standing still on all four feet in static equilibrium, as a one-phase stride: ground forces
     from the trunk's equilibrium (least norm), joint torques from the joints' rows."""
@@ -181,11 +185,7 @@ def _stand_stride(extra_torque: float = 0.0, nodes: int = 5, duration: float = 0
         u=u,
         f=np.tile(forces.reshape(4, 3), (nodes, 1, 1)),
         impulses=np.zeros((1, 4, 3)),
-        status="Solve_Succeeded",
-        success=True,
-        iterations=0,
-        solve_time=0.0,
-        objective=0.0,
+        **SOLVED,
     )
 
 
@@ -272,11 +272,7 @@ def _landing_stride(problem: StrideProblem) -> Stride:
         u=np.zeros((n * count, 12)),
         f=np.zeros((n * count, 4, 3)),
         impulses=np.zeros((count, 4, 3)),
-        status="Solve_Succeeded",
-        success=True,
-        iterations=0,
-        solve_time=0.0,
-        objective=0.0,
+        **SOLVED,
     )
 
 
