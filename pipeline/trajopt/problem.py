@@ -15,8 +15,8 @@ point's horizontal velocity J_c v is zero); its force lies in the friction cone 
 the air stays above the ground and clears ``clearance`` at the middle node of its swing (or over the
 middle ``clearance_share`` of its nodes).  Every landing is a perfectly plastic impact:
 M(q) (v⁺ - v⁻) = Σ J_c^T Λ over the feet down after it, all of whose contact points stop (J_c v⁺ = 0),
-Λ in the friction cone.  The stride closes on itself shifted by the
-distance travelled, v̄ Σ T_p, with the trunk's lateral position and yaw returning.
+Λ in the friction cone.  The stride closes on itself shifted by the distance travelled, v̄ Σ T_p, with
+the trunk's lateral position and yaw returning.
 
 Optional terms of another model's choices (the anchor's, ``library.chains``): a stance foot's calf joint
 within a range, a landing foot's velocity before touchdown within bounds, and a planar stride (trunk's
