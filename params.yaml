@@ -1,5 +1,5 @@
 # Composed from conf/ by python -m pipeline.study.params; do not edit by hand.
-schema: schema-c2accbce73ca
+schema: schema-bc3b52e4dd5a
 speed: 0.5
 robot:
   name: a1_xacro_gazebo
@@ -796,6 +796,7 @@ trajopt:
   smoothing: 0.1
   friction_smoothing: 0.1
   clearance: 0.03
+  swing_profile: true
   phase_min: 0.01
   phase_max: 0.6
   flight_min: 0.0
@@ -853,13 +854,13 @@ trajopt:
     kp_position:
     - 0.0
     - 400.0
-    - 1500.0
+    - 3000.0
     kd_position:
     - 150.0
     - 100.0
-    - 100.0
-    kp_attitude:
     - 300.0
+    kp_attitude:
+    - 1000.0
     - 1200.0
     - 100.0
     kd_attitude:
@@ -869,6 +870,7 @@ trajopt:
     regularisation: 0.001
     foot_placement: 0.3
     lateral_placement: 0.5
+    torque_margin: 0.5
     settle_strides: 10
     record_strides: 30
 run:

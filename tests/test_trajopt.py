@@ -325,6 +325,84 @@ def test_the_programme_imposes_the_terms_the_check_measures():
     assert {(lo, hi) for _, lo, hi in tr.extra["stance_calf"]} == {(-1.9, -1.2)}
 
 
+def test_each_legs_swing_is_its_phases_from_lift_off_in_time_order():
+    from pipeline.trajopt.problem import swing_phases
+
+    trot = contact_sequence(Gait(0.4, 0.5, 0.3, "trot"))  # FR+RL, flight, FL+RR, flight
+    assert swing_phases(trot) == [[1, 2, 3], [3, 0, 1], [3, 0, 1], [1, 2, 3]]  # FL's swing spans the end
+    assert swing_phases(contact_sequence(Gait(0.4, 0.5, 0.3, "pronk"))) == [[1]] * 4
+    stand = (Phase((True,) * 4, 1.0),)
+    assert swing_phases(stand) == [[]] * 4  # a foot never lifted has no swing
+
+
+def _trot_stride(problem: StrideProblem, rng) -> Stride:
+    """A trot's four phases of unequal durations at the stand pose, the trunk's height and pitch varying
+    from node to node (the feet at varying heights), the nodes' times those of the durations."""
+    a1 = SymbolicA1()
+    n, count = problem.nodes, len(problem.phases)
+    durations = np.array([0.11, 0.05, 0.13, 0.04])
+    starts = np.r_[0.0, np.cumsum(durations)[:-1]]
+    q = np.zeros((n * count, NQ))
+    q[:, a1.joints] = STAND_POSE
+    q[:, 2] = stand_trunk_height() + rng.uniform(0.0, 0.05, n * count)
+    q[:, 4] = rng.uniform(-0.2, 0.2, n * count)
+    return Stride(
+        problem=problem,
+        durations=durations,
+        phase_of_node=np.repeat(np.arange(count), n),
+        t=np.concatenate([np.linspace(a, a + d, n) for a, d in zip(starts, durations, strict=True)]),
+        q=q,
+        v=np.zeros((n * count, NQ)),
+        a=np.zeros((n * count, NQ)),
+        u=np.zeros((n * count, 12)),
+        f=np.zeros((n * count, 4, 3)),
+        impulses=np.zeros((count, 4, 3)),
+        **SOLVED,
+    )
+
+
+def test_the_swing_profile_check_measures_each_swing_node_against_the_step():
+    """On a pronk standing still, every flight node's foot is on the ground: its clearance is minus the
+    step's profile at its time, worst at the middle; with the trunk raised by the profile and 1 mm more,
+    every node clears by 1 mm."""
+    problem = StrideProblem(Gait(0.4, 0.5, 0.3, "pronk"), 0.5, nodes=5, clearance=0.03, swing_profile=True)
+    stride = _landing_stride(problem)
+    stride.durations = np.array([0.1, 0.08])
+    stride.t = np.r_[np.linspace(0.0, 0.1, 5), np.linspace(0.1, 0.18, 5)]
+    x = np.linspace(0.0, 1.0, 5)
+    step = 0.03 * (1.0 - np.cos(2.0 * np.pi * x)) / 2.0
+    np.testing.assert_allclose(check.swing_clearances(stride), np.tile(-step, 4), atol=1e-9)
+    assert check.terms(stride) == pytest.approx(0.03)
+    stride.q[5:, 2] += step + 0.001  # the flight's nodes: the whole robot raised
+    np.testing.assert_allclose(check.swing_clearances(stride), 0.001, atol=1e-9)
+    assert check.terms(stride) == 0.0
+
+
+def test_the_programme_imposes_the_swing_profile_the_check_measures():
+    """The programme's swing-profile rows at a constructed trot (swings over three phases, one across the
+    stride's end, of unequal durations) are the check's values from Pinocchio and the nodes' times, but at
+    each swing's lift-off and touchdown node and at a phase's first node, the one before's last."""
+    from pipeline.trajopt.problem import Transcription, swing_phases
+
+    problem = StrideProblem(Gait(0.4, 0.5, 0.3, "trot"), 0.5, nodes=4, clearance=0.03, swing_profile=True)
+    stride = _trot_stride(problem, np.random.default_rng(11))
+    tr = Transcription(problem)
+    tr.warm(stride)
+    initial = tr.opti.initial()
+    rows = np.array([float(tr.opti.debug.value(expr, initial)) for expr, _, _ in tr.extra["swing_profile"]])
+    measured = iter(check.swing_clearances(stride))
+    expected = []
+    for swing in swing_phases(problem.phases):
+        for j, _ in enumerate(swing):
+            for i in range(problem.nodes):
+                value = next(measured)
+                if i > 0 and not (j == len(swing) - 1 and i == problem.nodes - 1):
+                    expected.append(value)
+    np.testing.assert_allclose(rows, expected, atol=1e-9)
+    assert {(lo, hi) for _, lo, hi in tr.extra["swing_profile"]} == {(0.0, np.inf)}
+    assert len(rows) == 4 * (3 * 3 - 1)  # per leg 3 x 3 + 1 instants of its swing, less lift-off and touchdown
+
+
 # -- the library on disk -----------------------------------------------------------------------------------
 def _problem() -> StrideProblem:
     return StrideProblem(Gait(0.9999, 0.5, 0.3, "pronk"), 0.5, nodes=5)

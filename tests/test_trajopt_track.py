@@ -20,6 +20,7 @@ from pipeline.trajopt.problem import Stride
 from pipeline.trajopt.schedule import Phase
 from pipeline.trajopt.track import (
     Reference,
+    Tracker,
     closed_loop,
     euler_omega,
     euler_rotation,
@@ -28,7 +29,7 @@ from pipeline.trajopt.track import (
     wrench_share,
 )
 from robot.actuator import ActuatorSettings
-from robot.constants import FOOT_NAMES
+from robot.constants import FOOT_NAMES, TORQUE_LIMIT
 from robot.model import MujocoIndex, SceneSettings, build_mujoco_model
 from tests.test_trajopt import _stand_stride
 
@@ -179,6 +180,42 @@ def test_the_tracker_holds_a_stand_and_returns_to_it_after_a_kick(kick):
     assert np.abs(late["z"] - reference[2]).max() < 0.004
     assert np.abs(late["y"] - reference[1]).max() < 0.01
     assert np.abs(late["roll"]).max() < 0.02 and np.abs(late["pitch"]).max() < 0.02
+
+
+def test_the_tracker_asks_no_joint_for_more_than_the_limit_less_its_margin():
+    """Where the feedforward and the joint PD at the tick's state would sum past the actuator's limit, the
+    feedforward gives way so that the sum is the limit less the margin; elsewhere it is the trajectory's."""
+    from pipeline.sim.plant import Plant
+
+    actuator = ActuatorSettings()
+    stand = _standing(actuator)
+    stand.u = stand.u.copy()
+    stand.u[:, 1] = 30.0  # FR thigh: within the limit alone
+    stand.u[:, 4] = -30.0  # FL thigh
+    settings = TrackingSettings()
+    model = build_mujoco_model("flat", SimSettings().timestep, SceneSettings().contact)
+    plant = Plant(model, actuator=actuator)
+    joints = SymbolicA1().joints
+    ref = Reference(stand)
+    data = plant.data
+    data.qpos[:19], data.qvel[:18] = mujoco_state(stand.q[0], stand.v[0], joints)
+    mujoco.mj_forward(model, data)
+    state = plant.read_state().copy()
+    tracker = Tracker(ref, settings, joints)
+    free = tracker.step(state, 0.01)[0]  # on the reference: every joint's sum within the limit
+    state[0]["joint_position"][1] -= 0.2  # FR thigh behind its target: its PD pushes the way its torque does
+    state[0]["joint_position"][4] -= 0.2  # FL thigh behind: its PD pushes against its torque
+    tick = tracker.step(state, 0.01)[0]
+    pd = tick["kp"] * (tick["q_des"] - state[0]["joint_position"]) + tick["kd"] * (
+        tick["qd_des"] - state[0]["joint_velocity"]
+    )
+    asked = tick["tau_ff"] + pd
+    room = TORQUE_LIMIT - settings.torque_margin
+    assert abs(free["tau_ff"][1] - 30.0) < 3.0 and abs(free["tau_ff"][1] + pd[1]) > room  # 30 + 12 N m
+    assert np.all(np.abs(asked) <= room + 1e-9)
+    assert asked[1] == pytest.approx(room)  # cut to the room
+    others = np.arange(12) != 1
+    np.testing.assert_allclose(tick["tau_ff"][others], free["tau_ff"][others], atol=1e-12)  # FL: -30 + 12
 
 
 @pytest.mark.integration

@@ -57,10 +57,10 @@ class TrackingSettings:
     kd_joint: number(ge=0.0, le=100.0, unit="N m s/rad") = 2.0
     # the trunk's position and velocity errors as a force through the feet down (N/m, N s/m); the forward
     # position is free (x: 0), only its speed is held
-    kp_position: Gains = (0.0, 400.0, 1500.0)
-    kd_position: Gains = (150.0, 100.0, 100.0)
+    kp_position: Gains = (0.0, 400.0, 3000.0)
+    kd_position: Gains = (150.0, 100.0, 300.0)
     # the trunk's attitude and rate errors as a moment (N m/rad, N m s/rad)
-    kp_attitude: Gains = (300.0, 1200.0, 100.0)
+    kp_attitude: Gains = (1000.0, 1200.0, 100.0)
     kd_attitude: Gains = (15.0, 40.0, 8.0)
     # damping of the least-squares share of the wrench among the feet down (relative to the grasp map's scale)
     regularisation: number(gt=0.0, le=1.0) = 1e-3
@@ -68,6 +68,9 @@ class TrackingSettings:
     foot_placement: number(ge=0.0, le=1.0, unit="s") = 0.3
     # ... and this much further per metre the trunk is off the reference sideways
     lateral_placement: number(ge=0.0, le=10.0) = 0.5
+    # N m: each joint's command, its PD at the tick's state included, kept this far inside the actuator's
+    # torque limit (a controller that respects the limit, not one that leans on the clamp)
+    torque_margin: number(ge=0.0, le=10.0, unit="N m") = 0.5
     settle_strides: integer(ge=0, le=1000) = 10
     record_strides: integer(ge=1, le=1000) = 30
 
@@ -123,8 +126,11 @@ class TrajectoryDesign:
     # W: |x| is optimised as sqrt(x^2 + e^2) - e and max(x, 0) as (x + sqrt(x^2 + e^2)) / 2
     smoothing: number(gt=0.0, le=100.0, unit="W") = 0.1
     friction_smoothing: number(gt=0.0, le=10.0, unit="rad/s") = 0.1  # the Coulomb friction's sign
-    # each swing's lowest point at its middle node, above the ground (the gait map's equal clearance)
+    # m: the step of every swing, the gait map's clearance (``gait_map.clearance``)
     clearance: number(ge=0.0, le=0.2, unit="m") = 0.03
+    # true: every swing node's foot at least clearance (1 - cos 2 pi x) / 2 above the ground at the swing's
+    # time fraction x, the gait map's swing law as a floor; false: the middle node alone at ``clearance``
+    swing_profile: bool = True
     phase_min: number(gt=0.0, le=1.0, unit="s") = 0.01
     phase_max: number(gt=0.0, le=2.0, unit="s") = 0.6
     # a flight's shortest duration where longer than ``phase_min``.  The faithful test merges a foot's

@@ -25,7 +25,7 @@ import pinocchio as pin
 
 from pipeline.trajopt import energy
 from pipeline.trajopt.model import NQ, pinocchio_model
-from pipeline.trajopt.problem import Stride
+from pipeline.trajopt.problem import Stride, swing_phases
 from pipeline.trajopt.schedule import touchdowns
 from robot.constants import FOOT_NAMES, FOOT_RADIUS, GRAVITY
 
@@ -215,9 +215,36 @@ def stance_calves(stride: Stride) -> np.ndarray:
     return np.concatenate([stride.q[i, calves[legs]] for i, legs in enumerate(down)])
 
 
+def swing_clearances(stride: Stride) -> np.ndarray:
+    """Per swing node (leg by leg, each swing in time order, lift-off and touchdown nodes included): the
+    lowest point of its foot above the ground (Pinocchio's frame placements) less the step profile
+    ``clearance`` (1 - cos 2 pi x) / 2 at the node's time fraction x of the swing (from the nodes' times), m."""
+    p = stride.problem
+    plant = PinocchioPlant(p.actuator.armature, _joints(stride))
+    m, d = plant.model, plant.data
+    n, T = p.nodes, stride.stride_duration
+    starts = np.r_[0.0, np.cumsum(stride.durations)[:-1]]
+    out = []
+    for leg, swing in enumerate(swing_phases(p.phases)):
+        if not swing:
+            continue
+        begin = starts[swing[0]]
+        # a swing across the stride's end: its phases after the wrap lie a stride on
+        times = [stride.t[k * n : (k + 1) * n] + (T if k < swing[0] else 0.0) for k in swing]
+        length = sum(stride.durations[k] for k in swing)
+        for k, t in zip(swing, times, strict=True):
+            for i in range(n):
+                pin.framesForwardKinematics(m, d, stride.q[k * n + i])
+                height = d.oMf[plant.frames[leg]].translation[2] - FOOT_RADIUS
+                x = (t[i] - begin) / length
+                out.append(height - p.clearance * (1.0 - np.cos(2.0 * np.pi * x)) / 2.0)
+    return np.array(out)
+
+
 def terms(stride: Stride) -> float:
     """The worst violation of the problem's optional terms (rad or m/s; 0 where they hold or none is set):
-    ``stance_calf``, ``landing_velocity`` and ``planar`` (lateral position, yaw, roll, hip abduction)."""
+    ``stance_calf``, ``landing_velocity``, ``planar`` (lateral position, yaw, roll, hip abduction) and
+    ``swing_profile`` (m)."""
     p = stride.problem
     worst = 0.0
     if p.stance_calf is not None:
@@ -232,6 +259,8 @@ def terms(stride: Stride) -> float:
     if p.planar:
         held = [1, 3, 5, *_joints(stride)[0::3]]
         worst = max(worst, float(np.abs(stride.q[:, held]).max()))
+    if p.swing_profile:
+        worst = max(worst, float(np.max(-swing_clearances(stride), initial=0.0)))
     return worst
 
 

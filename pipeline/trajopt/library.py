@@ -243,7 +243,8 @@ def chains(design: TrajectoryDesign, actuator: ActuatorSettings, ideal: Actuator
     for name in a.gaits:
         base = problem(
             name, "cot", ideal, a.speeds[0],
-            clearance=a.clearance, clearance_share=a.clearance_share, pitch_limit=a.pitch, phase_min=a.phase_min,
+            clearance=a.clearance, clearance_share=a.clearance_share, swing_profile=False, pitch_limit=a.pitch,
+            phase_min=a.phase_min,
             stance_calf=tuple(a.stance_calf), planar=True,
             landing_velocity=(a.landing_horizontal, *a.landing_vertical),
         )  # fmt: skip
@@ -263,6 +264,7 @@ def problem_defaults(g, measure: str, act: ActuatorSettings, speed: float, desig
         smoothing=design.smoothing,
         friction_smoothing=design.friction_smoothing,
         clearance=design.clearance,
+        swing_profile=design.swing_profile,
         phase_min=design.phase_min,
         phase_max=design.phase_max,
         flight_min=design.flight_min,

@@ -13,7 +13,8 @@ the joint friction being the plant's (viscous b v and Coulomb τ_c, smoothed by 
 A foot down touches flat ground (its sphere's centre r above it) and rolls without slipping (its contact
 point's horizontal velocity J_c v is zero); its force lies in the friction cone |f_xy| <= μ f_z.  A foot in
 the air stays above the ground and clears ``clearance`` at the middle node of its swing (or over the
-middle ``clearance_share`` of its nodes).  Every landing is a perfectly plastic impact:
+middle ``clearance_share`` of its nodes; or, with ``swing_profile``, clearance (1 - cos 2 pi x) / 2 at
+every node, x the node's time fraction of the swing).  Every landing is a perfectly plastic impact:
 M(q) (v⁺ - v⁻) = Σ J_c^T Λ over the feet down after it, all of whose contact points stop (J_c v⁺ = 0),
 Λ in the friction cone.  The stride closes on itself shifted by the distance travelled, v̄ Σ T_p, with
 the trunk's lateral position and yaw returning.
@@ -82,6 +83,9 @@ class StrideProblem:
     landing_velocity: tuple[float, float, float] | None = None
     # the trunk's lateral position, yaw and roll and the four hip abduction joints held at zero
     planar: bool = False
+    # every node of a swing clears ``clearance`` (1 - cos 2 pi x) / 2 at the swing's time fraction x: the
+    # step of the gait map's swing law (``controller.swing``) as a floor, in place of the middle nodes alone
+    swing_profile: bool = False
 
     @property
     def phases(self) -> tuple[Phase, ...]:
@@ -93,6 +97,23 @@ class StrideProblem:
         lower = np.array([max(self.phase_min, self.flight_min) if not any(ph.support) else self.phase_min
                           for ph in self.phases])  # fmt: skip
         return lower, min(self.phase_max, self.max_step * (self.nodes - 1))
+
+
+def swing_phases(phases) -> list[list[int]]:
+    """Per leg, the phases of its swing in time order, from its lift-off (across the stride's end where the
+    swing spans it); empty for a leg that never lifts or never lands."""
+    count, out = len(phases), []
+    for leg in range(4):
+        if all(ph.support[leg] for ph in phases) or not any(ph.support[leg] for ph in phases):
+            out.append([])
+            continue
+        k = next(k for k in range(count) if not phases[k].support[leg] and phases[k - 1].support[leg])
+        swing = []
+        while not phases[k % count].support[leg]:
+            swing.append(k % count)
+            k += 1
+        out.append(swing)
+    return out
 
 
 def clearing_nodes(nodes: list, share: float) -> list:
@@ -168,7 +189,8 @@ class Transcription:
         # a planar stride: y, yaw, roll and hip abduction do not move (their accelerations zero throughout, their
         # rates zero after each landing, their values zero at the start; collocation carries the rest)
         held = [1, 3, 5, *(joints[3 * leg] for leg in range(4))] if p.planar else []
-        self.extra: dict[str, list] = {"stance_calf": [], "landing_velocity": [], "planar": []}  # (expr, lo, hi)
+        # the optional terms' rows by name: (expr, lo, hi)
+        self.extra: dict[str, list] = {k: [] for k in ("stance_calf", "landing_velocity", "planar", "swing_profile")}
         energy_terms = []
         for k, phase in enumerate(self.phases):
             Q, V, A = opti.variable(NQ, n), opti.variable(NQ, n), opti.variable(NQ, n)
@@ -244,23 +266,30 @@ class Transcription:
 
     def _swing_clearance(self) -> None:
         """Each foot's swing (its nodes in the air, over phases and across the stride's end) clears
-        ``clearance`` at its middle node."""
+        ``clearance`` at its middle node (or nodes, ``clearance_share``), or with ``swing_profile`` the
+        step profile at every node (``StrideProblem``)."""
         p, n = self.problem, self.problem.nodes
-        count = len(self.phases)
-        for leg in range(4):
-            if all(ph.support[leg] for ph in self.phases) or not any(ph.support[leg] for ph in self.phases):
+        for leg, swing in enumerate(swing_phases(self.phases)):
+            nodes = [(k, i) for k in swing for i in range(n)]
+            if not p.swing_profile:
+                for k, i in clearing_nodes(nodes, p.clearance_share):
+                    self.opti.subject_to(self.model.foot_centres(self.Q[k][:, i])[2, leg] >= FOOT_RADIUS + p.clearance)
                 continue
-            start = next(k for k in range(count) if not self.phases[k].support[leg] and self.phases[k - 1].support[leg])
-            nodes, k = [], start
-            while not self.phases[k % count].support[leg]:
-                nodes += [(k % count, i) for i in range(n)]
-                k += 1
-            for k, i in clearing_nodes(nodes, p.clearance_share):
-                self.opti.subject_to(self.model.foot_centres(self.Q[k][:, i])[2, leg] >= FOOT_RADIUS + p.clearance)
+            # (a phase's first node is the one before's last: each instant once; the lift-off and touchdown
+            # nodes, where the profile is zero, are held above the ground already)
+            total = ca.sum1(ca.vertcat(*(self.T[k] for k in swing)))
+            elapsed = 0
+            for j, k in enumerate(swing):
+                last = n - 1 if j == len(swing) - 1 else n
+                for i in range(1, last):
+                    x = (elapsed + i / (n - 1) * self.T[k]) / total
+                    height = self.model.foot_centres(self.Q[k][:, i])[2, leg] - FOOT_RADIUS
+                    self._extra("swing_profile", height - p.clearance * (1 - ca.cos(2 * np.pi * x)) / 2, 0.0, np.inf)
+                elapsed = elapsed + self.T[k]
 
     def _extra(self, name: str, expr, lower: float, upper: float) -> None:
         """A bounded constraint kept by name, so that a test can evaluate what was imposed."""
-        self.opti.subject_to(self.opti.bounded(lower, expr, upper))
+        self.opti.subject_to(expr >= lower if upper == np.inf else self.opti.bounded(lower, expr, upper))
         self.extra[name].append((expr, lower, upper))
 
     def _boundaries(self, ID, JC, weight) -> None:

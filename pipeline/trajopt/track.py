@@ -50,6 +50,7 @@ from pipeline.study.trajectory import TrackingSettings
 from pipeline.trajopt.model import SymbolicA1
 from pipeline.trajopt.problem import Stride
 from robot.actuator import ActuatorSettings
+from robot.constants import TORQUE_LIMIT
 from robot.model import SceneSettings, build_mujoco_model
 
 
@@ -235,6 +236,11 @@ class Tracker:
             jac = s["leg_jacobian"][leg]
             if abs(np.linalg.det(jac)) > 1e-6:
                 q_des[3 * leg : 3 * leg + 3] += np.linalg.solve(jac, ref.swing[leg] * np.r_[ahead, 0.0])
+        # the torque each joint asks for (the feedforward plus its PD at this state) within the limit less
+        # the margin: the feedforward gives way where the sum would exceed it
+        pd = self.kp * (q_des - s["joint_position"]) + self.kd * (qd_des - s["joint_velocity"])
+        room = TORQUE_LIMIT - self.s.torque_margin
+        tau = np.clip(tau, -room - pd, room - pd)
         return joint_command(tau, q_des, qd_des, self.kp, self.kd)
 
 
