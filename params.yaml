@@ -1,5 +1,5 @@
 # Composed from conf/ by python -m pipeline.study.params; do not edit by hand.
-schema: schema-bc3b52e4dd5a
+schema: schema-934b59fe578d
 speed: 0.5
 robot:
   name: a1_xacro_gazebo
@@ -805,6 +805,7 @@ trajopt:
   cold_guesses:
   - 1.0
   - 1.6
+  cold_every_speed: true
   max_iter: 1500
   tol: 1.0e-06
   check_position: 0.002

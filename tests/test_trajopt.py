@@ -403,6 +403,50 @@ def test_the_programme_imposes_the_swing_profile_the_check_measures():
     assert len(rows) == 4 * (3 * 3 - 1)  # per leg 3 x 3 + 1 instants of its swing, less lift-off and touchdown
 
 
+def _fake_solver(costs: dict):
+    """A stand-in for a chain's ``one``: each solve named by its pass, speed and stride guess or origin,
+    accepted at ``costs[name]`` (0.9 where not named), its folder that name; the calls in order."""
+    from pathlib import Path
+
+    calls = []
+
+    def one(pass_, speed, origin, start, guess):
+        name = f"{pass_}@{speed:g}<{origin}"
+        calls.append((name, start))
+        return (name, {"accepted": True, "exact_cot": costs.get(name, 0.9)}), Path(name)
+
+    return one, calls
+
+
+def test_a_chain_goes_on_from_the_cheapest_stride_of_each_speed():
+    from pipeline.trajopt.library import walk_chain
+
+    costs = {
+        "cold@0.5<cold x1": 0.5, "cold@1<cold x1.6": 0.3, "up@1<cold@0.5<cold x1": 0.6, "up@1.5<cold@1<cold x1.6": 0.4
+    }  # fmt: skip
+    one, calls = _fake_solver(costs)
+    results, folders = walk_chain([0.5, 1.0, 1.5], (1.0, 1.6), True, one, "cot")
+    starts = dict(calls)
+    # up: 1.0 from the cheaper cold try at 0.5; 1.5 from the cold try at 1.0, cheaper than the up pass there
+    assert starts["up@1<cold@0.5<cold x1"] == "cold@0.5<cold x1"
+    assert starts["up@1.5<cold@1<cold x1.6"] == "cold@1<cold x1.6"
+    # down: 1.0 from the cheapest at 1.5, 0.5 from the cheapest at 1.0 (its cold try, 0.3)
+    assert "down@1<up@1.5<cold@1<cold x1.6" in starts
+    assert starts["down@0.5<cold@1<cold x1.6"] == "cold@1<cold x1.6"
+    assert results[("up", 0.5)][0] == "cold@0.5<cold x1" and results[("cold1", 0.5)][0] == "cold@0.5<cold x1.6"
+    assert len(calls) == 3 * 2 + 2 + 2  # two cold tries per speed, two up, two down
+    one, calls = _fake_solver(costs)
+    walk_chain([0.5, 1.0, 1.5], (1.0, 1.6), False, one, "cot")
+    assert [name for name, _ in calls] == [
+        "cold@0.5<cold x1",
+        "cold@0.5<cold x1.6",
+        "up@1<cold@0.5<cold x1",
+        "up@1.5<up@1<cold@0.5<cold x1",
+        "down@1<up@1.5<up@1<cold@0.5<cold x1",
+        "down@0.5<up@1<cold@0.5<cold x1",
+    ]  # without cold tries beyond the slowest speed, the up pass alone carries the chain
+
+
 # -- the library on disk -----------------------------------------------------------------------------------
 def _problem() -> StrideProblem:
     return StrideProblem(Gait(0.9999, 0.5, 0.3, "pronk"), 0.5, nodes=5)

@@ -219,20 +219,21 @@ def test_the_tracker_asks_no_joint_for_more_than_the_limit_less_its_margin():
 
 
 @pytest.mark.integration
-def test_the_bounds_electrical_optimum_tracked_in_mujoco_is_faithful_and_costs_about_the_optimum():
-    """The library's two-flight bound at 0.5 m/s, optimised for the battery's energy (the first guess of
-    the library's second cold try), passes the library's checks; tracked in MuJoCo on the A1's actuator it
-    does the stride's own gait by the faithful test, and its electrical COT lies within a fifth of the
-    trajectory's: the optimum is a stride the plant can run, at about its price."""
+def test_the_trots_electrical_optimum_tracked_in_mujoco_is_faithful_and_costs_about_the_optimum():
+    """The library's trot at 1.5 m/s, optimised for the battery's energy from the library's first cold
+    guess, passes the library's checks; tracked in MuJoCo on the A1's actuator it does the stride's own gait
+    by the faithful test (its feet, its timing, both flights, the torque limit), and its electrical COT lies
+    within a fifth of the trajectory's: the optimum is a stride the plant can run, at about its price."""
     from pipeline.study.trajectory import TrajectoryDesign
     from pipeline.trajopt.library import evaluate, problem_defaults
     from pipeline.trajopt.problem import Transcription
     from pipeline.trajopt.track import track
 
     design = TrajectoryDesign()
-    g = design.sequences["bound"]
+    g = design.sequences["trot"]
     problem = replace(
-        problem_defaults(g, "cot_electrical", ActuatorSettings(), 0.5, design), stride_guess=g.stride_guess * 1.6
+        problem_defaults(g, "cot_electrical", ActuatorSettings(), 1.5, design),
+        stride_guess=g.stride_guess * design.cold_guesses[0],
     )
     tr = Transcription(problem)
     tr.guess()

@@ -109,8 +109,9 @@ class TrajectoryDesign:
     """The energy-optimal stride of every gait of ``gaits`` at every speed of ``speeds``, for every
     measure of ``measures``, on the study's actuator (``actuator`` in params.yaml; pipeline/trajopt/
     problem.py says what is modelled).  Each gait's strides are solved in a chain: from the slowest speed
-    up, each warm-started from the one below (the slowest from ``cold_guesses``), then down again, each
-    from the cheaper stride above; a speed's stride is the cheaper converged one of the two passes."""
+    up, each warm-started from the cheapest stride below (the slowest, and with ``cold_every_speed`` every
+    speed, also from ``cold_guesses``), then down again, each from the cheapest stride above; a speed's
+    stride is the cheapest accepted one of all its solves."""
 
     speeds: tuple[number(gt=0.0, le=5.0, unit="m/s"), ...] = (
         0.25, 0.5, 0.75, 1.0, 1.25, 1.5, 1.75, 2.0, 2.25, 2.5, 2.75, 3.0,
@@ -144,6 +145,9 @@ class TrajectoryDesign:
     pitch_limit: number(gt=0.0, le=1.5, unit="rad") = 0.6  # |trunk pitch| and |roll|, and |yaw|
     # the stride guesses of the chain's first, cold solve, as fractions of the gait's ``stride_guess``
     cold_guesses: tuple[number(gt=0.0, le=10.0), ...] = (1.0, 1.6)
+    # true: the cold guesses at every speed too, and the chain goes on from the cheapest stride of each
+    # speed (the warm starts alone can keep a chain in a poor local optimum)
+    cold_every_speed: bool = True
     max_iter: integer(ge=10, le=100000) = 1500
     tol: number(gt=0.0, le=1.0) = 1e-6
     # A stride is accepted when IPOPT converged and Pinocchio's independent integration of each phase

@@ -279,13 +279,55 @@ def _best(metas: list[tuple[Stride, dict]], measure: str) -> tuple[Stride, dict]
     return min(ok, key=lambda sm: sm[1][f"exact_{measure}"]) if ok else None
 
 
+def walk_chain(speeds, cold_guesses, cold_every_speed: bool, one, measure: str) -> tuple[dict, dict]:
+    """The order of a chain's solves and where each starts, ``one(pass, speed, origin, start, guess)``
+    solving one (a (stride, meta) or None where it is not solved, and its folder).  Up the speeds: the cold
+    guesses at the slowest (and at every speed with ``cold_every_speed``), each further speed from the
+    cheapest accepted stride below; then down, each speed from the cheapest accepted stride above.
+    Returns the solves and their folders by (pass, speed): "up" (at the slowest, the cheaper cold try),
+    "cold<j>" (the other cold tries), "down"."""
+    results: dict[tuple[str, float], tuple[Stride, dict] | None] = {}
+    folders: dict[tuple[str, float], Path] = {}
+
+    def cheapest(speed: float, passes) -> tuple[str, float] | None:
+        keys = [k for k in results if k[1] == speed and k[0] in passes]
+        best = _best([results[k] for k in keys], measure)
+        return next(k for k in keys if results[k] is best) if best is not None else None
+
+    below: tuple[str, float] | None = None
+    for i, speed in enumerate(speeds):
+        first = i == 0 or below is None
+        tries = []
+        if first or cold_every_speed:
+            tries = [one("cold", speed, f"cold x{guess:g}", None, guess) for guess in cold_guesses]
+        if first:
+            pick = _best([t[0] for t in tries], measure)
+            sm, folder = (pick, next(f for s, f in tries if s is pick)) if pick else tries[0]
+        else:
+            sm, folder = one("up", speed, folders[below].name, results[below][0], None)
+            if sm is None:  # collecting, and this speed is not solved yet: neither are those above it
+                break
+        for j, (other, where_) in enumerate(tries):  # the other cold tries, in the table too
+            if other is not sm:
+                results[(f"cold{j}", speed)], folders[(f"cold{j}", speed)] = other, where_
+        results[("up", speed)], folders[("up", speed)] = sm, folder
+        below = cheapest(speed, {"up", *(f"cold{j}" for j in range(len(tries)))}) or below
+    for i in range(len(speeds) - 2, -1, -1):
+        speed, above = speeds[i], speeds[i + 1]
+        origin = cheapest(above, {"up", "down", *(f"cold{j}" for j in range(len(cold_guesses)))})
+        if origin is None:
+            continue
+        sm, folder = one("down", speed, folders[origin].name, results[origin][0], None)
+        results[("down", speed)], folders[("down", speed)] = sm, folder
+    return results, folders
+
+
 def solve_chain(chain: Chain, design: TrajectoryDesign, out: Path, log=print, collect: bool = False) -> list[dict]:
     """Solve (or read back) one chain: the up pass, the down pass; per speed the meta of both passes.
     ``collect``: solve nothing, only read back what has been solved (a solve missing, and those that
     would start from it, are left out)."""
     where = out / chain.measure / chain.plant / chain.gait
     tr: Transcription | None = None
-    results: dict[tuple[str, float], tuple[Stride, dict] | None] = {}
 
     def one(pass_: str, speed: float, origin_name: str, start: Stride | None, guess: float | None):
         nonlocal tr
@@ -319,40 +361,7 @@ def solve_chain(chain: Chain, design: TrajectoryDesign, out: Path, log=print, co
         )
         return (stride, meta), folder
 
-    # up: the slowest speed from each cold guess, each further speed from the one below
-    folders: dict[tuple[str, float], Path] = {}
-    below: tuple[Stride, dict] | None = None
-    below_name = ""
-    for i, speed in enumerate(chain.speeds):
-        if i == 0 or below is None:
-            tries = []
-            for guess in design.cold_guesses:
-                sm, folder = one("cold", speed, f"cold x{guess:g}", None, guess)
-                tries.append((sm, folder))
-            pick = _best([t[0] for t in tries], chain.measure)
-            sm, folder = (pick, next(f for s, f in tries if s is pick)) if pick else tries[0]
-            for j, (other, where_) in enumerate(tries):  # the other cold tries, in the table too
-                if other is not sm:
-                    results[(f"cold{j}", speed)] = other
-                    folders[(f"cold{j}", speed)] = where_
-        else:
-            sm, folder = one("up", speed, below_name, below[0], None)
-            if sm is None:  # collecting, and this speed is not solved yet: neither are those above it
-                break
-        results[("up", speed)] = sm
-        folders[("up", speed)] = folder
-        if sm is not None and sm[1]["accepted"]:
-            below, below_name = sm, folder.name
-    # down: each speed from the cheaper accepted stride above
-    for i in range(len(chain.speeds) - 2, -1, -1):
-        speed, above = chain.speeds[i], chain.speeds[i + 1]
-        start = _best([results.get(("up", above)), results.get(("down", above))], chain.measure)
-        if start is None:
-            continue
-        origin = folders[("down", above)] if results.get(("down", above)) is start else folders[("up", above)]
-        sm, folder = one("down", speed, origin.name, start[0], None)
-        results[("down", speed)] = sm
-        folders[("down", speed)] = folder
+    results, folders = walk_chain(chain.speeds, design.cold_guesses, design.cold_every_speed, one, chain.measure)
     rows = []
     for (pass_, speed), sm in sorted(results.items(), key=lambda kv: (kv[0][1], kv[0][0])):
         if sm is None:
