@@ -1,5 +1,5 @@
-# Composed from conf/ by python -m pipeline.study.params with the overrides trajopt.speeds=[0.5,1.5,2.5] trajopt.gaits=[bound,trot] trajopt.measures=[cot_electrical] trajopt.smoothing_gaits=[] trajopt.anchor_gaits=[]; do not edit by hand.
-schema: schema-a8705ec493f6
+# Composed from conf/ by python -m pipeline.study.params with the overrides trajopt.speeds=[0.5,1.5,2.5] trajopt.gaits=[bound,trot] trajopt.measures=[cot_electrical] trajopt.smoothing_gaits=[] trajopt.anchor.gaits=[] trajopt.tracking.gaits=[bound,trot]; do not edit by hand.
+schema: schema-934b59fe578d
 speed: 0.5
 robot:
   name: a1_xacro_gazebo
@@ -571,6 +571,9 @@ gait_map:
   - walk
   trials_per_parameter: 15
   seed: 0
+  screen_strides: null
+  prune: true
+  prune_every: 3
   measure: cot_electrical
   plant: realistic
   other_plant: true
@@ -596,9 +599,16 @@ gait_map:
   - 2.5
   slice_points: 5
   workers: 2
-  check_speed: 2.5
-  check_seeds: 5
+  check_gaits:
+  - bound
+  - trot
+  check_speeds:
+  - 0.5
+  - 2.5
+  check_points: 1000
+  check_seeds: 3
   check_budget: 120
+  check_every: 10
   top_ramp_from: 3.0
   top_ramp_gait:
     duty_factor: 0.2
@@ -730,6 +740,22 @@ trajopt:
         pattern: pace
         lead: 0.0
       stride_guess: 0.3
+    trot_no_flight:
+      gait:
+        duty_factor: 0.6
+        phase_shift: 0.5
+        stride_duration: 0.3
+        pattern: trot
+        lead: 0.0
+      stride_guess: 0.3
+    pace_no_flight:
+      gait:
+        duty_factor: 0.6
+        phase_shift: 0.5
+        stride_duration: 0.3
+        pattern: pace
+        lead: 0.0
+      stride_guess: 0.3
     gallop:
       gait:
         duty_factor: 0.3
@@ -753,13 +779,16 @@ trajopt:
   smoothing: 0.1
   friction_smoothing: 0.1
   clearance: 0.03
+  swing_profile: true
   phase_min: 0.01
   phase_max: 0.6
+  flight_min: 0.0
   max_step: 0.02
   pitch_limit: 0.6
   cold_guesses:
   - 1.0
   - 1.6
+  cold_every_speed: true
   max_iter: 1500
   tol: 1.0e-06
   check_position: 0.002
@@ -770,12 +799,24 @@ trajopt:
   smoothing_speeds:
   - 1.5
   smoothing_factor: 10.0
-  anchor_gaits: []
-  anchor_speeds:
-  - 0.5
-  - 1.5
-  - 2.5
-  anchor_pitch: 0.0873
+  anchor:
+    gaits: []
+    speeds:
+    - 0.5
+    - 1.5
+    - 2.5
+    pitch: 0.0873
+    phase_min: 0.05
+    clearance: 0.03
+    clearance_share: 0.5
+    stance_calf:
+    - -1.9199
+    - -1.2217
+    landing_horizontal: 0.1
+    landing_vertical:
+    - -2.0
+    - -0.01
+  check_terms: 0.001
   workers: 2
   tracking:
     gaits:
@@ -791,13 +832,13 @@ trajopt:
     kp_position:
     - 0.0
     - 400.0
-    - 1500.0
+    - 3000.0
     kd_position:
     - 150.0
     - 100.0
-    - 100.0
-    kp_attitude:
     - 300.0
+    kp_attitude:
+    - 1000.0
     - 1200.0
     - 100.0
     kd_attitude:
@@ -807,6 +848,7 @@ trajopt:
     regularisation: 0.001
     foot_placement: 0.3
     lateral_placement: 0.5
+    torque_margin: 0.5
     settle_strides: 10
     record_strides: 30
 run:
