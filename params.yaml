@@ -1,5 +1,5 @@
 # Composed from conf/ by python -m pipeline.study.params; do not edit by hand.
-schema: schema-934b59fe578d
+schema: schema-fff66e5f22d1
 speed: 0.5
 robot:
   name: a1_xacro_gazebo
@@ -802,6 +802,8 @@ trajopt:
   flight_min: 0.0
   max_step: 0.02
   pitch_limit: 0.6
+  trunk_margin: 0.02
+  body_clearance: 0.005
   cold_guesses:
   - 1.0
   - 1.6
@@ -838,6 +840,7 @@ trajopt:
     landing_vertical:
     - -2.0
     - -0.01
+    trunk_min: 0.08
   check_terms: 0.001
   workers: 2
   tracking:

@@ -11,6 +11,7 @@ import numpy as np
 import pandas as pd
 import pinocchio as pin
 import pytest
+from casadi import evalf as ca_evalf
 
 from controller.gait import Gait
 from pipeline.study.trajectory import TrajectoryDesign
@@ -323,6 +324,89 @@ def test_the_programme_imposes_the_terms_the_check_measures():
     np.testing.assert_allclose(values("landing_velocity"), check.landing_velocities(stride).ravel(), atol=1e-9)
     np.testing.assert_allclose(values("stance_calf"), check.stance_calves(stride), atol=1e-12)
     assert {(lo, hi) for _, lo, hi in tr.extra["stance_calf"]} == {(-1.9, -1.2)}
+
+
+def test_the_trunk_floor_is_checked_and_imposed_at_every_node():
+    """The check measures how far the trunk origin dips below ``trunk_min``; the programme's bound rows on
+    the trunk's height are the nodes' heights, bounded below by ``trunk_min``."""
+    from pipeline.trajopt.problem import Transcription
+
+    problem = StrideProblem(Gait(0.4, 0.5, 0.3, "pronk"), 0.5, nodes=3, trunk_min=0.1234)
+    stride = _landing_stride(problem)
+    heights = 0.2 + 0.001 * np.arange(len(stride.q))
+    stride.q[:, 2] = heights
+    assert check.terms(stride) == 0.0
+    stride.q[3, 2] = 0.1
+    assert check.terms(stride) == pytest.approx(0.0234)
+    stride.q[3, 2] = heights[3]
+    tr = Transcription(problem)
+    tr.warm(stride)
+    lbg = np.array(ca_evalf(tr.opti.lbg)).ravel()
+    g = np.array(tr.opti.debug.value(tr.opti.g, tr.opti.initial())).ravel()
+    rows = np.isclose(lbg, 0.1234, rtol=0.0, atol=1e-12)
+    np.testing.assert_allclose(np.sort(g[rows]), heights, atol=1e-12)
+
+
+def test_the_bodies_clearance_against_hand_values_and_the_symbolic_model(a1):
+    """At the stand pose the trunk box reaches 0.057 m below its origin and the hip cylinders (axes along
+    y) their radii below the hip; pitched by θ the box's lowest corner is 0.1335 sin θ + 0.057 cos θ below.
+    The programme's smooth lowest points (``SymbolicA1.body_lowest``) lie at most 0.1 mm below coal's
+    distances, never above them, at random states."""
+    from pipeline.trajopt.model import body_geometries
+
+    problem = StrideProblem(Gait(0.4, 0.5, 0.3, "pronk"), 0.5, nodes=3)
+    stride = _landing_stride(problem)
+    z = stand_trunk_height()
+    kinds = [(shape, size) for _, _, shape, size in body_geometries(a1.model)]
+    assert len(kinds) == 17 and kinds[0] == ("box", (0.1335, 0.097, 0.057))
+    measured = check.body_clearances(stride)
+    assert measured.shape == (len(stride.q), 17)
+    np.testing.assert_allclose(measured[:, 0], z - 0.057, atol=1e-9)
+    hips = [col for col, (shape, _) in enumerate(kinds) if shape == "cylinder"]
+    assert len(hips) == 8
+    np.testing.assert_allclose(measured[0, hips], z - np.array([kinds[c][1][0] for c in hips]), atol=1e-9)
+    theta = 0.3
+    stride.q[:, 4] = theta
+    np.testing.assert_allclose(
+        check.body_clearances(stride)[:, 0], z - 0.1335 * np.sin(theta) - 0.057 * np.cos(theta), atol=1e-9
+    )
+    for q, _, _ in _states(np.random.default_rng(3), count=6):
+        stride.q[:] = q
+        exact = check.body_clearances(stride)[0]
+        smooth = np.array(a1.body_lowest(q)).ravel()
+        assert np.all(smooth <= exact + 1e-9) and np.all(exact - smooth <= 1e-4)
+
+
+def test_the_programme_imposes_the_bodies_clearance_the_check_measures():
+    from pipeline.trajopt.problem import Transcription
+
+    problem = StrideProblem(Gait(0.4, 0.5, 0.3, "pronk"), 0.5, nodes=3, trunk_min=0.0, body_clearance=0.005)
+    stride = _landing_stride(problem)
+    assert check.terms(stride) == 0.0  # standing: every body clears 5 mm
+    stride.q[2, 2] = 0.05  # one node's trunk 5 cm high: its box 7 mm into the ground, its legs deeper
+    lowest = check.body_clearances(stride)
+    assert lowest[2, 0] == pytest.approx(0.05 - 0.057) and lowest[2].min() < -0.1
+    assert np.all(np.delete(lowest, 2, axis=0) > 0.005)  # the other nodes still clear
+    assert check.terms(stride) == pytest.approx(0.005 - lowest[2].min())
+    tr = Transcription(problem)
+    tr.warm(stride)
+    initial = tr.opti.initial()
+    rows = np.array([np.array(tr.opti.debug.value(expr, initial)).ravel() for expr, _, _ in tr.extra["body_clearance"]])
+    assert {lo for _, lo, _ in tr.extra["body_clearance"]} == {0.005}
+    # one row set per node of each phase (a phase's first node is the one before's last)
+    np.testing.assert_allclose(rows, lowest, atol=1e-4)
+
+
+def test_the_librarys_strides_keep_the_trunk_above_the_fall_height():
+    from pipeline.trajopt.library import chains
+
+    design = TrajectoryDesign()
+    every = chains(design, ActuatorSettings(), ActuatorSettings(), 0.15)
+    for chain in every:
+        expected = design.anchor.trunk_min if chain.plant == "anchor" else 0.15 + design.trunk_margin
+        assert chain.base.trunk_min == pytest.approx(expected), chain
+        assert chain.base.body_clearance == (None if chain.plant == "anchor" else design.body_clearance)
+    assert {c.plant for c in every} == {"realistic", "anchor"}
 
 
 def test_each_legs_swing_is_its_phases_from_lift_off_in_time_order():

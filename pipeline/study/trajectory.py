@@ -97,6 +97,8 @@ class AnchorModel:
     # a landing foot's centre at the node before touchdown: |horizontal velocity| at most, vertical within
     landing_horizontal: number(ge=0.0, le=10.0, unit="m/s") = 0.1
     landing_vertical: Range = (-2.0, -0.01)
+    # m: the trunk origin's lowest height, the programme's floor alone (the anchor's library has no fall test)
+    trunk_min: number(ge=0.0, le=0.5, unit="m") = 0.08
 
     def __post_init__(self) -> None:
         for name, (lower, upper) in (("stance_calf", self.stance_calf), ("landing_vertical", self.landing_vertical)):
@@ -143,6 +145,12 @@ class TrajectoryDesign:
     # the dynamics at the nodes only, and wider intervals let a stride cheat between them
     max_step: number(gt=0.0, le=0.2, unit="s") = 0.02
     pitch_limit: number(gt=0.0, le=1.5, unit="rad") = 0.6  # |trunk pitch| and |roll|, and |yaw|
+    # m: the trunk origin kept this far above the study's fall height (``protocol.failure.min_height``) at
+    # every node, so that a solved stride is not a fall by the test its tracking is judged by
+    trunk_margin: number(ge=0.0, le=0.3, unit="m") = 0.02
+    # m: every collision body but the feet (trunk, hips, thighs, calves) this far above the ground at every
+    # node; the fall test fails a run on any of them touching it
+    body_clearance: number(ge=0.0, le=0.1, unit="m") = 0.005
     # the stride guesses of the chain's first, cold solve, as fractions of the gait's ``stride_guess``
     cold_guesses: tuple[number(gt=0.0, le=10.0), ...] = (1.0, 1.6)
     # true: the cold guesses at every speed too, and the chain goes on from the cheapest stride of each

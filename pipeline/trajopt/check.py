@@ -11,7 +11,8 @@
 * ``contacts``: every ground force and impulse inside the friction cone and pushing;
 * ``closure``: the stride's end is its start shifted by the distance travelled;
 * ``terms``: the problem's optional terms (a stance foot's calf range, a landing foot's velocity, a planar
-  stride) measured on the nodes with Pinocchio's kinematics;
+  stride, the swing's step profile, the trunk's floor) measured on the nodes with Pinocchio's kinematics,
+  and the bodies' clearance of the ground with coal's (hpp-fcl's successor) distances;
 * ``exact_cot``: the stride's exact COT (no smoothing) under every measure.
 Frames: world, z up; SI units.
 """
@@ -20,11 +21,12 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import coal
 import numpy as np
 import pinocchio as pin
 
 from pipeline.trajopt import energy
-from pipeline.trajopt.model import NQ, pinocchio_model
+from pipeline.trajopt.model import NQ, collision_model, pinocchio_model
 from pipeline.trajopt.problem import Stride, swing_phases
 from pipeline.trajopt.schedule import touchdowns
 from robot.constants import FOOT_NAMES, FOOT_RADIUS, GRAVITY
@@ -241,12 +243,32 @@ def swing_clearances(stride: Stride) -> np.ndarray:
     return np.array(out)
 
 
+def body_clearances(stride: Stride) -> np.ndarray:
+    """Per node (rows) and per collision geometry but the feet (columns, ``model.body_geometries``' order):
+    its signed distance to the ground, m: coal's (hpp-fcl's successor) distance to the half-space z <= 0
+    at Pinocchio's geometry placements, negative where it is in the ground."""
+    m = pinocchio_model(stride.problem.actuator.armature)
+    geometry = collision_model(m)
+    objects = [o for o in geometry.geometryObjects if type(o.geometry).__name__ != "Sphere"]
+    d, gd = m.createData(), geometry.createData()
+    ground, at_origin = coal.Halfspace(np.array([0.0, 0.0, 1.0]), 0.0), coal.Transform3s()
+    out = np.empty((len(stride.q), len(objects)))
+    for row, q in enumerate(stride.q):
+        pin.updateGeometryPlacements(m, d, geometry, gd, q)
+        for col, obj in enumerate(objects):
+            place = gd.oMg[geometry.getGeometryId(obj.name)]
+            pose = coal.Transform3s(place.rotation, place.translation)
+            request, result = coal.DistanceRequest(), coal.DistanceResult()
+            out[row, col] = coal.distance(obj.geometry, pose, ground, at_origin, request, result)
+    return out
+
+
 def terms(stride: Stride) -> float:
     """The worst violation of the problem's optional terms (rad or m/s; 0 where they hold or none is set):
-    ``stance_calf``, ``landing_velocity``, ``planar`` (lateral position, yaw, roll, hip abduction) and
-    ``swing_profile`` (m)."""
+    ``stance_calf``, ``landing_velocity``, ``planar`` (lateral position, yaw, roll, hip abduction),
+    ``swing_profile`` (m), ``body_clearance`` (m) and the trunk origin's floor ``trunk_min`` (m)."""
     p = stride.problem
-    worst = 0.0
+    worst = max(0.0, float(p.trunk_min - stride.q[:, 2].min()))
     if p.stance_calf is not None:
         lower, upper = p.stance_calf
         calf = stance_calves(stride)
@@ -261,6 +283,8 @@ def terms(stride: Stride) -> float:
         worst = max(worst, float(np.abs(stride.q[:, held]).max()))
     if p.swing_profile:
         worst = max(worst, float(np.max(-swing_clearances(stride), initial=0.0)))
+    if p.body_clearance is not None:
+        worst = max(worst, float(p.body_clearance - body_clearances(stride).min()))
     return worst
 
 

@@ -119,7 +119,8 @@ def evaluate(stride: Stride, design: TrajectoryDesign) -> dict:
     if impact > 1e-3:
         reasons.append(f"a landing's momentum is off by {impact:.2g} N s")
     if extra > design.check_terms:
-        reasons.append(f"the model's terms (stance calf, landing velocity, planar) violated by {extra:.2g}")
+        terms = "stance calf, landing velocity, planar, swing profile, trunk floor, body clearance"
+        reasons.append(f"the model's terms ({terms}) violated by {extra:.2g}")
     out = {
         "accepted": not reasons,
         "reason": "; ".join(reasons),
@@ -227,8 +228,13 @@ class Chain:
     base: StrideProblem  # at the first speed
 
 
-def chains(design: TrajectoryDesign, actuator: ActuatorSettings, ideal: ActuatorSettings) -> list[Chain]:
-    """Every chain of the library, the anchor's model and the smoothing check, longest first."""
+def chains(
+    design: TrajectoryDesign, actuator: ActuatorSettings, ideal: ActuatorSettings, failure_height: float
+) -> list[Chain]:
+    """Every chain of the library, the anchor's model and the smoothing check, longest first.
+    ``failure_height`` (m) is the study's fall test's trunk height (``protocol.failure.min_height``): the
+    library's strides keep the trunk ``design.trunk_margin`` above it, so that none is a fall by that test."""
+    trunk_min = failure_height + design.trunk_margin
 
     def problem(name: str, measure: str, act: ActuatorSettings, speed: float, **changes) -> StrideProblem:
         return replace(problem_defaults(design.sequences[name], measure, act, speed, design), **changes)
@@ -236,14 +242,16 @@ def chains(design: TrajectoryDesign, actuator: ActuatorSettings, ideal: Actuator
     out = []
     for measure in design.measures:
         for name in design.gaits:
-            out.append(
-                Chain(name, measure, "realistic", design.speeds, problem(name, measure, actuator, design.speeds[0]))
+            base = problem(
+                name, measure, actuator, design.speeds[0], trunk_min=trunk_min, body_clearance=design.body_clearance
             )
+            out.append(Chain(name, measure, "realistic", design.speeds, base))
     a = design.anchor
     for name in a.gaits:
         base = problem(
             name, "cot", ideal, a.speeds[0],
             clearance=a.clearance, clearance_share=a.clearance_share, swing_profile=False, pitch_limit=a.pitch,
+            trunk_min=a.trunk_min,
             phase_min=a.phase_min,
             stance_calf=tuple(a.stance_calf), planar=True,
             landing_velocity=(a.landing_horizontal, *a.landing_vertical),

@@ -51,6 +51,33 @@ def pinocchio_model(armature: float = 0.0) -> pin.Model:
     return model
 
 
+_BODY_EPS = 1e-4  # m: the smoothing of ``SymbolicA1.body_lowest``
+
+
+def collision_model(model: pin.Model) -> pin.GeometryModel:
+    """The collision geometries of ``robot/a1.urdf`` on ``model`` (Pinocchio's, with coal's shapes)."""
+    return pin.buildGeomFromUrdfString(model, load_description(), pin.COLLISION)
+
+
+def body_geometries(model: pin.Model) -> list[tuple[int, pin.SE3, str, tuple[float, ...]]]:
+    """Every collision geometry but the feet's spheres: (parent joint, placement in the joint's frame,
+    "box" with its half-sides or "cylinder" with (radius, half-length) about its z axis).  The simulation's
+    fall test counts any of these touching the ground (``controller.protocol``)."""
+    out = []
+    for obj in collision_model(model).geometryObjects:
+        shape = type(obj.geometry).__name__
+        if shape == "Sphere":
+            continue  # a foot
+        if shape == "Box":
+            out.append((obj.parentJoint, obj.placement, "box", tuple(float(h) for h in obj.geometry.halfSide)))
+        elif shape == "Cylinder":
+            size = (float(obj.geometry.radius), float(obj.geometry.halfLength))
+            out.append((obj.parentJoint, obj.placement, "cylinder", size))
+        else:
+            raise ValueError(f"robot/a1.urdf: collision {obj.name} is a {shape}, neither a box nor a cylinder")
+    return out
+
+
 def _rot(axis: int, angle) -> ca.SX:
     c, s = ca.cos(angle), ca.sin(angle)
     if axis == 0:
@@ -187,6 +214,27 @@ class SymbolicA1:
             # v_point = v_centre + ω × (−r e_z) = v_centre + r e_z × ω
             rows.append(ca.jacobian(centre, q) - _skew(offset) @ jw)
         return ca.Function("contact_jacobians", [q], [ca.vertcat(*rows)], ["q"], ["J"])
+
+    @cached_property
+    def body_lowest(self) -> ca.Function:
+        """The lowest point (world z, m) of every collision geometry of ``robot/a1.urdf`` but the feet, in
+        the order of ``body_geometries``: a box of half-sides h at centre c and rotation R reaches down to
+        c_z - Σ_i h_i |R_zi|, a cylinder of radius r and half-length l about its axis a (world) to
+        c_z - r sqrt(1 - a_z²) - l |a_z|.  |x| is sqrt(x² + ε²) and sqrt(y) is sqrt(y + ε²), ε = 1e-4, so
+        that the rows are smooth: the value is at most 0.1 mm below the exact one, never above it."""
+        t = self._tree
+        eps2 = _BODY_EPS**2
+        out = []
+        for joint, placement, shape, size in body_geometries(self.model):
+            rot = t["rot"][joint] @ ca.DM(placement.rotation)
+            centre = t["pos"][joint] + t["rot"][joint] @ ca.DM(placement.translation)
+            if shape == "box":
+                reach = sum(size[i] * ca.sqrt(rot[2, i] ** 2 + eps2) for i in range(3))
+            else:
+                radius, half = size
+                reach = radius * ca.sqrt(1 - rot[2, 2] ** 2 + eps2) + half * ca.sqrt(rot[2, 2] ** 2 + eps2)
+            out.append(centre[2] - reach)
+        return ca.Function("body_lowest", [t["q"]], [ca.vertcat(*out)], ["q"], ["z"])
 
     def check_mass(self) -> None:
         """The model is the study's: its mass is ``robot.constants.TOTAL_MASS``."""

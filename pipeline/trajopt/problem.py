@@ -74,6 +74,10 @@ class StrideProblem:
     max_step: float = 0.02
     stride_guess: float = 0.3  # s: the first guess's stride, split as the nominal gait splits it
     pitch_limit: float = 0.6  # rad: |yaw|, |pitch|, |roll| of the trunk at most
+    trunk_min: float = 0.08  # m: the trunk origin's lowest height above the ground at every node
+    # m: every collision geometry but the feet at least this far above the ground at every node
+    # (``SymbolicA1.body_lowest``); None: only the feet kept off the ground
+    body_clearance: float | None = None
     # the share of each swing's nodes, centred on its middle one, that clear ``clearance`` (0: the middle alone)
     clearance_share: float = 0.0
     # rad: the calf joint of every foot down held within (lower, upper); None: the joint's range alone
@@ -184,13 +188,15 @@ class Transcription:
         lower = np.full(NQ, -np.inf)
         upper = np.full(NQ, np.inf)
         lower[joints], upper[joints] = JOINT_LOWER, JOINT_UPPER
-        lower[2], upper[2] = 0.08, 0.6  # trunk height, m
+        lower[2], upper[2] = p.trunk_min, 0.6  # trunk origin's height, m
         lower[3:6], upper[3:6] = -p.pitch_limit, p.pitch_limit  # yaw, pitch, roll, rad
         # a planar stride: y, yaw, roll and hip abduction do not move (their accelerations zero throughout, their
         # rates zero after each landing, their values zero at the start; collocation carries the rest)
         held = [1, 3, 5, *(joints[3 * leg] for leg in range(4))] if p.planar else []
         # the optional terms' rows by name: (expr, lo, hi)
-        self.extra: dict[str, list] = {k: [] for k in ("stance_calf", "landing_velocity", "planar", "swing_profile")}
+        self.extra: dict[str, list] = {
+            k: [] for k in ("stance_calf", "landing_velocity", "planar", "swing_profile", "body_clearance")
+        }
         energy_terms = []
         for k, phase in enumerate(self.phases):
             Q, V, A = opti.variable(NQ, n), opti.variable(NQ, n), opti.variable(NQ, n)
@@ -236,6 +242,8 @@ class Transcription:
                     if i == 0 and landing:
                         self._extra("planar", v[held], 0.0, 0.0)
                 opti.subject_to(opti.bounded(lower, q, upper))
+                if p.body_clearance is not None:
+                    self._extra("body_clearance", self.model.body_lowest(q), p.body_clearance, np.inf)
                 opti.subject_to(opti.bounded(-VELOCITY_LIMIT, qd, VELOCITY_LIMIT))
                 opti.subject_to(opti.bounded(-TORQUE_LIMIT, u, TORQUE_LIMIT))
                 if act.voltage_limit:

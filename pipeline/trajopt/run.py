@@ -43,7 +43,7 @@ def _work(chain: Chain, design, out: str, collect: bool = False) -> list[dict]:
 def build_library(study, out: Path, collect: bool = False) -> Library:
     """The whole library into ``out``; ``collect``: solve nothing, tabulate what has been solved."""
     design = study.trajopt
-    todo = chains(design, study.actuator, study.ideal_plant.actuator)
+    todo = chains(design, study.actuator, study.ideal_plant.actuator, study.protocol.failure.min_height)
     out.mkdir(parents=True, exist_ok=True)
     started = time.perf_counter()
     rows: list[dict] = []
@@ -100,7 +100,7 @@ def smoothing_check(
                 continue
             row = kept.iloc[0]
             chain = next(
-                c for c in chains(design, study.actuator, study.ideal_plant.actuator)
+                c for c in chains(design, study.actuator, study.ideal_plant.actuator, study.protocol.failure.min_height)
                 if c.gait == gait and c.measure == "cot" and c.plant == "realistic"
             )  # fmt: skip
             base = replace(chain.base, speed=speed)

@@ -423,8 +423,8 @@ def track_library(study, library: pd.DataFrame, out: Path, log=print) -> pd.Data
 
     design, settings = study.trajopt, study.trajopt.tracking
     scene = study.scene if study.scene.name == "flat" else SceneSettings(contact=study.scene.contact)
-    by_gait = {c.gait: c for c in chains(design, study.actuator, study.ideal_plant.actuator)
-               if c.measure == settings.measure and c.plant == "realistic"}  # fmt: skip
+    every = chains(design, study.actuator, study.ideal_plant.actuator, study.protocol.failure.min_height)
+    by_gait = {c.gait: c for c in every if c.measure == settings.measure and c.plant == "realistic"}
     rows = []
     for gait in settings.gaits:
         for speed in settings.speeds:
