@@ -792,15 +792,15 @@ trajopt:
   - cot
   - cot_electrical
   friction: 0.6
-  nodes: 8
+  nodes: 10
   smoothing: 0.1
   friction_smoothing: 0.1
   clearance: 0.03
   swing_profile: true
   phase_min: 0.01
   phase_max: 0.6
-  flight_min: 0.0
-  max_step: 0.02
+  flight_min: 0.025
+  max_step: 0.016
   pitch_limit: 0.6
   trunk_margin: 0.02
   body_clearance: 0.005

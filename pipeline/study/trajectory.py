@@ -125,7 +125,9 @@ class TrajectoryDesign:
     sequences: dict[str, TrajectoryGait] = field(default_factory=_gaits)
     measures: tuple[Measure, ...] = ("cot", "cot_electrical")
     friction: number(gt=0.0, le=2.0) = 0.6  # the ground's (the simulation's foot friction, robot.model)
-    nodes: integer(ge=3, le=40) = 8  # per phase
+    # per phase: 8 nodes 20 ms apart left the bound at 0.5 m/s 0.05-0.06 rad off its integration
+    # (docs/trajectory_optimum.md)
+    nodes: integer(ge=3, le=40) = 10
     # W: |x| is optimised as sqrt(x^2 + e^2) - e and max(x, 0) as (x + sqrt(x^2 + e^2)) / 2
     smoothing: number(gt=0.0, le=100.0, unit="W") = 0.1
     friction_smoothing: number(gt=0.0, le=10.0, unit="rad/s") = 0.1  # the Coulomb friction's sign
@@ -138,12 +140,11 @@ class TrajectoryDesign:
     phase_max: number(gt=0.0, le=2.0, unit="s") = 0.6
     # a flight's shortest duration where longer than ``phase_min``.  The faithful test merges a foot's
     # lift-offs shorter than 10 ms into its stance (pipeline/analysis/gait.py, ``chatter_gap``), so a
-    # tracked stride's flights at 10 ms are ones it may not see; 20 ms, though, left the bound at 0.5 m/s
-    # unconverged after 1,500 iterations with both flights on that floor (docs/trajectory_optimum.md)
-    flight_min: number(ge=0.0, le=1.0, unit="s") = 0.0
+    # tracked stride's flights at 10 ms are ones it may not see (docs/trajectory_optimum.md)
+    flight_min: number(ge=0.0, le=1.0, unit="s") = 0.025
     # the longest interval between two nodes (a phase lasts at most this x (nodes - 1)): collocation holds
     # the dynamics at the nodes only, and wider intervals let a stride cheat between them
-    max_step: number(gt=0.0, le=0.2, unit="s") = 0.02
+    max_step: number(gt=0.0, le=0.2, unit="s") = 0.016
     pitch_limit: number(gt=0.0, le=1.5, unit="rad") = 0.6  # |trunk pitch| and |roll|, and |yaw|
     # m: the trunk origin kept this far above the study's fall height (``protocol.failure.min_height``) at
     # every node, so that a solved stride is not a fall by the test its tracking is judged by
