@@ -868,7 +868,7 @@ trajopt:
     - 1200.0
     - 100.0
     kd_attitude:
-    - 15.0
+    - 40.0
     - 40.0
     - 8.0
     regularisation: 0.001

@@ -361,7 +361,7 @@ trajopt:
     kp_position: [0.0, 400.0, 3000.0]
     kd_position: [150.0, 100.0, 300.0]
     kp_attitude: [1000.0, 1200.0, 100.0]
-    kd_attitude: [15.0, 40.0, 8.0]
+    kd_attitude: [40.0, 40.0, 8.0]
     regularisation: 0.001
     foot_placement: 0.3
     lateral_placement: 0.5

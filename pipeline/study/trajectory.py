@@ -61,7 +61,7 @@ class TrackingSettings:
     kd_position: Gains = (150.0, 100.0, 300.0)
     # the trunk's attitude and rate errors as a moment (N m/rad, N m s/rad)
     kp_attitude: Gains = (1000.0, 1200.0, 100.0)
-    kd_attitude: Gains = (15.0, 40.0, 8.0)
+    kd_attitude: Gains = (40.0, 40.0, 8.0)
     # damping of the least-squares share of the wrench among the feet down (relative to the grasp map's scale)
     regularisation: number(gt=0.0, le=1.0) = 1e-3
     # s: a swinging foot lands this much further along per m/s of the trunk's horizontal velocity error
