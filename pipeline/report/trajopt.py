@@ -30,6 +30,14 @@ MAP_GAIT = {
 }
 
 
+def _swing(design: TrajectoryDesign) -> str:
+    """The swing's clearance as the programme imposes it (``TrajectoryDesign.swing_profile``)."""
+    step = f"{design.clearance * 100:g} cm"
+    if design.swing_profile:
+        return f"every swing node at least {step} × (1 − cos 2πx)/2 high, x its time fraction of the swing"
+    return f"every swing {step} clear at its middle node"
+
+
 def _fmt(x: float, digits: int = 3) -> str:
     return "—" if x is None or (isinstance(x, float) and math.isnan(x)) else f"{x:.{digits}f}"
 
@@ -65,10 +73,15 @@ def report(
         "Each number is one periodic stride of the whole A1 (robot/a1.urdf, 12.777 kg) solved by direct "
         "collocation (pipeline/trajopt/, docs/trajectory_optimum.md) on the A1's actuator: reflected rotor "
         "inertia, joint friction, |τ| ≤ 33.5 N m, |q̇| ≤ 21 rad/s and the motor's voltage limit; ground "
-        f"friction {design.friction:g}; plastic landings; every swing {design.clearance * 100:g} cm clear at "
-        "its middle node. COT: energy per stride over m g d, exact (no smoothing) at the solved nodes. "
+        f"friction {design.friction:g}; plastic landings; {_swing(design)}; the trunk origin "
+        f"{design.trunk_margin * 100:g} cm above the fall test's height and every body but the feet "
+        f"{design.body_clearance * 1e3:g} mm off the ground at every node; phases of "
+        f"{design.nodes} nodes at most {design.max_step * 1e3:g} ms apart, flights of at least "
+        f"{design.flight_min * 1e3:g} ms. COT: energy per stride over m g d, exact (no smoothing) at the "
+        "solved nodes. "
         "*Eq. 3*: Σ|τ q̇|; *electrical*: the battery's, the joints on one bus. Each row's stride is the "
-        "cheapest accepted one of the library's two passes (up and down the speeds); *accepted*: IPOPT "
+        "cheapest accepted one of the library's solves at its speed (the cold guesses, and warm starts up "
+        "and down the speeds); *accepted*: IPOPT "
         "converged and Pinocchio's independent integration of every phase stays within "
         f"{design.check_position * 1e3:g} mm and {design.check_angle:g} rad of the solved nodes.",
         "",

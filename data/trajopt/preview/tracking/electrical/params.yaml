@@ -1,5 +1,5 @@
 # Composed from conf/ by python -m pipeline.study.params with the overrides trajopt.speeds=[0.5,1.5,2.5] trajopt.gaits=[bound,trot] trajopt.measures=[cot_electrical] trajopt.smoothing_gaits=[] trajopt.anchor.gaits=[] trajopt.tracking.gaits=[bound,trot]; do not edit by hand.
-schema: schema-934b59fe578d
+schema: schema-fff66e5f22d1
 speed: 0.5
 robot:
   name: a1_xacro_gazebo
@@ -775,16 +775,18 @@ trajopt:
   measures:
   - cot_electrical
   friction: 0.6
-  nodes: 8
+  nodes: 10
   smoothing: 0.1
   friction_smoothing: 0.1
   clearance: 0.03
   swing_profile: true
   phase_min: 0.01
   phase_max: 0.6
-  flight_min: 0.0
-  max_step: 0.02
+  flight_min: 0.025
+  max_step: 0.016
   pitch_limit: 0.6
+  trunk_margin: 0.02
+  body_clearance: 0.005
   cold_guesses:
   - 1.0
   - 1.6
@@ -816,6 +818,7 @@ trajopt:
     landing_vertical:
     - -2.0
     - -0.01
+    trunk_min: 0.08
   check_terms: 0.001
   workers: 2
   tracking:
@@ -842,7 +845,7 @@ trajopt:
     - 1200.0
     - 100.0
     kd_attitude:
-    - 15.0
+    - 40.0
     - 40.0
     - 8.0
     regularisation: 0.001
