@@ -856,7 +856,7 @@ trajopt:
     kp_joint: 60.0
     kd_joint: 2.0
     kp_position:
-    - 0.0
+    - 50.0
     - 400.0
     - 3000.0
     kd_position:

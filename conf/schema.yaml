@@ -358,7 +358,7 @@ trajopt:
     measure: cot_electrical
     kp_joint: 60.0
     kd_joint: 2.0
-    kp_position: [0.0, 400.0, 3000.0]
+    kp_position: [50.0, 400.0, 3000.0]
     kd_position: [150.0, 100.0, 300.0]
     kp_attitude: [1000.0, 1200.0, 100.0]
     kd_attitude: [40.0, 40.0, 8.0]

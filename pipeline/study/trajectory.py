@@ -55,9 +55,10 @@ class TrackingSettings:
     measure: Measure = "cot_electrical"  # the library's strides of this measure are tracked
     kp_joint: number(ge=0.0, le=1000.0, unit="N m/rad") = 60.0
     kd_joint: number(ge=0.0, le=100.0, unit="N m s/rad") = 2.0
-    # the trunk's position and velocity errors as a force through the feet down (N/m, N s/m); the forward
-    # position is free (x: 0), only its speed is held
-    kp_position: Gains = (0.0, 400.0, 3000.0)
+    # the trunk's position and velocity errors as a force through the feet down (N/m, N s/m).  Forward, the
+    # speed is held and the distance weakly (x: 50 N/m, an integral of the speed error), so that a deficit
+    # of speed the damping alone leaves (the plant losing energy the trajectory does not) cannot accumulate
+    kp_position: Gains = (50.0, 400.0, 3000.0)
     kd_position: Gains = (150.0, 100.0, 300.0)
     # the trunk's attitude and rate errors as a moment (N m/rad, N m s/rad)
     kp_attitude: Gains = (1000.0, 1200.0, 100.0)

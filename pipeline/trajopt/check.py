@@ -250,13 +250,14 @@ def body_clearances(stride: Stride) -> np.ndarray:
     m = pinocchio_model(stride.problem.actuator.armature)
     geometry = collision_model(m)
     objects = [o for o in geometry.geometryObjects if type(o.geometry).__name__ != "Sphere"]
+    ids = [geometry.getGeometryId(obj.name) for obj in objects]
     d, gd = m.createData(), geometry.createData()
     ground, at_origin = coal.Halfspace(np.array([0.0, 0.0, 1.0]), 0.0), coal.Transform3s()
     out = np.empty((len(stride.q), len(objects)))
     for row, q in enumerate(stride.q):
         pin.updateGeometryPlacements(m, d, geometry, gd, q)
-        for col, obj in enumerate(objects):
-            place = gd.oMg[geometry.getGeometryId(obj.name)]
+        for col, (obj, index) in enumerate(zip(objects, ids, strict=True)):
+            place = gd.oMg[index]
             pose = coal.Transform3s(place.rotation, place.translation)
             request, result = coal.DistanceRequest(), coal.DistanceResult()
             out[row, col] = coal.distance(obj.geometry, pose, ground, at_origin, request, result)
