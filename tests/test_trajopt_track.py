@@ -218,6 +218,36 @@ def test_the_tracker_asks_no_joint_for_more_than_the_limit_less_its_margin():
     np.testing.assert_allclose(tick["tau_ff"][others], free["tau_ff"][others], atol=1e-12)  # FL: -30 + 12
 
 
+@pytest.mark.parametrize("gain", [0.0, 50.0, 400.0])
+def test_a_trunk_behind_its_reference_is_pushed_forward_by_the_position_gain(gain):
+    """The trunk 5 cm behind the reference, at the reference's velocity and attitude: the feet down push it
+    forward by ``kp_position`` x times the lag, no more (the forces recovered from the joint torques'
+    change through each leg's Jacobian, summed over the four feet) and nothing sideways or up."""
+    from pipeline.sim.plant import Plant
+
+    actuator = ActuatorSettings()
+    stand = _standing(actuator)
+    settings = replace(TrackingSettings(), kp_position=(gain, 400.0, 3000.0))
+    model = build_mujoco_model("flat", SimSettings().timestep, SceneSettings().contact)
+    plant = Plant(model, actuator=actuator)
+    joints = SymbolicA1().joints
+    data = plant.data
+    data.qpos[:19], data.qvel[:18] = mujoco_state(stand.q[0], stand.v[0], joints)
+    mujoco.mj_forward(model, data)
+    state = plant.read_state().copy()
+    tracker = Tracker(Reference(stand), settings, joints)
+    on = tracker.step(state, 0.01)[0]["tau_ff"].copy()
+    lag = 0.05
+    state[0]["position"][0] -= lag
+    behind = tracker.step(state, 0.01)[0]["tau_ff"]
+    change = np.zeros(3)
+    for leg in range(4):  # tau = ... - J^T df, so df = -J^-T dtau
+        jacobian = state[0]["leg_jacobian"][leg]
+        change += np.linalg.solve(jacobian.T, -(behind - on)[3 * leg : 3 * leg + 3])
+    # (the share's damping, 1e-3 of the grasp map's scale, leaks a thousandth into the other axes)
+    np.testing.assert_allclose(change, [gain * lag, 0.0, 0.0], rtol=0.01, atol=1e-3 * max(gain * lag, 1e-3))
+
+
 @pytest.mark.integration
 def test_the_trots_electrical_optimum_tracked_in_mujoco_is_faithful_and_costs_about_the_optimum():
     """The library's trot at 1.5 m/s, optimised for the battery's energy from the library's first cold
