@@ -326,6 +326,33 @@ def test_the_programme_imposes_the_terms_the_check_measures():
     assert {(lo, hi) for _, lo, hi in tr.extra["stance_calf"]} == {(-1.9, -1.2)}
 
 
+def test_the_heading_is_checked_and_imposed():
+    """The heading is the trunk's yaw averaged over the stride's time: a constant yaw is itself, a yaw
+    rising linearly over the stride its middle value.  The check counts it among the terms, but for a
+    planar stride, whose yaw is held itself at every node; the programme's heading row, evaluated at a
+    stride, is the check's value, held at zero."""
+    from pipeline.trajopt.problem import Transcription
+
+    problem = StrideProblem(Gait(0.4, 0.5, 0.3, "pronk"), 0.5, nodes=3)
+    stride = _landing_stride(problem)
+    # the nodes' times as a solve gives them: a phase's first node at the time of the one before's last
+    stride.t = np.concatenate([0.1 * k + np.linspace(0.0, 0.1, problem.nodes) for k in range(2)])
+    stride.q[:, 3] = 0.05
+    assert check.heading(stride) == pytest.approx(0.05)
+    stride.q[:, 3] = -0.05 + stride.t  # -0.05 to 0.15 rad over the 0.2 s stride
+    assert check.heading(stride) == pytest.approx(0.05)
+    assert check.terms(stride) == pytest.approx(0.05)
+    stride.problem = replace(problem, planar=True)
+    assert check.terms(stride) == pytest.approx(0.15)  # the held yaw's largest
+    stride.problem = problem
+    tr = Transcription(problem)
+    tr.warm(stride)
+    ((row, lower, upper),) = tr.extra["heading"]
+    assert (lower, upper) == (0.0, 0.0)
+    assert float(tr.opti.debug.value(row, tr.opti.initial())) == pytest.approx(check.heading(stride), abs=1e-12)
+    assert Transcription(replace(problem, planar=True)).extra["heading"] == []
+
+
 def test_the_trunk_floor_is_checked_and_imposed_at_every_node():
     """The check measures how far the trunk origin dips below ``trunk_min``; the programme's bound rows on
     the trunk's height are the nodes' heights, bounded below by ``trunk_min``."""

@@ -26,7 +26,7 @@ import numpy as np
 import pinocchio as pin
 
 from pipeline.trajopt import energy
-from pipeline.trajopt.model import NQ, collision_model, pinocchio_model
+from pipeline.trajopt.model import NQ, body_objects, collision_model, pinocchio_model
 from pipeline.trajopt.problem import Stride, swing_phases
 from pipeline.trajopt.schedule import touchdowns
 from robot.constants import FOOT_NAMES, FOOT_RADIUS, GRAVITY
@@ -249,7 +249,7 @@ def body_clearances(stride: Stride) -> np.ndarray:
     at Pinocchio's geometry placements, negative where it is in the ground."""
     m = pinocchio_model(stride.problem.actuator.armature)
     geometry = collision_model(m)
-    objects = [o for o in geometry.geometryObjects if type(o.geometry).__name__ != "Sphere"]
+    objects = body_objects(geometry)
     ids = [geometry.getGeometryId(obj.name) for obj in objects]
     d, gd = m.createData(), geometry.createData()
     ground, at_origin = coal.Halfspace(np.array([0.0, 0.0, 1.0]), 0.0), coal.Transform3s()
@@ -264,12 +264,22 @@ def body_clearances(stride: Stride) -> np.ndarray:
     return out
 
 
+def heading(stride: Stride) -> float:
+    """The trunk's yaw averaged over the stride's time, rad: the nodes' yaws at the times ``stride.t`` by
+    the trapezoidal rule over the whole stride (a phase's first node is the one before's last)."""
+    t, yaw = stride.t, stride.q[:, 3]
+    return float(np.sum(0.5 * (yaw[1:] + yaw[:-1]) * np.diff(t)) / (t[-1] - t[0]))
+
+
 def terms(stride: Stride) -> float:
-    """The worst violation of the problem's optional terms (rad or m/s; 0 where they hold or none is set):
-    ``stance_calf``, ``landing_velocity``, ``planar`` (lateral position, yaw, roll, hip abduction),
-    ``swing_profile`` (m), ``body_clearance`` (m) and the trunk origin's floor ``trunk_min`` (m)."""
+    """The worst violation of the problem's terms beyond the dynamics and contacts (rad, m or m/s; 0 where
+    they hold or none is set): ``stance_calf``, ``landing_velocity``, ``planar`` (lateral position, yaw,
+    roll, hip abduction) or else the heading (the mean yaw zero), ``swing_profile`` (m), ``body_clearance``
+    (m) and the trunk origin's floor ``trunk_min`` (m)."""
     p = stride.problem
     worst = max(0.0, float(p.trunk_min - stride.q[:, 2].min()))
+    if not p.planar:
+        worst = max(worst, abs(heading(stride)))
     if p.stance_calf is not None:
         lower, upper = p.stance_calf
         calf = stance_calves(stride)

@@ -119,7 +119,7 @@ def evaluate(stride: Stride, design: TrajectoryDesign) -> dict:
     if impact > 1e-3:
         reasons.append(f"a landing's momentum is off by {impact:.2g} N s")
     if extra > design.check_terms:
-        terms = "stance calf, landing velocity, planar, swing profile, trunk floor, body clearance"
+        terms = "stance calf, landing velocity, planar or heading, swing profile, trunk floor, body clearance"
         reasons.append(f"the model's terms ({terms}) violated by {extra:.2g}")
     out = {
         "accepted": not reasons,

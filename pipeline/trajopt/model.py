@@ -59,15 +59,18 @@ def collision_model(model: pin.Model) -> pin.GeometryModel:
     return pin.buildGeomFromUrdfString(model, load_description(), pin.COLLISION)
 
 
+def body_objects(geometry: pin.GeometryModel) -> list[pin.GeometryObject]:
+    """The collision objects of every body but the feet (the URDF's feet are its only spheres)."""
+    return [obj for obj in geometry.geometryObjects if type(obj.geometry).__name__ != "Sphere"]
+
+
 def body_geometries(model: pin.Model) -> list[tuple[int, pin.SE3, str, tuple[float, ...]]]:
     """Every collision geometry but the feet's spheres: (parent joint, placement in the joint's frame,
     "box" with its half-sides or "cylinder" with (radius, half-length) about its z axis).  The simulation's
     fall test counts any of these touching the ground (``controller.protocol``)."""
     out = []
-    for obj in collision_model(model).geometryObjects:
+    for obj in body_objects(collision_model(model)):
         shape = type(obj.geometry).__name__
-        if shape == "Sphere":
-            continue  # a foot
         if shape == "Box":
             out.append((obj.parentJoint, obj.placement, "box", tuple(float(h) for h in obj.geometry.halfSide)))
         elif shape == "Cylinder":
