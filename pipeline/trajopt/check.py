@@ -265,16 +265,15 @@ def body_clearances(stride: Stride) -> np.ndarray:
 
 
 def heading(stride: Stride) -> float:
-    """The trunk's yaw averaged over the stride's time, rad: the nodes' yaws at the times ``stride.t`` by
-    the trapezoidal rule over the whole stride (a phase's first node is the one before's last)."""
-    t, yaw = stride.t, stride.q[:, 3]
-    return float(np.sum(0.5 * (yaw[1:] + yaw[:-1]) * np.diff(t)) / (t[-1] - t[0]))
+    """The trunk's yaw at the stride's first node, rad (the programme holds it at zero: the stride starts
+    heading the way it travels)."""
+    return float(stride.q[0, 3])
 
 
 def terms(stride: Stride) -> float:
     """The worst violation of the problem's terms beyond the dynamics and contacts (rad, m or m/s; 0 where
     they hold or none is set): ``stance_calf``, ``landing_velocity``, ``planar`` (lateral position, yaw,
-    roll, hip abduction) or else the heading (the mean yaw zero), ``swing_profile`` (m), ``body_clearance``
+    roll, hip abduction) or else the heading (the first node's yaw), ``swing_profile`` (m), ``body_clearance``
     (m) and the trunk origin's floor ``trunk_min`` (m)."""
     p = stride.problem
     worst = max(0.0, float(p.trunk_min - stride.q[:, 2].min()))

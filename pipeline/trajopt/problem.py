@@ -17,8 +17,8 @@ middle ``clearance_share`` of its nodes; or, with ``swing_profile``, clearance (
 every node, x the node's time fraction of the swing).  Every landing is a perfectly plastic impact:
 M(q) (v⁺ - v⁻) = Σ J_c^T Λ over the feet down after it, all of whose contact points stop (J_c v⁺ = 0),
 Λ in the friction cone.  The stride closes on itself shifted by the distance travelled, v̄ Σ T_p, with
-the trunk's lateral position and yaw returning, and it heads the way it travels: the trunk's yaw is zero
-on average over the stride's time.
+the trunk's lateral position and yaw returning; it starts heading the way it travels (the trunk's yaw
+zero at the first node).
 
 Optional terms of another model's choices (the anchor's, ``library.chains``): a stance foot's calf joint
 within a range, a landing foot's velocity before touchdown within bounds, and a planar stride (trunk's
@@ -260,9 +260,9 @@ class Transcription:
         if held:
             self._extra("planar", q0[held[1:]], 0.0, 0.0)  # y is held by the line above
         else:
-            # without it the yaw is a free constant, and a stride may crab at any angle to its travel at
-            # nearly the same cost (the bound at 0.5 m/s did, at -8 to 17 degrees)
-            self._extra("heading", self._time_mean(3), 0.0, 0.0)
+            # the heading: without it the yaw is a free constant, and a stride may crab at any angle to its
+            # travel at nearly the same cost (the bound at 0.5 m/s did, at -8 to 17 degrees)
+            self._extra("heading", q0[3], 0.0, 0.0)
         self.distance = self.speed * ca.sum1(self.T)
         # the objective: energy over m g d, trapezoidal in time
         total = 0
@@ -271,13 +271,6 @@ class Transcription:
             total += w * self.T[k] / (n - 1) * energy.smooth_power(p.measure, u, qd, act, self.smoothing)
         self.cost = total / (weight * self.distance)
         opti.minimize(self.cost)
-
-    def _time_mean(self, row: int):
-        """Coordinate ``row`` of q averaged over the stride's time (trapezoidal over each phase's nodes)."""
-        n, total = self.problem.nodes, 0
-        for k, Q in enumerate(self.Q):
-            total += self.T[k] / (n - 1) * (ca.sum2(Q[row, :]) - 0.5 * (Q[row, 0] + Q[row, n - 1]))
-        return total / ca.sum1(self.T)
 
     def _cone(self, f) -> None:
         mu = self.problem.friction
