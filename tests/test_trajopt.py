@@ -327,25 +327,22 @@ def test_the_programme_imposes_the_terms_the_check_measures():
 
 
 def test_the_heading_is_checked_and_imposed():
-    """The heading is the trunk's yaw at the stride's first node.  The check counts it among the terms, but
-    for a planar stride, whose yaw is held itself at every node; the programme's heading row, evaluated at
-    a stride, is the check's value, held at zero."""
+    """The heading is the trunk's yaw at the stride's first node, not its mean; the check counts it among
+    the terms; the programme's heading row, evaluated at a stride, is that yaw, held at zero, and a planar
+    stride (whose yaw is held at every node) has none."""
     from pipeline.trajopt.problem import Transcription
 
     problem = StrideProblem(Gait(0.4, 0.5, 0.3, "pronk"), 0.5, nodes=3)
     stride = _landing_stride(problem)
-    stride.q[:, 3] = 0.05 + 0.1 * np.sin(2 * np.pi * stride.t / 0.2)  # 0.05 +- 0.1 rad, once per stride
-    assert check.heading(stride) == pytest.approx(0.05)
-    assert check.terms(stride) == pytest.approx(0.05)
-    stride.problem = replace(problem, planar=True)
-    assert check.terms(stride) == pytest.approx(np.abs(stride.q[:, 3]).max())  # the held yaw's largest
-    stride.problem = problem
+    stride.q[:, 3] = 0.05 + 0.1 * np.cos(2 * np.pi * stride.t / 0.2)  # 0.15 at the start, about 0.05 on average
+    assert check.heading(stride) == pytest.approx(0.15)
+    assert check.terms(stride) == pytest.approx(0.15)
     stride.q[:, 3] += 0.02
     tr = Transcription(problem)
     tr.warm(stride)
     ((row, lower, upper),) = tr.extra["heading"]
     assert (lower, upper) == (0.0, 0.0)
-    assert float(tr.opti.debug.value(row, tr.opti.initial())) == pytest.approx(0.07, abs=1e-12)
+    assert float(tr.opti.debug.value(row, tr.opti.initial())) == pytest.approx(0.17, abs=1e-12)
     assert Transcription(replace(problem, planar=True)).extra["heading"] == []
 
 

@@ -221,7 +221,7 @@ def test_the_tracker_asks_no_joint_for_more_than_the_limit_less_its_margin():
 @pytest.mark.parametrize("gain", [0.0, 50.0, 400.0])
 def test_a_trunk_behind_its_reference_is_pushed_forward_by_the_position_gain(gain):
     """The trunk 5 cm behind the reference, at the reference's velocity and attitude: the feet down push it
-    forward by ``kp_position`` x times the lag, no more (the forces recovered from the joint torques'
+    forward by ``kp_position`` along x times the lag, no more (the forces recovered from the joint torques'
     change through each leg's Jacobian, summed over the four feet) and nothing sideways or up."""
     from pipeline.sim.plant import Plant
 

@@ -10,9 +10,10 @@
 * ``impacts``: each landing's momentum balance with Pinocchio's mass matrix;
 * ``contacts``: every ground force and impulse inside the friction cone and pushing;
 * ``closure``: the stride's end is its start shifted by the distance travelled;
-* ``terms``: the problem's optional terms (a stance foot's calf range, a landing foot's velocity, a planar
-  stride, the swing's step profile, the trunk's floor) measured on the nodes with Pinocchio's kinematics,
-  and the bodies' clearance of the ground with coal's (hpp-fcl's successor) distances;
+* ``terms``: the problem's terms beyond the dynamics (a stance foot's calf range, a landing foot's velocity,
+  a planar stride or else the heading, the swing's step profile, the trunk's floor) measured on the nodes
+  with Pinocchio's kinematics, and the bodies' clearance of the ground with coal's (hpp-fcl's successor)
+  distances;
 * ``exact_cot``: the stride's exact COT (no smoothing) under every measure.
 Frames: world, z up; SI units.
 """
@@ -276,9 +277,8 @@ def terms(stride: Stride) -> float:
     roll, hip abduction) or else the heading (the first node's yaw), ``swing_profile`` (m), ``body_clearance``
     (m) and the trunk origin's floor ``trunk_min`` (m)."""
     p = stride.problem
-    worst = max(0.0, float(p.trunk_min - stride.q[:, 2].min()))
-    if not p.planar:
-        worst = max(worst, abs(heading(stride)))
+    # the heading (a planar stride's yaw, held at every node below, includes it)
+    worst = max(0.0, float(p.trunk_min - stride.q[:, 2].min()), abs(heading(stride)))
     if p.stance_calf is not None:
         lower, upper = p.stance_calf
         calf = stance_calves(stride)
