@@ -125,6 +125,25 @@ def test_the_reference_knows_each_swings_progress():
     np.testing.assert_allclose(front.swing, [0.5, 0.5, 0.0, 0.0], atol=1e-12)
 
 
+@pytest.mark.parametrize(
+    "stances, line",
+    [
+        ([(True, True, False, False), (False, False, True, True)], False),  # bound: front and rear pairs
+        ([(True,) * 4], False),  # pronk
+        ([(True, True, True, False), (True, True, False, True)], False),  # three feet at a time
+        ([(True, False, False, True), (False, True, True, False)], True),  # trot: diagonal pairs
+        ([(True, False, True, False), (False, True, False, True)], True),  # pace: one side's pair
+    ],
+)
+def test_a_stride_on_two_feet_not_side_by_side_places_its_feet_sideways(stances, line):
+    """Lateral foot placement is for strides that stand on two feet not side by side (which cannot resist
+    a roll about the line through them); a bound's, a pronk's or a three-legged stance can."""
+    stride = _bound_stride()
+    supports = [stances[0], (False,) * 4, stances[1 % len(stances)], (False,) * 4]
+    stride.problem.phases = tuple(Phase(s, 0.25) for s in supports)
+    assert Reference(stride).line_stance is line
+
+
 def test_the_stride_as_a_gait():
     gait = stride_gait(_bound_stride())
     np.testing.assert_allclose(gait.duty_factors, [1 / 3] * 4)

@@ -67,7 +67,8 @@ class TrackingSettings:
     regularisation: number(gt=0.0, le=1.0) = 1e-3
     # s: a swinging foot lands this much further along per m/s of the trunk's horizontal velocity error
     foot_placement: number(ge=0.0, le=1.0, unit="s") = 0.3
-    # ... and this much further per metre the trunk is off the reference sideways
+    # ... and this much further per metre the trunk is off the reference sideways, in a stride that stands on
+    # two feet not side by side (a diagonal or one side's pair), which cannot resist a roll about their line
     lateral_placement: number(ge=0.0, le=10.0) = 0.5
     # N m: each joint's command, its PD at the tick's state included, kept this far inside the actuator's
     # torque limit (a controller that respects the limit, not one that leans on the clamp)

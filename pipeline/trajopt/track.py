@@ -19,7 +19,10 @@ The controller, per control tick (frames: world, z up; SI units):
   (``TrackingSettings``' gains), shared among those feet by damped least squares on the grasp map, each
   foot's share cut so that it does not pull on the ground, applied as joint torques -J^T Δf;
 * **foot placement** in swing: a swinging foot's target moved along the ground by ``foot_placement``
-  times the trunk's horizontal velocity error, growing over the swing, through the leg Jacobian.
+  times the trunk's horizontal velocity error, and, in a stride that stands on two feet not side by side
+  (a diagonal or one side's pair: the trot, the pace, the gallop, the walk), sideways by
+  ``lateral_placement`` times its lateral position error, growing over the swing, through the leg
+  Jacobian.
 
 A tracked run starts on the trajectory (its state at the middle of the first phase), runs
 ``settle_strides`` strides, records ``record_strides`` and stops half a stride later.  Its commanded gait
@@ -133,6 +136,12 @@ class Reference:
         self.support = np.array([p.support for p in phases], dtype=bool)
         self.nodes = [np.flatnonzero(stride.phase_of_node == k) for k in range(len(phases))]
         # each leg's swing: lift-off and touchdown times in the stride (the touchdown may lie a stride on)
+        # a stance on two feet that are not side by side (a diagonal pair, or one side's) cannot resist a
+        # roll about the line through them: only where a swinging foot lands catches it.  Leg order FR, FL,
+        # RR, RL: side by side are the front pair (0, 1) and the rear pair (2, 3)
+        self.line_stance = any(
+            sum(down) == 2 and not (down[0] and down[1]) and not (down[2] and down[3]) for down in self.support
+        )
         self.swings = []
         for leg in range(4):
             down = self.support[:, leg]
@@ -231,7 +240,8 @@ class Tracker:
         # lands ahead of it as well (a Raibert step): the step along the ground, through the leg Jacobian,
         # growing over the swing
         ahead = self.s.foot_placement * -velocity_error[:2]
-        ahead[1] += self.s.lateral_placement * (s["position"][1] - ref.q[1])
+        if self.ref.line_stance:
+            ahead[1] += self.s.lateral_placement * (s["position"][1] - ref.q[1])
         for leg in np.flatnonzero(~ref.down):
             jac = s["leg_jacobian"][leg]
             if abs(np.linalg.det(jac)) > 1e-6:
