@@ -808,7 +808,7 @@ trajopt:
   - 1.0
   - 1.6
   cold_every_speed: true
-  max_iter: 1500
+  max_iter: 3000
   tol: 1.0e-06
   check_position: 0.002
   check_angle: 0.05

@@ -569,7 +569,7 @@ def test_a_solve_round_trips_and_a_changed_file_is_not_believed(tmp_path):
     stride.t, stride.phase_of_node = np.linspace(0, 0.1, n * count), np.repeat(np.arange(count), n)
     stride.durations = np.full(count, 0.1 / count)
     stride.impulses = np.zeros((count, 4, 3))
-    key = problem_key(problem, "up", "test")
+    key = problem_key(problem, "up", "test", TrajectoryDesign())
     folder = tmp_path / f"up_v0.50_{key}"
     write_solve(stride, folder, key, "test", TrajectoryDesign())
     back, meta = read_solve(folder, problem, key, TrajectoryDesign())
@@ -578,6 +578,8 @@ def test_a_solve_round_trips_and_a_changed_file_is_not_believed(tmp_path):
     assert meta["key"] == key and not meta["accepted"]  # a sliding stand is no stride: rejected, with why
     assert "integration" in meta["reason"] or "ground" in meta["reason"]
     assert read_solve(folder, problem, "another", TrajectoryDesign()) is None  # another solve's key
+    longer = problem_key(problem, "up", "test", TrajectoryDesign(max_iter=TrajectoryDesign().max_iter * 2))
+    assert read_solve(folder, problem, longer, TrajectoryDesign()) is None  # cut off at another iteration limit
     nodes = folder / "nodes.csv"
     nodes.write_text(nodes.read_text().replace("0.", "1.", 1))
     assert read_solve(folder, problem, key, TrajectoryDesign()) is None  # edited since written: not believed

@@ -159,7 +159,8 @@ class TrajectoryDesign:
     # true: the cold guesses at every speed too, and the chain goes on from the cheapest stride of each
     # speed (the warm starts alone can keep a chain in a poor local optimum)
     cold_every_speed: bool = True
-    max_iter: integer(ge=10, le=100000) = 1500
+    # IPOPT's iteration limit: the costliest strides (the trot at 2.5 m/s from a cold guess) need more than 1500
+    max_iter: integer(ge=10, le=100000) = 3000
     tol: number(gt=0.0, le=1.0) = 1e-6
     # A stride is accepted when IPOPT converged and Pinocchio's independent integration of each phase
     # stays within these of the solved nodes (pipeline/trajopt/check.py)

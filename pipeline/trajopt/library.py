@@ -10,10 +10,11 @@ a folder on disk so that an interrupted library resumes where it stopped.
         complete.json   the files' sizes and SHA-256 (``pipeline.study.runs.seal``)
 
 ``key`` hashes the problem, the pass, the first guess (the folder it was warm-started from, or the cold
-guess) and the trajectory code's bytes, so a folder is only ever reused for the very same solve.  A folder
-read back is believed only when ``pipeline.study.runs.incomplete`` finds it whole, and its meta names the
-same key.  The independent checks and the exact COT (``evaluate``) are recomputed from the nodes whenever a
-solve is written or read, so a change of the checks never needs a solve again.
+guess), IPOPT's iteration limit and tolerance, and the trajectory code's bytes, so a folder is only ever
+reused for the very same solve.  A folder read back is believed only when ``pipeline.study.runs.incomplete``
+finds it whole, and its meta names the same key.  The independent checks and the exact COT (``evaluate``)
+are recomputed from the nodes whenever a solve is written or read, so a change of the checks never needs a
+solve again.
 """
 
 from __future__ import annotations
@@ -63,8 +64,13 @@ def code_digest() -> str:
     return h.hexdigest()
 
 
-def problem_key(problem: StrideProblem, pass_: str, origin: str) -> str:
-    text = json.dumps({"problem": plain(asdict(problem)), "pass": pass_, "origin": origin}, sort_keys=True)
+def problem_key(problem: StrideProblem, pass_: str, origin: str, design: TrajectoryDesign) -> str:
+    """The solve's identity: its problem, pass, first guess and IPOPT's settings (a solve cut off at one
+    iteration limit is not the solve of another), and the code that decides its result."""
+    solver = {"max_iter": design.max_iter, "tol": design.tol}
+    text = json.dumps(
+        {"problem": plain(asdict(problem)), "pass": pass_, "origin": origin, "solver": solver}, sort_keys=True
+    )
     return hashlib.sha256((text + code_digest()).encode()).hexdigest()[:10]
 
 
@@ -209,7 +215,7 @@ def load(folder: Path, chain: Chain, design: TrajectoryDesign) -> tuple[Stride, 
         raise MachineError(f"{folder}: {why}")
     meta = json.loads((folder / "meta.json").read_text())
     problem = replace(chain.base, speed=float(meta["problem"]["speed"]), stride_guess=meta["problem"]["stride_guess"])
-    key = problem_key(problem, folder.name.split("_v")[0], meta["origin"])
+    key = problem_key(problem, folder.name.split("_v")[0], meta["origin"], design)
     found = read_solve(folder, problem, key, design)
     if found is None:
         raise MachineError(f"{folder}: not a solve of the {chain.gait}'s {chain.measure} chain with this code")
@@ -344,7 +350,7 @@ def solve_chain(chain: Chain, design: TrajectoryDesign, out: Path, log=print, co
             if guess is None
             else replace(chain.base, speed=speed, stride_guess=chain.base.stride_guess * guess)
         )
-        key = problem_key(problem, pass_, origin_name)
+        key = problem_key(problem, pass_, origin_name, design)
         folder = where / f"{pass_}_v{speed:.2f}_{key}"
         found = read_solve(folder, problem, key, design)
         if found is not None:

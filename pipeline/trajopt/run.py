@@ -112,7 +112,7 @@ def smoothing_check(
             tr: Transcription | None = None
             for eps in (design.smoothing * design.smoothing_factor, design.smoothing / design.smoothing_factor):
                 problem = replace(base, smoothing=eps)
-                key = problem_key(problem, "smoothing", row["folder"])
+                key = problem_key(problem, "smoothing", row["folder"], design)
                 folder = out / "smoothing" / gait / f"v{speed:.2f}_e{eps:g}_{key}"
                 found = read_solve(folder, problem, key, design)
                 if found is None and collect:
