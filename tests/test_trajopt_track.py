@@ -5,6 +5,7 @@ the closed loop on a constructed stand."""
 from __future__ import annotations
 
 from dataclasses import replace
+from pathlib import Path
 from types import SimpleNamespace
 
 import mujoco
@@ -293,3 +294,50 @@ def test_the_trots_electrical_optimum_tracked_in_mujoco_is_faithful_and_costs_ab
     assert result.verdict["status"] == "faithful", result.meta["reason"] or result.verdict["checks"]
     ratio = result.meta["median_cot_electrical"] / verdict["exact_cot_electrical"]
     assert 0.9 < ratio < 1.2, ratio
+
+
+def test_the_trace_reads_a_late_foot_and_a_pitch_error_off_a_log():
+    """A log that follows the constructed bound's reference exactly, but for the rear right foot landing
+    4 ms late and the trunk pitched 0.01 rad more: the trace finds those and nothing else."""
+    import pandas as pd
+
+    from pipeline.trajopt.trace import trace
+    from robot.constants import LEGS
+
+    stride = _bound_stride()
+    ref = Reference(stride)
+    start, dt = 0.05, 0.0005
+    t = np.arange(0.0, 3 * ref.T + 0.01 - start, dt)  # to just past the third stride's end
+    samples = [ref.at(start + x) for x in t]
+    q = np.array([s.q for s in samples])
+    log = pd.DataFrame({"t": t, "x": q[:, 0], "z": q[:, 2], "pitch": q[:, 4] + 0.01, "roll": q[:, 5]})
+    for i, leg in enumerate(LEGS):
+        log[f"contact_{leg}"] = [float(s.down[i]) for s in samples]
+    late = int(round(0.004 / dt))  # RR's every touchdown 4 ms later: its contact starts 8 samples on
+    rr = log["contact_RR"].to_numpy().copy()
+    rises = np.flatnonzero((rr[1:] > 0.5) & (rr[:-1] < 0.5)) + 1
+    for i in rises:
+        rr[i : i + late] = 0.0
+    log["contact_RR"] = rr
+    rows = trace(log, stride, start)
+    assert list(rows["stride"]) == [1, 2]  # stride 0 began before the run did, in its first phase
+    np.testing.assert_allclose(rows["td_RR"], 4.0, atol=dt * 1000 + 1e-9)
+    for leg in ("FR", "FL", "RL"):
+        np.testing.assert_allclose(rows[f"td_{leg}"], 0.0, atol=dt * 1000 + 1e-9)
+    for leg in LEGS:
+        np.testing.assert_allclose(rows[f"lo_{leg}"], 0.0, atol=dt * 1000 + 1e-9)
+    np.testing.assert_allclose(rows["pitch_rms"], np.degrees(0.01), rtol=1e-9)
+    np.testing.assert_allclose(rows["pitch_max"], np.degrees(0.01), rtol=1e-9)
+    np.testing.assert_allclose(rows[["roll_max", "z_max", "x_end"]], 0.0, atol=1e-9)
+
+
+def test_the_trace_names_a_folder_that_is_no_solve_in_one_line(tmp_path, capsys):
+    from pipeline.trajopt.trace import main
+
+    params = Path(__file__).resolve().parents[1] / "params.yaml"
+    for folder in (tmp_path / "absent", tmp_path):
+        with pytest.raises(SystemExit) as end:
+            main(["--params", str(params), "--folder", str(folder)])
+        assert end.value.code == 2
+        err = capsys.readouterr().err.strip()
+        assert err.count("\n") == 0 and f"--folder {folder}" in err
