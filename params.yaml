@@ -1,5 +1,5 @@
 # Composed from conf/ by python -m pipeline.study.params; do not edit by hand.
-schema: schema-fff66e5f22d1
+schema: schema-e191887e7340
 speed: 0.5
 robot:
   name: a1_xacro_gazebo
@@ -872,7 +872,14 @@ trajopt:
     - 40.0
     - 8.0
     regularisation: 0.001
-    foot_placement: 0.3
+    foot_placement:
+    - - 0.5
+      - 0.35
+    - - 1.5
+      - 0.2
+    - - 2.5
+      - 0.2
+    foot_placement_sideways: 0.3
     lateral_placement: 0.5
     torque_margin: 0.5
     settle_strides: 10

@@ -341,3 +341,15 @@ def test_the_trace_names_a_folder_that_is_no_solve_in_one_line(tmp_path, capsys)
         assert end.value.code == 2
         err = capsys.readouterr().err.strip()
         assert err.count("\n") == 0 and f"--folder {folder}" in err
+
+
+def test_the_forward_foot_placement_is_scheduled_over_the_strides_speed():
+    """Linear between the schedule's speeds, its end gains beyond them; a schedule whose speeds do not rise
+    is refused with the parameter's name."""
+    settings = replace(TrackingSettings(), foot_placement=((0.5, 0.4), (1.5, 0.2), (2.5, 0.3)))
+    assert settings.forward_placement(0.25) == pytest.approx(0.4)
+    assert settings.forward_placement(1.0) == pytest.approx(0.3)
+    assert settings.forward_placement(2.0) == pytest.approx(0.25)
+    assert settings.forward_placement(3.0) == pytest.approx(0.3)
+    with pytest.raises(ValueError, match="trajopt.tracking.foot_placement"):
+        TrackingSettings(foot_placement=((1.5, 0.2), (0.5, 0.4)))

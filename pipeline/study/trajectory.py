@@ -5,6 +5,8 @@ from __future__ import annotations
 from dataclasses import field
 from typing import Literal
 
+import numpy as np
+
 from controller.gait import Gait
 from robot.schema import integer, number, section
 
@@ -65,8 +67,18 @@ class TrackingSettings:
     kd_attitude: Gains = (40.0, 40.0, 8.0)
     # damping of the least-squares share of the wrench among the feet down (relative to the grasp map's scale)
     regularisation: number(gt=0.0, le=1.0) = 1e-3
-    # s: a swinging foot lands this much further along per m/s of the trunk's horizontal velocity error
-    foot_placement: number(ge=0.0, le=1.0, unit="s") = 0.3
+    # s: a swinging foot lands this much further forward per m/s the trunk runs ahead of the reference,
+    # scheduled over the stride's speed: (speed m/s, gain s) pairs in rising speed, linear between them and
+    # constant beyond.  One gain does not serve every speed: the electrical bound at 1.5 m/s alternates long
+    # and short strides (its front feet 30 ms late every other stride) at 0.3 s and keeps its timing at
+    # 0.1-0.25 s, while the bound at 0.5 m/s falls onto a shoulder below 0.25 s (docs/trajectory_optimum.md)
+    foot_placement: tuple[tuple[number(gt=0.0, le=5.0, unit="m/s"), number(ge=0.0, le=1.0, unit="s")], ...] = (
+        (0.5, 0.35),
+        (1.5, 0.2),
+        (2.5, 0.2),
+    )
+    # s: ... and this much further sideways per m/s of the lateral velocity error (the trot falls at 0.1)
+    foot_placement_sideways: number(ge=0.0, le=1.0, unit="s") = 0.3
     # ... and this much further per metre the trunk is off the reference sideways, in a stride that stands on
     # two feet not side by side (a diagonal or one side's pair), which cannot resist a roll about their line
     lateral_placement: number(ge=0.0, le=10.0) = 0.5
@@ -75,6 +87,18 @@ class TrackingSettings:
     torque_margin: number(ge=0.0, le=10.0, unit="N m") = 0.5
     settle_strides: integer(ge=0, le=1000) = 10
     record_strides: integer(ge=1, le=1000) = 30
+
+    def __post_init__(self) -> None:
+        speeds = [speed for speed, _ in self.foot_placement]
+        if not speeds or any(b <= a for a, b in zip(speeds[:-1], speeds[1:], strict=True)):
+            raise ValueError(
+                f"trajopt.tracking.foot_placement: its speeds must rise and there must be one, got {speeds}"
+            )
+
+    def forward_placement(self, speed: float) -> float:
+        """s per m/s: ``foot_placement``'s forward gain at a stride's ``speed`` (m/s)."""
+        speeds, gains = zip(*self.foot_placement, strict=True)
+        return float(np.interp(speed, speeds, gains))
 
 
 Range = tuple[number(ge=-10.0, le=10.0), number(ge=-10.0, le=10.0)]

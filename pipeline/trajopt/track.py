@@ -18,8 +18,9 @@ The controller, per control tick (frames: world, z up; SI units):
   trunk's position, velocity, attitude and rate errors as a wrench about the centre of mass
   (``TrackingSettings``' gains), shared among those feet by damped least squares on the grasp map, each
   foot's share cut so that it does not pull on the ground, applied as joint torques -J^T Δf;
-* **foot placement** in swing: a swinging foot's target moved along the ground by ``foot_placement``
-  times the trunk's horizontal velocity error, and, in a stride that stands on two feet not side by side
+* **foot placement** in swing: a swinging foot's target moved along the ground by a gain times the
+  trunk's horizontal velocity error (forward ``foot_placement``, scheduled over the stride's speed; sideways
+  ``foot_placement_sideways``), and, in a stride that stands on two feet not side by side
   (a diagonal or one side's pair: the trot, the pace, the gallop, the walk), sideways by
   ``lateral_placement`` times its lateral position error, growing over the swing, through the leg
   Jacobian.
@@ -213,6 +214,9 @@ class Tracker:
         self.kd = np.full(12, settings.kd_joint)
         self.kp_pos, self.kd_pos = np.array(settings.kp_position), np.array(settings.kd_position)
         self.kp_att, self.kd_att = np.array(settings.kp_attitude), np.array(settings.kd_attitude)
+        # s per m/s, forward and sideways
+        speed = reference.stride.problem.speed
+        self.placement = np.array([settings.forward_placement(speed), settings.foot_placement_sideways])
 
     def step(self, state: np.ndarray, t: float) -> np.ndarray:
         s, ref = state[0], self.ref.at(t)
@@ -239,7 +243,7 @@ class Tracker:
         # where the trunk runs ahead of the reference (velocity, and laterally position), a swinging foot
         # lands ahead of it as well (a Raibert step): the step along the ground, through the leg Jacobian,
         # growing over the swing
-        ahead = self.s.foot_placement * -velocity_error[:2]
+        ahead = self.placement * -velocity_error[:2]
         if self.ref.line_stance:
             ahead[1] += self.s.lateral_placement * (s["position"][1] - ref.q[1])
         for leg in np.flatnonzero(~ref.down):
