@@ -876,9 +876,9 @@ trajopt:
     - - 0.5
       - 0.35
     - - 1.5
-      - 0.2
+      - 0.25
     - - 2.5
-      - 0.2
+      - 0.125
     foot_placement_sideways: 0.3
     lateral_placement: 0.5
     torque_margin: 0.5

@@ -365,8 +365,8 @@ trajopt:
     regularisation: 0.001
     foot_placement:
     - [0.5, 0.35]
-    - [1.5, 0.2]
-    - [2.5, 0.2]
+    - [1.5, 0.25]
+    - [2.5, 0.125]
     foot_placement_sideways: 0.3
     lateral_placement: 0.5
     torque_margin: 0.5

@@ -69,13 +69,13 @@ class TrackingSettings:
     regularisation: number(gt=0.0, le=1.0) = 1e-3
     # s: a swinging foot lands this much further forward per m/s the trunk runs ahead of the reference,
     # scheduled over the stride's speed: (speed m/s, gain s) pairs in rising speed, linear between them and
-    # constant beyond.  One gain does not serve every speed: the electrical bound at 1.5 m/s alternates long
-    # and short strides (its front feet 30 ms late every other stride) at 0.3 s and keeps its timing at
-    # 0.1-0.25 s, while the bound at 0.5 m/s falls onto a shoulder below 0.25 s (docs/trajectory_optimum.md)
+    # constant beyond.  The electrical bound keeps its timing at 0.3-0.4 s at 0.5 m/s (a shoulder meets the
+    # ground below 0.25), at 0.1-0.25 s at 1.5 m/s (at 0.3 it alternates long and short strides) and at
+    # 0.0-0.15 s at 2.5 m/s (it falls at 0.2); the trot at 0.15-0.45 s (docs/trajectory_optimum.md)
     foot_placement: tuple[tuple[number(gt=0.0, le=5.0, unit="m/s"), number(ge=0.0, le=1.0, unit="s")], ...] = (
         (0.5, 0.35),
-        (1.5, 0.2),
-        (2.5, 0.2),
+        (1.5, 0.25),
+        (2.5, 0.125),
     )
     # s: ... and this much further sideways per m/s of the lateral velocity error (the trot falls at 0.1)
     foot_placement_sideways: number(ge=0.0, le=1.0, unit="s") = 0.3
