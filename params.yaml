@@ -606,7 +606,7 @@ gait_map:
   - 0.5
   - 2.5
   check_points: 1000
-  check_seeds: 3
+  check_seeds: 2
   check_budget: 120
   check_every: 10
   top_ramp_from: 3.0

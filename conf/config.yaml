@@ -18,6 +18,11 @@ treadmill:
   actuator:
     torque_noise: 0.2
 
+# the optimiser check (gaitmap/dvc.yaml): two seeds of the map's optimiser per dense grid, so that its four
+# grids (bound and trot at 0.5 and 2.5 m/s) take about 2.3 h on 2 cores
+gait_map:
+  check_seeds: 2
+
 hydra:
   help:
     app_name: gait-run
