@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import dataclasses
 import datetime
+import re
 
 import numpy as np
 import pandas as pd
@@ -347,6 +348,84 @@ def test_the_optimiser_check_grids_selection_and_report(tmp_path):
     assert "| trot | 0.5 | 1024 (700) | γ 0.60, T 0.600 s | 0.9000 (0.8900-0.9100) | 30 | 20, never | 1 of 2 |" in text
     gridcheck.figure(check, study, tmp_path / "check.png")
     assert (tmp_path / "check.png").stat().st_size > 10_000
+
+
+def test_the_maps_own_optima_are_set_against_the_grids_best(tmp_path):
+    from pipeline.optimise import gridcheck
+
+    best = pd.DataFrame(
+        [
+            {"gait": "bound", "speed": 0.5, "points": 1000, "faithful": 600, "duty_factor": 0.5, "phase_shift": 0.4,
+             "stride_ticks": 150, "mean": 1.0, "low": 0.99, "high": 1.01},
+            {"gait": "trot", "speed": 0.5, "points": 1024, "faithful": 700, "duty_factor": 0.6, "stride_ticks": 300,
+             "mean": 0.9, "low": 0.89, "high": 0.91},
+            {"gait": "trot", "speed": 2.5, "points": 1024, "faithful": 0, "mean": np.nan},
+        ]
+    )  # fmt: skip
+
+    def optimum(gait, speed, cot, low, high, measure="cot_electrical", plant="realistic", robust=True):
+        return {"gait": gait, "speed": speed, "measure": measure, "plant": plant, "duty_factor": 0.55,
+                "phase_shift": 0.45 if gait == "bound" else np.nan, "stride_ticks": 160, "cot": cot,
+                "cot_low": low, "cot_high": high, "robust": robust}  # fmt: skip
+
+    optima = pd.DataFrame(
+        [
+            optimum("bound", 0.5, 1.05, 1.03, 1.07),  # 5 % dearer, its interval above the grid's best's
+            optimum("bound", 0.5, 0.5, 0.4, 0.6, measure="cot"),  # another map's: not this comparison's
+            optimum("trot", 0.5, 0.905, 0.88, 0.93),  # within 1 %, the intervals overlap
+            optimum("trot", 2.5, 0.7, 0.69, 0.71),  # the grid has no robust best here
+            optimum("pace", 0.5, 0.8, 0.79, 0.81),  # not a case of the check
+        ]
+    )
+    path = tmp_path / "gait_map.csv"
+    optima.to_csv(path, index=False)
+    against = gridcheck.map_against_grid(best, gridcheck.read_map(path), "cot_electrical", "realistic")
+    assert list(zip(against["gait"], against["speed"], strict=True)) == [("bound", 0.5), ("trot", 0.5)]
+    assert against["ratio"].tolist() == pytest.approx([1.05, 0.905 / 0.9])
+    assert against["within"].tolist() == [False, True]
+    assert against["apart"].tolist() == [True, False]
+    # an optimum with an unfaithful replicate is not set against a grid's best whose replicates all were
+    optima.loc[2, "robust"] = False
+    assert gridcheck.map_against_grid(best, optima, "cot_electrical", "realistic")["gait"].tolist() == ["bound"]
+    # the section of the report, and the figure with the map's line
+    no_checkpoints = pd.DataFrame(columns=["gait", "speed", "seed", "trials", "mean"])
+    no_seeds = pd.DataFrame(columns=["gait", "speed", "runs_to_1pct", "map_budget", "within_map_budget"])
+    check = gridcheck.GridCheck(pd.DataFrame(), best, no_checkpoints, no_seeds)
+    from pipeline.study.config import study_from_config
+    from pipeline.study.params import composed
+
+    study = study_from_config(composed())
+    text = gridcheck.report(check, study, against)
+    assert "| bound | 0.5 | γ 0.55, φ 0.45, T 0.320 s | 1.0500 (1.0300-1.0700) | 1.0000 | 1.050 | no | yes |" in text
+    assert "| trot | 0.5 | γ 0.55, T 0.320 s | 0.9050 (0.8800-0.9300) | 0.9000 | 1.006 | yes | no |" in text
+    assert "1 case(s) without a robust optimum" in text
+    gridcheck.figure(check, study, tmp_path / "check.png", against)
+    assert (tmp_path / "check.png").stat().st_size > 10_000
+
+
+@pytest.mark.parametrize(
+    "content, message",
+    [
+        (None, "no such file"),
+        ("gait,speed\nbound,0.5\n", "lacks the column(s) measure, plant, duty_factor"),
+        (
+            "gait,speed,measure,plant,duty_factor,stride_ticks,cot,cot_low,cot_high,robust\n"
+            "bound,0.5,cot,realistic,0.5,150,1.0,0.9,1.1,True\nbound,1.0,cot,realistic,0.5,150,cheap,0.9,1.1,True\n",
+            ":3: cot 'cheap' is not a number",
+        ),
+        ("", "not a CSV table"),
+    ],
+)
+def test_a_gait_map_table_that_is_not_one_is_refused_in_one_line(tmp_path, content, message):
+    from pipeline.optimise import gridcheck
+    from robot.schema import ConfigError
+
+    path = tmp_path / "gait_map.csv"
+    if content is not None:
+        path.write_text(content)
+    with pytest.raises(ConfigError, match=re.escape(message)) as err:
+        gridcheck.read_map(path)
+    assert "\n" not in str(err.value) and str(path) in str(err.value)
 
 
 def test_each_search_also_starts_at_the_gaits_optimum_at_the_previous_speed(monkeypatch, tmp_path):

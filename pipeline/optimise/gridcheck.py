@@ -13,6 +13,10 @@ the trials after which its selection's replicate mean first lies within 1 % of t
 or below: the grid's steps are coarser than the optimiser's).  The map's budget for the gait
 (``trials_per_parameter`` per timing parameter) is marked against it.
 
+Given the gait map's table (``reports/gait_map.csv``), each case also sets the map's own optimum beside
+the grid's best (``map_against_grid``): the map searches from the previous speed's optimum too and
+polishes what it keeps, so its optimum can be closer to the grid's best than a seed started cold.
+
 Each grid axis has ``ceil(check_points ** (1 / d))`` values over its box (d: the gait's timing parameters),
 on the search's grid: 10 x 10 x 10 for the bound, 32 x 32 for the trot.  Every run is a run folder under
 ``out/runs`` and every search a study of ``out/studies.journal``, so an interrupted check resumes.
@@ -32,6 +36,7 @@ from optuna.trial import TrialState
 from pipeline.optimise.gaitmap import confirmed
 from pipeline.optimise.gaits import optimise, run_medians, run_points, search_space
 from pipeline.optimise.search import Dimension, violation
+from robot.schema import ConfigError
 
 #: how close to the grid's best a selection must come (a fraction of it)
 TOLERANCE = 0.01
@@ -81,6 +86,83 @@ def runs_to(values: pd.Series, best: float, tolerance: float = TOLERANCE) -> int
         if np.isfinite(v) and v <= best * (1.0 + tolerance):
             return int(k)
     return None
+
+
+#: the columns of the gait map's table (reports/gait_map.csv) the comparison reads, and those that are numbers
+MAP_COLUMNS = (
+    "gait",
+    "speed",
+    "measure",
+    "plant",
+    "duty_factor",
+    "stride_ticks",
+    "cot",
+    "cot_low",
+    "cot_high",
+    "robust",
+)
+MAP_NUMBERS = ("speed", "duty_factor", "stride_ticks", "cot", "cot_low", "cot_high")
+
+
+def read_map(path: Path) -> pd.DataFrame:
+    """The gait map's optima table, checked before it is believed: a missing or unreadable file, a column
+    the comparison reads missing, or one of its numbers not a number is one line naming the file."""
+    try:
+        table = pd.read_csv(path)
+    except FileNotFoundError:
+        raise ConfigError(f"{path}: no such file (the gait map's table, from gaitmap/dvc.yaml)") from None
+    except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError) as err:
+        reason = str(err).strip().splitlines()[0] if str(err).strip() else type(err).__name__
+        raise ConfigError(f"{path}: not a CSV table ({reason})") from None
+    missing = [c for c in MAP_COLUMNS if c not in table.columns]
+    if missing:
+        raise ConfigError(f"{path}: not the gait map's table, it lacks the column(s) {', '.join(missing)}")
+    for column in MAP_NUMBERS:
+        values = pd.to_numeric(table[column], errors="coerce")
+        bad = table.index[values.isna() & table[column].notna()]
+        if len(bad):
+            raise ConfigError(f"{path}:{int(bad[0]) + 2}: {column} {table[column].iloc[bad[0]]!r} is not a number")
+    return table
+
+
+def map_against_grid(best: pd.DataFrame, optima: pd.DataFrame, measure: str, plant: str) -> pd.DataFrame:
+    """Per case of ``best`` with a replicate mean: the gait map's optimum of that gait and speed under
+    ``measure`` on ``plant`` (a row of ``optima``, the map's table): its point, replicate mean and
+    interval; ``ratio`` its mean over the grid's best's; ``within`` whether it lies within 1 % of it (or
+    below); ``apart`` whether its interval lies wholly above the grid's best's.  A case the map has no
+    optimum for, or whose optimum had an unfaithful replicate (not ``robust``), has no row."""
+    rows = []
+    for _, b in best.iterrows():
+        if not np.isfinite(b.get("mean", np.nan)):
+            continue
+        mine = optima[
+            (optima["gait"] == b["gait"])
+            & np.isclose(optima["speed"].astype(float), float(b["speed"]))
+            & (optima["measure"] == measure)
+            & (optima["plant"] == plant)
+            & (optima["robust"].astype(str).str.lower() == "true")
+        ]
+        if mine.empty or not np.isfinite(float(mine["cot"].iloc[0])):
+            continue
+        m = mine.iloc[0]
+        point = {c: m[c] for c in ("duty_factor", "phase_shift", "lead", "stride_ticks") if c in m and pd.notna(m[c])}
+        rows.append(
+            {
+                "gait": b["gait"],
+                "speed": float(b["speed"]),
+                **point,
+                "map_mean": float(m["cot"]),
+                "map_low": float(m["cot_low"]),
+                "map_high": float(m["cot_high"]),
+                "grid_mean": float(b["mean"]),
+                "grid_low": float(b["low"]),
+                "grid_high": float(b["high"]),
+                "ratio": float(m["cot"]) / float(b["mean"]),
+                "within": bool(float(m["cot"]) <= float(b["mean"]) * (1.0 + TOLERANCE)),
+                "apart": bool(float(m["cot_low"]) > float(b["high"])),
+            }
+        )
+    return pd.DataFrame(rows)
 
 
 @dataclasses.dataclass
@@ -181,7 +263,8 @@ def _point_text(row, control_dt: float) -> str:
     return ", ".join(parts)
 
 
-def report(check: GridCheck, study_cfg) -> str:
+def report(check: GridCheck, study_cfg, against: pd.DataFrame | None = None) -> str:
+    """The check's report; with ``against`` (``map_against_grid``) a section on the map's own optima."""
     design, dt = study_cfg.gait_map, study_cfg.sim.control_dt
     lines = [
         "# The optimiser against dense grids",
@@ -218,12 +301,35 @@ def report(check: GridCheck, study_cfg) -> str:
         "Below the grid's best is within too: the optimiser's grid is finer than the check's.",
         "",
     ]
+    if against is not None:
+        lines += [
+            "## The map's own optima against the grids",
+            "",
+            "The gait map's optimum of each case (reports/gait_map.csv: its search starts at the previous "
+            "speed's optimum as well as at the gait's default, and its kept point is polished), its replicate "
+            "mean against the grid's best's. Apart: the map's interval lies wholly above the grid's best's.",
+            "",
+            "| gait | speed m/s | the map's optimum | its replicate mean (95 %) | the grid's best | ratio "
+            "| within 1 % | apart |",
+            "|---|---|---|---|---|---|---|---|",
+        ]
+        for _, a in against.iterrows():
+            lines.append(
+                f"| {a['gait']} | {a['speed']:g} | {_point_text(a, dt)} | {a['map_mean']:.4f} "
+                f"({a['map_low']:.4f}-{a['map_high']:.4f}) | {a['grid_mean']:.4f} | {a['ratio']:.3f} | "
+                f"{'yes' if a['within'] else 'no'} | {'yes' if a['apart'] else 'no'} |"
+            )
+        missing = len(check.best) - len(against)
+        if missing:
+            lines.append("")
+            lines.append(f"{missing} case(s) without a robust optimum in the grid or in the map are left out.")
+        lines.append("")
     return "\n".join(lines)
 
 
-def figure(check: GridCheck, study_cfg, path: Path) -> None:
+def figure(check: GridCheck, study_cfg, path: Path, against: pd.DataFrame | None = None) -> None:
     """Per case: each seed's selection (replicate mean) against trials, the grid's best with its 1 % band,
-    and the map's budget."""
+    the map's budget and, with ``against``, the map's own optimum (its replicate mean)."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -239,6 +345,10 @@ def figure(check: GridCheck, study_cfg, path: Path) -> None:
             ax.plot(t["trials"], t["mean"], marker="o", ms=3, label=f"seed {seed}")
         if np.isfinite(case.mean):
             ax.axhspan(case.mean, case.mean * (1 + TOLERANCE), color="grey", alpha=0.3, label="grid's best, +1 %")
+        if against is not None and len(against):
+            mapped = against[(against["gait"] == case.gait) & np.isclose(against["speed"], case.speed)]
+            if len(mapped):
+                ax.axhline(mapped["map_mean"].iloc[0], color="tab:red", lw=1.2, label="the map's optimum")
         seeds = check.seeds[(check.seeds["gait"] == case.gait) & np.isclose(check.seeds["speed"], case.speed)]
         if len(seeds):
             ax.axvline(int(seeds["map_budget"].iloc[0]), color="black", ls="--", lw=1, label="the map's budget")

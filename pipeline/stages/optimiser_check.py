@@ -1,7 +1,8 @@
 """Stage optimiser_check (gaitmap/dvc.yaml, outside the default pipeline): the map's optimiser against dense
 grids (pipeline/optimise/gridcheck.py): each gait of ``gait_map.check_gaits`` at each speed of
 ``gait_map.check_speeds``, into OUT (run folders, the study journal, grid.csv, best.csv, checkpoints.csv,
-seeds.csv), the report and the figure."""
+seeds.csv; with --map, map_optima.csv: the gait map's own optima against the grids), the report and the
+figure."""
 
 from __future__ import annotations
 
@@ -9,7 +10,13 @@ from pathlib import Path
 
 from pipeline.stages import run_stage
 
-FLAGS = ["--params", "--out", ("--report", dict(required=True)), ("--figure", dict(required=True))]
+FLAGS = [
+    "--params",
+    "--out",
+    ("--report", dict(required=True)),
+    ("--figure", dict(required=True)),
+    ("--map", dict(default=None, help="the gait map's table (reports/gait_map.csv): its optima against the grids")),
+]
 
 
 def _body(args) -> None:
@@ -19,15 +26,20 @@ def _body(args) -> None:
 
     study = load_params(args.params)
     out = Path(args.out)
+    optima = gridcheck.read_map(Path(args.map)) if args.map else None  # checked before hours of runs
     check = gridcheck.grid_check(study, out)
     check.grid.to_csv(out / "grid.csv", index=False)
     check.best.to_csv(out / "best.csv", index=False)
     check.checkpoints.to_csv(out / "checkpoints.csv", index=False)
     check.seeds.to_csv(out / "seeds.csv", index=False)
+    against = None
+    if optima is not None:
+        against = gridcheck.map_against_grid(check.best, optima, study.gait_map.measure, study.gait_map.plant)
+        against.to_csv(out / "map_optima.csv", index=False)
     Path(args.report).parent.mkdir(parents=True, exist_ok=True)
-    Path(args.report).write_text(gridcheck.report(check, study))
+    Path(args.report).write_text(gridcheck.report(check, study, against))
     Path(args.figure).parent.mkdir(parents=True, exist_ok=True)
-    gridcheck.figure(check, study, Path(args.figure))
+    gridcheck.figure(check, study, Path(args.figure), against)
     print(f"optimiser check written to {args.report}, {args.figure}")
 
 
