@@ -126,7 +126,7 @@ stages:
     wdir: ..
     cmd: >-
       .venv/bin/python -m pipeline.stages.optimiser_check --params params.yaml --out data/sim/optimiser_check
-      --report reports/optimiser_check.md --figure reports/figures/fig_optimiser_check.png
+      --report reports/optimiser_check.md --figure reports/figures/fig_optimiser_check.png --map reports/gait_map.csv
     deps:
       - robot
       - controller
@@ -137,6 +137,7 @@ stages:
       - pipeline/optimise
       - pipeline/stages/__init__.py
       - pipeline/stages/optimiser_check.py
+      - reports/gait_map.csv
     params:
       - params.yaml:
           - gait
@@ -160,6 +161,7 @@ stages:
       - data/sim/optimiser_check/best.csv
       - data/sim/optimiser_check/checkpoints.csv
       - data/sim/optimiser_check/seeds.csv
+      - data/sim/optimiser_check/map_optima.csv
       - reports/optimiser_check.md:
           cache: false
     plots:
