@@ -71,7 +71,8 @@ class TrackingSettings:
     # scheduled over the stride's speed: (speed m/s, gain s) pairs in rising speed, linear between them and
     # constant beyond.  The electrical bound keeps its timing at 0.3-0.4 s at 0.5 m/s (a shoulder meets the
     # ground below 0.25), at 0.1-0.25 s at 1.5 m/s (at 0.3 it alternates long and short strides) and at
-    # 0.0-0.15 s at 2.5 m/s (it falls at 0.2); the trot at 0.15-0.45 s (docs/trajectory_optimum.md)
+    # 0.0-0.15 s at 2.5 m/s (it falls at 0.2); the trot at every gain tried: 0.25-0.45 s at 0.5 m/s, 0.15-0.3 s
+    # at 1.5 m/s, 0.0-0.3 s at 2.5 m/s (docs/trajectory_optimum.md)
     foot_placement: tuple[tuple[number(gt=0.0, le=5.0, unit="m/s"), number(ge=0.0, le=1.0, unit="s")], ...] = (
         (0.5, 0.35),
         (1.5, 0.25),
