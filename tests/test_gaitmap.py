@@ -379,7 +379,9 @@ def test_the_maps_own_optima_are_set_against_the_grids_best(tmp_path):
     )
     path = tmp_path / "gait_map.csv"
     optima.to_csv(path, index=False)
-    against = gridcheck.map_against_grid(best, gridcheck.read_map(path), "cot_electrical", "realistic")
+    from pipeline.study.tables import read_map_table
+
+    against = gridcheck.map_against_grid(best, read_map_table(path), "cot_electrical", "realistic")
     assert list(zip(against["gait"], against["speed"], strict=True)) == [("bound", 0.5), ("trot", 0.5)]
     assert against["ratio"].tolist() == pytest.approx([1.05, 0.905 / 0.9])
     assert against["within"].tolist() == [False, True]
@@ -417,14 +419,14 @@ def test_the_maps_own_optima_are_set_against_the_grids_best(tmp_path):
     ],
 )
 def test_a_gait_map_table_that_is_not_one_is_refused_in_one_line(tmp_path, content, message):
-    from pipeline.optimise import gridcheck
+    from pipeline.study.tables import read_map_table
     from robot.schema import ConfigError
 
     path = tmp_path / "gait_map.csv"
     if content is not None:
         path.write_text(content)
     with pytest.raises(ConfigError, match=re.escape(message)) as err:
-        gridcheck.read_map(path)
+        read_map_table(path)
     assert "\n" not in str(err.value) and str(path) in str(err.value)
 
 

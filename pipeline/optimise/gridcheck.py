@@ -36,7 +36,6 @@ from optuna.trial import TrialState
 from pipeline.optimise.gaitmap import confirmed
 from pipeline.optimise.gaits import optimise, run_medians, run_points, search_space
 from pipeline.optimise.search import Dimension, violation
-from robot.schema import ConfigError
 
 #: how close to the grid's best a selection must come (a fraction of it)
 TOLERANCE = 0.01
@@ -86,43 +85,6 @@ def runs_to(values: pd.Series, best: float, tolerance: float = TOLERANCE) -> int
         if np.isfinite(v) and v <= best * (1.0 + tolerance):
             return int(k)
     return None
-
-
-#: the columns of the gait map's table (reports/gait_map.csv) the comparison reads, and those that are numbers
-MAP_COLUMNS = (
-    "gait",
-    "speed",
-    "measure",
-    "plant",
-    "duty_factor",
-    "stride_ticks",
-    "cot",
-    "cot_low",
-    "cot_high",
-    "robust",
-)
-MAP_NUMBERS = ("speed", "duty_factor", "stride_ticks", "cot", "cot_low", "cot_high")
-
-
-def read_map(path: Path) -> pd.DataFrame:
-    """The gait map's optima table, checked before it is believed: a missing or unreadable file, a column
-    the comparison reads missing, or one of its numbers not a number is one line naming the file."""
-    try:
-        table = pd.read_csv(path)
-    except FileNotFoundError:
-        raise ConfigError(f"{path}: no such file (the gait map's table, from gaitmap/dvc.yaml)") from None
-    except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError) as err:
-        reason = str(err).strip().splitlines()[0] if str(err).strip() else type(err).__name__
-        raise ConfigError(f"{path}: not a CSV table ({reason})") from None
-    missing = [c for c in MAP_COLUMNS if c not in table.columns]
-    if missing:
-        raise ConfigError(f"{path}: not the gait map's table, it lacks the column(s) {', '.join(missing)}")
-    for column in MAP_NUMBERS:
-        values = pd.to_numeric(table[column], errors="coerce")
-        bad = table.index[values.isna() & table[column].notna()]
-        if len(bad):
-            raise ConfigError(f"{path}:{int(bad[0]) + 2}: {column} {table[column].iloc[bad[0]]!r} is not a number")
-    return table
 
 
 def map_against_grid(best: pd.DataFrame, optima: pd.DataFrame, measure: str, plant: str) -> pd.DataFrame:

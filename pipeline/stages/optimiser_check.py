@@ -23,10 +23,11 @@ def _body(args) -> None:
 
     from pipeline.optimise import gridcheck
     from pipeline.study.config import load_params
+    from pipeline.study.tables import read_map_table
 
     study = load_params(args.params)
     out = Path(args.out)
-    optima = gridcheck.read_map(Path(args.map)) if args.map else None  # checked before hours of runs
+    optima = read_map_table(Path(args.map)) if args.map else None  # checked before hours of runs
     check = gridcheck.grid_check(study, out)
     check.grid.to_csv(out / "grid.csv", index=False)
     check.best.to_csv(out / "best.csv", index=False)

@@ -38,6 +38,7 @@ def _body(args) -> None:
         ranking_specs,
     )
     from pipeline.study.sweep import paper_sweep
+    from pipeline.study.tables import read_map_table
 
     defaults, _ = report_config(args.params)
     study = load_params(args.params)
@@ -58,7 +59,7 @@ def _body(args) -> None:
         tables[measure].to_csv(out / f"sensitivity_{measure}.csv", index=False)
     ranking = None
     if args.map:
-        picks = ranking_picks(pd.read_csv(args.map))
+        picks = ranking_picks(read_map_table(Path(args.map)))
         results = {}
         for level in RANKING_LEVELS:
             print(f"sensitivity, the gait map's ranking: {level}")

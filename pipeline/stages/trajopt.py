@@ -31,10 +31,10 @@ FLAGS = [
 
 
 def _body(args) -> None:
-    import pandas as pd
 
     from pipeline.report import trajopt as report
     from pipeline.study.config import load_params
+    from pipeline.study.tables import read_map_table
     from pipeline.trajopt.run import build_library
     from pipeline.trajopt.track import track_library
 
@@ -47,7 +47,7 @@ def _body(args) -> None:
     result.timing.to_csv(out / "timing.csv", index=False)
     tracking = track_library(study, result.library, out)
     tracking.to_csv(out / "tracking.csv", index=False)
-    gait_map = pd.read_csv(args.map) if args.map and Path(args.map).is_file() else None
+    gait_map = read_map_table(Path(args.map)) if args.map and Path(args.map).is_file() else None
     Path(args.report).parent.mkdir(parents=True, exist_ok=True)
     Path(args.report).write_text(report.report(result.library, result.smoothing, study.trajopt, gait_map, tracking))
     report.figure(result.library, gait_map, Path(args.figure), tracking)
