@@ -551,6 +551,20 @@ def test_a_chain_goes_on_from_the_cheapest_stride_of_each_speed():
     ]  # without cold tries beyond the slowest speed, the up pass alone carries the chain
 
 
+def test_a_chains_planned_solves_are_the_solves_it_asks_for():
+    from pipeline.trajopt.library import chain_progress, planned_solves, walk_chain
+
+    for speeds in ([1.0], [0.5, 1.0], [0.25 * k for k in range(1, 13)]):
+        for guesses in ((1.0,), (1.0, 1.6), (0.8, 1.0, 1.6)):
+            for every in (True, False):
+                one, calls = _fake_solver({})
+                walk_chain(speeds, guesses, every, one, "cot")
+                assert len(calls) == planned_solves(len(speeds), len(guesses), every), (speeds, guesses, every)
+    # the time to go: the mean of the solves made here times the solves left; none made yet, none known
+    assert chain_progress(10, 46, 4, 4 * 300.0) == "10/46 of the chain, 36 left, ~180 min to go"
+    assert chain_progress(3, 46, 0, 0.0) == "3/46 of the chain, 43 left, time to go unknown"
+
+
 # -- the library on disk -----------------------------------------------------------------------------------
 def _problem() -> StrideProblem:
     return StrideProblem(Gait(0.9999, 0.5, 0.3, "pronk"), 0.5, nodes=5)

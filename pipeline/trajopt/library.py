@@ -342,9 +342,13 @@ def solve_chain(chain: Chain, design: TrajectoryDesign, out: Path, log=print, co
     would start from it, are left out)."""
     where = out / chain.measure / chain.plant / chain.gait
     tr: Transcription | None = None
+    planned = planned_solves(len(chain.speeds), len(design.cold_guesses), design.cold_every_speed)
+    seen = solved = 0  # solves read back or solved, and solved here
+    solving_s = 0.0  # the wall-clock seconds of those solved here
 
     def one(pass_: str, speed: float, origin_name: str, start: Stride | None, guess: float | None):
-        nonlocal tr
+        nonlocal tr, seen, solved, solving_s
+        seen += 1
         problem = (
             replace(chain.base, speed=speed)
             if guess is None
@@ -368,10 +372,13 @@ def solve_chain(chain: Chain, design: TrajectoryDesign, out: Path, log=print, co
         stride = tr.solve(max_iter=design.max_iter, tol=design.tol)
         stride.problem = problem
         meta = write_solve(stride, folder, key, origin_name, design)
+        solved += 1
+        solving_s += stride.solve_time
         verdict = "accepted" if meta["accepted"] else f"rejected ({meta['reason']})"
         log(
             f"  {chain.gait} {chain.measure} {chain.plant} {pass_} {speed:.2f} m/s: {verdict}, "
-            f"{chain.measure} {meta[f'exact_{chain.measure}']:.3f}, {stride.iterations} it, {stride.solve_time:.0f} s"
+            f"{chain.measure} {meta[f'exact_{chain.measure}']:.3f}, {stride.iterations} it, {stride.solve_time:.0f} s "
+            f"[{chain_progress(seen, planned, solved, solving_s)}]"
         )
         return (stride, meta), folder
 
@@ -433,6 +440,21 @@ def pick(rows: pd.DataFrame) -> pd.DataFrame:
             best = group.iloc[0]
         out.append(best)
     return pd.DataFrame(out).reset_index(drop=True)
+
+
+def planned_solves(speeds: int, cold_guesses: int, cold_every_speed: bool) -> int:
+    """The solves ``walk_chain`` asks for over ``speeds`` speeds when every speed has an accepted stride:
+    the cold guesses (at every speed, or at the slowest), one up and one down per further speed.  A speed
+    without an accepted stride below it adds cold tries; one without one above it drops a down solve."""
+    return cold_guesses * (speeds if cold_every_speed else 1) + 2 * (speeds - 1)
+
+
+def chain_progress(seen: int, planned: int, solved: int, solving_s: float) -> str:
+    """One chain's place in its solves: ``seen`` of ``planned`` reached (read back or solved), and the time
+    to go at the mean wall-clock time of the ``solved`` ones solved in this process (``solving_s`` s)."""
+    left = max(planned - seen, 0)
+    eta = f"~{solving_s / solved * left / 60:.0f} min to go" if solved else "time to go unknown"
+    return f"{seen}/{planned} of the chain, {left} left, {eta}"
 
 
 def progress_line(done: int, failed: int, total: int, started: float) -> str:
