@@ -678,6 +678,33 @@ def test_the_map_s_lines_take_each_map_gait_s_cheapest_accepted_stride(tmp_path)
     assert (tmp_path / "map.png").stat().st_size > 10_000
 
 
+def test_the_figure_marks_every_tracked_stride_a_failed_one_at_its_trajectory_s_cost(tmp_path, monkeypatch):
+    import matplotlib.figure
+
+    from pipeline.report.trajopt import figure
+
+    row = dict(plant="realistic", measure="cot_electrical", accepted=True, gait="bound")
+    library = pd.DataFrame([row | dict(speed=v, cot_electrical=c) for v, c in ((0.5, 0.6), (1.0, 0.4), (1.5, 0.45))])
+    track = dict(gait="bound", measure="cot_electrical")
+    tracking = pd.DataFrame(
+        [
+            track | dict(speed=0.5, status="faithful", tracked_cot_electrical=0.63, trajectory_cot_electrical=0.6),
+            track | dict(speed=1.0, status="unfaithful", tracked_cot_electrical=0.48, trajectory_cot_electrical=0.4),
+            track | dict(speed=1.5, status="failed", tracked_cot_electrical=np.nan, trajectory_cot_electrical=0.45),
+        ]
+    )
+    drawn = {}
+
+    def keep(fig, *args, **kwargs):
+        drawn.update({line.get_label(): line.get_xydata().tolist() for line in fig.axes[0].get_lines()})
+
+    monkeypatch.setattr(matplotlib.figure.Figure, "savefig", keep)
+    figure(library, None, tmp_path / "f.png", tracking)
+    assert drawn["bound tracked in MuJoCo, faithful"] == [[0.5, 0.63]]
+    assert drawn["bound tracked, not faithful"] == [[1.0, 0.48]]
+    assert drawn["bound tracked, failed (at the optimum)"] == [[1.5, 0.45]]
+
+
 def test_the_anchor_s_table_sets_each_gait_beside_its_own_number():
     from pipeline.report.anchor import ANCHOR_COT
     from pipeline.report.trajopt import _anchor

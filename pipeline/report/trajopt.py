@@ -293,13 +293,19 @@ def figure(
             done = tracking[(tracking["measure"] == measure) & (tracking["status"] != "no trajectory")]
             for gait, group in done.groupby("gait"):
                 faithful = group["status"] == "faithful"
+                ran = group[f"tracked_{measure}"].notna()
                 for sel, fill, words in (
                     (faithful, None, "tracked in MuJoCo, faithful"),
-                    (~faithful, "none", "tracked, not faithful"),
+                    (~faithful & ran, "none", "tracked, not faithful"),
                 ):
                     if group.loc[sel, f"tracked_{measure}"].notna().any():
                         ax.plot(group.loc[sel, "speed"], group.loc[sel, f"tracked_{measure}"], "D", ms=6, mfc=fill,
                                 color=colours.get(gait, "k"), label=f"{gait} {words}")  # fmt: skip
+                # a run that failed has no tracked COT: marked on its trajectory's own, so that it is not missed
+                failed = group[~ran]
+                if len(failed):
+                    ax.plot(failed["speed"], failed[f"trajectory_{measure}"], "X", ms=8, mfc="none",
+                            color=colours.get(gait, "k"), label=f"{gait} tracked, failed (at the optimum)")  # fmt: skip
         if measure == "cot":
             for gait, marker in (("bound", "k*"), ("pronk", "kP")):
                 ax.plot(list(ANCHOR_COT[gait]), list(ANCHOR_COT[gait].values()), marker, ms=9,
